@@ -1,0 +1,73 @@
+//! The command line: `kanagawa info`, and the commands of later stages.
+
+mod info;
+mod progress;
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+use crate::sequence::{Dimension, SimulationOptions};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "kanagawa",
+    version,
+    about = "Stylized 2D and 3D liquid animations from particle simulations"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Describe simulations: format, frames, particles, attributes, dimension, radius, bounds.
+    Info(info::InfoArgs),
+}
+
+/// How to read a simulation: overrides of what is read or estimated.
+#[derive(Args, Debug, Clone, Default)]
+pub struct InputOptions {
+    /// Frame rate of the sequence (default: from scene.json, else 25).
+    #[arg(long, value_name = "FPS")]
+    pub fps: Option<f32>,
+    /// Force 2d or 3d (default: 2d when every |z| is below 1e-6 of the extent).
+    #[arg(long, value_name = "2d|3d")]
+    pub dimension: Option<Dimension>,
+    /// Particle radius (default: from scene.json, else half the median nearest-neighbour distance).
+    #[arg(long, value_name = "R")]
+    pub radius: Option<f32>,
+    /// Rest density ρ0 (default: from scene.json, else 1000).
+    #[arg(long, value_name = "RHO0")]
+    pub rest_density: Option<f32>,
+}
+
+impl InputOptions {
+    pub fn simulation_options(&self) -> SimulationOptions {
+        SimulationOptions {
+            fps: self.fps,
+            dimension: self.dimension,
+            radius: self.radius,
+            rest_density: self.rest_density,
+            ..SimulationOptions::default()
+        }
+    }
+}
+
+/// Runs the command line; returns the process exit code.
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Some(Command::Info(args)) => info::run(args),
+        None => {
+            use clap::CommandFactory;
+            Cli::command().print_help()?;
+            Ok(())
+        }
+    }
+}
+
+/// Inputs are paths or patterns; kept as given so patterns survive.
+pub(crate) fn input_path(s: &str) -> PathBuf {
+    PathBuf::from(s)
+}

@@ -1,0 +1,682 @@
+//! VTK XML particle files (`.vtu` UnstructuredGrid, `.vtp` PolyData) with
+//! `ascii`, inline `binary` (base64, optionally zlib-compressed) and
+//! `appended` (raw or base64) data arrays.
+//!
+//! The XML used by VTK is simple (tags, attributes, text, and a raw binary
+//! tail after `<AppendedData encoding="raw">_`), and a general XML parser
+//! chokes on that raw tail, so this module scans the tags itself.
+
+use std::collections::HashMap;
+use std::io::Read;
+
+use base64::Engine;
+use glam::Vec3;
+
+use super::byte_reader::{Endian, ScalarColumn, ScalarType};
+use super::error::{FormatError, ReadErrorKind};
+use super::{Attribute, Format, RawFrame};
+
+/// True if the bytes look like a VTK XML file.
+pub fn has_magic(bytes: &[u8]) -> bool {
+    let head = &bytes[..bytes.len().min(512)];
+    let head = String::from_utf8_lossy(head);
+    let trimmed = head.trim_start();
+    (trimmed.starts_with("<?xml") || trimmed.starts_with("<VTKFile")) && head.contains("<VTKFile")
+}
+
+#[derive(Debug)]
+struct Tag<'a> {
+    offset: usize,
+    name: &'a str,
+    attributes: HashMap<&'a str, &'a str>,
+    closing: bool,
+    self_closing: bool,
+}
+
+impl Tag<'_> {
+    fn attr(&self, key: &str) -> Option<&str> {
+        self.attributes.get(key).copied()
+    }
+}
+
+struct Scanner<'a> {
+    data: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> Scanner<'a> {
+    /// The text up to the next tag, and that tag; `None` at the end.
+    fn next(&mut self) -> Result<Option<(&'a [u8], Tag<'a>)>, FormatError> {
+        loop {
+            let Some(rel) = self.data[self.pos..].iter().position(|&b| b == b'<') else {
+                return Ok(None);
+            };
+            let text = &self.data[self.pos..self.pos + rel];
+            let start = self.pos + rel;
+            let rest = &self.data[start..];
+            if rest.starts_with(b"<?") || rest.starts_with(b"<!--") || rest.starts_with(b"<!") {
+                let end_marker: &[u8] = if rest.starts_with(b"<!--") {
+                    b"-->"
+                } else {
+                    b">"
+                };
+                let end = find(rest, end_marker).ok_or_else(|| {
+                    FormatError::malformed_at_byte(start, "unterminated XML declaration or comment")
+                })?;
+                self.pos = start + end + end_marker.len();
+                continue;
+            }
+            let end = rest
+                .iter()
+                .position(|&b| b == b'>')
+                .ok_or_else(|| FormatError::malformed_at_byte(start, "unterminated XML tag"))?;
+            let inner = std::str::from_utf8(&rest[1..end])
+                .map_err(|_| FormatError::malformed_at_byte(start, "XML tag is not UTF-8"))?;
+            self.pos = start + end + 1;
+            let closing = inner.starts_with('/');
+            let self_closing = inner.ends_with('/');
+            let inner = inner.trim_start_matches('/').trim_end_matches('/').trim();
+            let name_end = inner
+                .find(|c: char| c.is_whitespace())
+                .unwrap_or(inner.len());
+            let name = &inner[..name_end];
+            let attributes = parse_attributes(&inner[name_end..]).ok_or_else(|| {
+                FormatError::malformed_at_byte(start, format!("bad attributes in <{name}>"))
+            })?;
+            return Ok(Some((
+                text,
+                Tag {
+                    offset: start,
+                    name,
+                    attributes,
+                    closing,
+                    self_closing,
+                },
+            )));
+        }
+    }
+}
+
+fn find(haystack: &[u8], needle: &[u8]) -> Option<usize> {
+    haystack.windows(needle.len()).position(|w| w == needle)
+}
+
+fn parse_attributes(mut s: &str) -> Option<HashMap<&str, &str>> {
+    let mut map = HashMap::new();
+    loop {
+        s = s.trim_start();
+        if s.is_empty() {
+            return Some(map);
+        }
+        let eq = s.find('=')?;
+        let key = s[..eq].trim();
+        let after = s[eq + 1..].trim_start();
+        let quote = after.chars().next()?;
+        if quote != '"' && quote != '\'' {
+            return None;
+        }
+        let close = after[1..].find(quote)?;
+        map.insert(key, &after[1..1 + close]);
+        s = &after[close + 2..];
+    }
+}
+
+fn scalar_type(name: &str) -> Option<ScalarType> {
+    Some(match name {
+        "Int8" | "Char" => ScalarType::I8,
+        "UInt8" | "UChar" => ScalarType::U8,
+        "Int16" => ScalarType::I16,
+        "UInt16" => ScalarType::U16,
+        "Int32" => ScalarType::I32,
+        "UInt32" => ScalarType::U32,
+        "Int64" => ScalarType::I64,
+        "UInt64" => ScalarType::U64,
+        "Float32" => ScalarType::F32,
+        "Float64" => ScalarType::F64,
+        _ => return None,
+    })
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Parent {
+    Other,
+    Points,
+    PointData,
+}
+
+struct ArraySpec {
+    offset: usize,
+    name: String,
+    ty: ScalarType,
+    components: usize,
+    parent: Parent,
+    payload: Payload,
+    /// Points before this piece, to place its values.
+    piece: usize,
+}
+
+enum Payload {
+    Ascii(String),
+    Binary(String),
+    Appended(usize),
+}
+
+struct FileSettings {
+    endian: Endian,
+    header: ScalarType,
+    compressed: bool,
+}
+
+/// Decodes base64 that may be several padded encodings back to back (VTK
+/// encodes a data array's header and its data separately).
+fn decode_base64(text: &[u8], at: usize) -> Result<Vec<u8>, FormatError> {
+    let clean: Vec<u8> = text
+        .iter()
+        .copied()
+        .filter(|b| !b.is_ascii_whitespace())
+        .collect();
+    let engine = base64::engine::general_purpose::STANDARD;
+    let mut out = Vec::with_capacity(clean.len() / 4 * 3);
+    let mut start = 0;
+    let mut i = 0;
+    while i < clean.len() {
+        // A quartet ending in '=' closes one encoding.
+        if clean[i] == b'=' {
+            let mut end = i + 1;
+            while end < clean.len() && clean[end] == b'=' {
+                end += 1;
+            }
+            let chunk = &clean[start..end];
+            engine
+                .decode_vec(chunk, &mut out)
+                .map_err(|e| FormatError::malformed_at_byte(at, format!("bad base64 data: {e}")))?;
+            start = end;
+            i = end;
+        } else {
+            i += 1;
+        }
+    }
+    if start < clean.len() {
+        engine
+            .decode_vec(&clean[start..], &mut out)
+            .map_err(|e| FormatError::malformed_at_byte(at, format!("bad base64 data: {e}")))?;
+    }
+    Ok(out)
+}
+
+/// Turns an encoded binary block (header + data) into the array's bytes.
+fn decode_block(
+    bytes: &[u8],
+    settings: &FileSettings,
+    at: usize,
+    what: &str,
+) -> Result<Vec<u8>, FormatError> {
+    let hs = settings.header.size();
+    let header_value = |index: usize| -> Result<usize, FormatError> {
+        let b = bytes.get(index * hs..(index + 1) * hs).ok_or_else(|| {
+            FormatError::at_byte(
+                at,
+                ReadErrorKind::Truncated {
+                    what: format!("the block header of {what}"),
+                    needed: hs as u64,
+                },
+            )
+        })?;
+        Ok(settings.header.decode(b, settings.endian).as_f64() as usize)
+    };
+    if !settings.compressed {
+        let n = header_value(0)?;
+        let data = &bytes[hs..];
+        if data.len() < n {
+            return Err(FormatError::at_byte(
+                at,
+                ReadErrorKind::Truncated {
+                    what: what.into(),
+                    needed: (n - data.len()) as u64,
+                },
+            ));
+        }
+        return Ok(data[..n].to_vec());
+    }
+    let blocks = header_value(0)?;
+    let block_size = header_value(1)?;
+    let last_size = header_value(2)?;
+    let mut offset = (3 + blocks) * hs;
+    let mut out = Vec::with_capacity(blocks * block_size);
+    for b in 0..blocks {
+        let csize = header_value(3 + b)?;
+        let chunk = bytes.get(offset..offset + csize).ok_or_else(|| {
+            FormatError::at_byte(
+                at,
+                ReadErrorKind::Truncated {
+                    what: format!("compressed block {b} of {what}"),
+                    needed: csize as u64,
+                },
+            )
+        })?;
+        let expected = if b + 1 == blocks && last_size != 0 {
+            last_size
+        } else {
+            block_size
+        };
+        let mut decoder = flate2::read::ZlibDecoder::new(chunk);
+        let before = out.len();
+        decoder.read_to_end(&mut out).map_err(|e| {
+            FormatError::malformed_at_byte(at, format!("{what}: corrupt zlib block {b}: {e}"))
+        })?;
+        if out.len() - before != expected {
+            return Err(FormatError::malformed_at_byte(
+                at,
+                format!("{what}: zlib block {b} has the wrong size"),
+            ));
+        }
+        offset += csize;
+    }
+    Ok(out)
+}
+
+/// Parses a `.vtu` / `.vtp` file's bytes.
+pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
+    // Cut off the appended data: it is raw bytes, not XML.
+    let (xml, appended) = match find(bytes, b"<AppendedData") {
+        Some(start) => {
+            let open_end = bytes[start..]
+                .iter()
+                .position(|&b| b == b'>')
+                .map(|i| start + i + 1)
+                .ok_or_else(|| {
+                    FormatError::malformed_at_byte(start, "unterminated <AppendedData> tag")
+                })?;
+            let underscore = bytes[open_end..]
+                .iter()
+                .position(|&b| b == b'_')
+                .map(|i| open_end + i + 1)
+                .ok_or_else(|| {
+                    FormatError::malformed_at_byte(open_end, "<AppendedData> must start with `_`")
+                })?;
+            (&bytes[..open_end], Some((start, underscore)))
+        }
+        None => (bytes, None),
+    };
+
+    let mut scanner = Scanner { data: xml, pos: 0 };
+    let mut settings = FileSettings {
+        endian: Endian::Little,
+        header: ScalarType::U32,
+        compressed: false,
+    };
+    let mut appended_base64 = false;
+    let mut seen_vtkfile = false;
+    let mut parent = Parent::Other;
+    let mut arrays: Vec<ArraySpec> = Vec::new();
+    let mut open_array: Option<ArraySpec> = None;
+    let mut pieces: Vec<usize> = Vec::new();
+
+    while let Some((text, tag)) = scanner.next()? {
+        if let Some(mut spec) = open_array.take() {
+            if tag.closing && tag.name == "DataArray" {
+                let text = String::from_utf8_lossy(text).into_owned();
+                match &mut spec.payload {
+                    Payload::Ascii(s) | Payload::Binary(s) => *s = text,
+                    Payload::Appended(_) => {}
+                }
+                arrays.push(spec);
+                continue;
+            }
+            return Err(FormatError::malformed_at_byte(
+                tag.offset,
+                "expected </DataArray>",
+            ));
+        }
+        match (tag.name, tag.closing) {
+            ("VTKFile", false) => {
+                seen_vtkfile = true;
+                let kind = tag.attr("type").unwrap_or("");
+                if kind != "UnstructuredGrid" && kind != "PolyData" {
+                    return Err(FormatError::at_byte(
+                        tag.offset,
+                        ReadErrorKind::Unsupported(format!(
+                            "VTK XML type `{kind}` (particles need UnstructuredGrid or PolyData)"
+                        )),
+                    ));
+                }
+                settings.endian = match tag.attr("byte_order") {
+                    Some("BigEndian") => Endian::Big,
+                    _ => Endian::Little,
+                };
+                settings.header = match tag.attr("header_type") {
+                    Some("UInt64") => ScalarType::U64,
+                    _ => ScalarType::U32,
+                };
+                match tag.attr("compressor") {
+                    None | Some("") => {}
+                    Some("vtkZLibDataCompressor") => settings.compressed = true,
+                    Some(other) => {
+                        return Err(FormatError::at_byte(
+                            tag.offset,
+                            ReadErrorKind::Unsupported(format!(
+                                "compressor `{other}` (only vtkZLibDataCompressor is read)"
+                            )),
+                        ));
+                    }
+                }
+            }
+            ("Piece", false) => {
+                let n = tag.attr("NumberOfPoints").unwrap_or("0");
+                let n = n.trim().parse::<usize>().map_err(|_| {
+                    FormatError::malformed_at_byte(
+                        tag.offset,
+                        format!("NumberOfPoints `{n}` is not a count"),
+                    )
+                })?;
+                pieces.push(n);
+            }
+            ("Points", false) if !tag.self_closing => parent = Parent::Points,
+            ("PointData", false) if !tag.self_closing => parent = Parent::PointData,
+            ("Points", true) | ("PointData", true) => parent = Parent::Other,
+            (
+                "Cells" | "Verts" | "Lines" | "Polys" | "Strips" | "CellData" | "FieldData",
+                false,
+            ) if !tag.self_closing => {
+                parent = Parent::Other;
+            }
+            ("DataArray", false) => {
+                let name = tag.attr("Name").unwrap_or("").to_string();
+                let type_name = tag.attr("type").unwrap_or("");
+                let ty = scalar_type(type_name).ok_or_else(|| {
+                    FormatError::at_byte(
+                        tag.offset,
+                        ReadErrorKind::Unsupported(format!(
+                            "DataArray `{name}` has type `{type_name}`"
+                        )),
+                    )
+                })?;
+                let components = match tag.attr("NumberOfComponents") {
+                    Some(c) => c.trim().parse::<usize>().map_err(|_| {
+                        FormatError::malformed_at_byte(
+                            tag.offset,
+                            format!("DataArray `{name}`: bad NumberOfComponents `{c}`"),
+                        )
+                    })?,
+                    None => 1,
+                };
+                let payload = match tag.attr("format").unwrap_or("ascii") {
+                    "ascii" => Payload::Ascii(String::new()),
+                    "binary" => Payload::Binary(String::new()),
+                    "appended" => {
+                        let off = tag
+                            .attr("offset")
+                            .unwrap_or("0")
+                            .trim()
+                            .parse::<usize>()
+                            .map_err(|_| {
+                                FormatError::malformed_at_byte(
+                                    tag.offset,
+                                    format!("DataArray `{name}`: bad offset"),
+                                )
+                            })?;
+                        Payload::Appended(off)
+                    }
+                    other => {
+                        return Err(FormatError::at_byte(
+                            tag.offset,
+                            ReadErrorKind::Unsupported(format!("DataArray format `{other}`")),
+                        ));
+                    }
+                };
+                let spec = ArraySpec {
+                    offset: tag.offset,
+                    name,
+                    ty,
+                    components: components.max(1),
+                    parent,
+                    payload,
+                    piece: pieces.len().saturating_sub(1),
+                };
+                if tag.self_closing {
+                    arrays.push(spec);
+                } else {
+                    open_array = Some(spec);
+                }
+            }
+            ("AppendedData", false) => {
+                appended_base64 = tag.attr("encoding") == Some("base64");
+            }
+            _ => {}
+        }
+    }
+    if !seen_vtkfile {
+        return Err(FormatError::at_byte(
+            0,
+            ReadErrorKind::BadMagic {
+                expected: "VTK XML",
+                found: "no <VTKFile> element".into(),
+            },
+        ));
+    }
+    if pieces.is_empty() {
+        return Err(FormatError::malformed_at_byte(0, "no <Piece> element"));
+    }
+
+    // Appended arrays: each offset runs to the next offset (or the end).
+    let appended_bytes: &[u8] = match appended {
+        Some((_, start)) => {
+            let end = find(&bytes[start..], b"</AppendedData>").map_or(bytes.len(), |i| start + i);
+            &bytes[start..end]
+        }
+        None => &[],
+    };
+    let mut appended_offsets: Vec<usize> = arrays
+        .iter()
+        .filter_map(|a| {
+            if let Payload::Appended(o) = a.payload {
+                Some(o)
+            } else {
+                None
+            }
+        })
+        .collect();
+    appended_offsets.sort_unstable();
+    appended_offsets.dedup();
+
+    let total: usize = pieces.iter().sum();
+    let piece_start: Vec<usize> = pieces
+        .iter()
+        .scan(0, |s, &n| {
+            let start = *s;
+            *s += n;
+            Some(start)
+        })
+        .collect();
+    let mut positions = vec![Vec3::ZERO; total];
+    let mut seen_points = vec![false; pieces.len()];
+    let mut attributes: Vec<Attribute> = Vec::new();
+    let mut attribute_pieces: HashMap<String, usize> = HashMap::new();
+
+    for spec in arrays {
+        if spec.parent == Parent::Other {
+            continue;
+        }
+        let count = pieces[spec.piece];
+        let values = count * spec.components;
+        let what = if spec.parent == Parent::Points {
+            "the Points array".to_string()
+        } else {
+            format!("DataArray `{}`", spec.name)
+        };
+        let column = match &spec.payload {
+            Payload::Ascii(text) => {
+                let mut column = ScalarColumn::for_type(spec.ty, values);
+                let mut n = 0;
+                for token in text.split_ascii_whitespace() {
+                    if n == values {
+                        break;
+                    }
+                    let v = spec.ty.parse(token).ok_or_else(|| {
+                        FormatError::malformed_at_byte(
+                            spec.offset,
+                            format!("{what}: `{token}` is not a number"),
+                        )
+                    })?;
+                    column.push(v);
+                    n += 1;
+                }
+                if n != values {
+                    return Err(FormatError::at_byte(
+                        spec.offset,
+                        ReadErrorKind::CountMismatch {
+                            what: format!("values of {what}"),
+                            declared: values as u64,
+                            found: n as u64,
+                        },
+                    ));
+                }
+                column
+            }
+            Payload::Binary(text) => {
+                let raw = decode_base64(text.as_bytes(), spec.offset)?;
+                let data = decode_block(&raw, &settings, spec.offset, &what)?;
+                binary_column(&data, spec.ty, values, settings.endian, spec.offset, &what)?
+            }
+            Payload::Appended(off) => {
+                if appended.is_none() {
+                    return Err(FormatError::malformed_at_byte(
+                        spec.offset,
+                        format!("{what} is appended but the file has no <AppendedData>"),
+                    ));
+                }
+                let next = appended_offsets
+                    .iter()
+                    .copied()
+                    .find(|&o| o > *off)
+                    .unwrap_or(appended_bytes.len());
+                let slice = appended_bytes
+                    .get(*off..next.min(appended_bytes.len()))
+                    .ok_or_else(|| {
+                        FormatError::at_byte(
+                            spec.offset,
+                            ReadErrorKind::Truncated {
+                                what: what.clone(),
+                                needed: 1,
+                            },
+                        )
+                    })?;
+                let raw = if appended_base64 {
+                    decode_base64(slice, spec.offset)?
+                } else {
+                    slice.to_vec()
+                };
+                let data = decode_block(&raw, &settings, spec.offset, &what)?;
+                binary_column(&data, spec.ty, values, settings.endian, spec.offset, &what)?
+            }
+        };
+        let start = piece_start[spec.piece];
+        if spec.parent == Parent::Points {
+            if spec.components != 3 {
+                return Err(FormatError::malformed_at_byte(
+                    spec.offset,
+                    "the Points array must have 3 components",
+                ));
+            }
+            let ScalarColumn::Float(v) = to_float(column) else {
+                unreachable!()
+            };
+            for (i, c) in v.chunks_exact(3).enumerate() {
+                positions[start + i] = Vec3::new(c[0], c[1], c[2]);
+            }
+            seen_points[spec.piece] = true;
+        } else {
+            let name = if spec.name.is_empty() {
+                format!("array{}", attributes.len())
+            } else {
+                spec.name.clone()
+            };
+            let index = match attribute_pieces.get(&name) {
+                Some(&i) => i,
+                None => {
+                    let data = match &column {
+                        ScalarColumn::Float(_) => {
+                            super::AttributeData::Float(vec![0.0; total * spec.components])
+                        }
+                        ScalarColumn::Int(_) => {
+                            super::AttributeData::Int(vec![0; total * spec.components])
+                        }
+                    };
+                    attributes.push(Attribute {
+                        name: name.clone(),
+                        components: spec.components,
+                        data,
+                    });
+                    attribute_pieces.insert(name.clone(), attributes.len() - 1);
+                    attributes.len() - 1
+                }
+            };
+            let attr = &mut attributes[index];
+            if attr.components != spec.components {
+                return Err(FormatError::malformed_at_byte(
+                    spec.offset,
+                    format!("{what} changes its component count between pieces"),
+                ));
+            }
+            let k = spec.components;
+            match (&mut attr.data, column) {
+                (super::AttributeData::Float(dst), ScalarColumn::Float(src)) => {
+                    dst[start * k..(start + count) * k].copy_from_slice(&src)
+                }
+                (super::AttributeData::Int(dst), ScalarColumn::Int(src)) => {
+                    dst[start * k..(start + count) * k].copy_from_slice(&src)
+                }
+                _ => {
+                    return Err(FormatError::malformed_at_byte(
+                        spec.offset,
+                        format!("{what} changes its type between pieces"),
+                    ));
+                }
+            }
+        }
+    }
+    if let Some(missing) = seen_points.iter().position(|s| !s) {
+        return Err(FormatError::malformed_at_byte(
+            0,
+            format!("piece {missing} has no Points array"),
+        ));
+    }
+    Ok(RawFrame {
+        format: Format::VtkXml,
+        positions,
+        attributes,
+    })
+}
+
+fn to_float(column: ScalarColumn) -> ScalarColumn {
+    match column {
+        ScalarColumn::Int(v) => ScalarColumn::Float(v.into_iter().map(|x| x as f32).collect()),
+        f => f,
+    }
+}
+
+fn binary_column(
+    data: &[u8],
+    ty: ScalarType,
+    values: usize,
+    endian: Endian,
+    at: usize,
+    what: &str,
+) -> Result<ScalarColumn, FormatError> {
+    let needed = values * ty.size();
+    if data.len() < needed {
+        return Err(FormatError::at_byte(
+            at,
+            ReadErrorKind::CountMismatch {
+                what: format!("values of {what}"),
+                declared: values as u64,
+                found: (data.len() / ty.size()) as u64,
+            },
+        ));
+    }
+    let mut column = ScalarColumn::for_type(ty, values);
+    for chunk in data[..needed].chunks_exact(ty.size()) {
+        column.push(ty.decode(chunk, endian));
+    }
+    Ok(column)
+}

@@ -1,0 +1,237 @@
+//! Per-frame kinematics (DESIGN.md §3): neighbours within the support
+//! radius h = 4R, SPH density, colour-field normals with a surface flag,
+//! Ihmsen et al.'s curvature κ (convex neighbours only, crest moving
+//! outward), the trapped-air velocity difference, and the local mean
+//! velocity. Each pass runs in parallel (rayon) or sequentially; both give
+//! bit-identical results.
+
+pub mod grid;
+pub mod kernel;
+
+use glam::Vec3;
+
+use grid::map_indices;
+pub use grid::{Execution, NeighbourLists, UniformGrid};
+use kernel::{CubicSpline, linear_weight};
+
+use crate::sequence::Dimension;
+
+/// Settings of the kinematics stage.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct KinematicsParams {
+    /// Support radius in particle radii (SPlisHSPlasH uses 4).
+    pub support_factor: f32,
+    /// |n| above which a particle is on the surface.
+    pub surface_threshold: f32,
+    /// Curvature counts only where v̂·n̂ is at least this (crest moving out).
+    pub crest_alignment: f32,
+}
+
+impl Default for KinematicsParams {
+    fn default() -> Self {
+        Self {
+            support_factor: 4.0,
+            surface_threshold: 0.35,
+            crest_alignment: 0.6,
+        }
+    }
+}
+
+/// What the kinematics stage needs of a frame.
+#[derive(Debug, Clone, Copy)]
+pub struct KinematicsInput<'a> {
+    pub positions: &'a [Vec3],
+    pub velocities: &'a [Vec3],
+    pub dimension: Dimension,
+    /// Particle radius R (half the rest spacing).
+    pub radius: f32,
+    /// Rest density ρ0; particle mass is ρ0 (2R)^d.
+    pub rest_density: f32,
+}
+
+/// Kinematic quantities of every particle of one frame, in input order.
+pub struct Kinematics {
+    /// Support radius h.
+    pub support: f32,
+    pub neighbours: NeighbourLists,
+    /// SPH density (fluid particles only).
+    pub density: Vec<f32>,
+    /// Colour-field normal n = −h Σ (m/ρ) ∇W, pointing out of the liquid;
+    /// |n| ≈ 0 inside and ≈ 1 on the surface.
+    pub normal: Vec<Vec3>,
+    /// |n| above the surface threshold.
+    pub surface: Vec<bool>,
+    /// Curvature κ = Σ (1 − n̂_i·n̂_j) W̃ over surface neighbours j behind i
+    /// ((x_j − x_i)·n̂_i < 0); 0 for non-surface particles and where the
+    /// crest test v̂·n̂ ≥ `crest_alignment` fails.
+    pub curvature: Vec<f32>,
+    /// Ihmsen's velocity difference (trapped-air potential).
+    pub velocity_difference: Vec<f32>,
+    /// Local mean velocity Σ W̃ v / Σ W̃ (self included).
+    pub mean_velocity: Vec<Vec3>,
+}
+
+impl Kinematics {
+    /// Particle mass m = ρ0 (2R)^d.
+    pub fn particle_mass(radius: f32, rest_density: f32, dimension: Dimension) -> f32 {
+        let d = 2.0 * radius;
+        match dimension {
+            Dimension::Two => rest_density * d * d,
+            Dimension::Three => rest_density * d * d * d,
+        }
+    }
+
+    /// Computes every quantity on all cores.
+    pub fn compute(input: KinematicsInput, params: &KinematicsParams) -> Self {
+        Self::compute_with(input, params, Execution::Parallel)
+    }
+
+    /// The single-threaded twin of [`compute`](Self::compute).
+    pub fn compute_sequential(input: KinematicsInput, params: &KinematicsParams) -> Self {
+        Self::compute_with(input, params, Execution::Sequential)
+    }
+
+    pub fn compute_with(
+        input: KinematicsInput,
+        params: &KinematicsParams,
+        execution: Execution,
+    ) -> Self {
+        assert_eq!(
+            input.positions.len(),
+            input.velocities.len(),
+            "one velocity per particle"
+        );
+        let h = params.support_factor * input.radius;
+        let dimension = input.dimension;
+        let flatten = |p: Vec3| {
+            if dimension == Dimension::Two {
+                Vec3::new(p.x, p.y, 0.0)
+            } else {
+                p
+            }
+        };
+        let neighbours = NeighbourLists::build(input.positions, h, dimension, execution);
+        let order = neighbours.order();
+        let n = order.len();
+        // Rank-ordered copies for locality.
+        let x: Vec<Vec3> = order
+            .iter()
+            .map(|&i| flatten(input.positions[i as usize]))
+            .collect();
+        let v: Vec<Vec3> = order
+            .iter()
+            .map(|&i| flatten(input.velocities[i as usize]))
+            .collect();
+        let kernel = CubicSpline::new(h, dimension);
+        let mass = Self::particle_mass(input.radius, input.rest_density, dimension);
+        let w0 = kernel.value(0.0);
+
+        // Pass 1: density, velocity difference, mean velocity.
+        let pass1 = map_indices(n, execution, |r| {
+            let (xi, vi) = (x[r], v[r]);
+            let mut rho = mass * w0;
+            let mut v_diff = 0.0f32;
+            let mut weight_sum = 1.0f32; // self, W̃(0) = 1
+            let mut v_sum = vi;
+            for &s in neighbours.neighbour_ranks(r) {
+                let s = s as usize;
+                let x_ij = xi - x[s];
+                let dist = x_ij.length();
+                rho += mass * kernel.value(dist);
+                let wt = linear_weight(dist, h);
+                weight_sum += wt;
+                v_sum += wt * v[s];
+                let v_ij = vi - v[s];
+                let speed = v_ij.length();
+                if speed > 1e-12 && dist > 1e-12 {
+                    v_diff += speed * (1.0 - (v_ij / speed).dot(x_ij / dist)) * wt;
+                }
+            }
+            (rho, v_diff, v_sum / weight_sum)
+        });
+        let density_r: Vec<f32> = pass1.iter().map(|p| p.0).collect();
+
+        // Pass 2: colour-field normals.
+        let normal_r: Vec<Vec3> = map_indices(n, execution, |r| {
+            let xi = x[r];
+            let mut acc = Vec3::ZERO;
+            for &s in neighbours.neighbour_ranks(r) {
+                let s = s as usize;
+                let x_ij = xi - x[s];
+                acc += (mass / density_r[s]) * kernel.gradient(x_ij, x_ij.length());
+            }
+            -h * acc
+        });
+        let unit_r: Vec<Vec3> = normal_r.iter().map(|n| n.normalize_or_zero()).collect();
+        let surface_r: Vec<bool> = normal_r
+            .iter()
+            .map(|n| n.length() > params.surface_threshold)
+            .collect();
+
+        // Pass 3: curvature on convex surface particles moving outward.
+        let curvature_r: Vec<f32> = map_indices(n, execution, |r| {
+            if !surface_r[r] {
+                return 0.0;
+            }
+            let n_i = unit_r[r];
+            let speed = v[r].length();
+            if speed <= 1e-9 || (v[r] / speed).dot(n_i) < params.crest_alignment {
+                return 0.0;
+            }
+            let xi = x[r];
+            let mut kappa = 0.0;
+            for &s in neighbours.neighbour_ranks(r) {
+                let s = s as usize;
+                // Only surface neighbours have a meaningful normal direction:
+                // inside the liquid n ≈ 0 and its direction is noise.
+                if !surface_r[s] {
+                    continue;
+                }
+                let x_ji = x[s] - xi;
+                if x_ji.dot(n_i) < 0.0 {
+                    kappa += (1.0 - n_i.dot(unit_r[s])) * linear_weight(x_ji.length(), h);
+                }
+            }
+            kappa
+        });
+
+        // Back to input order.
+        let mut density = vec![0.0; n];
+        let mut normal = vec![Vec3::ZERO; n];
+        let mut surface = vec![false; n];
+        let mut curvature = vec![0.0; n];
+        let mut velocity_difference = vec![0.0; n];
+        let mut mean_velocity = vec![Vec3::ZERO; n];
+        for (r, &i) in order.iter().enumerate() {
+            let i = i as usize;
+            density[i] = pass1[r].0;
+            velocity_difference[i] = pass1[r].1;
+            mean_velocity[i] = pass1[r].2;
+            normal[i] = normal_r[r];
+            surface[i] = surface_r[r];
+            curvature[i] = curvature_r[r];
+        }
+        Self {
+            support: h,
+            neighbours,
+            density,
+            normal,
+            surface,
+            curvature,
+            velocity_difference,
+            mean_velocity,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.density.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.density.is_empty()
+    }
+    /// Unit normal of particle `i` (zero where the normal vanishes).
+    pub fn unit_normal(&self, i: usize) -> Vec3 {
+        self.normal[i].normalize_or_zero()
+    }
+}

@@ -1,0 +1,10 @@
+//! kanagawa: stylized 2D and 3D liquid animations from particle simulations.
+//!
+//! The core is headless: reading simulations ([`formats`], [`sequence`]),
+//! per-frame kinematics ([`kinematics`]), and everything after it. The
+//! desktop editor is a thin layer behind the `gui` feature.
+
+pub mod cli;
+pub mod formats;
+pub mod kinematics;
+pub mod sequence;

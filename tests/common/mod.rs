@@ -1,0 +1,57 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+/// `../shared/data` beside the project, where the real SPlisHSPlasH output
+/// lives. In CI it must exist; elsewhere tests that need it are skipped with
+/// a note when it does not.
+pub fn shared_data() -> Option<PathBuf> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
+    if dir.is_dir() {
+        return Some(dir);
+    }
+    if std::env::var("CI").is_ok_and(|v| v == "true" || v == "1") {
+        panic!("CI=true but the real data is missing at {}", dir.display());
+    }
+    eprintln!(
+        "note: {} is missing; skipping a test on real data",
+        dir.display()
+    );
+    None
+}
+
+/// Like [`shared_data`] but returns from the test when the data is absent.
+#[macro_export]
+macro_rules! require_data {
+    () => {
+        match common::shared_data() {
+            Some(dir) => dir,
+            None => return,
+        }
+    };
+}
+
+/// A deterministic pseudo-random generator for test inputs (xorshift).
+pub struct Rng(u64);
+
+impl Rng {
+    pub fn new(seed: u64) -> Self {
+        Self(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
+    }
+    pub fn next_u64(&mut self) -> u64 {
+        let mut x = self.0;
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        self.0 = x;
+        x
+    }
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f32 {
+        (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
+    }
+    pub fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * self.unit()
+    }
+}
