@@ -8,3 +8,4 @@ pub mod cli;
 pub mod formats;
 pub mod kinematics;
 pub mod sequence;
+pub mod synthetic;

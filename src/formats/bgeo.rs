@@ -141,7 +141,9 @@ fn parse_plain(bytes: &[u8]) -> Result<RawFrame, FormatError> {
     let _n_prim_attrib = r.be_count("the primitive attribute count")?;
     let n_detail_attrib = r.be_count("the detail attribute count")?;
 
-    let mut columns = Vec::with_capacity(n_point_attrib);
+    // Each attribute header takes at least 8 bytes: don't trust the count
+    // further than the file can hold.
+    let mut columns = Vec::with_capacity(n_point_attrib.min(r.remaining().len() / 8));
     for index in 0..n_point_attrib {
         let what = format!("the header of point attribute {index}");
         let name_len = r.be_u16(&what)? as usize;

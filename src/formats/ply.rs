@@ -162,7 +162,8 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
         data: bytes,
         pos: body_start,
         encoding,
-        line: header.lines().count() + 1,
+        // The body starts on the line after `end_header`.
+        line: header.lines().count() + 2,
     };
     let mut result = None;
     for (index, element) in elements.iter().enumerate() {
@@ -239,6 +240,10 @@ impl Body<'_> {
         }
     }
     fn skip_element(&mut self, element: &Element) -> Result<(), FormatError> {
+        if element.properties.is_empty() {
+            // Nothing to read, however large the count.
+            return Ok(());
+        }
         let what = format!("element `{}`", element.name);
         for _ in 0..element.count {
             for property in &element.properties {
@@ -268,7 +273,9 @@ fn read_vertices(
     for property in &element.properties {
         match property {
             Property::Scalar { name, ty } => {
-                columns.push((name.clone(), ScalarColumn::for_type(*ty, n)))
+                // The count is the file's word: reserve no more than its bytes can hold.
+                let capacity = n.min(body.data.len().saturating_sub(body.pos));
+                columns.push((name.clone(), ScalarColumn::for_type(*ty, capacity)))
             }
             Property::List { .. } => {
                 return Err(FormatError::at_line(
@@ -278,6 +285,18 @@ fn read_vertices(
             }
         }
     }
+    // Checked before reading: a vertex element without properties would
+    // otherwise loop over its count without consuming a byte.
+    let position_of = |name: &str| columns.iter().position(|(n, _)| n == name);
+    let (xi, yi) = match (position_of("x"), position_of("y")) {
+        (Some(x), Some(y)) => (x, y),
+        _ => {
+            return Err(FormatError::at_line(
+                element.line,
+                ReadErrorKind::Malformed("the vertex element needs properties x and y".into()),
+            ));
+        }
+    };
     for particle in 0..n {
         for (property, (name, column)) in element.properties.iter().zip(columns.iter_mut()) {
             let Property::Scalar { ty, .. } = property else {
@@ -303,15 +322,6 @@ fn read_vertices(
     }
 
     let find = |name: &str| columns.iter().position(|(n, _)| n == name);
-    let (xi, yi) = match (find("x"), find("y")) {
-        (Some(x), Some(y)) => (x, y),
-        _ => {
-            return Err(FormatError::at_line(
-                element.line,
-                ReadErrorKind::Malformed("the vertex element needs properties x and y".into()),
-            ));
-        }
-    };
     let zi = find("z");
     let as_f32 = |c: &ScalarColumn| -> Vec<f32> {
         match c {

@@ -42,9 +42,13 @@ const VECTOR_GROUPS: &[(&str, [&str; 3])] = &[
 /// True if the first bytes look like a text table with named columns.
 pub fn looks_like_text(bytes: &[u8]) -> bool {
     let head = &bytes[..bytes.len().min(4096)];
-    let Ok(text) = std::str::from_utf8(head) else {
+    let text = match std::str::from_utf8(head) {
+        Ok(text) => text,
         // A cut in the middle of a UTF-8 sequence is fine; binary is not.
-        return head.iter().all(|&b| b >= 0x09);
+        Err(e) if e.error_len().is_none() => {
+            std::str::from_utf8(&head[..e.valid_up_to()]).unwrap_or_default()
+        }
+        Err(_) => return false,
     };
     text.lines().take(3).any(|l| {
         let names: Vec<String> = split_fields(l.trim_start_matches('#'))

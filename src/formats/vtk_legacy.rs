@@ -166,6 +166,16 @@ impl<'a> Parser<'a> {
             }
         }
     }
+    /// `a × b`, or an error naming `what` when counts in the file overflow.
+    fn product(&self, at: usize, a: usize, b: usize, what: &str) -> Result<usize, FormatError> {
+        a.checked_mul(b)
+            .ok_or_else(|| self.malformed(at, format!("{what}: count {a} × {b} is absurd")))
+    }
+    /// Room to reserve for `count` values: counts are the file's word, and
+    /// every value takes at least one of the bytes that are left.
+    fn capacity(&self, count: usize) -> usize {
+        count.min(self.data.len().saturating_sub(self.pos))
+    }
     fn skip_values(&mut self, ty: ScalarType, count: usize, what: &str) -> Result<(), FormatError> {
         self.values(ty, count, what, |_| {})
     }
@@ -175,7 +185,7 @@ impl<'a> Parser<'a> {
         count: usize,
         what: &str,
     ) -> Result<ScalarColumn, FormatError> {
-        let mut column = ScalarColumn::for_type(ty, count);
+        let mut column = ScalarColumn::for_type(ty, self.capacity(count));
         self.values(ty, count, what, |v| column.push(v))?;
         Ok(column)
     }
@@ -297,8 +307,9 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
             "POINTS" => {
                 let n = parse_count(&p, at, tokens.get(1), "the point count")?;
                 let ty = parse_type(&p, at, tokens.get(2), "POINTS")?;
-                let mut coords = Vec::with_capacity(3 * n);
-                p.values(ty, 3 * n, "the POINTS coordinates", |v| {
+                let values = p.product(at, n, 3, "the POINTS coordinates")?;
+                let mut coords = Vec::with_capacity(p.capacity(values));
+                p.values(ty, values, "the POINTS coordinates", |v| {
                     coords.push(v.as_f64() as f32)
                 })?;
                 positions = Some(
@@ -369,7 +380,9 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
                 if !next[0].eq_ignore_ascii_case("LOOKUP_TABLE") {
                     p.pos = save;
                 }
-                let data = p.column(ty, section_count * components, &format!("SCALARS {name}"))?;
+                let what = format!("SCALARS {name}");
+                let values = p.product(at, section_count, components, &what)?;
+                let data = p.column(ty, values, &what)?;
                 if section == Section::Points {
                     attributes.push(Attribute {
                         name,
@@ -389,8 +402,9 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
                     _ => (3, tokens.get(2)),
                 };
                 let ty = parse_type(&p, at, type_token, &format!("{keyword} {name}"))?;
-                let data =
-                    p.column(ty, section_count * components, &format!("{keyword} {name}"))?;
+                let what = format!("{keyword} {name}");
+                let values = p.product(at, section_count, components, &what)?;
+                let data = p.column(ty, values, &what)?;
                 if section == Section::Points {
                     attributes.push(Attribute {
                         name,
@@ -407,11 +421,9 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
                 } else {
                     ScalarType::F32
                 };
-                p.skip_values(
-                    ty,
-                    section_count * components,
-                    &format!("COLOR_SCALARS {name}"),
-                )?;
+                let what = format!("COLOR_SCALARS {name}");
+                let values = p.product(at, section_count, components, &what)?;
+                p.skip_values(ty, values, &what)?;
             }
             "LOOKUP_TABLE" => {
                 let n = parse_count(&p, at, tokens.get(2), "the lookup table size")?;
@@ -420,7 +432,8 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
                 } else {
                     ScalarType::F32
                 };
-                p.skip_values(ty, 4 * n, "the lookup table")?;
+                let values = p.product(at, n, 4, "the lookup table")?;
+                p.skip_values(ty, values, "the lookup table")?;
             }
             "FIELD" => {
                 let arrays = parse_count(&p, at, tokens.get(2), "the FIELD array count")?;
@@ -440,7 +453,9 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
                         &format!("the tuple count of FIELD array {name}"),
                     )?;
                     let ty = parse_type(&p, at, head.get(3), &format!("FIELD array {name}"))?;
-                    let data = p.column(ty, components * tuples, &format!("FIELD array {name}"))?;
+                    let what = format!("FIELD array {name}");
+                    let values = p.product(at, components, tuples, &what)?;
+                    let data = p.column(ty, values, &what)?;
                     if section == Section::Points {
                         if tuples != section_count {
                             return Err(p.error(

@@ -241,19 +241,27 @@ fn decode_block(
     let blocks = header_value(0)?;
     let block_size = header_value(1)?;
     let last_size = header_value(2)?;
-    let mut offset = (3 + blocks) * hs;
-    let mut out = Vec::with_capacity(blocks * block_size);
+    let mut offset = blocks.saturating_add(3).saturating_mul(hs);
+    // The header is the file's word: reserve no more than zlib can inflate
+    // the bytes that are there to (at most 1032 to 1).
+    let mut out = Vec::with_capacity(
+        blocks
+            .saturating_mul(block_size)
+            .min(bytes.len().saturating_mul(1032)),
+    );
     for b in 0..blocks {
         let csize = header_value(3 + b)?;
-        let chunk = bytes.get(offset..offset + csize).ok_or_else(|| {
-            FormatError::at_byte(
-                at,
-                ReadErrorKind::Truncated {
-                    what: format!("compressed block {b} of {what}"),
-                    needed: csize as u64,
-                },
-            )
-        })?;
+        let chunk = bytes
+            .get(offset..offset.saturating_add(csize))
+            .ok_or_else(|| {
+                FormatError::at_byte(
+                    at,
+                    ReadErrorKind::Truncated {
+                        what: format!("compressed block {b} of {what}"),
+                        needed: csize as u64,
+                    },
+                )
+            })?;
         let expected = if b + 1 == blocks && last_size != 0 {
             last_size
         } else {
@@ -479,7 +487,12 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
     appended_offsets.sort_unstable();
     appended_offsets.dedup();
 
-    let total: usize = pieces.iter().sum();
+    let total = pieces
+        .iter()
+        .try_fold(0usize, |sum, &n| sum.checked_add(n))
+        .ok_or_else(|| {
+            FormatError::malformed_at_byte(0, "the pieces' NumberOfPoints are absurd")
+        })?;
     let piece_start: Vec<usize> = pieces
         .iter()
         .scan(0, |s, &n| {
@@ -488,25 +501,30 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
             Some(start)
         })
         .collect();
-    let mut positions = vec![Vec3::ZERO; total];
-    let mut seen_points = vec![false; pieces.len()];
-    let mut attributes: Vec<Attribute> = Vec::new();
-    let mut attribute_pieces: HashMap<String, usize> = HashMap::new();
+    let what_of = |spec: &ArraySpec| {
+        if spec.parent == Parent::Points {
+            "the Points array".to_string()
+        } else {
+            format!("DataArray `{}`", spec.name)
+        }
+    };
 
+    // Decode every array first: the counts in the tags are the file's word,
+    // and only decoded data proves them before the frame is allocated.
+    let mut seen_points = vec![false; pieces.len()];
+    let mut decoded: Vec<(ArraySpec, ScalarColumn)> = Vec::new();
     for spec in arrays {
         if spec.parent == Parent::Other {
             continue;
         }
         let count = pieces[spec.piece];
-        let values = count * spec.components;
-        let what = if spec.parent == Parent::Points {
-            "the Points array".to_string()
-        } else {
-            format!("DataArray `{}`", spec.name)
-        };
+        let what = what_of(&spec);
+        let values = count.checked_mul(spec.components).ok_or_else(|| {
+            FormatError::malformed_at_byte(spec.offset, format!("{what}: the count is absurd"))
+        })?;
         let column = match &spec.payload {
             Payload::Ascii(text) => {
-                let mut column = ScalarColumn::for_type(spec.ty, values);
+                let mut column = ScalarColumn::for_type(spec.ty, values.min(text.len()));
                 let mut n = 0;
                 for token in text.split_ascii_whitespace() {
                     if n == values {
@@ -570,7 +588,6 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
                 binary_column(&data, spec.ty, values, settings.endian, spec.offset, &what)?
             }
         };
-        let start = piece_start[spec.piece];
         if spec.parent == Parent::Points {
             if spec.components != 3 {
                 return Err(FormatError::malformed_at_byte(
@@ -578,13 +595,36 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
                     "the Points array must have 3 components",
                 ));
             }
+            seen_points[spec.piece] = true;
+        }
+        decoded.push((spec, column));
+    }
+    if let Some(missing) = seen_points.iter().position(|s| !s) {
+        return Err(FormatError::malformed_at_byte(
+            0,
+            format!("piece {missing} has no Points array"),
+        ));
+    }
+
+    let mut positions = vec![Vec3::ZERO; total];
+    let mut attributes: Vec<Attribute> = Vec::new();
+    let mut attribute_pieces: HashMap<String, usize> = HashMap::new();
+    for (spec, column) in decoded {
+        let count = pieces[spec.piece];
+        let start = piece_start[spec.piece];
+        let what = what_of(&spec);
+        if spec.parent != Parent::Points && count == 0 && total > 0 {
+            // An empty piece has no values to place, and no data proves its
+            // NumberOfComponents, which must not size the attribute.
+            continue;
+        }
+        if spec.parent == Parent::Points {
             let ScalarColumn::Float(v) = to_float(column) else {
                 unreachable!()
             };
             for (i, c) in v.chunks_exact(3).enumerate() {
                 positions[start + i] = Vec3::new(c[0], c[1], c[2]);
             }
-            seen_points[spec.piece] = true;
         } else {
             let name = if spec.name.is_empty() {
                 format!("array{}", attributes.len())
@@ -635,12 +675,6 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
             }
         }
     }
-    if let Some(missing) = seen_points.iter().position(|s| !s) {
-        return Err(FormatError::malformed_at_byte(
-            0,
-            format!("piece {missing} has no Points array"),
-        ));
-    }
     Ok(RawFrame {
         format: Format::VtkXml,
         positions,
@@ -663,7 +697,7 @@ fn binary_column(
     at: usize,
     what: &str,
 ) -> Result<ScalarColumn, FormatError> {
-    let needed = values * ty.size();
+    let needed = values.saturating_mul(ty.size());
     if data.len() < needed {
         return Err(FormatError::at_byte(
             at,

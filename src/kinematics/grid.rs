@@ -35,12 +35,13 @@ enum CellTable {
     Hashed { mask: usize },
 }
 
-/// Particles binned into cubic cells of a given size.
+/// Particles binned into cubic cells, for queries within a fixed radius.
 pub struct UniformGrid {
-    cell_size: f32,
     inv_cell: f32,
     origin: Vec3,
     table: CellTable,
+    /// Cells visited on each side of a query's own cell.
+    reach: i32,
     /// Particle indices in cell order.
     order: Vec<u32>,
     /// `cell_start[s]..cell_start[s+1]` is the range of `order` in slot `s`.
@@ -49,10 +50,15 @@ pub struct UniformGrid {
 }
 
 impl UniformGrid {
-    pub fn build(positions: &[Vec3], cell_size: f32, dimension: Dimension) -> Self {
+    /// A grid for queries within `radius`. Where the particles' bounding box
+    /// is compact the cell table is dense, with cells of half the radius (a
+    /// query then scans 5³ small cells, about 40% fewer candidates than 3³
+    /// cells of the full radius); otherwise cells of the full radius are
+    /// hashed, so memory stays proportional to the particle count.
+    pub fn for_radius(positions: &[Vec3], radius: f32, dimension: Dimension) -> Self {
         assert!(
-            cell_size > 0.0 && cell_size.is_finite(),
-            "cell size must be positive"
+            radius > 0.0 && radius.is_finite(),
+            "search radius must be positive"
         );
         let n = positions.len();
         let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
@@ -68,27 +74,36 @@ impl UniformGrid {
             lo.z = 0.0;
             hi.z = 0.0;
         }
-        let inv_cell = 1.0 / cell_size;
-        let extent = ((hi - lo) * inv_cell).floor();
-        let cells = (extent.x as f64 + 1.0) * (extent.y as f64 + 1.0) * (extent.z as f64 + 1.0);
-        let table = if cells <= (8 * n + 4096) as f64 {
-            CellTable::Dense {
-                dims: IVec3::new(
+        let budget = (8 * n + 4096) as f64;
+        let dense_dims = |cell: f32| -> Option<IVec3> {
+            let extent = ((hi - lo) / cell).floor();
+            let cells = (extent.x as f64 + 1.0) * (extent.y as f64 + 1.0) * (extent.z as f64 + 1.0);
+            (cells <= budget).then(|| {
+                IVec3::new(
                     extent.x as i32 + 1,
                     extent.y as i32 + 1,
                     extent.z as i32 + 1,
-                ),
-            }
+                )
+            })
+        };
+        let (cell, reach, table) = if let Some(dims) = dense_dims(radius / 2.0) {
+            (radius / 2.0, 2, CellTable::Dense { dims })
+        } else if let Some(dims) = dense_dims(radius) {
+            (radius, 1, CellTable::Dense { dims })
         } else {
-            CellTable::Hashed {
-                mask: (2 * n).next_power_of_two().max(1024) - 1,
-            }
+            (
+                radius,
+                1,
+                CellTable::Hashed {
+                    mask: (2 * n).next_power_of_two().max(1024) - 1,
+                },
+            )
         };
         let mut grid = Self {
-            cell_size,
-            inv_cell,
+            inv_cell: 1.0 / cell,
             origin: lo,
             table,
+            reach,
             order: Vec::new(),
             cell_start: Vec::new(),
             dimension,
@@ -120,10 +135,6 @@ impl UniformGrid {
         grid
     }
 
-    pub fn cell_size(&self) -> f32 {
-        self.cell_size
-    }
-
     /// Particle indices in cell order (neighbours in space are near in it).
     pub fn order(&self) -> &[u32] {
         &self.order
@@ -144,12 +155,13 @@ impl UniformGrid {
     fn slot(&self, c: IVec3) -> Option<usize> {
         match self.table {
             CellTable::Dense { dims } => {
-                if c.x < 0 || c.y < 0 || c.z < 0 || c.x >= dims.x || c.y >= dims.y || c.z >= dims.z
-                {
-                    None
-                } else {
-                    Some(((c.z * dims.y + c.y) * dims.x + c.x) as usize)
-                }
+                let outside = c.x < 0
+                    || c.y < 0
+                    || c.z < 0
+                    || c.x >= dims.x
+                    || c.y >= dims.y
+                    || c.z >= dims.z;
+                (!outside).then(|| ((c.z * dims.y + c.y) * dims.x + c.x) as usize)
             }
             CellTable::Hashed { mask } => {
                 let h = (c.x as i64 as u64).wrapping_mul(73_856_093)
@@ -160,58 +172,73 @@ impl UniformGrid {
         }
     }
 
-    /// The slots of the cells around `p` (each once).
+    /// Calls `f` with the rank (position in [`order`](Self::order)) of every
+    /// particle in the cells that can hold neighbours of `p`.
     #[inline]
-    fn neighbour_slots(&self, p: Vec3, out: &mut [usize; 27]) -> usize {
+    fn for_each_candidate_rank(&self, p: Vec3, mut f: impl FnMut(u32)) {
         let c = self.cell_of(p);
-        let z_range = if self.dimension == Dimension::Two {
-            0..=0
-        } else {
-            -1..=1
-        };
-        let mut count = 0;
-        for dz in z_range {
-            for dy in -1..=1 {
-                for dx in -1..=1 {
-                    if let Some(s) = self.slot(c + IVec3::new(dx, dy, dz)) {
-                        if matches!(self.table, CellTable::Hashed { .. })
-                            && out[..count].contains(&s)
-                        {
-                            continue;
+        let reach = self.reach;
+        match self.table {
+            CellTable::Dense { dims } => {
+                // The cells x−reach..x+reach of a row are adjacent slots, so
+                // each row is one range of ranks.
+                let x_lo = (c.x - reach).max(0);
+                let x_hi = (c.x + reach).min(dims.x - 1);
+                if x_lo > x_hi {
+                    return;
+                }
+                let (z_lo, z_hi) = if self.dimension == Dimension::Two {
+                    (0, 0)
+                } else {
+                    ((c.z - reach).max(0), (c.z + reach).min(dims.z - 1))
+                };
+                for z in z_lo..=z_hi {
+                    for y in (c.y - reach).max(0)..=(c.y + reach).min(dims.y - 1) {
+                        let row = (z * dims.y + y) * dims.x;
+                        let lo = self.cell_start[(row + x_lo) as usize];
+                        let hi = self.cell_start[(row + x_hi) as usize + 1];
+                        for r in lo..hi {
+                            f(r);
                         }
-                        out[count] = s;
-                        count += 1;
+                    }
+                }
+            }
+            CellTable::Hashed { .. } => {
+                let mut slots = [0usize; 27];
+                let mut count = 0;
+                let z_range = if self.dimension == Dimension::Two {
+                    0..=0
+                } else {
+                    -1..=1
+                };
+                for dz in z_range {
+                    for dy in -1..=1 {
+                        for dx in -1..=1 {
+                            let s = self
+                                .slot(c + IVec3::new(dx, dy, dz))
+                                .expect("hashed slots exist");
+                            // Distinct cells can share a slot: visit each once.
+                            if !slots[..count].contains(&s) {
+                                slots[count] = s;
+                                count += 1;
+                            }
+                        }
+                    }
+                }
+                for &s in &slots[..count] {
+                    for r in self.cell_start[s]..self.cell_start[s + 1] {
+                        f(r);
                     }
                 }
             }
         }
-        count
     }
 
-    /// Calls `f` with every particle index in the cells around `p`; with a
-    /// cell size ≥ the search radius this includes all neighbours of `p`.
+    /// Calls `f` with every particle index in the cells around `p`; this
+    /// includes every particle within the grid's radius of `p`.
     #[inline]
     pub fn for_each_candidate(&self, p: Vec3, mut f: impl FnMut(u32)) {
-        let mut slots = [0usize; 27];
-        let count = self.neighbour_slots(p, &mut slots);
-        for &s in &slots[..count] {
-            for &j in &self.order[self.cell_start[s] as usize..self.cell_start[s + 1] as usize] {
-                f(j);
-            }
-        }
-    }
-
-    /// Like [`for_each_candidate`](Self::for_each_candidate) but yields
-    /// ranks, i.e. positions in [`order`](Self::order).
-    #[inline]
-    fn for_each_candidate_rank(&self, p: Vec3, mut f: impl FnMut(u32)) {
-        let mut slots = [0usize; 27];
-        let count = self.neighbour_slots(p, &mut slots);
-        for &s in &slots[..count] {
-            for r in self.cell_start[s]..self.cell_start[s + 1] {
-                f(r);
-            }
-        }
+        self.for_each_candidate_rank(p, |r| f(self.order[r as usize]));
     }
 }
 
@@ -227,6 +254,8 @@ pub struct NeighbourLists {
     offsets: Vec<u32>,
     /// Neighbour ranks (not including the particle itself).
     ranks: Vec<u32>,
+    /// Distance of each neighbour pair, parallel to `ranks`.
+    distances: Vec<f32>,
 }
 
 const CHUNK: usize = 2048;
@@ -239,7 +268,7 @@ impl NeighbourLists {
         dimension: Dimension,
         execution: Execution,
     ) -> Self {
-        let grid = UniformGrid::build(positions, radius, dimension);
+        let grid = UniformGrid::for_radius(positions, radius, dimension);
         let order = grid.order().to_vec();
         let n = positions.len();
         let mut rank = vec![0u32; n];
@@ -249,34 +278,40 @@ impl NeighbourLists {
         let sorted: Vec<Vec3> = order.iter().map(|&i| positions[i as usize]).collect();
         let r2 = radius * radius;
         let chunks = n.div_ceil(CHUNK);
-        let work = |c: usize| -> (Vec<u32>, Vec<u32>) {
+        let work = |c: usize| -> (Vec<u32>, Vec<u32>, Vec<f32>) {
             let lo = c * CHUNK;
             let hi = (lo + CHUNK).min(n);
             let mut counts = Vec::with_capacity(hi - lo);
             let mut list = Vec::with_capacity((hi - lo) * 32);
+            let mut dist = Vec::with_capacity((hi - lo) * 32);
             for r in lo..hi {
                 let p = sorted[r];
                 let before = list.len();
                 grid.for_each_candidate_rank(p, |s| {
-                    if s as usize != r && (sorted[s as usize] - p).length_squared() < r2 {
+                    let d2 = (sorted[s as usize] - p).length_squared();
+                    if d2 < r2 && s as usize != r {
                         list.push(s);
+                        dist.push(d2);
                     }
                 });
                 counts.push((list.len() - before) as u32);
             }
-            (counts, list)
+            dist.iter_mut().for_each(|d| *d = d.sqrt());
+            (counts, list, dist)
         };
         let parts = map_indices(chunks, execution, work);
-        let total: usize = parts.iter().map(|(_, l)| l.len()).sum();
+        let total: usize = parts.iter().map(|(_, l, _)| l.len()).sum();
         let mut offsets = Vec::with_capacity(n + 1);
         offsets.push(0u32);
         let mut ranks = Vec::with_capacity(total);
-        for (counts, list) in parts {
+        let mut distances = Vec::with_capacity(total);
+        for (counts, list, dist) in parts {
             for c in counts {
                 let last = *offsets.last().expect("offsets start with 0");
                 offsets.push(last + c);
             }
             ranks.extend_from_slice(&list);
+            distances.extend_from_slice(&dist);
         }
         Self {
             radius,
@@ -284,6 +319,7 @@ impl NeighbourLists {
             rank,
             offsets,
             ranks,
+            distances,
         }
     }
 
@@ -317,8 +353,10 @@ impl NeighbourLists {
     pub(crate) fn order(&self) -> &[u32] {
         &self.order
     }
-    pub(crate) fn neighbour_ranks(&self, r: usize) -> &[u32] {
-        &self.ranks[self.offsets[r] as usize..self.offsets[r + 1] as usize]
+    /// Neighbour ranks of rank `r` with their distances.
+    pub(crate) fn neighbour_ranks_and_distances(&self, r: usize) -> (&[u32], &[f32]) {
+        let range = self.offsets[r] as usize..self.offsets[r + 1] as usize;
+        (&self.ranks[range.clone()], &self.distances[range])
     }
 }
 
@@ -329,7 +367,7 @@ pub fn nearest_neighbour_distances(
     max_radius: f32,
     dimension: Dimension,
 ) -> Vec<Option<f32>> {
-    let grid = UniformGrid::build(positions, max_radius, dimension);
+    let grid = UniformGrid::for_radius(positions, max_radius, dimension);
     positions
         .par_iter()
         .enumerate()

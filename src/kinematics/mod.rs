@@ -134,18 +134,18 @@ impl Kinematics {
             let mut v_diff = 0.0f32;
             let mut weight_sum = 1.0f32; // self, W̃(0) = 1
             let mut v_sum = vi;
-            for &s in neighbours.neighbour_ranks(r) {
+            let (ranks, distances) = neighbours.neighbour_ranks_and_distances(r);
+            for (&s, &dist) in ranks.iter().zip(distances) {
                 let s = s as usize;
                 let x_ij = xi - x[s];
-                let dist = x_ij.length();
                 rho += mass * kernel.value(dist);
                 let wt = linear_weight(dist, h);
                 weight_sum += wt;
                 v_sum += wt * v[s];
-                let v_ij = vi - v[s];
-                let speed = v_ij.length();
-                if speed > 1e-12 && dist > 1e-12 {
-                    v_diff += speed * (1.0 - (v_ij / speed).dot(x_ij / dist)) * wt;
+                // |v_ij| (1 − v̂_ij·x̂_ij) = |v_ij| − v_ij·x_ij / |x_ij|
+                if dist > 1e-12 {
+                    let v_ij = vi - v[s];
+                    v_diff += (v_ij.length() - v_ij.dot(x_ij) / dist) * wt;
                 }
             }
             (rho, v_diff, v_sum / weight_sum)
@@ -156,10 +156,10 @@ impl Kinematics {
         let normal_r: Vec<Vec3> = map_indices(n, execution, |r| {
             let xi = x[r];
             let mut acc = Vec3::ZERO;
-            for &s in neighbours.neighbour_ranks(r) {
+            let (ranks, distances) = neighbours.neighbour_ranks_and_distances(r);
+            for (&s, &dist) in ranks.iter().zip(distances) {
                 let s = s as usize;
-                let x_ij = xi - x[s];
-                acc += (mass / density_r[s]) * kernel.gradient(x_ij, x_ij.length());
+                acc += (mass / density_r[s]) * kernel.gradient(xi - x[s], dist);
             }
             -h * acc
         });
@@ -181,16 +181,13 @@ impl Kinematics {
             }
             let xi = x[r];
             let mut kappa = 0.0;
-            for &s in neighbours.neighbour_ranks(r) {
+            let (ranks, distances) = neighbours.neighbour_ranks_and_distances(r);
+            for (&s, &dist) in ranks.iter().zip(distances) {
                 let s = s as usize;
                 // Only surface neighbours have a meaningful normal direction:
                 // inside the liquid n ≈ 0 and its direction is noise.
-                if !surface_r[s] {
-                    continue;
-                }
-                let x_ji = x[s] - xi;
-                if x_ji.dot(n_i) < 0.0 {
-                    kappa += (1.0 - n_i.dot(unit_r[s])) * linear_weight(x_ji.length(), h);
+                if surface_r[s] && (x[s] - xi).dot(n_i) < 0.0 {
+                    kappa += (1.0 - n_i.dot(unit_r[s])) * linear_weight(dist, h);
                 }
             }
             kappa

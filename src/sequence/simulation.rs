@@ -403,10 +403,17 @@ fn settle_info(
             if dimension == Dimension::Two {
                 positions.iter_mut().for_each(|p| p.z = 0.0);
             }
-            if let Some(p) = positions.iter().find(|p| !p.is_finite()) {
-                return Err(ReadErrorKind::Malformed(format!(
-                    "a position is not finite ({p}); cannot estimate the particle radius"
-                )));
+            if let Some((particle, p)) = positions.iter().enumerate().find(|(_, p)| !p.is_finite())
+            {
+                let value = [p.x, p.y, p.z]
+                    .into_iter()
+                    .find(|v| !v.is_finite())
+                    .unwrap_or(f32::NAN);
+                return Err(ReadErrorKind::NonFinite {
+                    field: "position".into(),
+                    particle,
+                    value,
+                });
             }
             match estimate_radius(&positions, dimension) {
                 Some(r) => (r, Provenance::Estimated),
