@@ -5,7 +5,12 @@
 //! desktop editor is a thin layer behind the `gui` feature.
 
 pub mod cli;
+pub mod fields;
 pub mod formats;
 pub mod kinematics;
+pub mod params;
+pub mod pipeline;
+pub mod render;
 pub mod sequence;
+pub mod state;
 pub mod synthetic;

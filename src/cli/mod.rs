@@ -2,6 +2,9 @@
 
 mod info;
 mod progress;
+mod render;
+mod stats;
+mod stylize;
 
 use std::path::PathBuf;
 
@@ -24,6 +27,10 @@ pub struct Cli {
 pub enum Command {
     /// Describe simulations: format, frames, particles, attributes, dimension, radius, bounds.
     Info(info::InfoArgs),
+    /// Render stylized frames of a 2D simulation to PNG images.
+    Render(render::RenderArgs),
+    /// Per frame: particles per state, total air, water area (2D) or volume (3D).
+    Stats(stats::StatsArgs),
 }
 
 /// How to read a simulation: overrides of what is read or estimated.
@@ -59,6 +66,8 @@ impl InputOptions {
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Some(Command::Info(args)) => info::run(args),
+        Some(Command::Render(args)) => render::run(args),
+        Some(Command::Stats(args)) => stats::run(args),
         None => {
             use clap::CommandFactory;
             Cli::command().print_help()?;

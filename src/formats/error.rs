@@ -156,11 +156,6 @@ impl fmt::Display for ReadError {
     }
 }
 
-impl std::error::Error for ReadError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match &self.kind {
-            ReadErrorKind::Io(e) => Some(e),
-            _ => None,
-        }
-    }
-}
+/// The message already includes the cause (e.g. the I/O error), so no
+/// `source` is given: error chains would print it twice.
+impl std::error::Error for ReadError {}

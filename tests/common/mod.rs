@@ -55,3 +55,36 @@ impl Rng {
         lo + (hi - lo) * self.unit()
     }
 }
+
+use glam::Vec3;
+use kanagawa::formats::{Attribute, Format, RawFrame};
+
+/// A raw frame of particles with ids and velocities.
+pub fn raw_frame(positions: &[Vec3], velocities: &[Vec3], ids: &[i64]) -> RawFrame {
+    RawFrame {
+        format: Format::Bgeo,
+        positions: positions.to_vec(),
+        attributes: vec![
+            Attribute::int("id", 1, ids.to_vec()),
+            Attribute::float(
+                "velocity",
+                3,
+                velocities.iter().flat_map(|v| v.to_array()).collect(),
+            ),
+        ],
+    }
+}
+
+/// Particles on a square (2D) or cubic (3D) lattice of spacing 2r, with
+/// the lower corner at `origin`.
+pub fn lattice(origin: Vec3, nx: usize, ny: usize, nz: usize, r: f32) -> Vec<Vec3> {
+    let mut out = Vec::new();
+    for k in 0..nz {
+        for j in 0..ny {
+            for i in 0..nx {
+                out.push(origin + Vec3::new(i as f32, j as f32, k as f32) * 2.0 * r);
+            }
+        }
+    }
+    out
+}

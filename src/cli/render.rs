@@ -1,0 +1,138 @@
+//! `kanagawa render`: one stylized PNG per frame.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+use clap::Args;
+use glam::Vec2;
+
+use super::progress;
+use super::stylize::StylizeArgs;
+use crate::pipeline::frame_field;
+use crate::render::{View2D, render_2d};
+use crate::sequence::{Dimension, bounding_box};
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    pub stylize: StylizeArgs,
+    /// Image size in pixels.
+    #[arg(long, value_name = "WxH", default_value = "1280x720")]
+    pub size: String,
+    /// The world rectangle to show, `x0,y0,x1,y1` (default: the particles' bounding box with a margin).
+    #[arg(long, value_name = "x0,y0,x1,y1", allow_hyphen_values = true)]
+    pub view: Option<String>,
+    /// Folder for the images (`frame_<number>.png`); created if missing.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Replace images that already exist in the folder.
+    #[arg(long)]
+    pub overwrite: bool,
+}
+
+pub fn parse_size(text: &str) -> anyhow::Result<(u32, u32)> {
+    let (w, h) = text
+        .split_once(['x', 'X'])
+        .with_context(|| format!("--size {text}: expected WxH, e.g. 1280x720"))?;
+    let w: u32 = w
+        .trim()
+        .parse()
+        .with_context(|| format!("--size {text}: bad width"))?;
+    let h: u32 = h
+        .trim()
+        .parse()
+        .with_context(|| format!("--size {text}: bad height"))?;
+    if !(1..=16384).contains(&w) || !(1..=16384).contains(&h) {
+        bail!("--size {text}: width and height must be 1 to 16384");
+    }
+    Ok((w, h))
+}
+
+pub fn parse_view(text: &str) -> anyhow::Result<View2D> {
+    let v: Vec<f32> = text
+        .split(',')
+        .map(|s| {
+            s.trim()
+                .parse::<f32>()
+                .with_context(|| format!("--view {text}: `{s}` is not a number"))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    if v.len() != 4 || v.iter().any(|x| !x.is_finite()) || v[2] <= v[0] || v[3] <= v[1] {
+        bail!("--view {text}: expected x0,y0,x1,y1 with x1 > x0 and y1 > y0");
+    }
+    Ok(View2D {
+        min: Vec2::new(v[0], v[1]),
+        max: Vec2::new(v[2], v[3]),
+    })
+}
+
+pub fn run(args: RenderArgs) -> anyhow::Result<()> {
+    let (width, height) = parse_size(&args.size)?;
+    let job = args.stylize.open()?;
+    if job.sim.dimension() == Dimension::Three {
+        bail!(
+            "{}: 3D rendering is done by the 3D renderer; `kanagawa render` draws 2D simulations (use --dimension 2d to flatten this one)",
+            args.stylize.input
+        );
+    }
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let numbers = job.sim.info().frame_numbers.clone();
+    let name = |i: usize| args.out.join(format!("frame_{:04}.png", numbers[i]));
+    if !args.overwrite {
+        let existing: Vec<PathBuf> = job
+            .indices
+            .clone()
+            .map(name)
+            .filter(|p| p.exists())
+            .collect();
+        if let Some(first) = existing.first() {
+            bail!(
+                "{} already exists ({} of the images would be replaced); pass --overwrite to replace them",
+                first.display(),
+                existing.len()
+            );
+        }
+    }
+    let params = job.params();
+    let timeline = job.visual_state()?;
+    let view = match &args.view {
+        Some(text) => parse_view(text)?,
+        None => {
+            let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
+            for i in job.indices.clone() {
+                let (a, b) = bounding_box(&job.sim.frame(i)?.positions);
+                lo = lo.min(a.truncate());
+                hi = hi.max(b.truncate());
+            }
+            let r = job.sim.radius();
+            View2D::fit(
+                lo - Vec2::splat(2.0 * r),
+                hi + Vec2::splat(2.0 * r),
+                0.03,
+                width,
+                height,
+            )
+        }
+    };
+    let bar = progress::bar(job.indices.clone().count(), "rendering");
+    for i in job.indices.clone() {
+        let visual = timeline
+            .get(i)
+            .expect("state computed up to the last frame");
+        let field = frame_field(&job.sim, i, &visual, &params, None)?;
+        let image = render_2d(&field, &params, width, height, view);
+        let path = name(i);
+        image
+            .save_png(&path)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    eprintln!(
+        "wrote {} image(s) to {}",
+        job.indices.clone().count(),
+        args.out.display()
+    );
+    Ok(())
+}

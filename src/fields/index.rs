@@ -1,0 +1,200 @@
+//! A uniform bin grid over a frame's primitives: every primitive is listed
+//! in each cell its bounding box touches (droplet tails included), so a
+//! query visits only the primitives that can reach it.
+
+use glam::{IVec3, Vec3};
+
+use super::shapes::FrameShapes;
+use crate::sequence::Dimension;
+
+/// Kind of a listed primitive (top 3 bits of an entry).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum Kind {
+    Droplet = 0,
+    Concave = 1,
+    Bubble = 2,
+    Foam = 3,
+    Streak = 4,
+}
+
+const KIND_SHIFT: u32 = 29;
+const INDEX_MASK: u32 = (1 << KIND_SHIFT) - 1;
+
+#[inline]
+pub fn unpack(entry: u32) -> (Kind, usize) {
+    let kind = match entry >> KIND_SHIFT {
+        0 => Kind::Droplet,
+        1 => Kind::Concave,
+        2 => Kind::Bubble,
+        3 => Kind::Foam,
+        _ => Kind::Streak,
+    };
+    (kind, (entry & INDEX_MASK) as usize)
+}
+
+pub struct ShapeIndex {
+    origin: Vec3,
+    inv_cell: f32,
+    dims: IVec3,
+    /// `starts[c]..starts[c+1]` indexes `entries` for cell c.
+    starts: Vec<u32>,
+    entries: Vec<u32>,
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+/// Most cells an index may have (the cell size grows to stay under it).
+const MAX_CELLS: usize = 1 << 22;
+
+impl ShapeIndex {
+    /// Indexes `shapes` with cells of about `cell_size`.
+    pub fn build(shapes: &FrameShapes, cell_size: f32, dimension: Dimension) -> Self {
+        let mut boxes: Vec<(u32, Vec3, Vec3)> =
+            Vec::with_capacity(shapes.droplets.len() + shapes.concave.len());
+        let pack = |kind: Kind, i: usize| ((kind as u32) << KIND_SHIFT) | i as u32;
+        for (i, d) in shapes.droplets.iter().enumerate() {
+            boxes.push((pack(Kind::Droplet, i), d.min, d.max));
+        }
+        let ball = |c: Vec3, r: f32| (c - Vec3::splat(r), c + Vec3::splat(r));
+        for (i, (_, s)) in shapes.concave.iter().enumerate() {
+            let (a, b) = ball(s.center, s.reach());
+            boxes.push((pack(Kind::Concave, i), a, b));
+        }
+        for (i, (_, s)) in shapes.bubbles.iter().enumerate() {
+            let (a, b) = ball(s.center(), s.reach());
+            boxes.push((pack(Kind::Bubble, i), a, b));
+        }
+        for (i, (_, s)) in shapes.foam.iter().enumerate() {
+            let (a, b) = ball(s.center, s.reach());
+            boxes.push((pack(Kind::Foam, i), a, b));
+        }
+        for (i, (_, s)) in shapes.streak.iter().enumerate() {
+            let (a, b) = ball(s.center, s.reach());
+            boxes.push((pack(Kind::Streak, i), a, b));
+        }
+        let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        for (_, a, b) in &boxes {
+            lo = lo.min(*a);
+            hi = hi.max(*b);
+        }
+        if boxes.is_empty() {
+            lo = Vec3::ZERO;
+            hi = Vec3::ZERO;
+        }
+        if dimension == Dimension::Two {
+            lo.z = 0.0;
+            hi.z = 0.0;
+        }
+        let mut cell = cell_size.max(1e-9);
+        let dims = loop {
+            let d = ((hi - lo) / cell).floor().as_ivec3() + IVec3::ONE;
+            if (d.x as usize)
+                .saturating_mul(d.y as usize)
+                .saturating_mul(d.z as usize)
+                <= MAX_CELLS
+            {
+                break d;
+            }
+            cell *= 1.5;
+        };
+        let inv_cell = 1.0 / cell;
+        let cell_range = |a: Vec3, b: Vec3| -> (IVec3, IVec3) {
+            let mut c0 = ((a - lo) * inv_cell).floor().as_ivec3().max(IVec3::ZERO);
+            let mut c1 = ((b - lo) * inv_cell)
+                .floor()
+                .as_ivec3()
+                .min(dims - IVec3::ONE);
+            if dimension == Dimension::Two {
+                c0.z = 0;
+                c1.z = 0;
+            }
+            (c0, c1)
+        };
+        let cell_count = (dims.x * dims.y * dims.z) as usize;
+        let mut counts = vec![0u32; cell_count + 1];
+        let flat = |c: IVec3| ((c.z * dims.y + c.y) * dims.x + c.x) as usize;
+        for (_, a, b) in &boxes {
+            let (c0, c1) = cell_range(*a, *b);
+            for z in c0.z..=c1.z {
+                for y in c0.y..=c1.y {
+                    for x in c0.x..=c1.x {
+                        counts[flat(IVec3::new(x, y, z)) + 1] += 1;
+                    }
+                }
+            }
+        }
+        for c in 0..cell_count {
+            counts[c + 1] += counts[c];
+        }
+        let starts = counts.clone();
+        let mut fill = counts;
+        let mut entries = vec![0u32; starts[cell_count] as usize];
+        // Boxes are in kind order and, within a kind, in id order: so is every cell.
+        for (entry, a, b) in &boxes {
+            let (c0, c1) = cell_range(*a, *b);
+            for z in c0.z..=c1.z {
+                for y in c0.y..=c1.y {
+                    for x in c0.x..=c1.x {
+                        let c = flat(IVec3::new(x, y, z));
+                        entries[fill[c] as usize] = *entry;
+                        fill[c] += 1;
+                    }
+                }
+            }
+        }
+        Self {
+            origin: lo,
+            inv_cell,
+            dims,
+            starts,
+            entries,
+            min: lo,
+            max: hi,
+        }
+    }
+
+    /// The primitives that may reach `q`.
+    #[inline]
+    pub fn at(&self, q: Vec3) -> &[u32] {
+        let c = ((q - self.origin) * self.inv_cell).floor();
+        let (x, y, z) = (
+            c.x as i32,
+            c.y as i32,
+            if self.dims.z == 1 { 0 } else { c.z as i32 },
+        );
+        if x < 0 || y < 0 || z < 0 || x >= self.dims.x || y >= self.dims.y || z >= self.dims.z {
+            return &[];
+        }
+        let cell = ((z * self.dims.y + y) * self.dims.x + x) as usize;
+        &self.entries[self.starts[cell] as usize..self.starts[cell + 1] as usize]
+    }
+
+    /// Cell size actually used.
+    pub fn cell_size(&self) -> f32 {
+        1.0 / self.inv_cell
+    }
+
+    /// Lower corners of every cell that lists a primitive of one of `kinds`.
+    pub fn occupied_cells(&self, kinds: &[Kind]) -> Vec<Vec3> {
+        let mut out = Vec::new();
+        let size = self.cell_size();
+        for z in 0..self.dims.z {
+            for y in 0..self.dims.y {
+                for x in 0..self.dims.x {
+                    let cell = ((z * self.dims.y + y) * self.dims.x + x) as usize;
+                    let list =
+                        &self.entries[self.starts[cell] as usize..self.starts[cell + 1] as usize];
+                    if list.iter().any(|&e| kinds.contains(&unpack(e).0)) {
+                        out.push(self.origin + Vec3::new(x as f32, y as f32, z as f32) * size);
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    pub fn is_planar(&self) -> bool {
+        self.dims.z == 1
+    }
+}

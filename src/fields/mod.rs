@@ -1,0 +1,146 @@
+//! Implicit fields of the visual particles (paper §4–5.1, DESIGN.md §5–6)
+//! and their combination into the layers water, bubbles, foam and streak.
+
+pub mod blend;
+pub mod blob;
+pub mod droplet;
+pub mod index;
+pub mod profile;
+pub mod ring;
+pub mod shapes;
+pub mod streak;
+
+use glam::Vec3;
+use rayon::prelude::*;
+
+pub use blend::Sample;
+pub use index::{Kind, ShapeIndex};
+pub use profile::ISO;
+pub use shapes::{FrameShapes, ShapeInput, ViewRay, build_shapes};
+
+use crate::params::BubbleBlend;
+use crate::sequence::Dimension;
+
+/// The layers at one point: water = Σ droplets + max* concave (sum of the
+/// two), bubbles = O() or max of bubbles, foam = max, streak = Σ.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Layers {
+    pub water: Sample,
+    pub bubbles: Sample,
+    pub foam: Sample,
+    pub streak: f32,
+}
+
+/// A frame's primitives with their index: everything needed to evaluate
+/// the layers anywhere.
+pub struct FrameField {
+    pub shapes: FrameShapes,
+    pub index: ShapeIndex,
+    pub dimension: Dimension,
+}
+
+impl FrameField {
+    /// Indexes the shapes with cells of about twice the particle radius.
+    pub fn new(shapes: FrameShapes, radius: f32, dimension: Dimension) -> Self {
+        let index = ShapeIndex::build(&shapes, 2.0 * radius, dimension);
+        Self {
+            shapes,
+            index,
+            dimension,
+        }
+    }
+
+    /// The layers at `q`, folding each state's contributions in id order.
+    #[inline]
+    pub fn evaluate(&self, q: Vec3) -> Layers {
+        let shapes = &self.shapes;
+        let mut droplets = Sample::ZERO;
+        let mut concave = Sample::ZERO;
+        let mut bubbles: Option<Sample> = None;
+        let mut foam = Sample::ZERO;
+        let mut streak = 0.0;
+        for &entry in self.index.at(q) {
+            let (kind, i) = index::unpack(entry);
+            match kind {
+                Kind::Droplet => {
+                    let d = &shapes.droplets[i];
+                    if q.cmplt(d.min).any() || q.cmpgt(d.max).any() {
+                        continue;
+                    }
+                    let (v, g) =
+                        droplet::evaluate(shapes.droplet_samples(d), q, shapes.droplet_phi_max);
+                    if v != 0.0 {
+                        droplets = blend::sum(droplets, Sample::new(v, g));
+                    }
+                }
+                Kind::Concave => {
+                    let (v, g) = shapes.concave[i].1.evaluate(q);
+                    if v != 0.0 {
+                        concave = blend::max_star(concave, Sample::new(v, g));
+                    }
+                }
+                Kind::Bubble => {
+                    let (v, g) = shapes.bubbles[i].1.evaluate(q);
+                    if v != 0.0 {
+                        let s = Sample::new(v, g);
+                        bubbles = Some(match bubbles {
+                            None => s,
+                            Some(acc) => match shapes.bubble_blend {
+                                BubbleBlend::Opposing => blend::opposing(acc, s),
+                                BubbleBlend::Max => blend::max(acc, s),
+                            },
+                        });
+                    }
+                }
+                Kind::Foam => {
+                    let (v, g) = shapes.foam[i].1.evaluate(q);
+                    if v != 0.0 {
+                        foam = blend::max(foam, Sample::new(v, g));
+                    }
+                }
+                Kind::Streak => streak += shapes.streak[i].1.evaluate(q),
+            }
+        }
+        Layers {
+            water: blend::sum(droplets, concave),
+            bubbles: bubbles.unwrap_or(Sample::ZERO),
+            foam,
+            streak,
+        }
+    }
+
+    /// Area (2D) or volume (3D) of {water ≥ 0.5}, by the midpoint rule on a
+    /// grid of the given spacing over the cells that hold water primitives.
+    pub fn water_measure(&self, spacing: f32) -> f64 {
+        let cells = self.index.occupied_cells(&[Kind::Droplet, Kind::Concave]);
+        let size = self.index.cell_size();
+        let n = (size / spacing).ceil().max(1.0) as usize;
+        let step = size / n as f32;
+        let planar = self.dimension == Dimension::Two;
+        let nz = if planar { 1 } else { n };
+        let per_point = if planar {
+            (step as f64).powi(2)
+        } else {
+            (step as f64).powi(3)
+        };
+        cells
+            .par_iter()
+            .map(|&corner| {
+                let mut inside = 0usize;
+                for k in 0..nz {
+                    for j in 0..n {
+                        for i in 0..n {
+                            let z = if planar { 0.0 } else { (k as f32 + 0.5) * step };
+                            let q = corner
+                                + Vec3::new((i as f32 + 0.5) * step, (j as f32 + 0.5) * step, z);
+                            if self.evaluate(q).water.value >= ISO {
+                                inside += 1;
+                            }
+                        }
+                    }
+                }
+                inside as f64 * per_point
+            })
+            .sum()
+    }
+}

@@ -1,0 +1,366 @@
+//! The field primitive of every particle of a frame, from its state (DESIGN.md
+//! §5): droplets with tails, concave and bubble rings, foam blobs and streak
+//! sources, each kind in particle-id order.
+
+use std::sync::{Arc, Mutex, OnceLock};
+
+use glam::Vec3;
+
+use super::blob::Blob;
+use super::droplet::{DiscSample, HeadRadiusTable, contour_scale, sample_skeleton, skeleton};
+use super::ring::{Asymmetry, Ring, RingProfile, air_radii};
+use super::streak::StreakSource;
+use crate::params::{BubbleBlend, Params};
+use crate::sequence::{Dimension, ParticleFrame};
+use crate::state::{ParticleState, VisualFrame};
+
+/// Where the camera looks from, for the view-dependent crests of 3D scenes (Eq. 8).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ViewRay {
+    /// An orthographic view along this direction.
+    Direction(Vec3),
+    /// A perspective view from this eye position.
+    Eye(Vec3),
+}
+
+impl ViewRay {
+    fn towards(&self, p: Vec3) -> Vec3 {
+        match *self {
+            ViewRay::Direction(d) => d.normalize_or_zero(),
+            ViewRay::Eye(eye) => (p - eye).normalize_or_zero(),
+        }
+    }
+}
+
+/// A droplet: a range of disc samples and its bounding box.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Droplet {
+    pub id: i64,
+    pub first_sample: u32,
+    pub sample_count: u32,
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+/// A 3D bubble is solid (a blob); a 2D bubble is a ring.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BubbleShape {
+    Ring(Ring),
+    Solid(Blob),
+}
+
+impl BubbleShape {
+    pub fn center(&self) -> Vec3 {
+        match self {
+            BubbleShape::Ring(r) => r.center,
+            BubbleShape::Solid(b) => b.center,
+        }
+    }
+    pub fn reach(&self) -> f32 {
+        match self {
+            BubbleShape::Ring(r) => r.reach(),
+            BubbleShape::Solid(b) => b.reach(),
+        }
+    }
+    #[inline]
+    pub fn evaluate(&self, q: Vec3) -> (f32, Vec3) {
+        match self {
+            BubbleShape::Ring(r) => r.evaluate(q),
+            BubbleShape::Solid(b) => b.evaluate(q),
+        }
+    }
+}
+
+/// Every primitive of one frame.
+#[derive(Debug, Clone, Default)]
+pub struct FrameShapes {
+    pub droplets: Vec<Droplet>,
+    pub samples: Vec<DiscSample>,
+    pub droplet_phi_max: f32,
+    pub concave: Vec<(i64, Ring)>,
+    pub bubbles: Vec<(i64, BubbleShape)>,
+    pub bubble_blend: BubbleBlend,
+    pub foam: Vec<(i64, Blob)>,
+    pub streak: Vec<(i64, StreakSource)>,
+}
+
+impl FrameShapes {
+    pub fn droplet_samples(&self, d: &Droplet) -> &[DiscSample] {
+        &self.samples[d.first_sample as usize..(d.first_sample + d.sample_count) as usize]
+    }
+    pub fn is_empty(&self) -> bool {
+        self.droplets.is_empty()
+            && self.concave.is_empty()
+            && self.bubbles.is_empty()
+            && self.foam.is_empty()
+            && self.streak.is_empty()
+    }
+}
+
+/// What building a frame's shapes needs.
+pub struct ShapeInput<'a> {
+    pub frame: &'a ParticleFrame,
+    pub visual: &'a VisualFrame,
+    /// Earlier frames, newest first (frame k−1, k−2, ...), at least
+    /// `history_frames` of them where the sequence has them.
+    pub history: &'a [Arc<ParticleFrame>],
+    pub params: &'a Params,
+    pub radius: f32,
+    pub dimension: Dimension,
+    /// 3D only: the camera, for Eq. 8. `None` means looking along −z.
+    pub view: Option<ViewRay>,
+}
+
+/// The head-radius calibration for (m, dimension), computed once and kept.
+pub fn head_radius_table(m: f32, dimension: Dimension) -> Arc<HeadRadiusTable> {
+    static CACHE: OnceLock<Mutex<Vec<Arc<HeadRadiusTable>>>> = OnceLock::new();
+    let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
+    if let Some(t) = cache
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .iter()
+        .find(|t| t.m == m && t.dimension == dimension)
+    {
+        return t.clone();
+    }
+    let table = Arc::new(HeadRadiusTable::new(m, dimension));
+    let mut cache = cache.lock().unwrap_or_else(|e| e.into_inner());
+    if cache.len() >= 16 {
+        cache.remove(0);
+    }
+    cache.push(table.clone());
+    table
+}
+
+/// The unit vector perpendicular to unit `v` (in the plane of `v` and
+/// `up`) on the side of `up`. When `v` is zero that is `up`; when `v` is
+/// parallel to `up` there is no upper side, and the perpendicular turning
+/// `v` anticlockwise in the xy plane is taken.
+fn perpendicular_towards(v: Vec3, up: Vec3) -> Vec3 {
+    let p = up - v * v.dot(up);
+    if p.length_squared() > 1e-10 {
+        return p.normalize();
+    }
+    if v == Vec3::ZERO {
+        return up;
+    }
+    let turned = Vec3::new(-v.y, v.x, 0.0);
+    if turned.length_squared() > 1e-10 {
+        turned.normalize()
+    } else {
+        v.any_orthonormal_vector()
+    }
+}
+
+/// Builds the primitives of a frame.
+pub fn build_shapes(input: ShapeInput) -> FrameShapes {
+    let ShapeInput {
+        frame,
+        visual,
+        history,
+        params: p,
+        radius: r,
+        dimension,
+        view,
+    } = input;
+    let up = {
+        let g = Vec3::from_array(p.gravity);
+        if g.length_squared() > 0.0 {
+            -g.normalize()
+        } else {
+            Vec3::Y
+        }
+    };
+    let mut order: Vec<usize> = (0..frame.len()).collect();
+    order.sort_unstable_by_key(|&i| frame.ids[i]);
+
+    let mut shapes = FrameShapes {
+        droplet_phi_max: p.droplet_phi_max,
+        bubble_blend: p.bubble_blend,
+        ..Default::default()
+    };
+    let droplet_k = contour_scale(p.droplet_phi_max);
+    let r_d = r * p.droplet_size;
+    let table = head_radius_table(p.tail_mid_tangent, dimension);
+    let history_len = (p.history_frames as usize).min(history.len());
+    let mut trail = Vec::with_capacity(history_len + 1);
+
+    for &i in &order {
+        let id = frame.ids[i];
+        let x = frame.positions[i];
+        let v = frame.velocities[i];
+        let air = visual.air[i];
+        match visual.state[i] {
+            ParticleState::Droplet => {
+                trail.clear();
+                trail.push(x);
+                if p.droplet_tails {
+                    // Walk back by id; a jump no motion explains (an emitter
+                    // reusing ids) ends the trail.
+                    let (mut last, mut last_time, mut last_speed) = (x, frame.time, v.length());
+                    for f in &history[..history_len] {
+                        let Some(j) = f.index_of(id) else { break };
+                        let q = f.positions[j];
+                        let speed = f.velocities.get(j).map_or(last_speed, |w| w.length());
+                        let dt = (last_time - f.time).abs();
+                        if (q - last).length() > 3.0 * last_speed.max(speed) * dt + 2.0 * r {
+                            break;
+                        }
+                        trail.push(q);
+                        (last, last_time, last_speed) = (q, f.time, speed);
+                    }
+                }
+                let joints = skeleton(&trail, p.joint_spacing * r_d, p.max_tail_length * r_d);
+                let length: f32 = joints.windows(2).map(|w| (w[1] - w[0]).length()).sum();
+                let head = r_d * table.head_radius(length / r_d);
+                let first = shapes.samples.len() as u32;
+                sample_skeleton(
+                    &joints,
+                    head,
+                    p.tail_mid_tangent,
+                    droplet_k,
+                    0.02 * r_d,
+                    &mut shapes.samples,
+                );
+                let samples = &shapes.samples[first as usize..];
+                let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+                for s in samples {
+                    let reach = 1.0 / s.inv_scaled_radius;
+                    lo = lo.min(s.center - Vec3::splat(reach));
+                    hi = hi.max(s.center + Vec3::splat(reach));
+                }
+                shapes.droplets.push(Droplet {
+                    id,
+                    first_sample: first,
+                    sample_count: samples.len() as u32,
+                    min: lo,
+                    max: hi,
+                });
+            }
+            ParticleState::Concave => {
+                let (r_e, r_o) = air_radii(r * p.concave_size, air, dimension);
+                let asymmetry = p.concave_asymmetry.then(|| {
+                    let along = match (dimension, view) {
+                        (Dimension::Three, Some(view)) => {
+                            // Eq. 8: the velocity projected on the image plane.
+                            let r_dir = view.towards(x);
+                            let v_perp = v.cross(r_dir);
+                            r_dir.cross(v_perp).normalize_or_zero()
+                        }
+                        _ => v.normalize_or_zero(),
+                    };
+                    let plane_up = match (dimension, view) {
+                        // The upward perpendicular within the image plane.
+                        (Dimension::Three, Some(view)) => {
+                            let r_dir = view.towards(x);
+                            perpendicular_towards(r_dir, up)
+                        }
+                        _ => up,
+                    };
+                    Asymmetry {
+                        along,
+                        up: perpendicular_towards(along, plane_up),
+                        offset: p.psi_offset,
+                    }
+                });
+                let ring = Ring {
+                    center: x,
+                    profile: RingProfile {
+                        r_e,
+                        r_o,
+                        phi_min: p.concave_phi_min,
+                    },
+                    phi_max: p.concave_phi_max,
+                    asymmetry,
+                };
+                shapes.concave.push((id, ring));
+                if p.streak_from_concave {
+                    push_streak(&mut shapes, p, r, id, x, v, air);
+                }
+            }
+            ParticleState::Bubble => {
+                let (r_e, r_o) = air_radii(r * p.bubble_size, air, dimension);
+                let (r_e, r_o) = (
+                    r_e * (1.0 - 0.25 * p.bubble_gamma),
+                    r_o * (1.0 + 0.25 * p.bubble_gamma),
+                );
+                let shape = match dimension {
+                    Dimension::Two => BubbleShape::Ring(Ring {
+                        center: x,
+                        profile: RingProfile {
+                            r_e: r_e.max(0.0),
+                            r_o: r_o.max(1e-6),
+                            phi_min: p.concave_phi_min,
+                        },
+                        phi_max: p.bubble_phi_max,
+                        asymmetry: None,
+                    }),
+                    Dimension::Three => {
+                        // Eq. 11: solid, stretched along fast motion.
+                        let speed = v.length();
+                        let excess = (speed - p.bubble_v_star).clamp(0.0, 2.0);
+                        let stretch = if p.bubble_elongation {
+                            1.0 + 0.5 * excess
+                        } else {
+                            1.0
+                        };
+                        BubbleShape::Solid(Blob {
+                            center: x,
+                            radius: r_o.max(1e-6),
+                            k: contour_scale(p.bubble_phi_max),
+                            phi_max: p.bubble_phi_max,
+                            axis: v.normalize_or_zero(),
+                            stretch,
+                        })
+                    }
+                };
+                shapes.bubbles.push((id, shape));
+                if p.streak_from_bubbles {
+                    push_streak(&mut shapes, p, r, id, x, v, air);
+                }
+            }
+            ParticleState::Foam => {
+                let mu = visual.mu[i].clamp(p.foam_mu_min, p.foam_mu_max);
+                let radius = (1.0 / mu).powi(2) * (1.0 + p.foam_alpha * air) * r * p.foam_size;
+                let center = x + up * (p.foam_raise * r);
+                let blob = Blob {
+                    center,
+                    radius,
+                    k: contour_scale(p.foam_phi_max),
+                    phi_max: p.foam_phi_max,
+                    axis: Vec3::ZERO,
+                    stretch: 1.0,
+                };
+                shapes.foam.push((id, blob));
+                if p.streak_from_foam {
+                    push_streak(&mut shapes, p, r, id, center, v, air);
+                }
+            }
+        }
+    }
+    shapes
+}
+
+fn push_streak(
+    shapes: &mut FrameShapes,
+    p: &Params,
+    r: f32,
+    id: i64,
+    center: Vec3,
+    v: Vec3,
+    air: f32,
+) {
+    if air <= 0.0 {
+        return;
+    }
+    shapes.streak.push((
+        id,
+        StreakSource {
+            center,
+            air,
+            inv_radius: 1.0 / (p.streak_radius * r),
+            axis: v.normalize_or_zero(),
+            stretch: 1.0 + p.streak_stretch * v.length(),
+        },
+    ));
+}

@@ -1,0 +1,78 @@
+//! The presets shipped in `presets/`, built into the binary so that
+//! `--preset wave-2d` works from anywhere.
+
+use std::path::Path;
+
+use super::preset::{Preset, PresetError};
+
+/// (name, TOML text) of every shipped preset.
+pub const BUILTIN_PRESETS: &[(&str, &str)] = &[
+    ("wave-2d", include_str!("../../presets/wave-2d.toml")),
+    (
+        "fountain-2d",
+        include_str!("../../presets/fountain-2d.toml"),
+    ),
+    ("bubbles-2d", include_str!("../../presets/bubbles-2d.toml")),
+    ("rain-2d", include_str!("../../presets/rain-2d.toml")),
+    ("splash-2d", include_str!("../../presets/splash-2d.toml")),
+    ("wave-3d", include_str!("../../presets/wave-3d.toml")),
+    (
+        "fountain-3d",
+        include_str!("../../presets/fountain-3d.toml"),
+    ),
+    ("bubbles-3d", include_str!("../../presets/bubbles-3d.toml")),
+];
+
+/// A shipped preset by name.
+pub fn builtin_preset(name: &str) -> Option<Preset> {
+    BUILTIN_PRESETS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(n, text)| {
+            let mut preset = Preset::parse(text)
+                .unwrap_or_else(|e| panic!("shipped preset {n} is invalid: {e}"));
+            if preset.name.is_empty() {
+                preset.name = n.to_string();
+            }
+            preset
+        })
+}
+
+/// A preset by file path, or by the name of a shipped one.
+pub fn resolve_preset(name_or_path: &str) -> Result<Preset, PresetError> {
+    let path = Path::new(name_or_path);
+    if path.is_file() {
+        return Preset::load(path);
+    }
+    builtin_preset(name_or_path).ok_or_else(|| PresetError {
+        path: None,
+        message: format!(
+            "no preset file `{name_or_path}` and no shipped preset of that name (shipped: {})",
+            BUILTIN_PRESETS
+                .iter()
+                .map(|(n, _)| *n)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_shipped_preset_parses_and_names_itself() {
+        for (name, _) in BUILTIN_PRESETS {
+            let p = builtin_preset(name).unwrap();
+            assert_eq!(&p.name, name);
+            assert!(!p.description.is_empty(), "{name} has no description");
+        }
+        assert!(
+            resolve_preset("no-such-preset")
+                .unwrap_err()
+                .message
+                .contains("wave-2d")
+        );
+    }
+}

@@ -1,0 +1,14 @@
+//! The parameter table (one definition per parameter, grouped by the stage
+//! it invalidates), presets, and air emitters.
+
+pub mod builtin;
+pub mod emitter;
+pub mod preset;
+pub mod table;
+pub mod value;
+
+pub use builtin::{BUILTIN_PRESETS, builtin_preset, resolve_preset};
+pub use emitter::AirEmitter;
+pub use preset::{Preset, PresetError};
+pub use table::{BubbleBlend, PARAMS, Params, StreakPlacement, spec};
+pub use value::{Choice, ParamGroup, ParamKind, ParamSpec, ParamValue, Rgba};

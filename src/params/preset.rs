@@ -1,0 +1,394 @@
+//! Presets: TOML files with `[state]`, `[shape]` and `[look]` sections of
+//! the parameter table, and `[[emitters]]` (air emitters). Missing keys take
+//! their defaults; an unknown key, a key in the wrong section, a value of the
+//! wrong kind or out of range is an error naming the key and what is allowed.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use glam::Vec3;
+
+use super::emitter::AirEmitter;
+use super::table::{PARAMS, Params, spec};
+use super::value::{ParamGroup, ParamKind, ParamValue, Rgba};
+use crate::sequence::Dimension;
+
+/// A problem with a preset, naming the file (when there is one) and the key.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}{message}", path.as_ref().map(|p| format!("{}: ", p.display())).unwrap_or_default())]
+pub struct PresetError {
+    pub path: Option<PathBuf>,
+    pub message: String,
+}
+
+impl PresetError {
+    fn new(message: impl Into<String>) -> Self {
+        Self {
+            path: None,
+            message: message.into(),
+        }
+    }
+}
+
+/// A named set of parameter values and air emitters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Preset {
+    pub name: String,
+    pub description: String,
+    /// The dimension the preset was made for; its defaults fill missing keys.
+    pub dimension: Option<Dimension>,
+    /// The values the preset sets; every other parameter takes its default.
+    pub values: BTreeMap<&'static str, ParamValue>,
+    pub emitters: Vec<AirEmitter>,
+}
+
+impl Preset {
+    /// A preset holding every parameter of `params` explicitly.
+    pub fn from_params(
+        name: impl Into<String>,
+        params: &Params,
+        dimension: Option<Dimension>,
+        emitters: Vec<AirEmitter>,
+    ) -> Self {
+        let values = PARAMS
+            .iter()
+            .map(|s| (s.key, params.get(s.key).expect("table key")))
+            .collect();
+        Self {
+            name: name.into(),
+            description: String::new(),
+            dimension,
+            values,
+            emitters,
+        }
+    }
+
+    /// The full parameter set: the defaults of `dimension` (or the preset's
+    /// own) with the preset's values on top.
+    pub fn params(&self, dimension: Dimension) -> Params {
+        let mut p = Params::defaults(self.dimension.unwrap_or(dimension));
+        for (key, value) in &self.values {
+            p.set(key, *value)
+                .expect("preset values were checked when parsed");
+        }
+        p
+    }
+
+    /// Parses preset text.
+    pub fn parse(text: &str) -> Result<Self, PresetError> {
+        let table: toml::Table =
+            toml::from_str(text).map_err(|e| PresetError::new(format!("not valid TOML: {e}")))?;
+        let mut preset = Preset {
+            name: String::new(),
+            description: String::new(),
+            dimension: None,
+            values: BTreeMap::new(),
+            emitters: Vec::new(),
+        };
+        for (key, value) in &table {
+            match key.as_str() {
+                "name" => preset.name = string(value, "name")?,
+                "description" => preset.description = string(value, "description")?,
+                "dimension" => {
+                    preset.dimension = Some(
+                        string(value, "dimension")?
+                            .parse()
+                            .map_err(|e: String| PresetError::new(format!("`dimension`: {e}")))?,
+                    )
+                }
+                "emitters" => {
+                    let list = value.as_array().ok_or_else(|| {
+                        PresetError::new("`emitters` must be a list of [[emitters]] tables")
+                    })?;
+                    for (i, item) in list.iter().enumerate() {
+                        preset
+                            .emitters
+                            .push(parse_emitter(item).map_err(|e| {
+                                PresetError::new(format!("emitter {}: {e}", i + 1))
+                            })?);
+                    }
+                }
+                section => {
+                    let group = ParamGroup::ALL.into_iter().find(|g| g.key() == section).ok_or_else(|| {
+                        PresetError::new(format!("unknown key `{section}` (known: name, description, dimension, [state], [shape], [look], [[emitters]])"))
+                    })?;
+                    let entries = value.as_table().ok_or_else(|| {
+                        PresetError::new(format!("`{section}` must be a table [{section}]"))
+                    })?;
+                    for (key, value) in entries {
+                        let spec = spec(key).ok_or_else(|| {
+                            let known: Vec<&str> = PARAMS
+                                .iter()
+                                .filter(|s| s.group == group)
+                                .map(|s| s.key)
+                                .collect();
+                            PresetError::new(format!(
+                                "[{section}]: unknown parameter `{key}` (known here: {})",
+                                known.join(", ")
+                            ))
+                        })?;
+                        if spec.group != group {
+                            return Err(PresetError::new(format!(
+                                "`{key}` belongs in [{}], not [{section}]",
+                                spec.group.key()
+                            )));
+                        }
+                        let parsed = toml_to_value(value, &spec.kind)
+                            .and_then(|v| spec.kind.check(v))
+                            .map_err(|e| {
+                                PresetError::new(format!(
+                                    "[{section}] `{key}`: {e} (allowed: {})",
+                                    spec.kind.range_text()
+                                ))
+                            })?;
+                        let parsed = match (spec.kind, parsed) {
+                            (ParamKind::Float { .. }, ParamValue::Int(i)) => {
+                                ParamValue::Float(i as f32)
+                            }
+                            (_, v) => v,
+                        };
+                        preset.values.insert(spec.key, parsed);
+                    }
+                }
+            }
+        }
+        Ok(preset)
+    }
+
+    /// Reads a preset file.
+    pub fn load(path: &Path) -> Result<Self, PresetError> {
+        let text = std::fs::read_to_string(path).map_err(|e| PresetError {
+            path: Some(path.to_path_buf()),
+            message: format!("cannot read: {e}"),
+        })?;
+        let mut preset = Self::parse(&text).map_err(|e| PresetError {
+            path: Some(path.to_path_buf()),
+            ..e
+        })?;
+        if preset.name.is_empty() {
+            preset.name = path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+        }
+        Ok(preset)
+    }
+
+    /// The preset as TOML text (every value it holds, grouped by section).
+    pub fn to_toml(&self) -> String {
+        let mut out = String::new();
+        out += &format!("name = {}\n", quote(&self.name));
+        if !self.description.is_empty() {
+            out += &format!("description = {}\n", quote(&self.description));
+        }
+        if let Some(d) = self.dimension {
+            out += &format!("dimension = \"{}\"\n", d.name());
+        }
+        for group in ParamGroup::ALL {
+            let rows: Vec<_> = PARAMS
+                .iter()
+                .filter(|s| s.group == group)
+                .filter_map(|s| self.values.get(s.key).map(|v| (s, v)))
+                .collect();
+            if rows.is_empty() {
+                continue;
+            }
+            out += &format!("\n[{}]\n", group.key());
+            for (spec, value) in rows {
+                out += &format!("{} = {}\n", spec.key, value_to_toml(value, &spec.kind));
+            }
+        }
+        for e in &self.emitters {
+            out += "\n[[emitters]]\n";
+            out += &format!(
+                "center = [{}, {}, {}]\n",
+                float(e.center.x),
+                float(e.center.y),
+                float(e.center.z)
+            );
+            out += &format!(
+                "radius = {}\nrate = {}\nair = {}\nstart = {}\n",
+                float(e.radius),
+                float(e.rate),
+                float(e.air),
+                float(e.start)
+            );
+            if e.end < f32::MAX {
+                out += &format!("end = {}\n", float(e.end));
+            }
+        }
+        out
+    }
+}
+
+fn quote(s: &str) -> String {
+    toml::Value::String(s.to_string()).to_string()
+}
+
+fn float(v: f32) -> String {
+    // Shortest text that reads back as the same f32.
+    let s = format!("{v:?}");
+    if s.contains('.') || s.contains('e') || s.contains("inf") || s.contains("NaN") {
+        s
+    } else {
+        format!("{s}.0")
+    }
+}
+
+fn value_to_toml(value: &ParamValue, kind: &ParamKind) -> String {
+    match (value, kind) {
+        (ParamValue::Float(v), _) => float(*v),
+        (ParamValue::Int(v), _) => v.to_string(),
+        (ParamValue::Bool(v), _) => v.to_string(),
+        (ParamValue::Color(c), _) => quote(&c.to_hex()),
+        (ParamValue::Choice(i), ParamKind::Choice { options, .. }) => quote(options[*i]),
+        (ParamValue::Choice(i), _) => i.to_string(),
+        (ParamValue::Vec3(v), _) => format!("[{}, {}, {}]", float(v[0]), float(v[1]), float(v[2])),
+    }
+}
+
+fn string(value: &toml::Value, key: &str) -> Result<String, PresetError> {
+    value
+        .as_str()
+        .map(str::to_string)
+        .ok_or_else(|| PresetError::new(format!("`{key}` must be a string")))
+}
+
+fn number(value: &toml::Value) -> Option<f64> {
+    value
+        .as_float()
+        .or_else(|| value.as_integer().map(|i| i as f64))
+}
+
+fn toml_to_value(value: &toml::Value, kind: &ParamKind) -> Result<ParamValue, String> {
+    match kind {
+        ParamKind::Float { .. } => number(value)
+            .map(|v| ParamValue::Float(v as f32))
+            .ok_or_else(|| format!("expected a number, got {value}")),
+        ParamKind::Int { .. } => value
+            .as_integer()
+            .map(ParamValue::Int)
+            .ok_or_else(|| format!("expected a whole number, got {value}")),
+        ParamKind::Bool { .. } => value
+            .as_bool()
+            .map(ParamValue::Bool)
+            .ok_or_else(|| format!("expected true or false, got {value}")),
+        ParamKind::Color { .. } => value
+            .as_str()
+            .and_then(Rgba::parse_hex)
+            .map(ParamValue::Color)
+            .ok_or_else(|| format!("expected a colour like \"#2b5c9e\", got {value}")),
+        ParamKind::Choice { options, .. } => value
+            .as_str()
+            .and_then(|s| options.iter().position(|o| *o == s))
+            .map(ParamValue::Choice)
+            .ok_or_else(|| format!("expected one of {}, got {value}", kind.range_text())),
+        ParamKind::Vec3 { .. } => vec3(value).map(|v| ParamValue::Vec3(v.to_array())),
+    }
+}
+
+fn vec3(value: &toml::Value) -> Result<Vec3, String> {
+    let items = value
+        .as_array()
+        .filter(|a| a.len() == 3 || a.len() == 2)
+        .ok_or_else(|| format!("expected [x, y, z], got {value}"))?;
+    let mut v = [0.0f32; 3];
+    for (i, item) in items.iter().enumerate() {
+        v[i] = number(item).ok_or_else(|| format!("expected numbers in [x, y, z], got {item}"))?
+            as f32;
+    }
+    Ok(Vec3::from_array(v))
+}
+
+fn parse_emitter(value: &toml::Value) -> Result<AirEmitter, String> {
+    let table = value.as_table().ok_or("must be a table")?;
+    let mut e = AirEmitter::default();
+    for (key, v) in table {
+        let num = || {
+            number(v)
+                .map(|x| x as f32)
+                .ok_or_else(|| format!("`{key}` must be a number, got {v}"))
+        };
+        match key.as_str() {
+            "center" => e.center = vec3(v).map_err(|m| format!("`center`: {m}"))?,
+            "radius" => e.radius = num()?,
+            "rate" => e.rate = num()?,
+            "air" => e.air = num()?,
+            "start" => e.start = num()?,
+            "end" => e.end = num()?,
+            other => {
+                return Err(format!(
+                    "unknown key `{other}` (known: center, radius, rate, air, start, end)"
+                ));
+            }
+        }
+    }
+    e.validate()?;
+    Ok(e)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn missing_keys_take_defaults() {
+        let p = Preset::parse("name = \"x\"\n[state]\nkappa_star = 2.0\n").unwrap();
+        let params = p.params(Dimension::Two);
+        assert_eq!(params.kappa_star, 2.0);
+        assert_eq!(
+            params.tail_mid_tangent,
+            Params::defaults(Dimension::Two).tail_mid_tangent
+        );
+        assert_eq!(p.params(Dimension::Three).vdiff_threshold, 1.0);
+    }
+
+    #[test]
+    fn errors_name_the_key_and_the_range() {
+        let e = Preset::parse("[shape]\ntail_mid_tangent = 7.0\n").unwrap_err();
+        assert!(
+            e.message.contains("tail_mid_tangent") && e.message.contains("0 to 2"),
+            "{e}"
+        );
+        let e = Preset::parse("[shape]\ntail_mid_tangnt = 0.5\n").unwrap_err();
+        assert!(
+            e.message.contains("unknown parameter `tail_mid_tangnt`"),
+            "{e}"
+        );
+        let e = Preset::parse("[look]\nkappa_star = 1.0\n").unwrap_err();
+        assert!(e.message.contains("belongs in [state]"), "{e}");
+        let e = Preset::parse("[look]\nwater_fill = \"blue\"\n").unwrap_err();
+        assert!(e.message.contains("water_fill"), "{e}");
+        let e = Preset::parse("colour = 1\n").unwrap_err();
+        assert!(e.message.contains("unknown key `colour`"), "{e}");
+        let e = Preset::parse("[[emitters]]\ncenter = [0, 0, 0]\nradius = -1\n").unwrap_err();
+        assert!(
+            e.message.contains("emitter 1") && e.message.contains("radius"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn every_parameter_round_trips_through_toml() {
+        let mut params = Params::defaults(Dimension::Two);
+        params.kappa_star = 1.2345678;
+        params.water_fill = Rgba::with_alpha(1, 2, 3, 4);
+        params.bubble_blend = super::super::table::BubbleBlend::Max;
+        params.gravity = [0.1, -3.0, 0.25];
+        params.history_frames = 9;
+        params.droplet_tails = false;
+        let emitter = AirEmitter {
+            center: Vec3::new(0.5, 0.1, 0.0),
+            radius: 0.07,
+            rate: 3.5,
+            air: 0.6,
+            start: 0.2,
+            end: 1.5,
+        };
+        let preset = Preset::from_params("mine", &params, Some(Dimension::Two), vec![emitter]);
+        let text = preset.to_toml();
+        let back = Preset::parse(&text).unwrap();
+        assert_eq!(back, preset, "{text}");
+        assert_eq!(back.params(Dimension::Three), params);
+    }
+}

@@ -1,0 +1,392 @@
+//! The one parameter table. Every parameter of the stylization is defined
+//! here once — key, group, label, unit, range, default and description —
+//! and the command line, presets and the editor's controls all read it.
+
+use super::value::{Choice, ParamGroup, ParamKind, ParamSpec, ParamValue, Rgba};
+use crate::sequence::Dimension;
+
+/// How the fields of bubble particles are combined (paper Eq. 13–14).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BubbleBlend {
+    /// O(): add where the fields' gradients oppose, else max (smooth clusters).
+    #[default]
+    Opposing,
+    /// max(): sharp union.
+    Max,
+}
+
+impl Choice for BubbleBlend {
+    const OPTIONS: &'static [&'static str] = &["opposing", "max"];
+    fn index(self) -> usize {
+        self as usize
+    }
+    fn from_index(index: usize) -> Option<Self> {
+        [BubbleBlend::Opposing, BubbleBlend::Max]
+            .get(index)
+            .copied()
+    }
+}
+
+/// Whether the streak is drawn under or over the other layers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StreakPlacement {
+    #[default]
+    Over,
+    Under,
+}
+
+impl Choice for StreakPlacement {
+    const OPTIONS: &'static [&'static str] = &["over", "under"];
+    fn index(self) -> usize {
+        self as usize
+    }
+    fn from_index(index: usize) -> Option<Self> {
+        [StreakPlacement::Over, StreakPlacement::Under]
+            .get(index)
+            .copied()
+    }
+}
+
+macro_rules! define_params {
+    ($( $(#[doc = $doc:literal])+ $key:ident : $kind:ident $(<$choice:ty>)? {
+        group: $group:ident, label: $label:literal, unit: $unit:literal $(, $name:ident : $value:expr)* $(,)?
+    } )*) => {
+        /// Every parameter of the stylization (flat); [`PARAMS`] describes them.
+        #[derive(Debug, Clone, PartialEq)]
+        pub struct Params {
+            $( $(#[doc = $doc])+ pub $key: define_params!(@ty $kind $(<$choice>)?), )*
+        }
+
+        /// The parameter table, in display order.
+        pub const PARAMS: &[ParamSpec] = &[
+            $( ParamSpec {
+                key: stringify!($key),
+                label: $label,
+                group: ParamGroup::$group,
+                unit: $unit,
+                description: concat!($($doc),+),
+                kind: define_params!(@kind $kind $(<$choice>)? { $($name: $value),* }),
+            }, )*
+        ];
+
+        impl Params {
+            fn blank() -> Self {
+                Self { $( $key: Default::default(), )* }
+            }
+            /// The value of a parameter by key.
+            pub fn get(&self, key: &str) -> Option<ParamValue> {
+                match key {
+                    $( stringify!($key) => Some(define_params!(@get $kind self.$key)), )*
+                    _ => None,
+                }
+            }
+            fn set_unchecked(&mut self, key: &str, value: ParamValue) -> bool {
+                match key {
+                    $( stringify!($key) => define_params!(@set $kind $(<$choice>)? self.$key, value), )*
+                    _ => false,
+                }
+            }
+        }
+    };
+
+    (@ty float) => { f32 };
+    (@ty int) => { u32 };
+    (@ty toggle) => { bool };
+    (@ty color) => { Rgba };
+    (@ty vec3) => { [f32; 3] };
+    (@ty choice<$t:ty>) => { $t };
+
+    (@kind float { min: $min:expr, max: $max:expr, default: $d:expr }) => {
+        ParamKind::Float { min: $min, max: $max, default_2d: $d, default_3d: $d, logarithmic: false }
+    };
+    (@kind float { min: $min:expr, max: $max:expr, default: $d:expr, default_3d: $d3:expr }) => {
+        ParamKind::Float { min: $min, max: $max, default_2d: $d, default_3d: $d3, logarithmic: false }
+    };
+    (@kind float { min: $min:expr, max: $max:expr, default: $d:expr, log: $log:expr }) => {
+        ParamKind::Float { min: $min, max: $max, default_2d: $d, default_3d: $d, logarithmic: $log }
+    };
+    (@kind int { min: $min:expr, max: $max:expr, default: $d:expr }) => {
+        ParamKind::Int { min: $min, max: $max, default_2d: $d, default_3d: $d }
+    };
+    (@kind int { min: $min:expr, max: $max:expr, default: $d:expr, default_3d: $d3:expr }) => {
+        ParamKind::Int { min: $min, max: $max, default_2d: $d, default_3d: $d3 }
+    };
+    (@kind toggle { default: $d:expr }) => { ParamKind::Bool { default: $d } };
+    (@kind color { default: $d:expr }) => { ParamKind::Color { default: $d } };
+    (@kind vec3 { min: $min:expr, max: $max:expr, default: $d:expr }) => { ParamKind::Vec3 { min: $min, max: $max, default: $d } };
+    (@kind choice<$t:ty> { default: $d:expr }) => {
+        ParamKind::Choice { options: <$t as Choice>::OPTIONS, default: $d as usize }
+    };
+
+    (@get float $e:expr) => { ParamValue::Float($e) };
+    (@get int $e:expr) => { ParamValue::Int($e as i64) };
+    (@get toggle $e:expr) => { ParamValue::Bool($e) };
+    (@get color $e:expr) => { ParamValue::Color($e) };
+    (@get vec3 $e:expr) => { ParamValue::Vec3($e) };
+    (@get choice $e:expr) => { ParamValue::Choice(Choice::index($e)) };
+
+    (@set float $place:expr, $v:expr) => { match $v { ParamValue::Float(x) => { $place = x; true } _ => false } };
+    (@set int $place:expr, $v:expr) => { match $v { ParamValue::Int(x) if x >= 0 => { $place = x as u32; true } _ => false } };
+    (@set toggle $place:expr, $v:expr) => { match $v { ParamValue::Bool(x) => { $place = x; true } _ => false } };
+    (@set color $place:expr, $v:expr) => { match $v { ParamValue::Color(x) => { $place = x; true } _ => false } };
+    (@set vec3 $place:expr, $v:expr) => { match $v { ParamValue::Vec3(x) => { $place = x; true } _ => false } };
+    (@set choice<$t:ty> $place:expr, $v:expr) => {
+        match $v { ParamValue::Choice(i) => match <$t as Choice>::from_index(i) { Some(x) => { $place = x; true } None => false }, _ => false }
+    };
+}
+
+define_params! {
+    // ---------------------------------------------------------------- state
+    /// Follow droplets that reach a wave crest into the concave state (carved crests).
+    concave_enabled: toggle { group: State, label: "concave crests", unit: "", default: true }
+    /// Let concave particles that enter dense water become bubbles (off: they release their air).
+    bubbles_enabled: toggle { group: State, label: "bubbles", unit: "", default: true }
+    /// Let bubbles that reach the surface become foam (off: they burst).
+    foam_enabled: toggle { group: State, label: "foam", unit: "", default: true }
+    /// Curvature threshold κ* above which a moving surface droplet becomes concave.
+    kappa_star: float { group: State, label: "crest curvature κ*", unit: "", min: 0.0, max: 20.0, default: 1.5, default_3d: 3.0 }
+    /// A crest must move at least this fast (resting corners are not crests).
+    crest_min_speed: float { group: State, label: "min crest speed", unit: "m/s", min: 0.0, max: 20.0, default: 0.5 }
+    /// Concave → bubble when the velocity difference to the neighbours falls below this (homogeneous flow).
+    vdiff_threshold: float { group: State, label: "v_diff threshold", unit: "m/s", min: 0.0, max: 50.0, default: 0.3, default_3d: 1.0 }
+    /// Concave → bubble only where the relative density μ = ρ/ρ0 exceeds this.
+    density_threshold: float { group: State, label: "density threshold μ", unit: "ρ0", min: 0.0, max: 2.0, default: 0.9 }
+    /// A concave particle with fewer neighbours than this is spray: it releases its air and becomes a droplet.
+    spray_neighbours: int { group: State, label: "spray neighbours", unit: "", min: 0, max: 100, default: 3, default_3d: 6 }
+    /// Air absorption rate k_abs of concave particles.
+    air_absorption: float { group: State, label: "air absorption k_abs", unit: "", min: 0.0, max: 20.0, default: 1.0 }
+    /// Most air a particle carries, as a fraction of its rest volume.
+    air_max: float { group: State, label: "max air", unit: "V", min: 0.0, max: 4.0, default: 1.0 }
+    /// Buoyancy k_b pulling bubble air up (Eq. 1).
+    buoyancy: float { group: State, label: "buoyancy k_b", unit: "", min: 0.0, max: 20.0, default: 2.0 }
+    /// Drag k_d carrying bubble air with the local flow (Eq. 1).
+    drag: float { group: State, label: "drag k_d", unit: "", min: 0.0, max: 5.0, default: 0.8 }
+    /// Bubble air hops to one neighbour every this many frames.
+    transfer_interval: int { group: State, label: "transfer interval", unit: "frames", min: 1, max: 50, default: 1 }
+    /// Random jitter of the bubble flow direction, relative to its length (keeps bubbles from sticking).
+    transfer_jitter: float { group: State, label: "transfer jitter", unit: "", min: 0.0, max: 2.0, default: 0.15 }
+    /// Seed of every random choice of the visual state (jitter, foam lifetimes, emitters).
+    seed: int { group: State, label: "seed", unit: "", min: 0, max: 1000000, default: 1 }
+    /// Minimum time in the concave state before any transition (against flicker).
+    min_life_concave: float { group: State, label: "min life concave", unit: "s", min: 0.0, max: 10.0, default: 0.2 }
+    /// Minimum time a bubble exists before it hops or turns to foam.
+    min_life_bubble: float { group: State, label: "min life bubble", unit: "s", min: 0.0, max: 10.0, default: 0.08 }
+    /// Minimum time in the foam state before it may burst.
+    min_life_foam: float { group: State, label: "min life foam", unit: "s", min: 0.0, max: 10.0, default: 0.5 }
+    /// Shortest foam lifetime (each foam particle draws its lifetime between min and max).
+    foam_lifetime_min: float { group: State, label: "foam lifetime min", unit: "s", min: 0.0, max: 60.0, default: 2.0 }
+    /// Longest foam lifetime.
+    foam_lifetime_max: float { group: State, label: "foam lifetime max", unit: "s", min: 0.0, max: 60.0, default: 5.0 }
+    /// Foam lives longer among foam: lifetime × (1 + this × foam neighbours).
+    foam_crowd_bonus: float { group: State, label: "foam crowd bonus", unit: "", min: 0.0, max: 2.0, default: 0.0 }
+    /// Gravity of the simulation (sets "up" for bubbles, foam and crests).
+    gravity: vec3 { group: State, label: "gravity", unit: "m/s²", min: -100.0, max: 100.0, default: [0.0, -9.81, 0.0] }
+    /// Support radius of the kinematics in particle radii (SPlisHSPlasH: 4).
+    support_factor: float { group: State, label: "support radius", unit: "R", min: 2.0, max: 8.0, default: 4.0 }
+    /// |n| of the colour-field normal above which a particle is on the surface.
+    surface_threshold: float { group: State, label: "surface threshold", unit: "", min: 0.01, max: 2.0, default: 0.35 }
+    /// A crest must move outward: v̂·n̂ at least this.
+    crest_alignment: float { group: State, label: "crest alignment", unit: "", min: -1.0, max: 1.0, default: 0.6 }
+
+    // ---------------------------------------------------------------- shape
+    /// Draw droplets with tails along their recent trajectory (off: circles / spheres).
+    droplet_tails: toggle { group: Shape, label: "droplet tails", unit: "", default: true }
+    /// Frames of history T the droplet skeleton follows.
+    history_frames: int { group: Shape, label: "history T", unit: "frames", min: 1, max: 32, default: 6 }
+    /// Minimum spacing ε_joints between skeleton joints.
+    joint_spacing: float { group: Shape, label: "joint spacing ε", unit: "R", min: 0.05, max: 8.0, default: 0.5 }
+    /// Longest droplet skeleton L_max.
+    max_tail_length: float { group: Shape, label: "max tail length", unit: "R", min: 0.0, max: 64.0, default: 8.0 }
+    /// Slope of the tail radius at its middle, −m r_t per unit length (0.2: bulgy, 1.2: pointed).
+    tail_mid_tangent: float { group: Shape, label: "tail mid tangent m", unit: "", min: 0.0, max: 2.0, default: 0.6 }
+    /// Field maximum φ_max of droplets.
+    droplet_phi_max: float { group: Shape, label: "droplet φ_max", unit: "", min: 0.55, max: 4.0, default: 0.75 }
+    /// Size multiplier of droplets.
+    droplet_size: float { group: Shape, label: "droplet size", unit: "×", min: 0.1, max: 4.0, default: 1.0 }
+    /// Field minimum φ_min of concave particles (the carving air).
+    concave_phi_min: float { group: Shape, label: "concave φ_min", unit: "", min: -4.0, max: 0.0, default: -1.0 }
+    /// Field maximum φ_max of concave particles (below 0.5: invisible alone).
+    concave_phi_max: float { group: Shape, label: "concave φ_max", unit: "", min: 0.0, max: 0.499, default: 0.4 }
+    /// Ψ_offset of the crest asymmetry (Eq. 7): larger keeps more of the lip in front.
+    psi_offset: float { group: Shape, label: "Ψ offset", unit: "", min: -1.0, max: 2.0, default: 0.3 }
+    /// Shape the crest lip by the motion (Eq. 7; off: symmetric).
+    concave_asymmetry: toggle { group: Shape, label: "crest asymmetry", unit: "", default: true }
+    /// Size multiplier of concave particles.
+    concave_size: float { group: Shape, label: "concave size", unit: "×", min: 0.1, max: 4.0, default: 1.0 }
+    /// Field maximum φ_max,B of bubbles (above 0.5: a visible ring).
+    bubble_phi_max: float { group: Shape, label: "bubble φ_max", unit: "", min: 0.5, max: 4.0, default: 1.0 }
+    /// Bubble width modifier γ (Eq. 9): thinner (< 0) or wider (> 0) rings.
+    bubble_gamma: float { group: Shape, label: "bubble width γ", unit: "", min: -3.0, max: 3.9, default: 0.0 }
+    /// Size multiplier of bubbles.
+    bubble_size: float { group: Shape, label: "bubble size", unit: "×", min: 0.1, max: 4.0, default: 1.0 }
+    /// How bubble fields combine.
+    bubble_blend: choice<BubbleBlend> { group: Shape, label: "bubble blend", unit: "", default: BubbleBlend::Opposing }
+    /// 3D: stretch fast bubbles along their motion (Eq. 11).
+    bubble_elongation: toggle { group: Shape, label: "bubble elongation", unit: "", default: true }
+    /// 3D: speed above which bubbles stretch (v*).
+    bubble_v_star: float { group: Shape, label: "bubble stretch speed v*", unit: "m/s", min: 0.0, max: 20.0, default: 0.5 }
+    /// Streak kernel radius h_s (Eq. 10).
+    streak_radius: float { group: Shape, label: "streak radius h_s", unit: "R", min: 0.25, max: 32.0, default: 3.0 }
+    /// Stretch of the streak kernel along the velocity per m/s (0: circular).
+    streak_stretch: float { group: Shape, label: "streak stretch", unit: "s/m", min: 0.0, max: 10.0, default: 0.0 }
+    /// Bubbles produce streak.
+    streak_from_bubbles: toggle { group: Shape, label: "streak from bubbles", unit: "", default: true }
+    /// Concave particles produce streak.
+    streak_from_concave: toggle { group: Shape, label: "streak from concave", unit: "", default: false }
+    /// Foam produces streak.
+    streak_from_foam: toggle { group: Shape, label: "streak from foam", unit: "", default: false }
+    /// Field maximum φ_max,F of foam.
+    foam_phi_max: float { group: Shape, label: "foam φ_max", unit: "", min: 0.55, max: 4.0, default: 1.0 }
+    /// Foam scale α_F: growth of foam with its air (Eq. 12).
+    foam_alpha: float { group: Shape, label: "foam scale α_F", unit: "", min: 0.0, max: 10.0, default: 1.0 }
+    /// Foam is drawn raised by this, against gravity.
+    foam_raise: float { group: Shape, label: "foam raise", unit: "R", min: -8.0, max: 16.0, default: 1.0 }
+    /// Lower clamp of μ in the foam size (1/μ)².
+    foam_mu_min: float { group: Shape, label: "foam μ min", unit: "ρ0", min: 0.05, max: 1.0, default: 0.3 }
+    /// Upper clamp of μ in the foam size.
+    foam_mu_max: float { group: Shape, label: "foam μ max", unit: "ρ0", min: 1.0, max: 4.0, default: 1.5 }
+    /// Size multiplier of foam.
+    foam_size: float { group: Shape, label: "foam size", unit: "×", min: 0.1, max: 4.0, default: 1.0 }
+
+    // ---------------------------------------------------------------- look
+    /// Background colour.
+    background: color { group: Look, label: "background", unit: "", default: Rgba::rgb(0xf4, 0xec, 0xd8) }
+    /// Water fill colour.
+    water_fill: color { group: Look, label: "water", unit: "", default: Rgba::rgb(0x2b, 0x5c, 0x9e) }
+    /// Water contour colour.
+    water_line: color { group: Look, label: "water line", unit: "", default: Rgba::rgb(0x10, 0x24, 0x4a) }
+    /// Bubble fill colour.
+    bubble_fill: color { group: Look, label: "bubbles", unit: "", default: Rgba::rgb(0xf2, 0xf7, 0xff) }
+    /// Bubble contour colour.
+    bubble_line: color { group: Look, label: "bubble line", unit: "", default: Rgba::rgb(0x10, 0x24, 0x4a) }
+    /// Foam fill colour.
+    foam_fill: color { group: Look, label: "foam", unit: "", default: Rgba::rgb(0xff, 0xff, 0xff) }
+    /// Foam contour colour.
+    foam_line: color { group: Look, label: "foam line", unit: "", default: Rgba::rgb(0x10, 0x24, 0x4a) }
+    /// Streak colour.
+    streak_color: color { group: Look, label: "streak", unit: "", default: Rgba::rgb(0xff, 0xff, 0xff) }
+    /// Width of the contour lines.
+    contour_width: float { group: Look, label: "contour width", unit: "px", min: 0.0, max: 20.0, default: 2.0 }
+    /// Streak opacity per unit of streak field.
+    streak_strength: float { group: Look, label: "streak strength", unit: "", min: 0.0, max: 50.0, default: 1.0 }
+    /// Highest streak opacity.
+    streak_opacity: float { group: Look, label: "streak max opacity", unit: "", min: 0.0, max: 1.0, default: 0.7 }
+    /// Draw the streak under or over the water.
+    streak_placement: choice<StreakPlacement> { group: Look, label: "streak placement", unit: "", default: StreakPlacement::Over }
+}
+
+impl Params {
+    /// Every parameter at its default for a dimension.
+    pub fn defaults(dimension: Dimension) -> Self {
+        let mut p = Self::blank();
+        for spec in PARAMS {
+            let ok = p.set_unchecked(spec.key, spec.kind.default_for(dimension));
+            debug_assert!(ok, "default of {} has the wrong kind", spec.key);
+        }
+        p
+    }
+
+    /// Sets a parameter by key, checking its type and range.
+    pub fn set(&mut self, key: &str, value: ParamValue) -> Result<(), String> {
+        let spec = spec(key).ok_or_else(|| format!("unknown parameter `{key}`"))?;
+        let value = spec
+            .kind
+            .check(value)
+            .map_err(|e| format!("`{key}`: {e}"))?;
+        // Whole numbers given for a float parameter arrive as Int.
+        let value = match (spec.kind, value) {
+            (ParamKind::Float { .. }, ParamValue::Int(v)) => ParamValue::Float(v as f32),
+            _ => value,
+        };
+        if self.set_unchecked(key, value) {
+            Ok(())
+        } else {
+            Err(format!("`{key}`: wrong kind of value {value}"))
+        }
+    }
+
+    /// The groups in which two parameter sets differ.
+    pub fn changed_groups(&self, other: &Params) -> Vec<ParamGroup> {
+        let mut groups: Vec<ParamGroup> = PARAMS
+            .iter()
+            .filter(|s| self.get(s.key) != other.get(s.key))
+            .map(|s| s.group)
+            .collect();
+        groups.sort();
+        groups.dedup();
+        groups
+    }
+
+    /// The kinematics settings these parameters imply.
+    pub fn kinematics(&self) -> crate::kinematics::KinematicsParams {
+        crate::kinematics::KinematicsParams {
+            support_factor: self.support_factor,
+            surface_threshold: self.surface_threshold,
+            crest_alignment: self.crest_alignment,
+        }
+    }
+}
+
+/// The table row of a parameter.
+pub fn spec(key: &str) -> Option<&'static ParamSpec> {
+    PARAMS.iter().find(|s| s.key == key)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_parameter_is_described_and_its_default_is_in_range() {
+        for dimension in [Dimension::Two, Dimension::Three] {
+            let p = Params::defaults(dimension);
+            for s in PARAMS {
+                assert!(
+                    !s.description.trim().is_empty(),
+                    "{} has no description",
+                    s.key
+                );
+                assert!(!s.label.is_empty());
+                let v = p.get(s.key).unwrap();
+                assert_eq!(v, s.kind.default_for(dimension), "{}", s.key);
+                s.kind
+                    .check(v)
+                    .unwrap_or_else(|e| panic!("{}: default {e}", s.key));
+            }
+        }
+        let keys: std::collections::HashSet<_> = PARAMS.iter().map(|s| s.key).collect();
+        assert_eq!(keys.len(), PARAMS.len(), "duplicate keys");
+    }
+
+    #[test]
+    fn set_checks_range_and_kind() {
+        let mut p = Params::defaults(Dimension::Two);
+        p.set("kappa_star", ParamValue::Float(2.5)).unwrap();
+        assert_eq!(p.kappa_star, 2.5);
+        p.set("kappa_star", ParamValue::Int(3)).unwrap();
+        assert_eq!(p.kappa_star, 3.0);
+        let e = p.set("kappa_star", ParamValue::Float(25.0)).unwrap_err();
+        assert!(e.contains("kappa_star") && e.contains("0 to 20"), "{e}");
+        assert!(p.set("kappa_star", ParamValue::Bool(true)).is_err());
+        assert!(p.set("no_such_thing", ParamValue::Float(1.0)).is_err());
+        p.set("bubble_blend", ParamValue::Choice(1)).unwrap();
+        assert_eq!(p.bubble_blend, BubbleBlend::Max);
+        assert!(p.set("bubble_blend", ParamValue::Choice(7)).is_err());
+        assert_eq!(Params::defaults(Dimension::Three).kappa_star, 3.0);
+    }
+
+    #[test]
+    fn changed_groups_names_what_to_invalidate() {
+        let a = Params::defaults(Dimension::Two);
+        let mut b = a.clone();
+        assert!(a.changed_groups(&b).is_empty());
+        b.tail_mid_tangent = 1.0;
+        assert_eq!(a.changed_groups(&b), vec![ParamGroup::Shape]);
+        b.kappa_star = 2.0;
+        b.contour_width = 3.0;
+        assert_eq!(
+            a.changed_groups(&b),
+            vec![ParamGroup::State, ParamGroup::Shape, ParamGroup::Look]
+        );
+    }
+}

@@ -1,0 +1,205 @@
+//! The CPU 2D renderer (DESIGN.md §7): the layers filled with their
+//! colours, anti-aliased contour lines of a given pixel width, and the
+//! streak under or over. Layers are composited in linear light, in the
+//! order background, streak (under), water, bubbles, foam, streak (over).
+
+use glam::{Vec2, Vec3};
+use rayon::prelude::*;
+
+use super::image::RgbaImage;
+use crate::fields::{FrameField, ISO, Sample};
+use crate::kinematics::grid::Execution;
+use crate::params::{Params, Rgba, StreakPlacement};
+
+/// The world rectangle an image shows (y up).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct View2D {
+    pub min: Vec2,
+    pub max: Vec2,
+}
+
+impl View2D {
+    /// A view of the box with a margin (a fraction of its size), widened
+    /// so that its aspect ratio is the image's.
+    pub fn fit(min: Vec2, max: Vec2, margin: f32, width: u32, height: u32) -> Self {
+        let size = (max - min).max(Vec2::splat(1e-6));
+        let pad = size * margin;
+        let (mut lo, mut hi) = (min - pad, max + pad);
+        let aspect = width as f32 / height.max(1) as f32;
+        let span = hi - lo;
+        if span.x / span.y < aspect {
+            let extra = span.y * aspect - span.x;
+            lo.x -= 0.5 * extra;
+            hi.x += 0.5 * extra;
+        } else {
+            let extra = span.x / aspect - span.y;
+            lo.y -= 0.5 * extra;
+            hi.y += 0.5 * extra;
+        }
+        Self { min: lo, max: hi }
+    }
+
+    /// World position of the centre of pixel (x, y) (row 0 at the top).
+    #[inline]
+    pub fn world(&self, x: u32, y: u32, width: u32, height: u32) -> Vec3 {
+        let u = (x as f32 + 0.5) / width as f32;
+        let v = (y as f32 + 0.5) / height as f32;
+        Vec3::new(
+            self.min.x + u * (self.max.x - self.min.x),
+            self.max.y - v * (self.max.y - self.min.y),
+            0.0,
+        )
+    }
+
+    /// World units per pixel (the mean of both axes).
+    pub fn pixel_size(&self, width: u32, height: u32) -> f32 {
+        0.5 * ((self.max.x - self.min.x) / width as f32 + (self.max.y - self.min.y) / height as f32)
+    }
+}
+
+struct Style {
+    background: [f32; 4],
+    layers: [([f32; 4], [f32; 4]); 3],
+    streak: [f32; 4],
+    half_width: f32,
+    streak_strength: f32,
+    streak_opacity: f32,
+    streak_over: bool,
+}
+
+impl Style {
+    fn new(p: &Params) -> Self {
+        let c = |c: Rgba| c.to_linear();
+        Self {
+            background: c(p.background),
+            layers: [
+                (c(p.water_fill), c(p.water_line)),
+                (c(p.bubble_fill), c(p.bubble_line)),
+                (c(p.foam_fill), c(p.foam_line)),
+            ],
+            streak: c(p.streak_color),
+            half_width: 0.5 * p.contour_width,
+            streak_strength: p.streak_strength,
+            streak_opacity: p.streak_opacity,
+            streak_over: p.streak_placement == StreakPlacement::Over,
+        }
+    }
+}
+
+/// "Over" compositing of a colour with coverage `alpha` onto premultiplied `dst`.
+#[inline]
+fn over(dst: &mut [f32; 4], colour: [f32; 4], alpha: f32) {
+    let a = (colour[3] * alpha).clamp(0.0, 1.0);
+    if a <= 0.0 {
+        return;
+    }
+    for c in 0..3 {
+        dst[c] = colour[c] * a + dst[c] * (1.0 - a);
+    }
+    dst[3] = a + dst[3] * (1.0 - a);
+}
+
+/// Fill coverage and contour-line coverage of a layer at a pixel, from the
+/// distance to the 0.5 iso-line estimated as (φ − 0.5) / |∇φ|, in pixels.
+#[inline]
+pub fn coverage(sample: Sample, pixel: f32, half_width: f32) -> (f32, f32) {
+    if sample.value == 0.0 && sample.gradient == Vec3::ZERO {
+        return (0.0, 0.0);
+    }
+    let g = sample.gradient.length() * pixel;
+    let distance = if g > 1e-9 {
+        (sample.value - ISO) / g
+    } else if sample.value >= ISO {
+        f32::INFINITY
+    } else {
+        f32::NEG_INFINITY
+    };
+    let fill = (distance + 0.5).clamp(0.0, 1.0);
+    let line = if half_width > 0.0 {
+        (half_width + 0.5 - distance.abs()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (fill, line)
+}
+
+fn to_srgb8(linear: f32) -> u8 {
+    let c = linear.clamp(0.0, 1.0);
+    let s = if c <= 0.003_130_8 {
+        c * 12.92
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    };
+    (s * 255.0 + 0.5) as u8
+}
+
+/// Renders a frame's layers into an image.
+pub fn render_2d(
+    field: &FrameField,
+    params: &Params,
+    width: u32,
+    height: u32,
+    view: View2D,
+) -> RgbaImage {
+    render_2d_with(field, params, width, height, view, Execution::Parallel)
+}
+
+pub fn render_2d_with(
+    field: &FrameField,
+    params: &Params,
+    width: u32,
+    height: u32,
+    view: View2D,
+    execution: Execution,
+) -> RgbaImage {
+    let style = Style::new(params);
+    let pixel = view.pixel_size(width, height);
+    let mut image = RgbaImage::new(width, height);
+    let row_bytes = width as usize * 4;
+    let shade_row = |(y, row): (usize, &mut [u8])| {
+        for x in 0..width {
+            let q = view.world(x, y as u32, width, height);
+            let layers = field.evaluate(q);
+            // Premultiplied linear RGBA, starting from the background.
+            let mut dst = [0.0f32; 4];
+            over(&mut dst, style.background, 1.0);
+            let streak_alpha =
+                (style.streak_strength * layers.streak).clamp(0.0, style.streak_opacity);
+            if !style.streak_over {
+                over(&mut dst, style.streak, streak_alpha);
+            }
+            for (sample, (fill, line)) in [layers.water, layers.bubbles, layers.foam]
+                .into_iter()
+                .zip(style.layers)
+            {
+                let (f, l) = coverage(sample, pixel, style.half_width);
+                over(&mut dst, fill, f);
+                over(&mut dst, line, l);
+            }
+            if style.streak_over {
+                over(&mut dst, style.streak, streak_alpha);
+            }
+            let a = dst[3];
+            let out = &mut row[x as usize * 4..x as usize * 4 + 4];
+            if a > 0.0 {
+                out[0] = to_srgb8(dst[0] / a);
+                out[1] = to_srgb8(dst[1] / a);
+                out[2] = to_srgb8(dst[2] / a);
+            }
+            out[3] = (a * 255.0 + 0.5) as u8;
+        }
+    };
+    match execution {
+        Execution::Parallel => image
+            .pixels
+            .par_chunks_mut(row_bytes)
+            .enumerate()
+            .for_each(shade_row),
+        Execution::Sequential => image
+            .pixels
+            .chunks_mut(row_bytes)
+            .enumerate()
+            .for_each(shade_row),
+    }
+    image
+}

@@ -1,0 +1,317 @@
+//! Particle fields (DESIGN.md §5): droplets keep their area or volume,
+//! concave particles carve, and the blend operators behave.
+
+mod common;
+
+use std::sync::Arc;
+
+use glam::Vec3;
+use kanagawa::fields::{FrameField, ShapeInput, build_shapes};
+use kanagawa::params::Params;
+use kanagawa::sequence::{Dimension, ParticleFrame};
+use kanagawa::state::{ParticleState, VisualFrame};
+
+const R: f32 = 0.01;
+
+fn frame(
+    positions: &[Vec3],
+    velocities: &[Vec3],
+    time: f32,
+    dimension: Dimension,
+) -> ParticleFrame {
+    let ids: Vec<i64> = (0..positions.len() as i64).collect();
+    ParticleFrame::from_raw(
+        &common::raw_frame(positions, velocities, &ids),
+        0,
+        time,
+        dimension,
+    )
+    .unwrap()
+}
+
+fn visual(states: &[ParticleState], air: &[f32]) -> VisualFrame {
+    let n = states.len();
+    VisualFrame {
+        state: states.to_vec(),
+        air: air.to_vec(),
+        time_in_state: vec![1.0; n],
+        foam_lifetime: vec![3.0; n],
+        mu: vec![1.0; n],
+        emitter_carry: vec![],
+        ledger: Default::default(),
+        changes: Default::default(),
+    }
+}
+
+fn field(
+    current: &ParticleFrame,
+    history: &[Arc<ParticleFrame>],
+    visual: &VisualFrame,
+    params: &Params,
+    dimension: Dimension,
+) -> FrameField {
+    let shapes = build_shapes(ShapeInput {
+        frame: current,
+        visual,
+        history,
+        params,
+        radius: R,
+        dimension,
+        view: None,
+    });
+    FrameField::new(shapes, R, dimension)
+}
+
+/// A droplet moving along +x whose trail over 8 frames has length `length`.
+fn moving_droplet_area(length: f32, m: f32, dimension: Dimension) -> f64 {
+    let mut params = Params::defaults(dimension);
+    params.tail_mid_tangent = m;
+    params.history_frames = 8;
+    params.joint_spacing = 0.05;
+    params.max_tail_length = 64.0;
+    let step = length / 8.0;
+    let dt = 0.04;
+    let v = Vec3::X * (step / dt);
+    let history: Vec<Arc<ParticleFrame>> = (1..=8)
+        .map(|k| {
+            Arc::new(frame(
+                &[Vec3::new(-(k as f32) * step, 0.0, 0.0)],
+                &[v],
+                -(k as f32) * dt,
+                dimension,
+            ))
+        })
+        .collect();
+    let now = frame(&[Vec3::ZERO], &[v], 0.0, dimension);
+    let f = field(
+        &now,
+        &history,
+        &visual(&[ParticleState::Droplet], &[0.0]),
+        &params,
+        dimension,
+    );
+    let spacing = match dimension {
+        Dimension::Two => R / 40.0,
+        Dimension::Three => R / 14.0,
+    };
+    f.water_measure(spacing)
+}
+
+/// An isolated droplet keeps the area (volume) of a resting particle for
+/// tail lengths 0 to 8R and mid tangents 0.2 to 1.2.
+#[test]
+fn isolated_droplet_keeps_its_area_and_volume() {
+    let mut worst: f64 = 0.0;
+    for dimension in [Dimension::Two, Dimension::Three] {
+        let rest = match dimension {
+            Dimension::Two => std::f64::consts::PI * (R as f64).powi(2),
+            Dimension::Three => 4.0 / 3.0 * std::f64::consts::PI * (R as f64).powi(3),
+        };
+        println!(
+            "{dimension:?}: relative error of the visible {} (L/R across, m down)",
+            if dimension == Dimension::Two {
+                "area"
+            } else {
+                "volume"
+            }
+        );
+        println!("   m  | L=0      0.5R     1R       2R       4R       8R");
+        for m in [0.2, 0.6, 1.0, 1.2] {
+            let mut row = format!("  {m:.1} |");
+            for l in [0.0, 0.5, 1.0, 2.0, 4.0, 8.0] {
+                let measure = moving_droplet_area(l * R, m, dimension);
+                let error = measure / rest - 1.0;
+                worst = worst.max(error.abs());
+                row += &format!(" {:+.2}%  ", 100.0 * error);
+                assert!(
+                    error.abs() < 0.03,
+                    "{dimension:?} L = {l}R, m = {m}: error {:.2}%",
+                    100.0 * error
+                );
+            }
+            println!("{row}");
+        }
+    }
+    println!("worst: {:.2}%", 100.0 * worst);
+}
+
+fn water_block(dimension: Dimension) -> Vec<Vec3> {
+    match dimension {
+        Dimension::Two => common::lattice(Vec3::new(-0.2, -0.2, 0.0), 21, 11, 1, R),
+        Dimension::Three => common::lattice(Vec3::new(-0.1, -0.1, -0.06), 11, 6, 7, R),
+    }
+}
+
+#[test]
+fn an_isolated_concave_particle_is_invisible() {
+    for dimension in [Dimension::Two, Dimension::Three] {
+        let params = Params::defaults(dimension);
+        for air in [0.0, 0.5, 1.0] {
+            let now = frame(&[Vec3::ZERO], &[Vec3::X], 0.0, dimension);
+            let f = field(
+                &now,
+                &[],
+                &visual(&[ParticleState::Concave], &[air]),
+                &params,
+                dimension,
+            );
+            assert_eq!(f.water_measure(R / 10.0), 0.0, "{dimension:?}, air {air}");
+        }
+    }
+}
+
+/// Water area (volume) around a crest tip: a block of water behind
+/// (x < 0) whose front-most particle, on the middle of the front face,
+/// moves forward (+x). Returns the water in front of the tip and behind it,
+/// within 4R.
+fn crest_tip(dimension: Dimension, concave: bool, asymmetry: bool) -> (f64, f64) {
+    // `concave == false`: the tip particle is left out (the body alone).
+    let mut params = Params::defaults(dimension);
+    params.concave_asymmetry = asymmetry;
+    let mut positions = water_block(dimension);
+    let front = positions.iter().map(|p| p.x).fold(f32::MIN, f32::max);
+    let mid = 0.5
+        * (positions.iter().map(|p| p.y).fold(f32::MAX, f32::min)
+            + positions.iter().map(|p| p.y).fold(f32::MIN, f32::max));
+    let target = Vec3::new(front, mid, 0.0);
+    let tip = (0..positions.len())
+        .min_by(|&a, &b| {
+            (positions[a] - target)
+                .length()
+                .total_cmp(&(positions[b] - target).length())
+        })
+        .unwrap();
+    let centre = positions[tip];
+    positions.iter_mut().for_each(|p| *p -= centre);
+    let mut states = vec![ParticleState::Droplet; positions.len()];
+    let mut air = vec![0.0; positions.len()];
+    if concave {
+        states[tip] = ParticleState::Concave;
+        air[tip] = 1.0;
+    } else {
+        positions.remove(tip);
+        states.pop();
+        air.pop();
+    }
+    let velocities = vec![Vec3::X; positions.len()];
+    let now = frame(&positions, &velocities, 0.0, dimension);
+    let f = field(&now, &[], &visual(&states, &air), &params, dimension);
+    let spacing = R / if dimension == Dimension::Two {
+        20.0
+    } else {
+        8.0
+    };
+    let n = (4.0 * R / spacing) as i32;
+    let cell = if dimension == Dimension::Two {
+        (spacing as f64).powi(2)
+    } else {
+        (spacing as f64).powi(3)
+    };
+    let (mut ahead, mut behind) = (0.0, 0.0);
+    let zs = if dimension == Dimension::Two {
+        0..1
+    } else {
+        -n..n
+    };
+    for k in zs {
+        for j in -n..n {
+            for i in -n..n {
+                let z = if dimension == Dimension::Two {
+                    0.0
+                } else {
+                    (k as f32 + 0.5) * spacing
+                };
+                let q = Vec3::new((i as f32 + 0.5) * spacing, (j as f32 + 0.5) * spacing, z);
+                if f.evaluate(q).water.value >= 0.5 {
+                    if q.x > 0.0 {
+                        ahead += cell
+                    } else {
+                        behind += cell
+                    }
+                }
+            }
+        }
+    }
+    (ahead, behind)
+}
+
+/// A concave particle at a crest tip carves the water behind it (the
+/// crest body) and adds nothing in front; Eq. 7 makes the carving behind
+/// stronger than a symmetric profile would, whose positive ring bulges out.
+/// Measured against the body without the tip particle.
+#[test]
+fn a_concave_particle_carves_the_water_behind_it() {
+    for dimension in [Dimension::Two, Dimension::Three] {
+        let (ahead0, behind0) = crest_tip(dimension, false, true);
+        let (ahead, behind) = crest_tip(dimension, true, true);
+        let (ahead_sym, behind_sym) = crest_tip(dimension, true, false);
+        println!(
+            "{dimension:?}: water ahead/behind {ahead0:.3e}/{behind0:.3e}; carved {ahead:.3e}/{behind:.3e}; symmetric {ahead_sym:.3e}/{behind_sym:.3e}"
+        );
+        let removed_behind = behind0 - behind;
+        let removed_ahead = ahead0 - ahead;
+        let particle = match dimension {
+            Dimension::Two => std::f64::consts::PI * (R as f64).powi(2),
+            Dimension::Three => 4.0 / 3.0 * std::f64::consts::PI * (R as f64).powi(3),
+        };
+        assert!(
+            removed_behind > 0.1 * particle,
+            "{dimension:?}: too little carving behind ({removed_behind})"
+        );
+        assert!(
+            removed_behind > removed_ahead,
+            "{dimension:?}: behind {removed_behind}, ahead {removed_ahead}"
+        );
+        assert!(
+            ahead <= ahead0 * 1.01,
+            "{dimension:?}: the carving particle added water in front"
+        );
+        // Without Eq. 7 the positive ring adds water in front and fills in behind.
+        assert!(
+            ahead_sym > ahead,
+            "{dimension:?}: symmetric ring should bulge ahead"
+        );
+        assert!(
+            behind > 0.0 && behind_sym > behind,
+            "{dimension:?}: asymmetry should carve deeper behind"
+        );
+    }
+}
+
+/// On a flat surface the lip the concave particle raises sits behind its
+/// motion, not in front of it (Ψ_v of Eq. 7).
+#[test]
+fn the_crest_lip_is_raised_behind_the_motion() {
+    let dimension = Dimension::Two;
+    let params = Params::defaults(dimension);
+    let mut positions = water_block(dimension);
+    let top = positions.iter().map(|p| p.y).fold(f32::MIN, f32::max);
+    let crest = (0..positions.len())
+        .min_by(|&a, &b| {
+            (positions[a] - Vec3::new(0.0, top, 0.0))
+                .length()
+                .total_cmp(&(positions[b] - Vec3::new(0.0, top, 0.0)).length())
+        })
+        .unwrap();
+    let centre = positions[crest];
+    positions.iter_mut().for_each(|p| *p -= centre);
+    let mut states = vec![ParticleState::Droplet; positions.len()];
+    let mut air = vec![0.0; positions.len()];
+    states[crest] = ParticleState::Concave;
+    air[crest] = 1.0;
+    let now = frame(&positions, &vec![Vec3::X; positions.len()], 0.0, dimension);
+    let f = field(&now, &[], &visual(&states, &air), &params, dimension);
+    // The concave particle's own field at 45° up-behind versus 45° up-ahead.
+    let ring = f.shapes.concave[0].1;
+    let d = 0.5 * (ring.profile.r_e + ring.profile.r_o);
+    let behind = ring
+        .evaluate(Vec3::new(-d, d, 0.0) * std::f32::consts::FRAC_1_SQRT_2)
+        .0;
+    let ahead = ring
+        .evaluate(Vec3::new(d, d, 0.0) * std::f32::consts::FRAC_1_SQRT_2)
+        .0;
+    assert!(
+        behind > 0.0 && behind > ahead + 0.05,
+        "lip behind {behind}, ahead {ahead}"
+    );
+}

@@ -1,0 +1,264 @@
+//! The effect state machine (DESIGN.md §4) on built cases: a still pool
+//! with an air emitter, and the bookkeeping of air and lifetimes.
+
+mod common;
+
+use std::sync::Arc;
+
+use glam::Vec3;
+use kanagawa::params::{AirEmitter, Params};
+use kanagawa::sequence::{Dimension, Simulation, SimulationOptions};
+use kanagawa::state::{ALLOWED_EDGES, ParticleState, VisualTimeline};
+
+const R: f32 = 0.0125;
+const FPS: f32 = 25.0;
+
+/// A still 2D pool of 40 × 24 particles, the same for every frame.
+fn still_pool(frames: usize) -> (Arc<Simulation>, f32) {
+    let positions = common::lattice(Vec3::new(R, R, 0.0), 40, 24, 1, R);
+    let top = positions.iter().map(|p| p.y).fold(f32::MIN, f32::max);
+    let velocities = vec![Vec3::ZERO; positions.len()];
+    let ids: Vec<i64> = (0..positions.len() as i64).map(|i| 1000 + 7 * i).collect();
+    let raw = common::raw_frame(&positions, &velocities, &ids);
+    let frames = (0..frames).map(|k| (k as i64, raw.clone())).collect();
+    let options = SimulationOptions {
+        fps: Some(FPS),
+        radius: Some(R),
+        dimension: Some(Dimension::Two),
+        ..Default::default()
+    };
+    (
+        Arc::new(Simulation::from_frames("still pool", frames, options).unwrap()),
+        top,
+    )
+}
+
+fn bubble_params() -> (Params, Vec<AirEmitter>) {
+    let mut p = Params::defaults(Dimension::Two);
+    p.concave_enabled = false;
+    p.transfer_jitter = 0.3;
+    let emitter = AirEmitter {
+        center: Vec3::new(0.5, 0.05, 0.0),
+        radius: 0.04,
+        rate: 5.0,
+        air: 0.8,
+        start: 0.0,
+        end: 1.6,
+    };
+    (p, vec![emitter])
+}
+
+fn min_life(p: &Params, s: ParticleState) -> f32 {
+    match s {
+        ParticleState::Droplet => 0.0,
+        ParticleState::Concave => p.min_life_concave,
+        ParticleState::Bubble => p.min_life_bubble,
+        ParticleState::Foam => p.min_life_foam,
+    }
+}
+
+#[test]
+fn a_still_pool_with_an_air_emitter_grows_a_rising_bubble_column_that_foams_and_bursts() {
+    let frames = 260;
+    let (sim, top) = still_pool(frames);
+    let (params, emitters) = bubble_params();
+    let mut timeline = VisualTimeline::new(sim.clone(), &params, &emitters);
+    let never = std::sync::atomic::AtomicBool::new(false);
+    timeline
+        .compute_until(frames - 1, &never, |_, _| {})
+        .unwrap();
+    let frame = sim.frame(0).unwrap();
+    let dt = 1.0 / FPS;
+
+    let mut emitted = 0.0f64;
+    let mut released = 0.0f64;
+    let mut first_burst = None;
+    let mut first_foam = None;
+    let mut mean_bubble_height = Vec::new();
+    for k in 1..frames {
+        let (prev, now) = (timeline.get(k - 1).unwrap(), timeline.get(k).unwrap());
+        let ledger = now.ledger;
+        // Air is created by the emitter only and leaves by bursts only.
+        assert_eq!(ledger.absorbed, 0.0);
+        assert_eq!(
+            ledger.released_spray + ledger.released_dissolved + ledger.lost,
+            0.0
+        );
+        emitted += ledger.emitted;
+        released += ledger.released_burst;
+        assert!(
+            (ledger.total - ledger.expected_total(prev.ledger.total)).abs() < 1e-5,
+            "frame {k}: ledger does not add up"
+        );
+        assert!(
+            (now.total_air() - (emitted - released)).abs() < 1e-4,
+            "frame {k}: air {} ≠ emitted {emitted} − released {released}",
+            now.total_air()
+        );
+        if ledger.released_burst > 0.0 && first_burst.is_none() {
+            first_burst = Some(k);
+        }
+        // Only the allowed edges, each after its state's minimum lifetime.
+        for (from, row) in now.changes.edges.iter().enumerate() {
+            for (to, &count) in row.iter().enumerate() {
+                if count > 0 && from != to {
+                    let edge = (ParticleState::ALL[from], ParticleState::ALL[to]);
+                    assert!(ALLOWED_EDGES.contains(&edge), "frame {k}: edge {edge:?}");
+                }
+            }
+        }
+        for i in 0..frame.len() {
+            let (s0, s1) = (prev.state[i], now.state[i]);
+            if s0 == s1 {
+                continue;
+            }
+            let allowed = ALLOWED_EDGES.contains(&(s0, s1))
+                || (s0 == ParticleState::Droplet
+                    && s1 == ParticleState::Bubble
+                    && now.changes.bubble_moves + now.changes.emitted_bubbles > 0);
+            assert!(allowed, "frame {k}: particle {i} went {s0:?} → {s1:?}");
+            if s0 != ParticleState::Droplet {
+                assert!(
+                    prev.time_in_state[i] + dt >= min_life(&params, s0) - 1e-5,
+                    "frame {k}: {s0:?} left after {} s",
+                    prev.time_in_state[i] + dt
+                );
+            }
+            if s0 == ParticleState::Foam {
+                assert!(
+                    prev.time_in_state[i] + dt >= prev.foam_lifetime[i] - 1e-5,
+                    "foam burst before its lifetime"
+                );
+            }
+        }
+        // Foam sits at the surface.
+        for i in 0..frame.len() {
+            if now.state[i] == ParticleState::Foam {
+                first_foam.get_or_insert(k);
+                assert!(
+                    frame.positions[i].y >= top - 2.5 * R,
+                    "frame {k}: foam at y = {} below the surface {top}",
+                    frame.positions[i].y
+                );
+            }
+        }
+        let heights: Vec<f32> = (0..frame.len())
+            .filter(|&i| now.state[i] == ParticleState::Bubble)
+            .map(|i| frame.positions[i].y)
+            .collect();
+        if !heights.is_empty() {
+            mean_bubble_height.push((k, heights.iter().sum::<f32>() / heights.len() as f32));
+        }
+    }
+    println!(
+        "emitted {emitted:.2} air, first foam at frame {first_foam:?}, first burst at frame {first_burst:?}, mean bubble height {:?}",
+        mean_bubble_height
+            .iter()
+            .step_by(5)
+            .map(|(k, h)| format!("{k}:{h:.3}"))
+            .collect::<Vec<_>>()
+    );
+    assert!(emitted > 5.0, "emitter made {emitted} air");
+    // The column rises: bubbles need about (depth / 2R) frames to reach the
+    // top, and the mean bubble height climbs while they do.
+    let first_foam = first_foam.expect("bubbles reach the surface");
+    let hops = ((top - 0.05) / (2.0 * R)) as usize;
+    assert!(
+        first_foam >= hops / 2 && first_foam <= 3 * hops,
+        "first foam at frame {first_foam}, {hops} hops to the top"
+    );
+    let early: Vec<f32> = mean_bubble_height
+        .iter()
+        .filter(|(k, _)| *k < 8)
+        .map(|(_, h)| *h)
+        .collect();
+    let later: Vec<f32> = mean_bubble_height
+        .iter()
+        .filter(|(k, _)| (12..20).contains(k))
+        .map(|(_, h)| *h)
+        .collect();
+    let mean = |v: &[f32]| v.iter().sum::<f32>() / v.len().max(1) as f32;
+    assert!(
+        mean(&later) > mean(&early) + 4.0 * R,
+        "bubbles do not rise: {} then {}",
+        mean(&early),
+        mean(&later)
+    );
+    // Foam bursts after its lifetime; once the emitter stops, all air goes.
+    let first_burst = first_burst.expect("foam bursts");
+    assert!(
+        first_burst as f32 * dt >= params.foam_lifetime_min,
+        "burst at {} s",
+        first_burst as f32 * dt
+    );
+    let last = timeline.get(frames - 1).unwrap();
+    assert_eq!(last.counts()[ParticleState::Bubble.index()], 0);
+    assert_eq!(
+        last.counts()[ParticleState::Foam.index()],
+        0,
+        "foam left at the end"
+    );
+    assert!(last.total_air().abs() < 1e-6);
+}
+
+#[test]
+fn switching_foam_off_makes_bubbles_burst_at_the_surface() {
+    let (sim, _) = still_pool(60);
+    let (mut params, emitters) = bubble_params();
+    params.foam_enabled = false;
+    let mut timeline = VisualTimeline::new(sim, &params, &emitters);
+    let never = std::sync::atomic::AtomicBool::new(false);
+    timeline.compute_until(59, &never, |_, _| {}).unwrap();
+    let mut bursts = 0.0;
+    for k in 0..60 {
+        let f = timeline.get(k).unwrap();
+        assert_eq!(f.counts()[ParticleState::Foam.index()], 0);
+        bursts += f.ledger.released_burst;
+    }
+    assert!(bursts > 0.0);
+}
+
+#[test]
+fn the_visual_state_is_deterministic_and_independent_of_threads() {
+    let (sim, _) = still_pool(80);
+    let (params, emitters) = bubble_params();
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let mut a = VisualTimeline::new(sim.clone(), &params, &emitters);
+    let mut b = VisualTimeline::new(sim.clone(), &params, &emitters).sequential();
+    let mut c = VisualTimeline::new(sim, &params, &emitters);
+    a.compute_until(79, &never, |_, _| {}).unwrap();
+    b.compute_until(79, &never, |_, _| {}).unwrap();
+    c.compute_until(79, &never, |_, _| {}).unwrap();
+    for k in 0..80 {
+        assert_eq!(
+            *a.get(k).unwrap(),
+            *b.get(k).unwrap(),
+            "frame {k}: parallel ≠ sequential"
+        );
+        assert_eq!(
+            *a.get(k).unwrap(),
+            *c.get(k).unwrap(),
+            "frame {k}: two runs differ"
+        );
+    }
+}
+
+#[test]
+fn a_state_parameter_change_invalidates_the_state_and_a_shape_change_does_not() {
+    let (sim, _) = still_pool(10);
+    let (params, emitters) = bubble_params();
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let mut timeline = VisualTimeline::new(sim, &params, &emitters);
+    timeline.compute_until(9, &never, |_, _| {}).unwrap();
+    let mut shape = params.clone();
+    shape.tail_mid_tangent = 1.1;
+    assert!(!timeline.set_params(&shape, &emitters));
+    assert_eq!(timeline.ready(), 10);
+    let mut state = shape.clone();
+    state.buoyancy = 3.0;
+    assert!(timeline.set_params(&state, &emitters));
+    assert_eq!(timeline.ready(), 0);
+    timeline.compute_until(3, &never, |_, _| {}).unwrap();
+    assert!(timeline.set_params(&state, &[]));
+    assert_eq!(timeline.ready(), 0);
+}
