@@ -10,16 +10,19 @@
 
 use glam::Vec3;
 
-use super::profile::{falloff, hermite, iso_h};
+use super::profile::{falloff, hermite_basis, iso_h};
 use crate::sequence::Dimension;
 
 /// Tail radius r_s(u) / r_t for u ∈ [0, 1] (0 at the head): a cubic spline
 /// through 1 at u = 0, ½ at u = ½ with slope −m, 0 at u = 1, flat at both ends.
 pub fn tail_radius(u: f32, m: f32) -> f32 {
+    // Hermite on each half with tangents scaled by the half's length (½).
     let r = if u <= 0.5 {
-        hermite(u / 0.5, 0.5, 1.0, 0.0, 0.5, -m).0
+        let (h00, _, h01, h11) = hermite_basis(u / 0.5);
+        h00 + 0.5 * h01 - 0.5 * m * h11
     } else if u < 1.0 {
-        hermite((u - 0.5) / 0.5, 0.5, 0.5, -m, 0.0, 0.0).0
+        let (h00, h10, _, _) = hermite_basis((u - 0.5) / 0.5);
+        0.5 * h00 - 0.5 * m * h10
     } else {
         0.0
     };
@@ -178,93 +181,145 @@ impl HeadRadiusTable {
     }
 }
 
-/// One disc (ball) of a droplet's union: centre and 1 / (k r).
+/// A node of a droplet's skeleton: a point and the radius there, already
+/// scaled by k (the field reaches zero at this distance).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DiscSample {
+pub struct SkeletonNode {
     pub center: Vec3,
-    pub inv_scaled_radius: f32,
+    pub reach: f32,
 }
 
-/// Samples the union of discs along a skeleton: radius r_t · r_s(u) at arc
-/// length u·L, spaced at most a quarter of the local radius and L/24 (but
-/// not below `min_step`), scaled by `k` so that the 0.5 contour has radius r.
-pub fn sample_skeleton(
+/// Nodes along a skeleton for the union of discs of radius r_t · r_s(u):
+/// between two nodes the radius is taken as linear, and the union of discs
+/// along such a tapered segment is evaluated exactly ([`nodes_h`]). Nodes
+/// are spaced min(1.5 r, L/10), but at least r_t/10 and L/32 (measured:
+/// under 1% area error for lengths 0.5R–16R and m in 0.2–1.2, at most 33
+/// nodes); the tail ends in a point. Radii are scaled by `k` so that the 0.5
+/// contour has radius r.
+pub fn skeleton_nodes(
     joints: &[Vec3],
     head_radius: f32,
     m: f32,
     k: f32,
-    min_step: f32,
-    out: &mut Vec<DiscSample>,
+    out: &mut Vec<SkeletonNode>,
 ) {
-    let length = polyline_length(joints);
-    out.push(DiscSample {
+    out.push(SkeletonNode {
         center: joints[0],
-        inv_scaled_radius: 1.0 / (k * head_radius),
+        reach: k * head_radius,
     });
-    if length <= 0.0 || joints.len() < 2 {
+    if joints.len() < 2 {
         return;
     }
-    let mut s = 0.0f32;
+    let length = polyline_length(joints);
+    if length <= 0.0 {
+        return;
+    }
+    let floor = (0.1 * head_radius).max(length / 32.0);
+    // Walk the polyline once, segment by segment.
     let mut segment = 0usize;
     let mut segment_start = 0.0f32;
+    let mut segment_len = (joints[1] - joints[0]).length();
+    let mut s = 0.0f32;
     loop {
-        let u = s / length;
-        let r = head_radius * tail_radius(u, m);
-        // A quarter of the radius keeps scallops invisible; on short tails the
-        // radius shrinks faster than the centre moves, and L/24 keeps the
-        // envelope (measured: under 0.3% area error at any length).
-        let step = (0.25 * r).min(length / 24.0).max(min_step);
-        s += step;
+        let r = head_radius * tail_radius(s / length, m);
+        s += (1.5 * r).min(length / 10.0).max(floor);
         if s >= length {
-            break;
+            out.push(SkeletonNode {
+                center: joints[joints.len() - 1],
+                reach: 0.0,
+            });
+            return;
         }
-        let r_next = head_radius * tail_radius(s / length, m);
-        if r_next < 0.02 * head_radius {
-            break;
-        }
-        // Walk the polyline to arc length s.
-        while segment + 1 < joints.len() - 1
-            && s > segment_start + (joints[segment + 1] - joints[segment]).length()
-        {
-            segment_start += (joints[segment + 1] - joints[segment]).length();
+        while s > segment_start + segment_len && segment + 2 < joints.len() {
+            segment_start += segment_len;
             segment += 1;
+            segment_len = (joints[segment + 1] - joints[segment]).length();
         }
-        let (a, b) = (joints[segment], joints[segment + 1]);
-        let seg_len = (b - a).length().max(1e-12);
-        let point = a + (b - a) * ((s - segment_start) / seg_len).clamp(0.0, 1.0);
-        out.push(DiscSample {
-            center: point,
-            inv_scaled_radius: 1.0 / (k * r_next),
+        let t = ((s - segment_start) / segment_len.max(1e-12)).clamp(0.0, 1.0);
+        let center = joints[segment] + (joints[segment + 1] - joints[segment]) * t;
+        out.push(SkeletonNode {
+            center,
+            reach: k * head_radius * tail_radius(s / length, m),
         });
     }
 }
 
-/// Value and gradient of a droplet's field from its disc samples.
+/// h(q) = min over the skeleton of |q − c| / r(c) for a run of nodes (one
+/// node: a disc), with the closest point and its reach. Between two nodes
+/// the reach is linear and the minimiser has a closed form: d/dt of
+/// |u − t s|² / (r_a + t d)² = 0 gives t* = (B r_a + d A) / (C r_a + B d)
+/// with A = |u|², B = u·s, C = |s|². Each node's disc is tested once, a
+/// segment's interior only where q is within its bounding sphere and t* is
+/// inside the segment.
 #[inline]
-pub fn evaluate(samples: &[DiscSample], q: Vec3, phi_max: f32) -> (f32, Vec3) {
-    let mut best_h = f32::INFINITY;
-    let mut best = 0usize;
-    for (i, s) in samples.iter().enumerate() {
-        let h2 = (q - s.center).length_squared() * s.inv_scaled_radius * s.inv_scaled_radius;
-        if h2 < best_h {
-            best_h = h2;
-            best = i;
+pub fn nodes_h(nodes: &[SkeletonNode], q: Vec3) -> (f32, Vec3, f32) {
+    let mut best = (f32::INFINITY, Vec3::ZERO, 1.0f32);
+    let mut best_ratio = f32::INFINITY;
+    for n in nodes {
+        if n.reach > 0.0 {
+            let ratio = (q - n.center).length_squared() / (n.reach * n.reach);
+            if ratio < best_ratio {
+                best_ratio = ratio;
+                best = (0.0, n.center, n.reach);
+            }
         }
     }
-    if best_h >= 1.0 {
+    for w in nodes.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let s = b.center - a.center;
+        let mid = a.center + 0.5 * s;
+        let bound = 0.5 * s.length() + a.reach.max(b.reach);
+        if (q - mid).length_squared() >= bound * bound {
+            continue;
+        }
+        let u = q - a.center;
+        let (aa, bb, cc) = (u.length_squared(), u.dot(s), s.length_squared());
+        let d = b.reach - a.reach;
+        let denominator = cc * a.reach + bb * d;
+        if denominator.abs() <= 1e-20 {
+            continue;
+        }
+        let t = (bb * a.reach + d * aa) / denominator;
+        if t <= 0.0 || t >= 1.0 {
+            continue; // the minimum is at a node, already tested
+        }
+        let r = a.reach + t * d;
+        if r <= 1e-12 {
+            continue;
+        }
+        let ratio = (aa - 2.0 * t * bb + t * t * cc).max(0.0) / (r * r);
+        if ratio < best_ratio {
+            best_ratio = ratio;
+            best = (0.0, a.center + s * t, r);
+        }
+    }
+    best.0 = best_ratio.sqrt();
+    best
+}
+
+/// The droplet falloff at h with its gradient, from the closest skeleton
+/// point `c` and its reach (by the envelope theorem, ∇h = (q − c)/(|q − c| r)).
+#[inline]
+pub fn falloff_at(h: f32, q: Vec3, c: Vec3, reach: f32, phi_max: f32) -> (f32, Vec3) {
+    if h >= 1.0 {
         return (0.0, Vec3::ZERO);
     }
-    let h = best_h.sqrt();
     let (value, slope) = falloff(h, phi_max);
-    let s = samples[best];
-    let offset = q - s.center;
+    let offset = q - c;
     let d = offset.length();
-    let gradient = if d > 0.0 {
-        offset * (slope * s.inv_scaled_radius / d)
+    let gradient = if d > 0.0 && reach > 0.0 {
+        offset * (slope / (d * reach))
     } else {
         Vec3::ZERO
     };
     (value, gradient)
+}
+
+/// Value and gradient of a droplet's field from all its nodes.
+#[inline]
+pub fn evaluate(nodes: &[SkeletonNode], q: Vec3, phi_max: f32) -> (f32, Vec3) {
+    let (h, c, reach) = nodes_h(nodes, q);
+    falloff_at(h, q, c, reach, phi_max)
 }
 
 /// The scale k that makes a droplet's 0.5 contour lie at its radius.

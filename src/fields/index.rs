@@ -16,6 +16,8 @@ pub enum Kind {
     Bubble = 2,
     Foam = 3,
     Streak = 4,
+    /// A droplet without a tail.
+    Disc = 5,
 }
 
 const KIND_SHIFT: u32 = 29;
@@ -28,7 +30,8 @@ pub fn unpack(entry: u32) -> (Kind, usize) {
         1 => Kind::Concave,
         2 => Kind::Bubble,
         3 => Kind::Foam,
-        _ => Kind::Streak,
+        4 => Kind::Streak,
+        _ => Kind::Disc,
     };
     (kind, (entry & INDEX_MASK) as usize)
 }
@@ -53,10 +56,15 @@ impl ShapeIndex {
         let mut boxes: Vec<(u32, Vec3, Vec3)> =
             Vec::with_capacity(shapes.droplets.len() + shapes.concave.len());
         let pack = |kind: Kind, i: usize| ((kind as u32) << KIND_SHIFT) | i as u32;
-        for (i, d) in shapes.droplets.iter().enumerate() {
-            boxes.push((pack(Kind::Droplet, i), d.min, d.max));
+        // Droplets are listed by chunk, a droplet's chunks one after another.
+        for (i, c) in shapes.chunks.iter().enumerate() {
+            boxes.push((pack(Kind::Droplet, i), c.min, c.max));
         }
         let ball = |c: Vec3, r: f32| (c - Vec3::splat(r), c + Vec3::splat(r));
+        for (i, d) in shapes.discs.iter().enumerate() {
+            let (a, b) = ball(d.center, d.reach);
+            boxes.push((pack(Kind::Disc, i), a, b));
+        }
         for (i, (_, s)) in shapes.concave.iter().enumerate() {
             let (a, b) = ball(s.center, s.reach());
             boxes.push((pack(Kind::Concave, i), a, b));
@@ -112,14 +120,16 @@ impl ShapeIndex {
             (c0, c1)
         };
         let cell_count = (dims.x * dims.y * dims.z) as usize;
-        let mut counts = vec![0u32; cell_count + 1];
         let flat = |c: IVec3| ((c.z * dims.y + c.y) * dims.x + c.x) as usize;
-        for (_, a, b) in &boxes {
-            let (c0, c1) = cell_range(*a, *b);
+        let ranges: Vec<(IVec3, IVec3)> =
+            boxes.iter().map(|(_, a, b)| cell_range(*a, *b)).collect();
+        let mut counts = vec![0u32; cell_count + 1];
+        for (c0, c1) in &ranges {
             for z in c0.z..=c1.z {
                 for y in c0.y..=c1.y {
-                    for x in c0.x..=c1.x {
-                        counts[flat(IVec3::new(x, y, z)) + 1] += 1;
+                    let row = flat(IVec3::new(c0.x, y, z));
+                    for c in &mut counts[row + 1..=row + 1 + (c1.x - c0.x) as usize] {
+                        *c += 1;
                     }
                 }
             }
@@ -131,12 +141,11 @@ impl ShapeIndex {
         let mut fill = counts;
         let mut entries = vec![0u32; starts[cell_count] as usize];
         // Boxes are in kind order and, within a kind, in id order: so is every cell.
-        for (entry, a, b) in &boxes {
-            let (c0, c1) = cell_range(*a, *b);
+        for ((entry, _, _), (c0, c1)) in boxes.iter().zip(&ranges) {
             for z in c0.z..=c1.z {
                 for y in c0.y..=c1.y {
-                    for x in c0.x..=c1.x {
-                        let c = flat(IVec3::new(x, y, z));
+                    let row = flat(IVec3::new(c0.x, y, z));
+                    for c in row..=row + (c1.x - c0.x) as usize {
                         entries[fill[c] as usize] = *entry;
                         fill[c] += 1;
                     }
@@ -157,13 +166,17 @@ impl ShapeIndex {
     /// The primitives that may reach `q`.
     #[inline]
     pub fn at(&self, q: Vec3) -> &[u32] {
-        let c = ((q - self.origin) * self.inv_cell).floor();
+        let c = (q - self.origin) * self.inv_cell;
+        // Truncation is floor for the non-negative values inside the grid.
+        if c.x < 0.0 || c.y < 0.0 || (self.dims.z > 1 && c.z < 0.0) {
+            return &[];
+        }
         let (x, y, z) = (
             c.x as i32,
             c.y as i32,
             if self.dims.z == 1 { 0 } else { c.z as i32 },
         );
-        if x < 0 || y < 0 || z < 0 || x >= self.dims.x || y >= self.dims.y || z >= self.dims.z {
+        if x >= self.dims.x || y >= self.dims.y || z >= self.dims.z {
             return &[];
         }
         let cell = ((z * self.dims.y + y) * self.dims.x + x) as usize;
@@ -192,6 +205,17 @@ impl ShapeIndex {
             }
         }
         out
+    }
+
+    /// (entries, cells, most entries in one cell), for tuning.
+    pub fn occupancy(&self) -> (usize, usize, usize) {
+        let most = self
+            .starts
+            .windows(2)
+            .map(|w| (w[1] - w[0]) as usize)
+            .max()
+            .unwrap_or(0);
+        (self.entries.len(), self.starts.len() - 1, most)
     }
 
     pub fn is_planar(&self) -> bool {

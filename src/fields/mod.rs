@@ -50,11 +50,27 @@ impl FrameField {
         }
     }
 
+    /// False where no primitive can reach `q` (every layer is zero there).
+    #[inline]
+    pub fn reaches(&self, q: Vec3) -> bool {
+        !self.index.at(q).is_empty()
+    }
+
     /// The layers at `q`, folding each state's contributions in id order.
     #[inline]
     pub fn evaluate(&self, q: Vec3) -> Layers {
         let shapes = &self.shapes;
+        let phi_max = shapes.droplet_phi_max;
         let mut droplets = Sample::ZERO;
+        // The droplet whose chunks are being visited, and its closest point so far.
+        let mut current = u32::MAX;
+        let mut best = (f32::INFINITY, Vec3::ZERO, 0.0f32);
+        let finish = |best: (f32, Vec3, f32), droplets: &mut Sample| {
+            if best.0 < 1.0 {
+                let (v, g) = droplet::falloff_at(best.0, q, best.1, best.2, phi_max);
+                *droplets = blend::sum(*droplets, Sample::new(v, g));
+            }
+        };
         let mut concave = Sample::ZERO;
         let mut bubbles: Option<Sample> = None;
         let mut foam = Sample::ZERO;
@@ -63,13 +79,33 @@ impl FrameField {
             let (kind, i) = index::unpack(entry);
             match kind {
                 Kind::Droplet => {
-                    let d = &shapes.droplets[i];
-                    if q.cmplt(d.min).any() || q.cmpgt(d.max).any() {
+                    let c = &shapes.chunks[i];
+                    if c.droplet != current {
+                        finish(best, &mut droplets);
+                        current = c.droplet;
+                        best = (f32::INFINITY, Vec3::ZERO, 0.0);
+                    }
+                    if q.cmplt(c.min).any() || q.cmpgt(c.max).any() {
                         continue;
                     }
-                    let (v, g) =
-                        droplet::evaluate(shapes.droplet_samples(d), q, shapes.droplet_phi_max);
-                    if v != 0.0 {
+                    let candidate = droplet::nodes_h(shapes.chunk_nodes(c), q);
+                    if candidate.0 < best.0 {
+                        best = candidate;
+                    }
+                }
+                Kind::Disc => {
+                    let d = shapes.discs[i];
+                    let offset = q - d.center;
+                    let d2 = offset.length_squared();
+                    let r2 = d.reach * d.reach;
+                    if d2 < r2 {
+                        let dist = d2.sqrt();
+                        let (v, slope) = profile::falloff(dist / d.reach, phi_max);
+                        let g = if dist > 0.0 {
+                            offset * (slope / (dist * d.reach))
+                        } else {
+                            Vec3::ZERO
+                        };
                         droplets = blend::sum(droplets, Sample::new(v, g));
                     }
                 }
@@ -101,6 +137,7 @@ impl FrameField {
                 Kind::Streak => streak += shapes.streak[i].1.evaluate(q),
             }
         }
+        finish(best, &mut droplets);
         Layers {
             water: blend::sum(droplets, concave),
             bubbles: bubbles.unwrap_or(Sample::ZERO),
@@ -112,7 +149,9 @@ impl FrameField {
     /// Area (2D) or volume (3D) of {water ≥ 0.5}, by the midpoint rule on a
     /// grid of the given spacing over the cells that hold water primitives.
     pub fn water_measure(&self, spacing: f32) -> f64 {
-        let cells = self.index.occupied_cells(&[Kind::Droplet, Kind::Concave]);
+        let cells = self
+            .index
+            .occupied_cells(&[Kind::Droplet, Kind::Disc, Kind::Concave]);
         let size = self.index.cell_size();
         let n = (size / spacing).ceil().max(1.0) as usize;
         let step = size / n as f32;

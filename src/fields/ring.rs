@@ -93,7 +93,7 @@ impl Asymmetry {
         if psi_v <= 0.0 || psi_p <= 0.0 {
             return (0.0, Vec3::ZERO);
         }
-        let a_v = psi_v.powf(0.125);
+        let a_v = psi_v.sqrt().sqrt().sqrt(); // Ψ_v^(1/8)
         let a_p = psi_p * psi_p * psi_p * psi_p;
         let value = a_v * a_p;
         // ∇x̂ = (I − x̂x̂ᵀ)/d.

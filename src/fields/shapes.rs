@@ -5,9 +5,10 @@
 use std::sync::{Arc, Mutex, OnceLock};
 
 use glam::Vec3;
+use rayon::prelude::*;
 
 use super::blob::Blob;
-use super::droplet::{DiscSample, HeadRadiusTable, contour_scale, sample_skeleton, skeleton};
+use super::droplet::{HeadRadiusTable, SkeletonNode, contour_scale, skeleton, skeleton_nodes};
 use super::ring::{Asymmetry, Ring, RingProfile, air_radii};
 use super::streak::StreakSource;
 use crate::params::{BubbleBlend, Params};
@@ -32,15 +33,30 @@ impl ViewRay {
     }
 }
 
-/// A droplet: a range of disc samples and its bounding box.
+/// A droplet: a range of skeleton nodes and its bounding box.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Droplet {
     pub id: i64,
-    pub first_sample: u32,
-    pub sample_count: u32,
+    pub first_node: u32,
+    pub node_count: u32,
     pub min: Vec3,
     pub max: Vec3,
 }
+
+/// A piece of a droplet's skeleton (a few consecutive segments, sharing its
+/// end node with the next piece), indexed on its own so that a query near
+/// the head of a long tail does not walk the whole tail.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DropletChunk {
+    pub droplet: u32,
+    pub first_node: u32,
+    pub node_count: u32,
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+/// Segments per droplet chunk.
+const CHUNK_SEGMENTS: usize = 6;
 
 /// A 3D bubble is solid (a blob); a 2D bubble is a ring.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -75,7 +91,10 @@ impl BubbleShape {
 #[derive(Debug, Clone, Default)]
 pub struct FrameShapes {
     pub droplets: Vec<Droplet>,
-    pub samples: Vec<DiscSample>,
+    pub nodes: Vec<SkeletonNode>,
+    pub chunks: Vec<DropletChunk>,
+    /// Droplets without a tail, as single discs (the common, fast case).
+    pub discs: Vec<SkeletonNode>,
     pub droplet_phi_max: f32,
     pub concave: Vec<(i64, Ring)>,
     pub bubbles: Vec<(i64, BubbleShape)>,
@@ -85,8 +104,11 @@ pub struct FrameShapes {
 }
 
 impl FrameShapes {
-    pub fn droplet_samples(&self, d: &Droplet) -> &[DiscSample] {
-        &self.samples[d.first_sample as usize..(d.first_sample + d.sample_count) as usize]
+    pub fn droplet_nodes(&self, d: &Droplet) -> &[SkeletonNode] {
+        &self.nodes[d.first_node as usize..(d.first_node + d.node_count) as usize]
+    }
+    pub fn chunk_nodes(&self, c: &DropletChunk) -> &[SkeletonNode] {
+        &self.nodes[c.first_node as usize..(c.first_node + c.node_count) as usize]
     }
     pub fn is_empty(&self) -> bool {
         self.droplets.is_empty()
@@ -183,56 +205,86 @@ pub fn build_shapes(input: ShapeInput) -> FrameShapes {
     let r_d = r * p.droplet_size;
     let table = head_radius_table(p.tail_mid_tangent, dimension);
     let history_len = (p.history_frames as usize).min(history.len());
-    let mut trail = Vec::with_capacity(history_len + 1);
+    // The droplets' skeleton nodes, in parallel (the costly part).
+    let droplet_nodes: Vec<Vec<SkeletonNode>> = order
+        .par_iter()
+        .map(|&i| {
+            if visual.state[i] != ParticleState::Droplet {
+                return Vec::new();
+            }
+            let (id, x, v) = (frame.ids[i], frame.positions[i], frame.velocities[i]);
+            let mut trail = Vec::with_capacity(history_len + 1);
+            trail.push(x);
+            if p.droplet_tails {
+                // Walk back by id; a jump no motion explains (an emitter
+                // reusing ids) ends the trail.
+                let (mut last, mut last_time, mut last_speed) = (x, frame.time, v.length());
+                for f in &history[..history_len] {
+                    let Some(j) = f.index_of(id) else { break };
+                    let q = f.positions[j];
+                    let speed = f.velocities.get(j).map_or(last_speed, |w| w.length());
+                    let dt = (last_time - f.time).abs();
+                    if (q - last).length() > 3.0 * last_speed.max(speed) * dt + 2.0 * r {
+                        break;
+                    }
+                    trail.push(q);
+                    (last, last_time, last_speed) = (q, f.time, speed);
+                }
+            }
+            let joints = skeleton(&trail, p.joint_spacing * r_d, p.max_tail_length * r_d);
+            let length: f32 = joints.windows(2).map(|w| (w[1] - w[0]).length()).sum();
+            let head = r_d * table.head_radius(length / r_d);
+            let mut nodes = Vec::with_capacity(if joints.len() > 1 { 16 } else { 1 });
+            skeleton_nodes(&joints, head, p.tail_mid_tangent, droplet_k, &mut nodes);
+            nodes
+        })
+        .collect();
 
-    for &i in &order {
+    for (rank, &i) in order.iter().enumerate() {
         let id = frame.ids[i];
         let x = frame.positions[i];
         let v = frame.velocities[i];
         let air = visual.air[i];
         match visual.state[i] {
             ParticleState::Droplet => {
-                trail.clear();
-                trail.push(x);
-                if p.droplet_tails {
-                    // Walk back by id; a jump no motion explains (an emitter
-                    // reusing ids) ends the trail.
-                    let (mut last, mut last_time, mut last_speed) = (x, frame.time, v.length());
-                    for f in &history[..history_len] {
-                        let Some(j) = f.index_of(id) else { break };
-                        let q = f.positions[j];
-                        let speed = f.velocities.get(j).map_or(last_speed, |w| w.length());
-                        let dt = (last_time - f.time).abs();
-                        if (q - last).length() > 3.0 * last_speed.max(speed) * dt + 2.0 * r {
-                            break;
-                        }
-                        trail.push(q);
-                        (last, last_time, last_speed) = (q, f.time, speed);
-                    }
+                let first = shapes.nodes.len() as u32;
+                shapes.nodes.extend_from_slice(&droplet_nodes[rank]);
+                let count = shapes.nodes.len() as u32 - first;
+                let droplet = shapes.droplets.len() as u32;
+                let bounds = |nodes: &[SkeletonNode]| {
+                    nodes.iter().fold(
+                        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+                        |(lo, hi), n| {
+                            (
+                                lo.min(n.center - Vec3::splat(n.reach)),
+                                hi.max(n.center + Vec3::splat(n.reach)),
+                            )
+                        },
+                    )
+                };
+                let mut start = first as usize;
+                let end = (first + count) as usize;
+                if count == 1 {
+                    shapes.discs.push(shapes.nodes[start]);
                 }
-                let joints = skeleton(&trail, p.joint_spacing * r_d, p.max_tail_length * r_d);
-                let length: f32 = joints.windows(2).map(|w| (w[1] - w[0]).length()).sum();
-                let head = r_d * table.head_radius(length / r_d);
-                let first = shapes.samples.len() as u32;
-                sample_skeleton(
-                    &joints,
-                    head,
-                    p.tail_mid_tangent,
-                    droplet_k,
-                    0.02 * r_d,
-                    &mut shapes.samples,
-                );
-                let samples = &shapes.samples[first as usize..];
-                let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-                for s in samples {
-                    let reach = 1.0 / s.inv_scaled_radius;
-                    lo = lo.min(s.center - Vec3::splat(reach));
-                    hi = hi.max(s.center + Vec3::splat(reach));
+                // A tail is indexed in chunks that share their end nodes.
+                while start + 1 < end {
+                    let stop = (start + CHUNK_SEGMENTS + 1).min(end);
+                    let (lo, hi) = bounds(&shapes.nodes[start..stop]);
+                    shapes.chunks.push(DropletChunk {
+                        droplet,
+                        first_node: start as u32,
+                        node_count: (stop - start) as u32,
+                        min: lo,
+                        max: hi,
+                    });
+                    start = stop - 1;
                 }
+                let (lo, hi) = bounds(&shapes.nodes[first as usize..end]);
                 shapes.droplets.push(Droplet {
                     id,
-                    first_sample: first,
-                    sample_count: samples.len() as u32,
+                    first_node: first,
+                    node_count: count,
                     min: lo,
                     max: hi,
                 });

@@ -156,9 +156,28 @@ pub fn render_2d_with(
     let pixel = view.pixel_size(width, height);
     let mut image = RgbaImage::new(width, height);
     let row_bytes = width as usize * 4;
+    let background = {
+        let mut dst = [0.0f32; 4];
+        over(&mut dst, style.background, 1.0);
+        let a = dst[3];
+        if a > 0.0 {
+            [
+                to_srgb8(dst[0] / a),
+                to_srgb8(dst[1] / a),
+                to_srgb8(dst[2] / a),
+                (a * 255.0 + 0.5) as u8,
+            ]
+        } else {
+            [0, 0, 0, 0]
+        }
+    };
     let shade_row = |(y, row): (usize, &mut [u8])| {
         for x in 0..width {
             let q = view.world(x, y as u32, width, height);
+            if !field.reaches(q) {
+                row[x as usize * 4..x as usize * 4 + 4].copy_from_slice(&background);
+                continue;
+            }
             let layers = field.evaluate(q);
             // Premultiplied linear RGBA, starting from the background.
             let mut dst = [0.0f32; 4];

@@ -3,6 +3,7 @@
 
 pub mod discover;
 pub mod frame_cache;
+pub mod id_hash;
 pub mod particle_frame;
 pub mod scene_json;
 pub mod simulation;

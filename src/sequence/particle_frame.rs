@@ -1,13 +1,12 @@
 //! A frame's particles resolved for the pipeline: a stable id per particle,
 //! position, velocity and (where the file has it) density, validated.
 
-use std::collections::HashMap;
-
 use glam::Vec3;
 
 use crate::formats::{AttributeData, FormatError, RawFrame, ReadErrorKind};
 
 use super::Dimension;
+use super::id_hash::IdMap;
 
 /// Where a frame's velocities come from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -38,7 +37,7 @@ pub struct ParticleFrame {
     pub velocity_source: VelocitySource,
     /// The file's density, where it has one.
     pub densities: Option<Vec<f32>>,
-    index_of_id: HashMap<i64, u32>,
+    index_of_id: IdMap<u32>,
 }
 
 impl ParticleFrame {
@@ -100,7 +99,7 @@ impl ParticleFrame {
             }
             _ => ((0..n as i64).collect(), false),
         };
-        let mut index_of_id = HashMap::with_capacity(n);
+        let mut index_of_id = IdMap::with_capacity_and_hasher(n, Default::default());
         for (i, &id) in ids.iter().enumerate() {
             if let Some(first) = index_of_id.insert(id, i as u32) {
                 return Err(FormatError::new(ReadErrorKind::DuplicateId {

@@ -1,0 +1,388 @@
+//! Method benchmarks: the visual-state update per frame (20K particles in
+//! 2D, 190K in 3D) and the CPU 2D render at 1280×720 of a 20K-particle
+//! frame. Prints a table. `cargo bench --bench method` (`-- --quick` for fewer runs).
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use glam::{Vec2, Vec3};
+use kanagawa::fields::{FrameField, ShapeInput, build_shapes};
+use kanagawa::formats::{Attribute, RawFrame};
+use kanagawa::kinematics::grid::Execution;
+use kanagawa::kinematics::{Kinematics, KinematicsInput};
+use kanagawa::params::Params;
+use kanagawa::render::{View2D, render_2d};
+use kanagawa::sequence::{Dimension, ParticleFrame, bounding_box};
+use kanagawa::state::{ParticleState, StepInput, VisualFrame, step};
+use kanagawa::synthetic::liquid_block;
+
+fn time(runs: usize, mut f: impl FnMut()) -> (Duration, Duration) {
+    f();
+    let mut samples: Vec<Duration> = (0..runs)
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed()
+        })
+        .collect();
+    samples.sort();
+    (samples[samples.len() / 2], samples[0])
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+/// A fountain-like 2D frame sequence of 20K particles: a resting pool
+/// (16K) and a jet (4K) of droplets on ballistic arcs at 3–5 m/s.
+fn fountain_frames(n: usize) -> Vec<Arc<ParticleFrame>> {
+    let radius = 0.01;
+    let pool = kanagawa::synthetic::liquid_block(16_000, radius, Dimension::Two, 3);
+    let g = Vec3::new(0.0, -9.81, 0.0);
+    let mut rng = kanagawa::synthetic::XorShift::new(11);
+    let jet: Vec<(Vec3, Vec3)> = (0..4_000)
+        .map(|_| {
+            let speed = rng.range(3.0, 5.0);
+            let angle = rng.range(1.0, 1.3);
+            let launch = Vec3::new(rng.range(-0.05, 0.05) + 0.4, 1.2, 0.0);
+            let age = rng.range(0.0, 0.8);
+            (
+                launch,
+                Vec3::new(angle.cos(), angle.sin(), 0.0) * speed + Vec3::new(0.0, 0.0, 0.0) * age,
+            )
+        })
+        .collect();
+    let ages: Vec<f32> = (0..jet.len()).map(|_| rng.range(0.05, 0.8)).collect();
+    (0..n)
+        .map(|k| {
+            let t = (k as f32 - (n - 1) as f32) * 0.04;
+            let mut positions = pool.positions.clone();
+            let mut velocities = vec![Vec3::ZERO; positions.len()];
+            for ((p0, v0), age) in jet.iter().zip(&ages) {
+                let s = (age + t).max(0.0);
+                positions.push(*p0 + *v0 * s + 0.5 * g * s * s);
+                velocities.push(*v0 + g * s);
+            }
+            let ids: Vec<i64> = (0..positions.len() as i64).collect();
+            let raw = RawFrame {
+                format: kanagawa::formats::Format::Bgeo,
+                positions,
+                attributes: vec![
+                    Attribute::int("id", 1, ids),
+                    Attribute::float(
+                        "velocity",
+                        3,
+                        velocities.iter().flat_map(|v| v.to_array()).collect(),
+                    ),
+                ],
+            };
+            Arc::new(ParticleFrame::from_raw(&raw, k as i64, t, Dimension::Two).unwrap())
+        })
+        .collect()
+}
+
+/// A moving block: frame k is the block advanced by its velocity for k frames.
+fn frames(count: usize, dimension: Dimension, n: usize) -> Vec<Arc<ParticleFrame>> {
+    let radius = 0.01;
+    let base = liquid_block(count, radius, dimension, 7);
+    let velocity: Vec<Vec3> = match &base.attributes[1].data {
+        kanagawa::formats::AttributeData::Float(v) => v
+            .chunks_exact(3)
+            .map(|c| Vec3::new(c[0], c[1], c[2]))
+            .collect(),
+        _ => unreachable!(),
+    };
+    (0..n)
+        .map(|k| {
+            let t = k as f32 * 0.04;
+            let positions: Vec<Vec3> = base
+                .positions
+                .iter()
+                .zip(&velocity)
+                .map(|(p, v)| *p + *v * t * 0.2)
+                .collect();
+            let raw = RawFrame {
+                positions,
+                attributes: vec![
+                    base.attributes[0].clone(),
+                    Attribute::float(
+                        "velocity",
+                        3,
+                        velocity.iter().flat_map(|v| v.to_array()).collect(),
+                    ),
+                ],
+                ..base.clone()
+            };
+            Arc::new(ParticleFrame::from_raw(&raw, k as i64, t, dimension).unwrap())
+        })
+        .collect()
+}
+
+struct Row {
+    case: String,
+    particles: usize,
+    median: Duration,
+    min: Duration,
+    target_ms: Option<f64>,
+}
+
+fn main() {
+    let quick = std::env::args().any(|a| a == "--quick");
+    let runs = |n: usize| if quick { n.div_ceil(3).max(2) } else { n };
+    let radius = 0.01;
+    let mut rows = Vec::new();
+
+    let profiling = std::env::args().any(|a| a == "--profile-render");
+    for (label, count, dimension, target) in [
+        ("20K 2D", 20_000, Dimension::Two, 20.0),
+        ("190K 3D", 190_000, Dimension::Three, 300.0),
+    ] {
+        if profiling {
+            break;
+        }
+        let frames = frames(count, dimension, 2);
+        let params = Params::defaults(dimension);
+        let kin: Vec<Kinematics> = frames
+            .iter()
+            .map(|f| {
+                Kinematics::compute(
+                    KinematicsInput {
+                        positions: &f.positions,
+                        velocities: &f.velocities,
+                        dimension,
+                        radius,
+                        rest_density: 1000.0,
+                    },
+                    &params.kinematics(),
+                )
+            })
+            .collect();
+        // A previous state with every effect present.
+        let n = frames[0].len();
+        let states = [
+            ParticleState::Droplet,
+            ParticleState::Droplet,
+            ParticleState::Concave,
+            ParticleState::Bubble,
+            ParticleState::Foam,
+        ];
+        let previous = VisualFrame {
+            state: (0..n).map(|i| states[i % states.len()]).collect(),
+            air: (0..n).map(|i| if i % 5 >= 2 { 0.5 } else { 0.0 }).collect(),
+            time_in_state: vec![1.0; n],
+            foam_lifetime: vec![3.0; n],
+            mu: vec![1.0; n],
+            emitter_carry: vec![],
+            ledger: Default::default(),
+            changes: Default::default(),
+        };
+        let input = || StepInput {
+            frame_index: 1,
+            frame: &frames[1],
+            kinematics: &kin[1],
+            previous: Some((&frames[0], &previous)),
+            dt: 0.04,
+            radius,
+            rest_density: 1000.0,
+            dimension,
+            params: &params,
+            emitters: &[],
+            execution: Execution::Parallel,
+        };
+        let (median, min) = time(runs(10), || {
+            std::hint::black_box(step(input()));
+        });
+        rows.push(Row {
+            case: format!("state update {label}"),
+            particles: n,
+            median,
+            min,
+            target_ms: Some(target),
+        });
+        let (median, min) = time(runs(5), || {
+            let f = &frames[1];
+            let k = Kinematics::compute(
+                KinematicsInput {
+                    positions: &f.positions,
+                    velocities: &f.velocities,
+                    dimension,
+                    radius,
+                    rest_density: 1000.0,
+                },
+                &params.kinematics(),
+            );
+            std::hint::black_box(step(StepInput {
+                kinematics: &k,
+                ..input()
+            }));
+        });
+        rows.push(Row {
+            case: format!("  with its kinematics {label}"),
+            particles: n,
+            median,
+            min,
+            target_ms: None,
+        });
+    }
+
+    // 2D renders at 1280×720: a fountain-like 20K frame (a resting pool and
+    // a jet of fast droplets with tails, as in the paper's Fountain 2D) and
+    // a stress case where every particle moves fast.
+    for (label, frames) in [
+        ("fountain-like", fountain_frames(8)),
+        ("all moving (stress)", frames(20_000, Dimension::Two, 8)),
+    ] {
+        if profiling && label != "fountain-like" {
+            continue;
+        }
+        let n = frames[0].len();
+        let now = &frames[7];
+        let history: Vec<Arc<ParticleFrame>> = (0..7).rev().map(|k| frames[k].clone()).collect();
+        let kin = Kinematics::compute(
+            KinematicsInput {
+                positions: &now.positions,
+                velocities: &now.velocities,
+                dimension: Dimension::Two,
+                radius,
+                rest_density: 1000.0,
+            },
+            &Params::defaults(Dimension::Two).kinematics(),
+        );
+        // A few of each state, as a breaking jet would have.
+        let states = [
+            ParticleState::Concave,
+            ParticleState::Bubble,
+            ParticleState::Foam,
+        ];
+        let visual = VisualFrame {
+            state: (0..n)
+                .map(|i| {
+                    if i % 40 == 0 && kin.surface[i] {
+                        states[(i / 40) % 3]
+                    } else {
+                        ParticleState::Droplet
+                    }
+                })
+                .collect(),
+            air: (0..n)
+                .map(|i| {
+                    if i % 40 == 0 && kin.surface[i] {
+                        0.6
+                    } else {
+                        0.0
+                    }
+                })
+                .collect(),
+            time_in_state: vec![1.0; n],
+            foam_lifetime: vec![3.0; n],
+            mu: vec![1.0; n],
+            emitter_carry: vec![],
+            ledger: Default::default(),
+            changes: Default::default(),
+        };
+        let params = Params::defaults(Dimension::Two);
+        let build = || {
+            let shapes = build_shapes(ShapeInput {
+                frame: now,
+                visual: &visual,
+                history: &history,
+                params: &params,
+                radius,
+                dimension: Dimension::Two,
+                view: None,
+            });
+            FrameField::new(shapes, radius, Dimension::Two)
+        };
+        let (median, min) = time(runs(10), || {
+            std::hint::black_box(build());
+        });
+        rows.push(Row {
+            case: format!("shapes + index 20K 2D {label}"),
+            particles: n,
+            median,
+            min,
+            target_ms: None,
+        });
+        let field = build();
+        let (lo, hi) = bounding_box(&now.positions);
+        let view = View2D::fit(
+            lo.truncate(),
+            hi.truncate() + Vec2::splat(0.02),
+            0.05,
+            1280,
+            720,
+        );
+        if profiling {
+            // One render only, for instruction-count profiling (callgrind).
+            let (entries, cells, most) = field.index.occupancy();
+            eprintln!(
+                "{label}: index {entries} entries in {cells} cells (at most {most}); {} chunks, {} nodes",
+                field.shapes.chunks.len(),
+                field.shapes.nodes.len()
+            );
+            let image = render_2d(&field, &params, 1280, 720, view);
+            if let Ok(dir) = std::env::var("KANAGAWA_BENCH_IMAGES") {
+                image
+                    .save_png(
+                        &std::path::Path::new(&dir)
+                            .join(format!("{}.png", label.replace(' ', "_"))),
+                    )
+                    .expect("write image");
+            }
+            continue;
+        }
+        let target = if label == "fountain-like" {
+            Some(100.0)
+        } else {
+            None
+        };
+        let (median, min) = time(runs(10), || {
+            std::hint::black_box(render_2d(&field, &params, 1280, 720, view));
+        });
+        rows.push(Row {
+            case: format!("render 2D 1280×720 {label}"),
+            particles: n,
+            median,
+            min,
+            target_ms: target,
+        });
+        let (median, min) = time(runs(5), || {
+            let f = build();
+            std::hint::black_box(render_2d(&f, &params, 1280, 720, view));
+        });
+        rows.push(Row {
+            case: format!("  shapes + render, {label}"),
+            particles: n,
+            median,
+            min,
+            target_ms: None,
+        });
+    }
+    if profiling {
+        return;
+    }
+
+    println!(
+        "\n{:<38} {:>10} {:>12} {:>10} {:>10}  status",
+        "case", "particles", "median ms", "min ms", "target"
+    );
+    println!("{}", "-".repeat(92));
+    for r in &rows {
+        let (target, status) = match r.target_ms {
+            Some(t) => (
+                format!("≤ {t:.0}"),
+                if ms(r.median) <= t { "ok" } else { "MISSED" },
+            ),
+            None => ("-".into(), ""),
+        };
+        println!(
+            "{:<38} {:>10} {:>12.2} {:>10.2} {:>10}  {status}",
+            r.case,
+            r.particles,
+            ms(r.median),
+            ms(r.min),
+            target
+        );
+    }
+    println!("\n{} threads", rayon::current_num_threads());
+}
