@@ -1,6 +1,7 @@
 //! The command line: `kanagawa info`, and the commands of later stages.
 
 mod info;
+mod params;
 mod progress;
 mod render;
 mod stats;
@@ -27,6 +28,8 @@ pub struct Cli {
 pub enum Command {
     /// Describe simulations: format, frames, particles, attributes, dimension, radius, bounds.
     Info(info::InfoArgs),
+    /// List every parameter: key, default, range, unit and what it does.
+    Params(params::ParamsArgs),
     /// Render stylized frames of a 2D simulation to PNG images.
     Render(render::RenderArgs),
     /// Per frame: particles per state, total air, water area (2D) or volume (3D).
@@ -66,6 +69,7 @@ impl InputOptions {
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Some(Command::Info(args)) => info::run(args),
+        Some(Command::Params(args)) => params::run(args),
         Some(Command::Render(args)) => render::run(args),
         Some(Command::Stats(args)) => stats::run(args),
         None => {

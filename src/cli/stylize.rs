@@ -23,6 +23,9 @@ pub struct StylizeArgs {
     /// Frames to process, by the numbers in the file names: `A..B` (inclusive), `A..`, `..B` or `A`.
     #[arg(long, value_name = "A..B")]
     pub frames: Option<String>,
+    /// Override a parameter of the preset, e.g. `--set kappa_star=2 --set water_fill=#204080` (see `kanagawa params`).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
     #[command(flatten)]
     pub input_options: InputOptions,
 }
@@ -57,7 +60,12 @@ pub fn parse_range(text: &str) -> anyhow::Result<(Option<i64>, Option<i64>)> {
 
 impl StylizeArgs {
     pub fn open(&self) -> anyhow::Result<Job> {
-        let preset = resolve_preset(&self.preset)?;
+        let mut preset = resolve_preset(&self.preset)?;
+        for text in &self.overrides {
+            let (key, value) = crate::params::parse_assignment(text)
+                .map_err(|e| anyhow::anyhow!("--set {text}: {e}"))?;
+            preset.values.insert(key, value);
+        }
         let sim = Arc::new(Simulation::open(
             &input_path(&self.input),
             self.input_options.simulation_options(),

@@ -9,6 +9,6 @@ pub mod value;
 
 pub use builtin::{BUILTIN_PRESETS, builtin_preset, resolve_preset};
 pub use emitter::AirEmitter;
-pub use preset::{Preset, PresetError};
+pub use preset::{Preset, PresetError, parse_assignment};
 pub use table::{BubbleBlend, PARAMS, Params, StreakPlacement, spec};
 pub use value::{Choice, ParamGroup, ParamKind, ParamSpec, ParamValue, Rgba};

@@ -221,6 +221,39 @@ impl Preset {
     }
 }
 
+/// Parses `key=value` as the command line gives it (`--set`), with the
+/// value's syntax that of the preset files (`2.5`, `true`, `#2b5c9e`,
+/// `opposing`, `[0, -9.81, 0]`; strings need no quotes).
+pub fn parse_assignment(text: &str) -> Result<(&'static str, ParamValue), String> {
+    let (key, value) = text.split_once('=').ok_or("expected KEY=VALUE")?;
+    let key = key.trim();
+    let spec =
+        spec(key).ok_or_else(|| format!("unknown parameter `{key}` (see `kanagawa params`)"))?;
+    let value = value.trim();
+    let toml_value: toml::Value = match spec.kind {
+        ParamKind::Color { .. } | ParamKind::Choice { .. } => {
+            toml::Value::String(value.trim_matches('"').to_string())
+        }
+        _ => toml::from_str::<toml::Table>(&format!("v = {value}"))
+            .map_err(|_| {
+                format!(
+                    "`{value}` is not a value for `{key}` (allowed: {})",
+                    spec.kind.range_text()
+                )
+            })?
+            .remove("v")
+            .ok_or("no value")?,
+    };
+    let parsed = toml_to_value(&toml_value, &spec.kind)
+        .and_then(|v| spec.kind.check(v))
+        .map_err(|e| format!("`{key}`: {e} (allowed: {})", spec.kind.range_text()))?;
+    let parsed = match (spec.kind, parsed) {
+        (ParamKind::Float { .. }, ParamValue::Int(i)) => ParamValue::Float(i as f32),
+        (_, v) => v,
+    };
+    Ok((spec.key, parsed))
+}
+
 fn quote(s: &str) -> String {
     toml::Value::String(s.to_string()).to_string()
 }
@@ -330,6 +363,36 @@ fn parse_emitter(value: &toml::Value) -> Result<AirEmitter, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn command_line_assignments_use_the_table() {
+        assert_eq!(
+            parse_assignment("kappa_star=2").unwrap(),
+            ("kappa_star", ParamValue::Float(2.0))
+        );
+        assert_eq!(
+            parse_assignment("water_fill=#102030").unwrap(),
+            ("water_fill", ParamValue::Color(Rgba::rgb(16, 32, 48)))
+        );
+        assert_eq!(
+            parse_assignment("bubble_blend=max").unwrap(),
+            ("bubble_blend", ParamValue::Choice(1))
+        );
+        assert_eq!(
+            parse_assignment("gravity=[0, -3, 0]").unwrap(),
+            ("gravity", ParamValue::Vec3([0.0, -3.0, 0.0]))
+        );
+        assert_eq!(
+            parse_assignment("droplet_tails=false").unwrap(),
+            ("droplet_tails", ParamValue::Bool(false))
+        );
+        assert!(
+            parse_assignment("kappa_star=99")
+                .unwrap_err()
+                .contains("0 to 20")
+        );
+        assert!(parse_assignment("nope=1").unwrap_err().contains("unknown"));
+    }
 
     #[test]
     fn missing_keys_take_defaults() {

@@ -1,0 +1,134 @@
+//! `kanagawa render` and `kanagawa stats` from the command line.
+
+mod common;
+
+use std::process::Command;
+
+fn kanagawa() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_kanagawa"))
+}
+
+#[test]
+fn render_writes_one_png_per_frame_and_never_overwrites_without_asking() {
+    let data = require_data!();
+    let out = tempfile::tempdir().unwrap();
+    let run = |extra: &[&str]| {
+        kanagawa()
+            .arg("render")
+            .arg(data.join("splishsplash/dambreak2d"))
+            .args([
+                "--preset", "wave-2d", "--frames", "30..32", "--size", "160x90", "--out",
+            ])
+            .arg(out.path())
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let first = run(&[]);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    for k in 30..=32 {
+        let path = out.path().join(format!("frame_{k:04}.png"));
+        let image = kanagawa::render::RgbaImage::load_png(&path).unwrap();
+        assert_eq!((image.width, image.height), (160, 90));
+        // Something besides the background is drawn.
+        let background = image.pixel(0, 0);
+        assert!(
+            image
+                .pixels
+                .chunks_exact(4)
+                .filter(|p| *p != background)
+                .count()
+                > 500
+        );
+    }
+    let before = std::fs::read(out.path().join("frame_0030.png")).unwrap();
+    let again = run(&[]);
+    assert!(!again.status.success());
+    let message = String::from_utf8_lossy(&again.stderr);
+    assert!(
+        message.contains("already exists") && message.contains("--overwrite"),
+        "{message}"
+    );
+    assert_eq!(
+        std::fs::read(out.path().join("frame_0030.png")).unwrap(),
+        before
+    );
+    assert!(run(&["--overwrite"]).status.success());
+    // No temporary files are left behind.
+    let names: Vec<String> = std::fs::read_dir(out.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 3, "{names:?}");
+}
+
+#[test]
+fn stats_json_reports_states_air_and_water_per_frame() {
+    let data = require_data!();
+    let out = kanagawa()
+        .arg("stats")
+        .arg(data.join("splishsplash/dambreak2d"))
+        .args(["--preset", "wave-2d", "--frames", "1..40", "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let frames = json["frames"].as_array().unwrap();
+    assert_eq!(frames.len(), 40);
+    for f in frames {
+        let total = ["droplet", "concave", "bubble", "foam"]
+            .iter()
+            .map(|k| f[k].as_u64().unwrap())
+            .sum::<u64>();
+        assert_eq!(total, 3713);
+        // wave-2d has no bubbles or foam.
+        assert_eq!(f["bubble"], 0);
+        assert_eq!(f["foam"], 0);
+        let water = f["water"].as_f64().unwrap();
+        assert!(
+            (water - 3713.0 * 0.025 * 0.025).abs() < 0.1 * 2.32,
+            "water {water}"
+        );
+    }
+    assert_eq!(frames[0]["frame"], 1);
+    assert!(frames[39]["concave"].as_u64().unwrap() > 0);
+}
+
+#[test]
+fn bad_presets_and_ranges_are_clear_errors() {
+    let data = require_data!();
+    let dir = tempfile::tempdir().unwrap();
+    let preset = dir.path().join("mine.toml");
+    std::fs::write(&preset, "[shape]\ntail_mid_tangent = 9.0\n").unwrap();
+    let out = kanagawa()
+        .arg("stats")
+        .arg(data.join("splishsplash/dambreak2d"))
+        .arg("--preset")
+        .arg(&preset)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let message = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        message.contains("mine.toml")
+            && message.contains("tail_mid_tangent")
+            && message.contains("0 to 2"),
+        "{message}"
+    );
+    let out = kanagawa()
+        .arg("stats")
+        .arg(data.join("splishsplash/dambreak2d"))
+        .args(["--preset", "wave-2d", "--frames", "70..80"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("1–61"));
+}
