@@ -7,10 +7,12 @@ use clap::Args;
 use glam::Vec2;
 
 use super::progress;
-use super::stylize::StylizeArgs;
+use super::stylize::{Job, StylizeArgs};
+use crate::params::Params;
 use crate::pipeline::frame_field;
-use crate::render::{View2D, render_2d};
+use crate::render::{RgbaImage, View2D, render_2d};
 use crate::sequence::{Dimension, bounding_box};
+use crate::state::VisualTimeline;
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {
@@ -66,15 +68,84 @@ pub fn parse_view(text: &str) -> anyhow::Result<View2D> {
     })
 }
 
-pub fn run(args: RenderArgs) -> anyhow::Result<()> {
-    let (width, height) = parse_size(&args.size)?;
-    let job = args.stylize.open()?;
+/// Opens the input for 2D rendering; 3D simulations are refused.
+pub(super) fn open_2d(stylize: &StylizeArgs, command: &str) -> anyhow::Result<Job> {
+    let job = stylize.open()?;
     if job.sim.dimension() == Dimension::Three {
         bail!(
-            "{}: 3D rendering is done by the 3D renderer; `kanagawa render` draws 2D simulations (use --dimension 2d to flatten this one)",
-            args.stylize.input
+            "{}: 3D rendering is done by the 3D renderer; `kanagawa {command}` draws 2D simulations (use --dimension 2d to flatten this one)",
+            stylize.input
         );
     }
+    Ok(job)
+}
+
+/// What rendering the frames of a job needs, computed once: the visual
+/// state up to the last frame (with a progress bar) and the view.
+pub(super) struct Renderer2D {
+    pub job: Job,
+    params: Params,
+    timeline: VisualTimeline,
+    view: View2D,
+    width: u32,
+    height: u32,
+}
+
+impl Renderer2D {
+    /// `view` is the `--view` text; without it the particles' bounding box
+    /// over the frame range, with a margin.
+    pub fn new(job: Job, width: u32, height: u32, view: Option<&str>) -> anyhow::Result<Self> {
+        let params = job.params();
+        let timeline = job.visual_state()?;
+        let view = match view {
+            Some(text) => parse_view(text)?,
+            None => {
+                let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
+                for i in job.indices.clone() {
+                    let (a, b) = bounding_box(&job.sim.frame(i)?.positions);
+                    lo = lo.min(a.truncate());
+                    hi = hi.max(b.truncate());
+                }
+                let r = job.sim.radius();
+                View2D::fit(
+                    lo - Vec2::splat(2.0 * r),
+                    hi + Vec2::splat(2.0 * r),
+                    0.03,
+                    width,
+                    height,
+                )
+            }
+        };
+        Ok(Self {
+            job,
+            params,
+            timeline,
+            view,
+            width,
+            height,
+        })
+    }
+
+    /// Renders frame `index` of the simulation.
+    pub fn render(&self, index: usize) -> anyhow::Result<RgbaImage> {
+        let visual = self
+            .timeline
+            .get(index)
+            .expect("state computed up to the last frame");
+        let field = frame_field(&self.job.sim, index, &visual, &self.params, None)?;
+        Ok(render_2d(
+            &field,
+            &self.params,
+            self.width,
+            self.height,
+            self.view,
+        ))
+    }
+}
+
+pub fn run(args: RenderArgs) -> anyhow::Result<()> {
+    let (width, height) = parse_size(&args.size)?;
+    let job = open_2d(&args.stylize, "render")?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
     let numbers = job.sim.info().frame_numbers.clone();
@@ -94,34 +165,11 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
             );
         }
     }
-    let params = job.params();
-    let timeline = job.visual_state()?;
-    let view = match &args.view {
-        Some(text) => parse_view(text)?,
-        None => {
-            let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
-            for i in job.indices.clone() {
-                let (a, b) = bounding_box(&job.sim.frame(i)?.positions);
-                lo = lo.min(a.truncate());
-                hi = hi.max(b.truncate());
-            }
-            let r = job.sim.radius();
-            View2D::fit(
-                lo - Vec2::splat(2.0 * r),
-                hi + Vec2::splat(2.0 * r),
-                0.03,
-                width,
-                height,
-            )
-        }
-    };
-    let bar = progress::bar(job.indices.clone().count(), "rendering");
-    for i in job.indices.clone() {
-        let visual = timeline
-            .get(i)
-            .expect("state computed up to the last frame");
-        let field = frame_field(&job.sim, i, &visual, &params, None)?;
-        let image = render_2d(&field, &params, width, height, view);
+    let renderer = Renderer2D::new(job, width, height, args.view.as_deref())?;
+    let indices = renderer.job.indices.clone();
+    let bar = progress::bar(indices.clone().count(), "rendering");
+    for i in indices.clone() {
+        let image = renderer.render(i)?;
         let path = name(i);
         image
             .save_png(&path)
@@ -131,7 +179,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     eprintln!(
         "wrote {} image(s) to {}",
-        job.indices.clone().count(),
+        indices.count(),
         args.out.display()
     );
     Ok(())
