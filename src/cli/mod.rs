@@ -1,5 +1,6 @@
 //! The command line: `kanagawa info`, and the commands of later stages.
 
+mod export;
 mod info;
 mod params;
 mod progress;
@@ -26,6 +27,8 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
+    /// Export stylized frames of a 2D simulation as MP4 (H.264), animated GIF or PNG sequence.
+    Export(export::ExportArgs),
     /// Describe simulations: format, frames, particles, attributes, dimension, radius, bounds.
     Info(info::InfoArgs),
     /// List every parameter: key, default, range, unit and what it does.
@@ -68,6 +71,7 @@ impl InputOptions {
 /// Runs the command line; returns the process exit code.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
+        Some(Command::Export(args)) => export::run(args),
         Some(Command::Info(args)) => info::run(args),
         Some(Command::Params(args)) => params::run(args),
         Some(Command::Render(args)) => render::run(args),

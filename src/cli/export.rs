@@ -1,0 +1,113 @@
+//! `kanagawa export`: a frame range as MP4, animated GIF or PNG sequence.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use clap::Args;
+
+use super::progress;
+use super::render::{Renderer2D, open_2d, parse_size};
+use super::stylize::StylizeArgs;
+use crate::export::{ExportFormat, ExportSettings, Exporter, Mp4Encoder};
+
+#[derive(Args, Debug)]
+pub struct ExportArgs {
+    #[command(flatten)]
+    pub stylize: StylizeArgs,
+    /// `FILE.mp4` (H.264), `FILE.gif` (animated), or a folder (PNG sequence `frame_0001.png`, … with alpha).
+    #[arg(long, value_name = "FILE|DIR")]
+    pub out: PathBuf,
+    /// Frame size in pixels (an odd MP4 size is padded by one pixel to even).
+    #[arg(long, value_name = "WxH", default_value = "1280x720")]
+    pub size: String,
+    /// The world rectangle to show, `x0,y0,x1,y1` (default: the particles' bounding box with a margin).
+    #[arg(long, value_name = "x0,y0,x1,y1", allow_hyphen_values = true)]
+    pub view: Option<String>,
+    /// Playback rate of the video when it should differ from the simulation's frame rate (`--fps`), e.g. for slow motion.
+    #[arg(long, value_name = "FPS")]
+    pub video_fps: Option<f32>,
+    /// MP4 encoder: `builtin` (OpenH264, needs nothing installed), `ffmpeg` (the ffmpeg program with libx264), `auto` (= builtin).
+    #[arg(long, value_name = "auto|builtin|ffmpeg", default_value = "auto")]
+    pub encoder: Mp4Encoder,
+    /// Replace an existing file (or the frames of an existing PNG sequence).
+    #[arg(long)]
+    pub overwrite: bool,
+}
+
+/// Set by Ctrl-C: the export stops and cleans up.
+static CANCEL: AtomicBool = AtomicBool::new(false);
+
+#[cfg(unix)]
+extern "C" fn on_interrupt(_: libc::c_int) {
+    CANCEL.store(true, Ordering::Relaxed);
+    // A second Ctrl-C ends the program at once.
+    unsafe {
+        libc::signal(libc::SIGINT, libc::SIG_DFL);
+    }
+}
+
+fn install_signal_handlers() {
+    #[cfg(unix)]
+    unsafe {
+        // ffmpeg failing early must be an error to report, not a SIGPIPE.
+        libc::signal(libc::SIGPIPE, libc::SIG_IGN);
+        libc::signal(
+            libc::SIGINT,
+            on_interrupt as extern "C" fn(libc::c_int) as libc::sighandler_t,
+        );
+    }
+}
+
+pub fn run(args: ExportArgs) -> anyhow::Result<()> {
+    let (width, height) = parse_size(&args.size)?;
+    let job = open_2d(&args.stylize, "export")?;
+    let mut settings = ExportSettings::new(&args.out)?;
+    settings.fps = args.video_fps.unwrap_or(job.sim.fps());
+    settings.overwrite = args.overwrite;
+    settings.encoder = args.encoder;
+    let format = settings.format;
+    // Opens the output (and checks it may be written) before any work.
+    let exporter = Exporter::new(settings, width, height)?;
+    install_signal_handlers();
+    let renderer = Renderer2D::new(job, width, height, args.view.as_deref())?;
+    let first = *renderer.job.indices.start();
+    let count = renderer.job.indices.clone().count();
+    let bar = progress::bar(count, format!("exporting {}", format.name()));
+    let report = exporter.run(
+        count,
+        |k| renderer.render(first + k),
+        |done, _| bar.set_position(done as u64),
+        &CANCEL,
+    );
+    bar.finish_and_clear();
+    let report = report?;
+    let what = match format {
+        ExportFormat::PngSequence => format!("{} PNG image(s)", report.frames),
+        _ => format!(
+            "{} frame(s) at {} fps",
+            report.frames,
+            args.video_fps.unwrap_or(renderer.job.sim.fps())
+        ),
+    };
+    eprintln!(
+        "wrote {what}, {}x{}, {:.1} MB ({}) to {}",
+        report.width,
+        report.height,
+        report.bytes as f64 / 1e6,
+        report.encoder,
+        report.path.display()
+    );
+    if report.removed_stale > 0 {
+        eprintln!(
+            "removed {} frame file(s) of the earlier, longer sequence",
+            report.removed_stale
+        );
+    }
+    if (report.width, report.height) != (width, height) {
+        eprintln!(
+            "note: H.264 needs an even size: padded {width}x{height} to {}x{}",
+            report.width, report.height
+        );
+    }
+    Ok(())
+}
