@@ -60,12 +60,13 @@ fn install_signal_handlers() {
 
 pub fn run(args: ExportArgs) -> anyhow::Result<()> {
     let (width, height) = parse_size(&args.size)?;
-    let job = open_2d(&args.stylize, "export")?;
     let mut settings = ExportSettings::new(&args.out)?;
+    let job = open_2d(&args.stylize, "export")?;
     settings.fps = args.video_fps.unwrap_or(job.sim.fps());
     settings.overwrite = args.overwrite;
     settings.encoder = args.encoder;
     let format = settings.format;
+    let fps = settings.fps;
     // Opens the output (and checks it may be written) before any work.
     let exporter = Exporter::new(settings, width, height)?;
     install_signal_handlers();
@@ -83,19 +84,15 @@ pub fn run(args: ExportArgs) -> anyhow::Result<()> {
     let report = report?;
     let what = match format {
         ExportFormat::PngSequence => format!("{} PNG image(s)", report.frames),
-        _ => format!(
-            "{} frame(s) at {} fps",
-            report.frames,
-            args.video_fps.unwrap_or(renderer.job.sim.fps())
-        ),
+        _ => format!("{} frame(s) at {fps} fps", report.frames),
     };
     eprintln!(
-        "wrote {what}, {}x{}, {:.1} MB ({}) to {}",
+        "wrote {what} to {} ({}x{}, {}, {})",
+        report.path.display(),
         report.width,
         report.height,
-        report.bytes as f64 / 1e6,
-        report.encoder,
-        report.path.display()
+        human_bytes(report.bytes),
+        report.encoder
     );
     if report.removed_stale > 0 {
         eprintln!(
@@ -110,4 +107,12 @@ pub fn run(args: ExportArgs) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+fn human_bytes(bytes: u64) -> String {
+    match bytes {
+        0..1_000 => format!("{bytes} B"),
+        1_000..1_000_000 => format!("{:.0} KB", bytes as f64 / 1e3),
+        _ => format!("{:.1} MB", bytes as f64 / 1e6),
+    }
 }

@@ -21,7 +21,7 @@ use super::{ExportError, ExportSettings, Mp4Encoder, Sink, check_file_target, cr
 use crate::render::RgbaImage;
 
 const BUILT_IN: &str = "openh264";
-const FFMPEG: &str = "ffmpeg (libx264)";
+const FFMPEG: &str = "ffmpeg/libx264";
 
 /// The size H.264 in yuv420p can hold: odd sides grow by one pixel.
 pub(crate) fn even_size(width: u32, height: u32) -> (u32, u32) {
@@ -208,6 +208,10 @@ impl Ffmpeg {
             .arg("-r")
             .arg(settings.fps.to_string())
             .args(["-i", "-", "-an", "-c:v", "libx264", "-pix_fmt", "yuv420p"])
+            // swscale converts with BT.601 limited range; say so, as the
+            // built-in encoder does (untagged HD would be read as BT.709).
+            .args(["-colorspace", "smpte170m", "-color_primaries", "smpte170m"])
+            .args(["-color_trc", "smpte170m", "-color_range", "tv"])
             .args(["-movflags", "+faststart", "-f", "mp4"])
             .arg(temp.path())
             .stdin(Stdio::piped())
