@@ -61,6 +61,21 @@
 //!   the average rate is exact. Delays under 2 cs are raised to 2 cs
 //!   (browsers slow shorter ones down to 10 cs), so a GIF plays at most
 //!   50 fps.
+//!
+//! Why the built-in MP4 encoder is the default (measured on this project's
+//! 2-core build machine, `cargo bench --bench export`, dam-break frames):
+//! it needs no program installed, so an export works the same on every
+//! machine and the editor never has to explain a missing tool; it encodes
+//! 1280×720 in about 4–6 ms a frame against libx264's 25–45 ms (plus
+//! ~0.1 s to start ffmpeg), so encoding never slows an export that renders
+//! at 10–50 ms a frame; and the constant-quantiser output is clean on flat
+//! colours (~51 dB PSNR at 1280×720). Its costs: files about twice as large
+//! as libx264's default (3.5 against 1.8 KB a frame at 1280×720), about
+//! 1.5 minutes more for a clean build on two cores (OpenH264's C and
+//! assembly through cc and nasm), 1.1 MB more binary, BSD-licensed C code
+//! in the program (Cisco's; the patent licence Cisco pays covers only its
+//! own prebuilt binaries, not this build). ffmpeg stays an option for
+//! smaller files and for sizes beyond OpenH264's 3840×2160.
 
 mod gif;
 mod mp4;
@@ -192,7 +207,7 @@ pub struct ExportReport {
     /// The size written (an MP4 of an odd size is padded to even).
     pub width: u32,
     pub height: u32,
-    /// The encoder used: `openh264`, `ffmpeg (libx264)`, `gif` or `png`.
+    /// The encoder used: `openh264`, `ffmpeg/libx264`, `gif` or `png`.
     pub encoder: &'static str,
     /// Bytes written (all files of a PNG sequence together).
     pub bytes: u64,
