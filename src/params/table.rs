@@ -273,6 +273,62 @@ define_params! {
     streak_opacity: float { group: Look, label: "streak max opacity", unit: "", min: 0.0, max: 1.0, default: 0.7 }
     /// Draw the streak under or over the water.
     streak_placement: choice<StreakPlacement> { group: Look, label: "streak placement", unit: "", default: StreakPlacement::Over }
+
+    // ------------------------------------------------------------ look, 3D
+    /// 3D: camera angle around the vertical axis (0: looking along −z, 90: along −x).
+    camera_yaw: float { group: Look, label: "camera yaw", unit: "°", min: -360.0, max: 360.0, default: -30.0 }
+    /// 3D: camera elevation above the target (positive: looking down).
+    camera_pitch: float { group: Look, label: "camera pitch", unit: "°", min: -90.0, max: 90.0, default: 20.0 }
+    /// 3D: camera distance as a multiple of the distance at which the particles' bounding box just fits.
+    camera_distance: float { group: Look, label: "camera distance", unit: "×", min: 0.01, max: 20.0, default: 1.0, log: true }
+    /// 3D: vertical field of view of the perspective camera.
+    camera_fov: float { group: Look, label: "camera field of view", unit: "°", min: 5.0, max: 120.0, default: 40.0 }
+    /// 3D: the point the camera orbits, inside the particles' bounding box (0 to 1 per axis).
+    camera_target: vec3 { group: Look, label: "camera target", unit: "box", min: -2.0, max: 3.0, default: [0.5, 0.5, 0.5] }
+    /// 3D: direction towards the light, in world space (normalized when used).
+    light_direction: vec3 { group: Look, label: "light direction", unit: "", min: -1.0, max: 1.0, default: [0.35, 1.0, 0.55] }
+    /// 3D: light that reaches surfaces facing away from the light (0: black shadows, 1: flat colour).
+    ambient: float { group: Look, label: "ambient", unit: "", min: 0.0, max: 1.0, default: 0.35 }
+    /// 3D: strength of the Blinn-Phong highlight (0: none).
+    specular: float { group: Look, label: "specular", unit: "", min: 0.0, max: 2.0, default: 0.2 }
+    /// 3D: Blinn-Phong exponent (larger: smaller, sharper highlights).
+    shininess: float { group: Look, label: "shininess", unit: "", min: 1.0, max: 1024.0, default: 48.0, log: true }
+    /// 3D: quantize the diffuse light into this many toon bands (0: smooth shading).
+    toon_bands: int { group: Look, label: "toon bands", unit: "", min: 0, max: 16, default: 0 }
+    /// 3D: outline silhouettes and depth jumps with the water / foam line colour, `contour width` pixels wide.
+    silhouettes: toggle { group: Look, label: "silhouettes", unit: "", default: true }
+    /// 3D: a depth jump larger than this between neighbouring pixels is outlined.
+    silhouette_depth: float { group: Look, label: "silhouette depth jump", unit: "R", min: 0.1, max: 100.0, default: 4.0, log: true }
+    /// 3D: colour the water surface by the crest / wall / elsewhere pattern of paper §5.3.
+    surface_pattern: toggle { group: Look, label: "surface pattern", unit: "", default: true }
+    /// 3D: crest threshold c_e on n·w (w = up): flatter surfaces with air are crest, steeper ones wall.
+    pattern_ce: float { group: Look, label: "crest threshold c_e", unit: "", min: -1.0, max: 1.0, default: 0.85 }
+    /// 3D: support radius of the compact kernel that gathers the local air V_air,h of concave and bubble particles.
+    pattern_radius: float { group: Look, label: "pattern air radius", unit: "R", min: 0.5, max: 16.0, default: 3.0 }
+    /// 3D: tolerance the crest (V_air,h⁸) and wall (V_air,h) air tests must exceed.
+    pattern_tolerance: float { group: Look, label: "pattern air tolerance", unit: "", min: 0.0, max: 1.0, default: 0.001 }
+    /// 3D: weights of the anisotropic nearest-state distance on (horizontal, vertical when the particle is above, horizontal).
+    pattern_weights: vec3 { group: Look, label: "nearest-state weights", unit: "", min: 0.0, max: 16.0, default: [0.03125, 0.25, 0.03125] }
+    /// 3D: colour of wave crests (the air colour), fading to the water colour away from the air.
+    crest_color: color { group: Look, label: "crest", unit: "", default: Rgba::rgb(0xf6, 0xf3, 0xe8) }
+    /// 3D: distance from the nearest air-carrying particle over which the crest colour fades to the water colour.
+    crest_falloff: float { group: Look, label: "crest falloff", unit: "R", min: 0.1, max: 32.0, default: 3.0 }
+    /// 3D: cut the crest colour off sharply at the falloff distance instead of fading it.
+    crest_hard_cutoff: toggle { group: Look, label: "crest hard cut-off", unit: "", default: false }
+    /// 3D: wall band colour where I_air = 0.
+    wall_color_a: color { group: Look, label: "wall A", unit: "", default: Rgba::rgb(0x2a, 0x55, 0x8f) }
+    /// 3D: wall band colour where I_air = 1.
+    wall_color_b: color { group: Look, label: "wall B", unit: "", default: Rgba::rgb(0xc9, 0xdc, 0xe8) }
+    /// 3D: wall bands per scene unit along the band axis (4: the paper's cos(8π h_z)).
+    wall_bands: float { group: Look, label: "wall bands", unit: "1/m", min: 0.0, max: 200.0, default: 4.0 }
+    /// 3D: the axis the wall bands vary along (the paper's z).
+    wall_band_axis: vec3 { group: Look, label: "wall band axis", unit: "", min: -1.0, max: 1.0, default: [0.0, 0.0, 1.0] }
+    /// 3D, camera under water: opacity of the bubble surfaces seen face-on (rising to 1 at their rims).
+    bubble_opacity: float { group: Look, label: "bubble opacity", unit: "", min: 0.0, max: 1.0, default: 0.5 }
+    /// 3D: spacing of the field grid the rays march through (smaller: thinner features kept, slower).
+    grid_spacing: float { group: Look, label: "grid spacing", unit: "R", min: 0.1, max: 2.0, default: 0.5 }
+    /// 3D: samples per pixel along each axis (1: none; 2: 4 rays per pixel).
+    antialias: int { group: Look, label: "antialiasing", unit: "×", min: 1, max: 4, default: 1 }
 }
 
 impl Params {
