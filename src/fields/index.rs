@@ -183,6 +183,23 @@ impl ShapeIndex {
         &self.entries[self.starts[cell] as usize..self.starts[cell + 1] as usize]
     }
 
+    /// Cells per axis.
+    pub fn dims(&self) -> IVec3 {
+        self.dims
+    }
+
+    /// Lower corner of cell (0, 0, 0).
+    pub fn origin(&self) -> Vec3 {
+        self.origin
+    }
+
+    /// The primitives listed in cell `c` (which must be inside the grid).
+    #[inline]
+    pub fn cell(&self, c: IVec3) -> &[u32] {
+        let cell = ((c.z * self.dims.y + c.y) * self.dims.x + c.x) as usize;
+        &self.entries[self.starts[cell] as usize..self.starts[cell + 1] as usize]
+    }
+
     /// Cell size actually used.
     pub fn cell_size(&self) -> f32 {
         1.0 / self.inv_cell

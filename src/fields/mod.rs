@@ -37,6 +37,8 @@ pub struct FrameField {
     pub shapes: FrameShapes,
     pub index: ShapeIndex,
     pub dimension: Dimension,
+    /// The particle radius R the shapes were built with (the scale of renders).
+    pub radius: f32,
 }
 
 impl FrameField {
@@ -47,6 +49,7 @@ impl FrameField {
             shapes,
             index,
             dimension,
+            radius,
         }
     }
 
@@ -59,6 +62,18 @@ impl FrameField {
     /// The layers at `q`, folding each state's contributions in id order.
     #[inline]
     pub fn evaluate(&self, q: Vec3) -> Layers {
+        self.evaluate_with(q, true)
+    }
+
+    /// The water, bubble and foam layers at `q`, without the streak (which
+    /// 3D renders do not draw): the same values as [`evaluate`](Self::evaluate).
+    #[inline]
+    pub fn evaluate_surfaces(&self, q: Vec3) -> Layers {
+        self.evaluate_with(q, false)
+    }
+
+    #[inline]
+    fn evaluate_with(&self, q: Vec3, with_streak: bool) -> Layers {
         let shapes = &self.shapes;
         let phi_max = shapes.droplet_phi_max;
         let mut droplets = Sample::ZERO;
@@ -134,7 +149,11 @@ impl FrameField {
                         foam = blend::max(foam, Sample::new(v, g));
                     }
                 }
-                Kind::Streak => streak += shapes.streak[i].1.evaluate(q),
+                Kind::Streak => {
+                    if with_streak {
+                        streak += shapes.streak[i].1.evaluate(q)
+                    }
+                }
             }
         }
         finish(best, &mut droplets);

@@ -123,7 +123,8 @@ pub fn coverage(sample: Sample, pixel: f32, half_width: f32) -> (f32, f32) {
     (fill, line)
 }
 
-fn to_srgb8(linear: f32) -> u8 {
+/// Linear light to an 8-bit sRGB value.
+pub(crate) fn to_srgb8(linear: f32) -> u8 {
     let c = linear.clamp(0.0, 1.0);
     let s = if c <= 0.003_130_8 {
         c * 12.92

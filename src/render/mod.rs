@@ -1,7 +1,15 @@
-//! Turning a frame's fields into pictures: the CPU 2D renderer and images.
+//! Turning a frame's fields into pictures: the CPU 2D renderer, the CPU 3D
+//! ray caster with its camera, field grid and surface pattern, and images.
 
+pub mod camera;
 pub mod cpu2d;
+pub mod cpu3d;
+pub mod grid3d;
 pub mod image;
+pub mod pattern;
 
+pub use camera::Camera;
 pub use cpu2d::{View2D, render_2d};
+pub use cpu3d::{render_3d, render_3d_with};
 pub use image::RgbaImage;
+pub use pattern::AirIndex;

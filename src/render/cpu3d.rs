@@ -1,0 +1,606 @@
+//! The CPU 3D renderer (DESIGN.md §7, paper §5.2–5.3), the reference the
+//! GPU preview is checked against.
+//!
+//! Rays from a perspective [`Camera`] march through the sparse field grid
+//! of [`FieldGrid`] (trilinear samples every half grid spacing, empty
+//! cells jumped over); a change of side of the 0.5 iso-value of a layer is
+//! refined by bisection on the exact field, down to a quarter of the
+//! pixel's footprint, and finished by a secant step; the normal is the
+//! exact gradient there. Drawn: the water (φ_SD + φ_SC) and the foam
+//! (φ_SF), opaque, the nearer wins; the bubbles (φ_SB) as semi-transparent
+//! surfaces only when the eye is under water (φ_water(eye) ≥ 0.5), in
+//! front of the first opaque surface. Seen from under water the water
+//! surface is reached from inside (φ falls below 0.5), and it is lit as if
+//! the light came through it (its outward normal faces the light).
+//!
+//! Shading in linear light: Blinn-Phong diffuse with ambient, an optional
+//! highlight, optional toon bands (diffuse quantized to `toon_bands` levels,
+//! the highlight to on/off), the surface pattern of [`super::pattern`] as
+//! the water's albedo, foam in its own colour. Silhouettes: lines where the
+//! drawn surface or the depth jumps between neighbouring samples, centred
+//! on the jump and `contour_width` pixels wide, anti-aliased by distance.
+//! Antialiasing renders `antialias²` rays per pixel and averages them.
+//!
+//! Every sample is computed on its own, so the image does not depend on
+//! threads: [`Execution::Sequential`] gives the same bytes.
+
+use glam::Vec3;
+use rayon::prelude::*;
+
+use super::camera::{Camera, Ray};
+use super::cpu2d::to_srgb8;
+use super::grid3d::{BUBBLES, CellSample, DrawnLayers, FOAM, FieldGrid, LAYERS, WATER};
+use super::image::RgbaImage;
+use super::pattern::{AirIndex, Pattern};
+use crate::fields::{FrameField, ISO, Kind};
+use crate::kinematics::grid::Execution;
+use crate::params::{Params, Rgba};
+
+/// Bubble surfaces composited per ray, nearest first.
+const MAX_BUBBLES: usize = 4;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Surface {
+    Water,
+    Foam,
+}
+
+/// A point on a surface: ray parameter, position, outward unit normal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Hit {
+    t: f32,
+    point: Vec3,
+    normal: Vec3,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Trace {
+    opaque: Option<(Surface, Hit)>,
+    bubbles: [Option<Hit>; MAX_BUBBLES],
+}
+
+/// Everything a ray needs, shared by all rays of an image.
+struct Tracer<'a> {
+    grid: FieldGrid<'a>,
+    field: &'a FrameField,
+    drawn: [bool; LAYERS],
+    start_inside: [bool; LAYERS],
+    /// World size of one sample's footprint per unit of ray length.
+    pixel_angle: f32,
+}
+
+impl Tracer<'_> {
+    fn value(&self, ray: &Ray, layer: usize, t: f32) -> f32 {
+        self.grid.exact(ray.at(t))[layer]
+    }
+
+    /// The crossing of `layer`'s iso-value in [ta, tb], where the grid said
+    /// the side changes from `inside`; `None` when the exact field does not
+    /// change side there (the trilinear field was wrong).
+    fn refine(
+        &self,
+        ray: &Ray,
+        layer: usize,
+        mut ta: f32,
+        mut tb: f32,
+        inside: bool,
+    ) -> Option<f32> {
+        let is_in = |v: f32| v >= ISO;
+        let mut fa = self.value(ray, layer, ta);
+        if is_in(fa) != inside {
+            // The exact field crossed already, before the samples showed it.
+            return Some(ta);
+        }
+        let mut fb = self.value(ray, layer, tb);
+        if is_in(fb) == inside {
+            // Both ends on the same side: look inside the interval once.
+            let (a, b) = (ta, tb);
+            let mut found = false;
+            for j in 1..4 {
+                let tj = a + (b - a) * j as f32 / 4.0;
+                let fj = self.value(ray, layer, tj);
+                if is_in(fj) != inside {
+                    (tb, fb) = (tj, fj);
+                    found = true;
+                    break;
+                }
+                (ta, fa) = (tj, fj);
+            }
+            if !found {
+                return None;
+            }
+        }
+        let floor = 1e-5 * self.grid.spacing();
+        for _ in 0..24 {
+            if tb - ta <= (0.25 * self.pixel_angle * ta).max(floor) {
+                break;
+            }
+            let tm = 0.5 * (ta + tb);
+            let fm = self.value(ray, layer, tm);
+            if is_in(fm) == inside {
+                (ta, fa) = (tm, fm);
+            } else {
+                (tb, fb) = (tm, fm);
+            }
+        }
+        let denom = fa - fb;
+        let s = if denom.abs() > 1e-12 {
+            ((fa - ISO) / denom).clamp(0.0, 1.0)
+        } else {
+            0.5
+        };
+        Some(ta + (tb - ta) * s)
+    }
+
+    fn hit(&self, ray: &Ray, layer: usize, t: f32) -> Hit {
+        let point = ray.at(t);
+        let l = self.field.evaluate_surfaces(point);
+        let g = match layer {
+            WATER => l.water.gradient,
+            FOAM => l.foam.gradient,
+            _ => l.bubbles.gradient,
+        };
+        Hit {
+            t,
+            point,
+            // The fields fall outward: the outward normal is −∇φ.
+            normal: (-g).try_normalize().unwrap_or(-ray.direction),
+        }
+    }
+
+    fn trace(&self, ray: &Ray) -> Trace {
+        let mut out = Trace::default();
+        let Some((t0, t1)) = self.grid.clip(ray) else {
+            return out;
+        };
+        let inv = ray.direction.recip();
+        let dt = 0.5 * self.grid.spacing();
+        let mut side = self.start_inside;
+        let (mut t, mut t_prev) = (t0, t0);
+        let mut bubbles = 0;
+        while t < t1 {
+            let t_next = (t + dt).min(t1);
+            let sample = self.grid.sample(ray, inv, t_next, side);
+            let values = match sample {
+                // Nothing changes side in this cell.
+                CellSample::Skip { .. } => {
+                    let mut same = [0.0; LAYERS];
+                    for (v, inside) in same.iter_mut().zip(side) {
+                        *v = if inside { 1.0 } else { 0.0 };
+                    }
+                    same
+                }
+                CellSample::Values(v) => v,
+            };
+            let mut opaque: Option<(Surface, usize, f32)> = None;
+            for layer in [WATER, FOAM, BUBBLES] {
+                if !self.drawn[layer] || (values[layer] >= ISO) == side[layer] {
+                    continue;
+                }
+                let Some(th) = self.refine(ray, layer, t_prev, t_next, side[layer]) else {
+                    continue;
+                };
+                let entering = !side[layer];
+                side[layer] = entering;
+                let candidate = match layer {
+                    WATER => Some(Surface::Water),
+                    FOAM if entering => Some(Surface::Foam),
+                    _ => None,
+                };
+                if let Some(surface) = candidate {
+                    if opaque.is_none_or(|(_, _, t)| th < t) {
+                        opaque = Some((surface, layer, th));
+                    }
+                } else if layer == BUBBLES && entering && bubbles < MAX_BUBBLES {
+                    out.bubbles[bubbles] = Some(self.hit(ray, BUBBLES, th));
+                    bubbles += 1;
+                }
+            }
+            if let Some((surface, layer, th)) = opaque {
+                out.opaque = Some((surface, self.hit(ray, layer, th)));
+                for b in &mut out.bubbles {
+                    if b.is_some_and(|b| b.t > th) {
+                        *b = None;
+                    }
+                }
+                break;
+            }
+            (t, t_prev) = (t_next, t_next);
+            if let CellSample::Skip { exit } = sample
+                && exit > t
+            {
+                (t, t_prev) = (exit, exit);
+            }
+        }
+        out
+    }
+}
+
+/// The image's settings, in linear light.
+struct Style {
+    background: [f32; 4],
+    water: [f32; 3],
+    foam: [f32; 3],
+    bubble: [f32; 3],
+    lines: [[f32; 4]; 2],
+    light: Vec3,
+    ambient: f32,
+    specular: f32,
+    shininess: f32,
+    toon_bands: u32,
+    bubble_opacity: f32,
+    pattern: Option<Pattern>,
+}
+
+fn rgb(c: Rgba) -> [f32; 3] {
+    let l = c.to_linear();
+    [l[0], l[1], l[2]]
+}
+
+impl Style {
+    fn new(p: &Params, radius: f32) -> Self {
+        let light = Vec3::from_array(p.light_direction)
+            .try_normalize()
+            .unwrap_or(Vec3::Y);
+        Self {
+            background: p.background.to_linear(),
+            water: rgb(p.water_fill),
+            foam: rgb(p.foam_fill),
+            bubble: rgb(p.bubble_fill),
+            lines: [p.water_line.to_linear(), p.foam_line.to_linear()],
+            light,
+            ambient: p.ambient,
+            specular: p.specular,
+            shininess: p.shininess,
+            toon_bands: p.toon_bands,
+            bubble_opacity: p.bubble_opacity,
+            pattern: p.surface_pattern.then(|| Pattern::new(p, radius)),
+        }
+    }
+
+    /// Blinn-Phong with ambient and optional toon bands. `lit_normal` is
+    /// the normal the light is taken on, `normal` the one facing the eye.
+    fn shade(&self, albedo: [f32; 3], normal: Vec3, lit_normal: Vec3, to_eye: Vec3) -> [f32; 3] {
+        let n_l = lit_normal.dot(self.light);
+        let mut diffuse = n_l.max(0.0);
+        let mut highlight = if self.specular > 0.0 && n_l > 0.0 {
+            let h = (self.light + to_eye).normalize_or_zero();
+            normal.dot(h).max(0.0).powf(self.shininess)
+        } else {
+            0.0
+        };
+        match self.toon_bands {
+            0 => {}
+            1 => {
+                diffuse = 1.0;
+                highlight = if highlight >= 0.5 { 1.0 } else { 0.0 };
+            }
+            b => {
+                let b = b as f32;
+                diffuse = (diffuse * b).floor().min(b - 1.0) / (b - 1.0);
+                highlight = if highlight >= 0.5 { 1.0 } else { 0.0 };
+            }
+        }
+        let light = self.ambient + (1.0 - self.ambient) * diffuse;
+        let spec = self.specular * highlight;
+        [
+            albedo[0] * light + spec,
+            albedo[1] * light + spec,
+            albedo[2] * light + spec,
+        ]
+    }
+}
+
+/// One ray's result before outlines: premultiplied linear colour, depth and
+/// surface (0 none, 1 water, 2 foam).
+#[derive(Debug, Clone, Copy, Default)]
+struct SampleOut {
+    colour: [f32; 4],
+    depth: f32,
+    surface: u8,
+}
+
+#[inline]
+fn over(dst: &mut [f32; 4], colour: [f32; 3], alpha: f32) {
+    let a = alpha.clamp(0.0, 1.0);
+    for c in 0..3 {
+        dst[c] = colour[c] * a + dst[c] * (1.0 - a);
+    }
+    dst[3] = a + dst[3] * (1.0 - a);
+}
+
+fn shade_trace(
+    trace: &Trace,
+    ray: &Ray,
+    style: &Style,
+    air: &AirIndex,
+    under_water: bool,
+) -> SampleOut {
+    let to_eye = -ray.direction;
+    let facing = |n: Vec3| if n.dot(to_eye) < 0.0 { -n } else { n };
+    let b = style.background;
+    let mut out = SampleOut {
+        colour: [b[0] * b[3], b[1] * b[3], b[2] * b[3], b[3]],
+        depth: f32::INFINITY,
+        surface: 0,
+    };
+    if let Some((surface, hit)) = trace.opaque {
+        let n = facing(hit.normal);
+        let (albedo, lit) = match surface {
+            Surface::Water => {
+                let albedo = match &style.pattern {
+                    Some(p) => p.albedo(&air.sample(hit.point), hit.point, hit.normal).0,
+                    None => style.water,
+                };
+                // From under water the light comes through the surface.
+                (albedo, if under_water { hit.normal } else { n })
+            }
+            Surface::Foam => (style.foam, n),
+        };
+        let c = style.shade(albedo, n, lit, to_eye);
+        out.colour = [c[0], c[1], c[2], 1.0];
+        out.depth = hit.t;
+        out.surface = match surface {
+            Surface::Water => 1,
+            Surface::Foam => 2,
+        };
+    }
+    // Bubbles back to front, each more opaque towards its rim.
+    for hit in trace.bubbles.iter().rev().flatten() {
+        let n = facing(hit.normal);
+        let rim = (1.0 - n.dot(to_eye).abs()).powi(3);
+        let alpha = style.bubble_opacity + (1.0 - style.bubble_opacity) * rim;
+        let c = style.shade(style.bubble, n, n, to_eye);
+        over(&mut out.colour, c, alpha);
+    }
+    out
+}
+
+/// Outlines where the surface or the depth jumps between neighbouring
+/// samples: each jump is a point midway between the two samples, and a
+/// sample within half the line width of one is covered by the line colour
+/// of the nearer surface (coverage falling linearly over the last pixel).
+struct Outline {
+    /// Half the line width, in samples.
+    half_width: f32,
+    /// Smallest depth jump outlined, in scene units.
+    depth_jump: f32,
+    pixel_angle: f32,
+    /// Line colours of water and foam.
+    lines: [[f32; 4]; 2],
+}
+
+fn outline(
+    samples: &mut [SampleOut],
+    width: usize,
+    height: usize,
+    style: &Outline,
+    execution: Execution,
+) {
+    let Outline {
+        half_width,
+        depth_jump,
+        pixel_angle,
+        lines,
+    } = *style;
+    if half_width <= 0.0 || width == 0 || height == 0 {
+        return;
+    }
+    let jump = |a: &SampleOut, b: &SampleOut| -> Option<u8> {
+        if a.surface == 0 && b.surface == 0 {
+            return None;
+        }
+        let near = if a.depth <= b.depth { a } else { b };
+        let differs = a.surface != b.surface || {
+            let t = near.depth;
+            (a.depth - b.depth).abs() > depth_jump.max(6.0 * pixel_angle * t)
+        };
+        differs.then_some(near.surface)
+    };
+    // Per sample: the surface of the jump to its right and below (0: none).
+    let mut right = vec![0u8; width * height];
+    let mut down = vec![0u8; width * height];
+    for y in 0..height {
+        for x in 0..width {
+            let i = y * width + x;
+            if x + 1 < width
+                && let Some(s) = jump(&samples[i], &samples[i + 1])
+            {
+                right[i] = s;
+            }
+            if y + 1 < height
+                && let Some(s) = jump(&samples[i], &samples[i + width])
+            {
+                down[i] = s;
+            }
+        }
+    }
+    // Summed-area table of jumps, to skip samples far from every line.
+    let w1 = width + 1;
+    let mut sat = vec![0u32; w1 * (height + 1)];
+    for y in 0..height {
+        let mut row = 0u32;
+        for x in 0..width {
+            let i = y * width + x;
+            row += (right[i] != 0) as u32 + (down[i] != 0) as u32;
+            sat[(y + 1) * w1 + x + 1] = sat[y * w1 + x + 1] + row;
+        }
+    }
+    let reach = (half_width + 0.5).ceil() as i64;
+    let line_row = |(y, row): (usize, &mut [SampleOut])| {
+        let y0 = (y as i64 - reach).max(0) as usize;
+        let y1 = ((y as i64 + reach) as usize).min(height - 1);
+        for (x, out) in row.iter_mut().enumerate() {
+            let x0 = (x as i64 - reach).max(0) as usize;
+            let x1 = ((x as i64 + reach) as usize).min(width - 1);
+            let count = sat[(y1 + 1) * w1 + x1 + 1] + sat[y0 * w1 + x0]
+                - sat[y0 * w1 + x1 + 1]
+                - sat[(y1 + 1) * w1 + x0];
+            if count == 0 {
+                continue;
+            }
+            let mut best = (f32::INFINITY, 0u8);
+            for qy in y0..=y1 {
+                for qx in x0..=x1 {
+                    let i = qy * width + qx;
+                    for (s, mx, my) in [
+                        (right[i], qx as f32 + 0.5, qy as f32),
+                        (down[i], qx as f32, qy as f32 + 0.5),
+                    ] {
+                        if s == 0 {
+                            continue;
+                        }
+                        let d = ((mx - x as f32).powi(2) + (my - y as f32).powi(2)).sqrt();
+                        if d < best.0 || (d == best.0 && s < best.1) {
+                            best = (d, s);
+                        }
+                    }
+                }
+            }
+            let coverage = (half_width + 0.5 - best.0).clamp(0.0, 1.0);
+            if coverage > 0.0 {
+                let c = lines[(best.1 - 1) as usize];
+                over(&mut out.colour, [c[0], c[1], c[2]], coverage * c[3]);
+            }
+        }
+    };
+    match execution {
+        Execution::Parallel => samples.par_chunks_mut(width).enumerate().for_each(line_row),
+        Execution::Sequential => samples.chunks_mut(width).enumerate().for_each(line_row),
+    }
+}
+
+/// Renders a 3D frame's fields as seen by `camera`. `air` holds the
+/// particles' states and air for the surface pattern ([`AirIndex::new`]).
+pub fn render_3d(
+    field: &FrameField,
+    air: &AirIndex,
+    params: &Params,
+    camera: &Camera,
+    width: u32,
+    height: u32,
+) -> RgbaImage {
+    render_3d_with(
+        field,
+        air,
+        params,
+        camera,
+        width,
+        height,
+        Execution::Parallel,
+    )
+}
+
+/// [`render_3d`] on all cores or on one; both give the same image.
+pub fn render_3d_with(
+    field: &FrameField,
+    air: &AirIndex,
+    params: &Params,
+    camera: &Camera,
+    width: u32,
+    height: u32,
+    execution: Execution,
+) -> RgbaImage {
+    let radius = field.radius;
+    let style = Style::new(params, radius);
+    let eye = camera.eye();
+    let at_eye = field.evaluate(eye);
+    let under_water = at_eye.water.value >= ISO;
+    let has = |kind: Kind| match kind {
+        Kind::Foam => !field.shapes.foam.is_empty(),
+        Kind::Bubble => !field.shapes.bubbles.is_empty(),
+        _ => true,
+    };
+    let drawn = DrawnLayers {
+        water: true,
+        foam: has(Kind::Foam),
+        bubbles: under_water && has(Kind::Bubble),
+    };
+    let aa = params.antialias.clamp(1, 4);
+    let (sw, sh) = (width as usize * aa as usize, height as usize * aa as usize);
+    let pixel_angle = 2.0 * (0.5 * camera.fov_y_deg.to_radians()).tan() / sh.max(1) as f32;
+    let tracer = Tracer {
+        grid: FieldGrid::new(field, params.grid_spacing * radius, drawn),
+        field,
+        drawn: [drawn.water, drawn.foam, drawn.bubbles],
+        start_inside: [
+            under_water,
+            drawn.foam && at_eye.foam.value >= ISO,
+            drawn.bubbles && at_eye.bubbles.value >= ISO,
+        ],
+        pixel_angle,
+    };
+    let mut samples = vec![SampleOut::default(); sw * sh];
+    let inv_aa = 1.0 / aa as f32;
+    let trace_row = |(y, row): (usize, &mut [SampleOut])| {
+        for (x, out) in row.iter_mut().enumerate() {
+            let ray = camera.ray(
+                (x as f32 + 0.5) * inv_aa - 0.5,
+                (y as f32 + 0.5) * inv_aa - 0.5,
+                width,
+                height,
+            );
+            let trace = tracer.trace(&ray);
+            *out = shade_trace(&trace, &ray, &style, air, under_water);
+        }
+    };
+    match execution {
+        Execution::Parallel => samples
+            .par_chunks_mut(sw.max(1))
+            .enumerate()
+            .for_each(trace_row),
+        Execution::Sequential => samples
+            .chunks_mut(sw.max(1))
+            .enumerate()
+            .for_each(trace_row),
+    }
+    if params.silhouettes {
+        let lines = Outline {
+            half_width: 0.5 * params.contour_width * aa as f32,
+            depth_jump: params.silhouette_depth * radius,
+            pixel_angle,
+            lines: style.lines,
+        };
+        outline(&mut samples, sw, sh, &lines, execution);
+    }
+    // Average each pixel's samples (premultiplied, linear) and encode.
+    let mut image = RgbaImage::new(width, height);
+    let row_bytes = width as usize * 4;
+    let weight = 1.0 / (aa * aa) as f32;
+    let encode_row = |(y, row): (usize, &mut [u8])| {
+        for x in 0..width as usize {
+            let mut sum = [0.0f32; 4];
+            for sy in 0..aa as usize {
+                for sx in 0..aa as usize {
+                    let s = &samples[(y * aa as usize + sy) * sw + x * aa as usize + sx];
+                    for (acc, c) in sum.iter_mut().zip(s.colour) {
+                        *acc += c;
+                    }
+                }
+            }
+            let a = sum[3] * weight;
+            let out = &mut row[x * 4..x * 4 + 4];
+            if a > 0.0 {
+                for c in 0..3 {
+                    out[c] = to_srgb8(sum[c] * weight / a);
+                }
+            } else {
+                out[..3].fill(0);
+            }
+            out[3] = (a.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
+        }
+    };
+    match execution {
+        Execution::Parallel => image
+            .pixels
+            .par_chunks_mut(row_bytes.max(1))
+            .enumerate()
+            .for_each(encode_row),
+        Execution::Sequential => image
+            .pixels
+            .chunks_mut(row_bytes.max(1))
+            .enumerate()
+            .for_each(encode_row),
+    }
+    image
+}

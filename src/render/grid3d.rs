@@ -1,0 +1,275 @@
+//! The fields of a 3D frame sampled on a sparse grid, for marching rays
+//! (DESIGN.md §7's fast path; the GPU preview's compute pass will fill the
+//! same layout).
+//!
+//! The grid follows the cells of the frame's [`ShapeIndex`]: a cell that
+//! lists no primitive of a drawn layer is empty (every drawn field is zero
+//! in it, so a ray jumps over it); any other cell gets a brick of
+//! (n+1)³ samples of the exact layers — water, foam, bubbles — at spacing
+//! s = cell / n, built the first time a ray enters the cell (bricks behind
+//! the first surface are never built). Samples sit on one global lattice,
+//! so the faces shared by neighbouring bricks hold identical values and the
+//! trilinear field is continuous.
+//!
+//! Spacing trade-off: a feature thinner than about s can fall between
+//! samples and be missed by the trilinear field (hits are then refined on
+//! the exact field, so what is found is exact). The default s = R/2 keeps
+//! every resting particle (diameter 2R = 4s) and carved lips down to about
+//! R/2 thick; droplet tails taper to nothing, so cells crossed by a tail are
+//! not bricked at all: rays sample the exact field there, every s/2, which
+//! keeps tails down to about R/4 across. Halving s costs about 8× in brick
+//! building, which dominates large frames.
+
+use std::sync::OnceLock;
+
+use glam::{IVec3, Vec3};
+
+use super::camera::Ray;
+use crate::fields::{FrameField, ISO, Kind, index};
+
+/// Layer slots in a sample.
+pub const WATER: usize = 0;
+pub const FOAM: usize = 1;
+pub const BUBBLES: usize = 2;
+pub const LAYERS: usize = 3;
+
+const EMPTY: u32 = u32::MAX;
+const EXACT: u32 = u32::MAX - 1;
+
+/// Which layers a render draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DrawnLayers {
+    pub water: bool,
+    pub foam: bool,
+    pub bubbles: bool,
+}
+
+/// What a ray finds at a point of the grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CellSample {
+    /// No drawn layer changes side up to the ray parameter given (the exit
+    /// of the cell): the cell is empty (every drawn field is zero), or every
+    /// sample of its brick is on the side the ray is on, so the trilinear
+    /// field is too.
+    Skip { exit: f32 },
+    /// Field values (trilinear or exact).
+    Values([f32; LAYERS]),
+}
+
+/// The samples of one cell with their range per layer.
+struct Brick {
+    values: Box<[[f32; LAYERS]]>,
+    min: [f32; LAYERS],
+    max: [f32; LAYERS],
+}
+
+/// The sparse brick grid of one frame's fields.
+pub struct FieldGrid<'a> {
+    field: &'a FrameField,
+    origin: Vec3,
+    cell: f32,
+    inv_cell: f32,
+    dims: IVec3,
+    /// Sample intervals per cell edge.
+    n: usize,
+    spacing: f32,
+    /// Per cell: EMPTY, EXACT or the slot of its brick.
+    cells: Vec<u32>,
+    bricks: Vec<OnceLock<Brick>>,
+    drawn: [bool; LAYERS],
+}
+
+impl<'a> FieldGrid<'a> {
+    /// A grid over `field` with about `spacing` between samples (clamped to
+    /// at least 1 and at most 16 intervals per index cell).
+    pub fn new(field: &'a FrameField, spacing: f32, layers: DrawnLayers) -> Self {
+        let index = &field.index;
+        let cell = index.cell_size();
+        let n = ((cell / spacing.max(1e-9)).round() as usize).clamp(1, 16);
+        let dims = index.dims();
+        let mut cells = Vec::with_capacity((dims.x * dims.y * dims.z) as usize);
+        let mut slots = 0u32;
+        for z in 0..dims.z {
+            for y in 0..dims.y {
+                for x in 0..dims.x {
+                    let (mut drawn, mut tail) = (false, false);
+                    for &entry in index.cell(IVec3::new(x, y, z)) {
+                        match index::unpack(entry).0 {
+                            // Concave fields alone stay below the iso-value.
+                            Kind::Disc => drawn |= layers.water,
+                            Kind::Droplet => {
+                                drawn |= layers.water;
+                                tail |= layers.water;
+                            }
+                            Kind::Foam => drawn |= layers.foam,
+                            Kind::Bubble => drawn |= layers.bubbles,
+                            Kind::Concave | Kind::Streak => {}
+                        }
+                    }
+                    cells.push(if !drawn {
+                        EMPTY
+                    } else if tail {
+                        EXACT
+                    } else {
+                        slots += 1;
+                        slots - 1
+                    });
+                }
+            }
+        }
+        Self {
+            field,
+            origin: index.origin(),
+            cell,
+            inv_cell: 1.0 / cell,
+            dims,
+            n,
+            spacing: cell / n as f32,
+            cells,
+            bricks: (0..slots).map(|_| OnceLock::new()).collect(),
+            drawn: [layers.water, layers.foam, layers.bubbles],
+        }
+    }
+
+    /// Distance between samples.
+    pub fn spacing(&self) -> f32 {
+        self.spacing
+    }
+
+    /// Bricks built so far, and bricks the grid could build.
+    pub fn bricks_built(&self) -> (usize, usize) {
+        (
+            self.bricks.iter().filter(|b| b.get().is_some()).count(),
+            self.bricks.len(),
+        )
+    }
+
+    /// The exact layer values at `p`.
+    #[inline]
+    pub fn exact(&self, p: Vec3) -> [f32; LAYERS] {
+        let l = self.field.evaluate_surfaces(p);
+        [l.water.value, l.foam.value, l.bubbles.value]
+    }
+
+    /// The part [t0, t1] of the ray inside the grid's box, if any (t0 ≥ 0).
+    pub fn clip(&self, ray: &Ray) -> Option<(f32, f32)> {
+        let lo = self.origin;
+        let hi = self.origin + self.dims.as_vec3() * self.cell;
+        let inv = ray.direction.recip();
+        let a = (lo - ray.origin) * inv;
+        let b = (hi - ray.origin) * inv;
+        let near = a.min(b);
+        let far = a.max(b);
+        let t0 = near.max_element().max(0.0);
+        let t1 = far.min_element();
+        (t0 < t1 && t0.is_finite() && t1.is_finite()).then_some((t0, t1))
+    }
+
+    /// What the ray sees at parameter `t` (`inv` is 1 / direction), on
+    /// `inside` of each layer's iso-value.
+    #[inline]
+    pub fn sample(&self, ray: &Ray, inv: Vec3, t: f32, inside: [bool; LAYERS]) -> CellSample {
+        let p = ray.at(t);
+        let f = (p - self.origin) * self.inv_cell;
+        if f.cmplt(Vec3::ZERO).any() {
+            return CellSample::Values([0.0; LAYERS]);
+        }
+        // Truncation is floor for non-negative values.
+        let c = f.as_ivec3();
+        if c.cmpge(self.dims).any() {
+            return CellSample::Values([0.0; LAYERS]);
+        }
+        let flat = ((c.z * self.dims.y + c.y) * self.dims.x + c.x) as usize;
+        let exit = || {
+            let corner = self.origin + c.as_vec3() * self.cell;
+            let far = corner
+                + Vec3::select(
+                    ray.direction.cmpgt(Vec3::ZERO),
+                    Vec3::splat(self.cell),
+                    Vec3::ZERO,
+                );
+            let along = Vec3::select(
+                ray.direction.cmpeq(Vec3::ZERO),
+                Vec3::splat(f32::INFINITY),
+                (far - ray.origin) * inv,
+            );
+            CellSample::Skip {
+                exit: along.min_element().max(t),
+            }
+        };
+        match self.cells[flat] {
+            EMPTY => exit(),
+            EXACT => CellSample::Values(self.exact(p)),
+            slot => {
+                let brick = self.brick(slot as usize, c);
+                let settled = (0..LAYERS).all(|l| {
+                    !self.drawn[l]
+                        || if inside[l] {
+                            brick.min[l] >= ISO
+                        } else {
+                            brick.max[l] < ISO
+                        }
+                });
+                if settled {
+                    exit()
+                } else {
+                    CellSample::Values(self.trilinear(brick, c, p))
+                }
+            }
+        }
+    }
+
+    fn brick(&self, slot: usize, c: IVec3) -> &Brick {
+        self.bricks[slot].get_or_init(|| {
+            let m = self.n + 1;
+            let base = c * self.n as i32;
+            let mut values = Vec::with_capacity(m * m * m);
+            let (mut min, mut max) = ([f32::INFINITY; LAYERS], [f32::NEG_INFINITY; LAYERS]);
+            for k in 0..m {
+                for j in 0..m {
+                    for i in 0..m {
+                        let lattice = base + IVec3::new(i as i32, j as i32, k as i32);
+                        let v = self.exact(self.origin + lattice.as_vec3() * self.spacing);
+                        for l in 0..LAYERS {
+                            min[l] = min[l].min(v[l]);
+                            max[l] = max[l].max(v[l]);
+                        }
+                        values.push(v);
+                    }
+                }
+            }
+            Brick {
+                values: values.into_boxed_slice(),
+                min,
+                max,
+            }
+        })
+    }
+
+    #[inline]
+    fn trilinear(&self, brick: &Brick, c: IVec3, p: Vec3) -> [f32; LAYERS] {
+        let brick = &brick.values;
+        let n = self.n;
+        let m = n + 1;
+        let corner = self.origin + c.as_vec3() * self.cell;
+        let local = ((p - corner) / self.spacing).clamp(Vec3::ZERO, Vec3::splat(n as f32));
+        let i = local.as_uvec3().min(glam::UVec3::splat(n as u32 - 1));
+        let f = local - i.as_vec3();
+        let at = |di: usize, dj: usize, dk: usize| {
+            brick[((i.z as usize + dk) * m + i.y as usize + dj) * m + i.x as usize + di]
+        };
+        let mut out = [0.0; LAYERS];
+        let (c000, c100, c010, c110) = (at(0, 0, 0), at(1, 0, 0), at(0, 1, 0), at(1, 1, 0));
+        let (c001, c101, c011, c111) = (at(0, 0, 1), at(1, 0, 1), at(0, 1, 1), at(1, 1, 1));
+        for l in 0..LAYERS {
+            let x00 = c000[l] + (c100[l] - c000[l]) * f.x;
+            let x10 = c010[l] + (c110[l] - c010[l]) * f.x;
+            let x01 = c001[l] + (c101[l] - c001[l]) * f.x;
+            let x11 = c011[l] + (c111[l] - c011[l]) * f.x;
+            let y0 = x00 + (x10 - x00) * f.y;
+            let y1 = x01 + (x11 - x01) * f.y;
+            out[l] = y0 + (y1 - y0) * f.z;
+        }
+        out
+    }
+}
