@@ -30,7 +30,7 @@ pub enum Command {
     Info(info::InfoArgs),
     /// List every parameter: key, default, range, unit and what it does.
     Params(params::ParamsArgs),
-    /// Render stylized frames of a 2D simulation to PNG images.
+    /// Render stylized frames of a 2D or 3D simulation to PNG images.
     Render(render::RenderArgs),
     /// Per frame: particles per state, total air, water area (2D) or volume (3D).
     Stats(stats::StatsArgs),

@@ -8,8 +8,9 @@ use glam::Vec2;
 
 use super::progress;
 use super::stylize::StylizeArgs;
-use crate::pipeline::frame_field;
-use crate::render::{View2D, render_2d};
+use crate::params::{ParamValue, spec};
+use crate::pipeline::{frame_field, particle_bounds, render_frame_3d};
+use crate::render::{Camera, View2D, render_2d};
 use crate::sequence::{Dimension, bounding_box};
 
 #[derive(Args, Debug)]
@@ -19,9 +20,13 @@ pub struct RenderArgs {
     /// Image size in pixels.
     #[arg(long, value_name = "WxH", default_value = "1280x720")]
     pub size: String,
-    /// The world rectangle to show, `x0,y0,x1,y1` (default: the particles' bounding box with a margin).
+    /// 2D: the world rectangle to show, `x0,y0,x1,y1` (default: the particles' bounding box with a margin).
     #[arg(long, value_name = "x0,y0,x1,y1", allow_hyphen_values = true)]
     pub view: Option<String>,
+    /// 3D: camera yaw and pitch in degrees and distance as a multiple of the framing distance,
+    /// `yaw,pitch[,distance]` (overrides camera_yaw, camera_pitch, camera_distance).
+    #[arg(long, value_name = "yaw,pitch[,distance]", allow_hyphen_values = true)]
+    pub camera: Option<String>,
     /// Folder for the images (`frame_<number>.png`); created if missing.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -66,14 +71,47 @@ pub fn parse_view(text: &str) -> anyhow::Result<View2D> {
     })
 }
 
+/// Parses `--camera yaw,pitch[,distance]` into parameter values, checked
+/// against the parameter table's ranges.
+pub fn parse_camera(text: &str) -> anyhow::Result<Vec<(&'static str, ParamValue)>> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if !(2..=3).contains(&parts.len()) {
+        bail!("--camera {text}: expected yaw,pitch or yaw,pitch,distance");
+    }
+    let mut out = Vec::new();
+    for (part, key) in parts
+        .iter()
+        .zip(["camera_yaw", "camera_pitch", "camera_distance"])
+    {
+        let v: f32 = part
+            .parse()
+            .with_context(|| format!("--camera {text}: `{part}` is not a number"))?;
+        let spec = spec(key).expect("camera keys are in the table");
+        let value = spec
+            .kind
+            .check(ParamValue::Float(v))
+            .map_err(|e| anyhow::anyhow!("--camera {text}: {key} {e}"))?;
+        out.push((spec.key, value));
+    }
+    Ok(out)
+}
+
 pub fn run(args: RenderArgs) -> anyhow::Result<()> {
     let (width, height) = parse_size(&args.size)?;
-    let job = args.stylize.open()?;
-    if job.sim.dimension() == Dimension::Three {
+    let mut job = args.stylize.open()?;
+    let three = job.sim.dimension() == Dimension::Three;
+    if three && args.view.is_some() {
         bail!(
-            "{}: 3D rendering is done by the 3D renderer; `kanagawa render` draws 2D simulations (use --dimension 2d to flatten this one)",
-            args.stylize.input
+            "--view is for 2D simulations; place the 3D camera with --camera yaw,pitch[,distance] or --set camera_*"
         );
+    }
+    if !three && args.camera.is_some() {
+        bail!("--camera is for 3D simulations; frame a 2D one with --view x0,y0,x1,y1");
+    }
+    if let Some(text) = &args.camera {
+        for (key, value) in parse_camera(text)? {
+            job.preset.values.insert(key, value);
+        }
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
@@ -96,6 +134,30 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
     }
     let params = job.params();
     let timeline = job.visual_state()?;
+    if three {
+        // One camera for the whole range, framing every frame's particles.
+        let (lo, hi) = particle_bounds(&job.sim, job.indices.clone())?;
+        let camera = Camera::from_params(&params, lo, hi, width, height);
+        let bar = progress::bar(job.indices.clone().count(), "rendering");
+        for i in job.indices.clone() {
+            let visual = timeline
+                .get(i)
+                .expect("state computed up to the last frame");
+            let image = render_frame_3d(&job.sim, i, &visual, &params, &camera, width, height)?;
+            let path = name(i);
+            image
+                .save_png(&path)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            bar.inc(1);
+        }
+        bar.finish_and_clear();
+        eprintln!(
+            "wrote {} image(s) to {}",
+            job.indices.clone().count(),
+            args.out.display()
+        );
+        return Ok(());
+    }
     let view = match &args.view {
         Some(text) => parse_view(text)?,
         None => {
