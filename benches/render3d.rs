@@ -1,0 +1,208 @@
+//! CPU 3D render benchmarks: the dam break of ../shared/data (10K
+//! particles, wave-3d preset, frames 15 and 30) at 640×360 and 1280×720,
+//! and a synthetic 190K-particle block (the paper's largest Wave 3D) at the
+//! same sizes. Prints a table. `cargo bench --bench render3d` (`-- --quick`
+//! for fewer runs).
+//!
+//! "fields" is building the primitives and their index for the camera
+//! (Eq. 8 makes them view-dependent) plus the air index of the pattern;
+//! "render" is ray casting, shading and outlines (the brick grid is built
+//! lazily inside it). The paper's Table 2 (RTX 4070 GPU): ~82K 1.72 s,
+//! ~190K 3.53 s per frame.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+
+use glam::Vec3;
+use kanagawa::fields::{FrameField, ShapeInput, ViewRay, build_shapes};
+use kanagawa::params::builtin_preset;
+use kanagawa::pipeline::{frame_field, particle_bounds};
+use kanagawa::render::{AirIndex, Camera, render_3d};
+use kanagawa::sequence::{Dimension, ParticleFrame, Simulation, SimulationOptions};
+use kanagawa::state::{ParticleState, VisualFrame, VisualTimeline};
+use kanagawa::synthetic::liquid_block;
+
+fn time(runs: usize, mut f: impl FnMut()) -> (Duration, Duration) {
+    f();
+    let mut samples: Vec<Duration> = (0..runs)
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed()
+        })
+        .collect();
+    samples.sort();
+    (samples[samples.len() / 2], samples[0])
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+struct Row {
+    case: String,
+    particles: usize,
+    median: Duration,
+    min: Duration,
+}
+
+const SIZES: [(u32, u32); 2] = [(640, 360), (1280, 720)];
+
+fn main() {
+    let quick = std::env::args().any(|a| a == "--quick");
+    let runs = |n: usize| if quick { n.div_ceil(3).max(2) } else { n };
+    let mut rows = Vec::new();
+    let preset = builtin_preset("wave-3d").expect("shipped preset");
+
+    // The dam break of the shared data.
+    let data =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/splishsplash/dambreak3d");
+    if data.is_dir() {
+        let sim =
+            Arc::new(Simulation::open(&data, SimulationOptions::default()).expect("dambreak3d"));
+        let params = preset.params(Dimension::Three);
+        let mut timeline = VisualTimeline::new(sim.clone(), &params, &preset.emitters);
+        let never = AtomicBool::new(false);
+        let numbers = sim.info().frame_numbers.clone();
+        let index_of = |n: i64| numbers.iter().position(|&k| k == n).expect("frame");
+        let last = index_of(30);
+        timeline
+            .compute_until(last, &never, |_, _| {})
+            .expect("state");
+        let (lo, hi) = particle_bounds(&sim, 0..sim.len()).expect("bounds");
+        for number in [15, 30] {
+            let i = index_of(number);
+            let visual = timeline.get(i).expect("state");
+            let frame = sim.frame(i).expect("frame");
+            for (w, h) in SIZES {
+                let camera = Camera::from_params(&params, lo, hi, w, h);
+                let view = Some(ViewRay::Eye(camera.eye()));
+                let build = || {
+                    (
+                        frame_field(&sim, i, &visual, &params, view).expect("field"),
+                        AirIndex::new(&frame, &visual, sim.radius(), &params),
+                    )
+                };
+                if (w, h) == SIZES[0] {
+                    let (median, min) = time(runs(5), || {
+                        std::hint::black_box(build());
+                    });
+                    rows.push(Row {
+                        case: format!("dambreak3d f{number} fields + air index"),
+                        particles: frame.len(),
+                        median,
+                        min,
+                    });
+                }
+                let (field, air) = build();
+                let (median, min) = time(runs(5), || {
+                    std::hint::black_box(render_3d(&field, &air, &params, &camera, w, h));
+                });
+                rows.push(Row {
+                    case: format!("dambreak3d f{number} render {w}×{h}"),
+                    particles: frame.len(),
+                    median,
+                    min,
+                });
+            }
+        }
+    } else {
+        eprintln!(
+            "note: {} is missing; skipping the dam break",
+            data.display()
+        );
+    }
+
+    // A synthetic 190K-particle block, its top layer partly concave.
+    let radius = 0.01;
+    let raw = liquid_block(190_000, radius, Dimension::Three, 5);
+    let frame = ParticleFrame::from_raw(&raw, 0, 0.0, Dimension::Three).expect("frame");
+    let n = frame.len();
+    let top = frame.positions.iter().map(|p| p.y).fold(f32::MIN, f32::max);
+    let mut state = vec![ParticleState::Droplet; n];
+    let mut air = vec![0.0; n];
+    for i in 0..n {
+        if frame.positions[i].y > top - radius && i % 7 == 0 {
+            state[i] = ParticleState::Concave;
+            air[i] = 0.6;
+        }
+    }
+    let visual = VisualFrame {
+        state,
+        air,
+        time_in_state: vec![1.0; n],
+        foam_lifetime: vec![0.0; n],
+        mu: vec![1.0; n],
+        emitter_carry: vec![],
+        ledger: Default::default(),
+        changes: Default::default(),
+    };
+    let params = preset.params(Dimension::Three);
+    let (lo, hi) = kanagawa::sequence::bounding_box(&frame.positions);
+    let (lo, hi) = (
+        lo - Vec3::splat(2.0 * radius),
+        hi + Vec3::splat(2.0 * radius),
+    );
+    for (w, h) in SIZES {
+        let camera = Camera::from_params(&params, lo, hi, w, h);
+        let build = || {
+            let shapes = build_shapes(ShapeInput {
+                frame: &frame,
+                visual: &visual,
+                history: &[],
+                params: &params,
+                radius,
+                dimension: Dimension::Three,
+                view: Some(ViewRay::Eye(camera.eye())),
+            });
+            (
+                FrameField::new(shapes, radius, Dimension::Three),
+                AirIndex::new(&frame, &visual, radius, &params),
+            )
+        };
+        if (w, h) == SIZES[0] {
+            let (median, min) = time(runs(3), || {
+                std::hint::black_box(build());
+            });
+            rows.push(Row {
+                case: "block 190K fields + air index".into(),
+                particles: n,
+                median,
+                min,
+            });
+        }
+        let (field, air) = build();
+        let (median, min) = time(runs(3), || {
+            std::hint::black_box(render_3d(&field, &air, &params, &camera, w, h));
+        });
+        rows.push(Row {
+            case: format!("block 190K render {w}×{h}"),
+            particles: n,
+            median,
+            min,
+        });
+        if let Ok(dir) = std::env::var("KANAGAWA_BENCH_IMAGES") {
+            render_3d(&field, &air, &params, &camera, w, h)
+                .save_png(&std::path::Path::new(&dir).join(format!("block190k_{w}x{h}.png")))
+                .expect("write image");
+        }
+    }
+
+    println!(
+        "\n{:<44} {:>10} {:>12} {:>10}",
+        "case", "particles", "median ms", "min ms"
+    );
+    println!("{}", "-".repeat(80));
+    for r in &rows {
+        println!(
+            "{:<44} {:>10} {:>12.1} {:>10.1}",
+            r.case,
+            r.particles,
+            ms(r.median),
+            ms(r.min)
+        );
+    }
+    println!("\n{} threads", rayon::current_num_threads());
+}
