@@ -29,7 +29,7 @@ use rayon::prelude::*;
 
 use super::camera::{Camera, Ray};
 use super::cpu2d::to_srgb8;
-use super::grid3d::{BUBBLES, CellSample, DrawnLayers, FOAM, FieldGrid, LAYERS, WATER};
+use super::grid3d::{BUBBLES, CellSample, DrawnLayers, FOAM, FieldGrid, LAYERS, MARGIN, WATER};
 use super::image::RgbaImage;
 use super::pattern::{AirIndex, Pattern};
 use crate::fields::{FrameField, ISO, Kind};
@@ -74,15 +74,15 @@ impl Tracer<'_> {
         self.grid.exact(ray.at(t))[layer]
     }
 
-    /// The crossing of `layer`'s iso-value in [ta, tb], where the grid said
-    /// the side changes from `inside`; `None` when the exact field does not
-    /// change side there (the trilinear field was wrong).
+    /// The crossing of `layer`'s iso-value in [ta, tb] for a ray on side
+    /// `inside` at ta, given the exact value `fb` at tb; `None` when the
+    /// exact field does not change side there.
     fn refine(
         &self,
         ray: &Ray,
         layer: usize,
-        mut ta: f32,
-        mut tb: f32,
+        (mut ta, mut tb): (f32, f32),
+        mut fb: f32,
         inside: bool,
     ) -> Option<f32> {
         let is_in = |v: f32| v >= ISO;
@@ -91,9 +91,9 @@ impl Tracer<'_> {
             // The exact field crossed already, before the samples showed it.
             return Some(ta);
         }
-        let mut fb = self.value(ray, layer, tb);
         if is_in(fb) == inside {
-            // Both ends on the same side: look inside the interval once.
+            // Both ends on the same side (the trilinear field said otherwise):
+            // look inside the interval once.
             let (a, b) = (ta, tb);
             let mut found = false;
             for j in 1..4 {
@@ -161,23 +161,32 @@ impl Tracer<'_> {
         while t < t1 {
             let t_next = (t + dt).min(t1);
             let sample = self.grid.sample(ray, inv, t_next, side);
-            let values = match sample {
-                // Nothing changes side in this cell.
-                CellSample::Skip { .. } => {
-                    let mut same = [0.0; LAYERS];
-                    for (v, inside) in same.iter_mut().zip(side) {
-                        *v = if inside { 1.0 } else { 0.0 };
-                    }
-                    same
-                }
-                CellSample::Values(v) => v,
+            // Trilinear values, and exact ones where known.
+            let (values, mut exact) = match sample {
+                CellSample::Skip { .. } => ([0.0; LAYERS], None),
+                CellSample::Grid(v) => (v, None),
+                CellSample::Exact(v) => (v, Some(v)),
             };
             let mut opaque: Option<(Surface, usize, f32)> = None;
             for layer in [WATER, FOAM, BUBBLES] {
-                if !self.drawn[layer] || (values[layer] >= ISO) == side[layer] {
+                if !self.drawn[layer] || matches!(sample, CellSample::Skip { .. }) {
                     continue;
                 }
-                let Some(th) = self.refine(ray, layer, t_prev, t_next, side[layer]) else {
+                let v = values[layer];
+                let grid_crossed = (v >= ISO) != side[layer];
+                let near = if side[layer] {
+                    v < ISO + MARGIN
+                } else {
+                    v >= ISO - MARGIN
+                };
+                if !near {
+                    continue;
+                }
+                let fb = exact.get_or_insert_with(|| self.grid.exact(ray.at(t_next)))[layer];
+                if (fb >= ISO) == side[layer] && !grid_crossed {
+                    continue;
+                }
+                let Some(th) = self.refine(ray, layer, (t_prev, t_next), fb, side[layer]) else {
                     continue;
                 };
                 let entering = !side[layer];

@@ -49,12 +49,23 @@ pub struct DrawnLayers {
 pub enum CellSample {
     /// No drawn layer changes side up to the ray parameter given (the exit
     /// of the cell): the cell is empty (every drawn field is zero), or every
-    /// sample of its brick is on the side the ray is on, so the trilinear
-    /// field is too.
+    /// sample of its brick is on the side the ray is on by more than
+    /// [`MARGIN`], so the trilinear field is too.
     Skip { exit: f32 },
-    /// Field values (trilinear or exact).
-    Values([f32; LAYERS]),
+    /// Trilinear field values.
+    Grid([f32; LAYERS]),
+    /// Exact field values (outside the grid, and in cells crossed by tails).
+    Exact([f32; LAYERS]),
 }
+
+/// How far from the iso-value a trilinear sample must be for the ray to
+/// trust its side without asking the exact field. Trilinear interpolation
+/// flattens the fields' peaks: a resting particle sampled every R/2 comes
+/// out about 0.015 low at its contour, and without this check its projected
+/// area was 9% small (grazing rays missed the silhouette); samples within
+/// this margin are checked on the exact field (area then within 1%), and
+/// bricks are skipped only when all their samples are beyond it.
+pub const MARGIN: f32 = 0.1;
 
 /// The samples of one cell with their range per layer.
 struct Brick {
@@ -172,12 +183,12 @@ impl<'a> FieldGrid<'a> {
         let p = ray.at(t);
         let f = (p - self.origin) * self.inv_cell;
         if f.cmplt(Vec3::ZERO).any() {
-            return CellSample::Values([0.0; LAYERS]);
+            return CellSample::Exact([0.0; LAYERS]);
         }
         // Truncation is floor for non-negative values.
         let c = f.as_ivec3();
         if c.cmpge(self.dims).any() {
-            return CellSample::Values([0.0; LAYERS]);
+            return CellSample::Exact([0.0; LAYERS]);
         }
         let flat = ((c.z * self.dims.y + c.y) * self.dims.x + c.x) as usize;
         let exit = || {
@@ -199,21 +210,21 @@ impl<'a> FieldGrid<'a> {
         };
         match self.cells[flat] {
             EMPTY => exit(),
-            EXACT => CellSample::Values(self.exact(p)),
+            EXACT => CellSample::Exact(self.exact(p)),
             slot => {
                 let brick = self.brick(slot as usize, c);
                 let settled = (0..LAYERS).all(|l| {
                     !self.drawn[l]
                         || if inside[l] {
-                            brick.min[l] >= ISO
+                            brick.min[l] >= ISO + MARGIN
                         } else {
-                            brick.max[l] < ISO
+                            brick.max[l] < ISO - MARGIN
                         }
                 });
                 if settled {
                     exit()
                 } else {
-                    CellSample::Values(self.trilinear(brick, c, p))
+                    CellSample::Grid(self.trilinear(brick, c, p))
                 }
             }
         }
