@@ -132,3 +132,48 @@ fn bad_presets_and_ranges_are_clear_errors() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("1–61"));
 }
+
+#[test]
+fn render_draws_3d_simulations_from_a_camera() {
+    let data = require_data!();
+    let out = tempfile::tempdir().unwrap();
+    let run = |extra: &[&str]| {
+        kanagawa()
+            .arg("render")
+            .arg(data.join("splishsplash/dambreak3d"))
+            .args(["--preset", "wave-3d", "--frames", "12", "--size", "96x54"])
+            .arg("--out")
+            .arg(out.path())
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let done = run(&["--camera", "-40,30,1.2"]);
+    assert!(
+        done.status.success(),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    let image = kanagawa::render::RgbaImage::load_png(&out.path().join("frame_0012.png")).unwrap();
+    assert_eq!((image.width, image.height), (96, 54));
+    let background = image.pixel(0, 0);
+    assert!(
+        image
+            .pixels
+            .chunks_exact(4)
+            .filter(|p| *p != background)
+            .count()
+            > 300
+    );
+    // Out of range, malformed, or the 2D framing option: clear errors.
+    for (extra, needle) in [
+        (&["--camera", "0,95", "--overwrite"][..], "camera_pitch"),
+        (&["--camera", "0", "--overwrite"][..], "yaw,pitch"),
+        (&["--view", "0,0,1,1", "--overwrite"][..], "--camera"),
+    ] {
+        let failed = run(extra);
+        assert!(!failed.status.success());
+        let message = String::from_utf8_lossy(&failed.stderr);
+        assert!(message.contains(needle), "{extra:?}: {message}");
+    }
+}
