@@ -9,6 +9,16 @@
 //! "render" is ray casting, shading and outlines (the brick grid is built
 //! lazily inside it). The paper's Table 2 (RTX 4070 GPU): ~82K 1.72 s,
 //! ~190K 3.53 s per frame.
+//!
+//! Measured on the 2-core development machine (median ms, wave-3d look):
+//!
+//! | case                         | particles | 640×360 | 1280×720 |
+//! |------------------------------|-----------|---------|----------|
+//! | dambreak3d frame 15          | 10032     | 311     | 894      |
+//! | dambreak3d frame 30          | 10032     | 532     | 1390     |
+//! | synthetic block              | 190000    | 775     | 1559     |
+//!
+//! Fields + air index: 7 ms (dam break), 124 ms (block).
 
 use std::path::PathBuf;
 use std::sync::Arc;
