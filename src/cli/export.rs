@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use clap::Args;
 
 use super::progress;
-use super::render::{Renderer2D, open_2d, parse_size};
+use super::render::{FrameRenderer, parse_size};
 use super::stylize::StylizeArgs;
 use crate::export::{ExportFormat, ExportSettings, Exporter, Mp4Encoder};
 
@@ -20,9 +20,12 @@ pub struct ExportArgs {
     /// Frame size in pixels (an odd MP4 size is padded by one pixel to even).
     #[arg(long, value_name = "WxH", default_value = "1280x720")]
     pub size: String,
-    /// The world rectangle to show, `x0,y0,x1,y1` (default: the particles' bounding box with a margin).
+    /// 2D: the world rectangle to show, `x0,y0,x1,y1` (default: the particles' bounding box with a margin).
     #[arg(long, value_name = "x0,y0,x1,y1", allow_hyphen_values = true)]
     pub view: Option<String>,
+    /// 3D: camera `yaw,pitch[,distance]` (overrides camera_yaw, camera_pitch, camera_distance).
+    #[arg(long, value_name = "yaw,pitch[,distance]", allow_hyphen_values = true)]
+    pub camera: Option<String>,
     /// Playback rate of the video when it should differ from the simulation's frame rate (`--fps`), e.g. for slow motion.
     #[arg(long, value_name = "FPS")]
     pub video_fps: Option<f32>,
@@ -61,7 +64,7 @@ fn install_signal_handlers() {
 pub fn run(args: ExportArgs) -> anyhow::Result<()> {
     let (width, height) = parse_size(&args.size)?;
     let mut settings = ExportSettings::new(&args.out)?;
-    let job = open_2d(&args.stylize, "export")?;
+    let job = args.stylize.open()?;
     settings.fps = args.video_fps.unwrap_or(job.sim.fps());
     settings.overwrite = args.overwrite;
     settings.encoder = args.encoder;
@@ -70,7 +73,13 @@ pub fn run(args: ExportArgs) -> anyhow::Result<()> {
     // Opens the output (and checks it may be written) before any work.
     let exporter = Exporter::new(settings, width, height)?;
     install_signal_handlers();
-    let renderer = Renderer2D::new(job, width, height, args.view.as_deref())?;
+    let renderer = FrameRenderer::new(
+        job,
+        width,
+        height,
+        args.view.as_deref(),
+        args.camera.as_deref(),
+    )?;
     let first = *renderer.job.indices.start();
     let count = renderer.job.indices.clone().count();
     let bar = progress::bar(count, format!("exporting {}", format.name()));

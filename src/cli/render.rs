@@ -8,9 +8,9 @@ use glam::Vec2;
 
 use super::progress;
 use super::stylize::{Job, StylizeArgs};
-use crate::params::Params;
-use crate::pipeline::frame_field;
-use crate::render::{RgbaImage, View2D, render_2d};
+use crate::params::{ParamValue, Params, spec};
+use crate::pipeline::{frame_field, particle_bounds, render_frame_3d};
+use crate::render::{Camera, RgbaImage, View2D, render_2d};
 use crate::sequence::{Dimension, bounding_box};
 use crate::state::VisualTimeline;
 
@@ -21,9 +21,13 @@ pub struct RenderArgs {
     /// Image size in pixels.
     #[arg(long, value_name = "WxH", default_value = "1280x720")]
     pub size: String,
-    /// The world rectangle to show, `x0,y0,x1,y1` (default: the particles' bounding box with a margin).
+    /// 2D: the world rectangle to show, `x0,y0,x1,y1` (default: the particles' bounding box with a margin).
     #[arg(long, value_name = "x0,y0,x1,y1", allow_hyphen_values = true)]
     pub view: Option<String>,
+    /// 3D: camera yaw and pitch in degrees and distance as a multiple of the framing distance,
+    /// `yaw,pitch[,distance]` (overrides camera_yaw, camera_pitch, camera_distance).
+    #[arg(long, value_name = "yaw,pitch[,distance]", allow_hyphen_values = true)]
+    pub camera: Option<String>,
     /// Folder for the images (`frame_<number>.png`); created if missing.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -68,59 +72,104 @@ pub fn parse_view(text: &str) -> anyhow::Result<View2D> {
     })
 }
 
-/// Opens the input for 2D rendering; 3D simulations are refused.
-pub(super) fn open_2d(stylize: &StylizeArgs, command: &str) -> anyhow::Result<Job> {
-    let job = stylize.open()?;
-    if job.sim.dimension() == Dimension::Three {
-        bail!(
-            "{}: 3D rendering is done by the 3D renderer; `kanagawa {command}` draws 2D simulations (use --dimension 2d to flatten this one)",
-            stylize.input
-        );
+/// Parses `--camera yaw,pitch[,distance]` into parameter values, checked
+/// against the parameter table's ranges.
+pub fn parse_camera(text: &str) -> anyhow::Result<Vec<(&'static str, ParamValue)>> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if !(2..=3).contains(&parts.len()) {
+        bail!("--camera {text}: expected yaw,pitch or yaw,pitch,distance");
     }
-    Ok(job)
+    let mut out = Vec::new();
+    for (part, key) in parts
+        .iter()
+        .zip(["camera_yaw", "camera_pitch", "camera_distance"])
+    {
+        let v: f32 = part
+            .parse()
+            .with_context(|| format!("--camera {text}: `{part}` is not a number"))?;
+        let spec = spec(key).expect("camera keys are in the table");
+        let value = spec
+            .kind
+            .check(ParamValue::Float(v))
+            .map_err(|e| anyhow::anyhow!("--camera {text}: {key} {e}"))?;
+        out.push((spec.key, value));
+    }
+    Ok(out)
+}
+
+/// How the frames of a job are seen: a 2D view rectangle or a 3D camera.
+enum Target {
+    Plane(View2D),
+    Space(Camera),
 }
 
 /// What rendering the frames of a job needs, computed once: the visual
-/// state up to the last frame (with a progress bar) and the view.
-pub(super) struct Renderer2D {
+/// state up to the last frame (with a progress bar) and one view or camera
+/// for the whole range, framing every frame's particles.
+pub(super) struct FrameRenderer {
     pub job: Job,
     params: Params,
     timeline: VisualTimeline,
-    view: View2D,
+    target: Target,
     width: u32,
     height: u32,
 }
 
-impl Renderer2D {
-    /// `view` is the `--view` text; without it the particles' bounding box
-    /// over the frame range, with a margin.
-    pub fn new(job: Job, width: u32, height: u32, view: Option<&str>) -> anyhow::Result<Self> {
+impl FrameRenderer {
+    /// `view` (2D) and `camera` (3D) are the `--view` and `--camera` texts.
+    pub fn new(
+        mut job: Job,
+        width: u32,
+        height: u32,
+        view: Option<&str>,
+        camera: Option<&str>,
+    ) -> anyhow::Result<Self> {
+        let three = job.sim.dimension() == Dimension::Three;
+        if three && view.is_some() {
+            bail!(
+                "--view is for 2D simulations; place the 3D camera with --camera yaw,pitch[,distance] or --set camera_*"
+            );
+        }
+        if !three && camera.is_some() {
+            bail!("--camera is for 3D simulations; frame a 2D one with --view x0,y0,x1,y1");
+        }
+        if let Some(text) = camera {
+            for (key, value) in parse_camera(text)? {
+                job.preset.values.insert(key, value);
+            }
+        }
         let params = job.params();
         let timeline = job.visual_state()?;
-        let view = match view {
-            Some(text) => parse_view(text)?,
-            None => {
-                let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
-                for i in job.indices.clone() {
-                    let (a, b) = bounding_box(&job.sim.frame(i)?.positions);
-                    lo = lo.min(a.truncate());
-                    hi = hi.max(b.truncate());
+        let target = if three {
+            let (lo, hi) = particle_bounds(&job.sim, job.indices.clone())?;
+            Target::Space(Camera::from_params(&params, lo, hi, width, height))
+        } else {
+            Target::Plane(match view {
+                Some(text) => parse_view(text)?,
+                None => {
+                    let (mut lo, mut hi) =
+                        (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
+                    for i in job.indices.clone() {
+                        let (a, b) = bounding_box(&job.sim.frame(i)?.positions);
+                        lo = lo.min(a.truncate());
+                        hi = hi.max(b.truncate());
+                    }
+                    let r = job.sim.radius();
+                    View2D::fit(
+                        lo - Vec2::splat(2.0 * r),
+                        hi + Vec2::splat(2.0 * r),
+                        0.03,
+                        width,
+                        height,
+                    )
                 }
-                let r = job.sim.radius();
-                View2D::fit(
-                    lo - Vec2::splat(2.0 * r),
-                    hi + Vec2::splat(2.0 * r),
-                    0.03,
-                    width,
-                    height,
-                )
-            }
+            })
         };
         Ok(Self {
             job,
             params,
             timeline,
-            view,
+            target,
             width,
             height,
         })
@@ -132,20 +181,27 @@ impl Renderer2D {
             .timeline
             .get(index)
             .expect("state computed up to the last frame");
-        let field = frame_field(&self.job.sim, index, &visual, &self.params, None)?;
-        Ok(render_2d(
-            &field,
-            &self.params,
-            self.width,
-            self.height,
-            self.view,
-        ))
+        Ok(match &self.target {
+            Target::Plane(view) => {
+                let field = frame_field(&self.job.sim, index, &visual, &self.params, None)?;
+                render_2d(&field, &self.params, self.width, self.height, *view)
+            }
+            Target::Space(camera) => render_frame_3d(
+                &self.job.sim,
+                index,
+                &visual,
+                &self.params,
+                camera,
+                self.width,
+                self.height,
+            )?,
+        })
     }
 }
 
 pub fn run(args: RenderArgs) -> anyhow::Result<()> {
     let (width, height) = parse_size(&args.size)?;
-    let job = open_2d(&args.stylize, "render")?;
+    let job = args.stylize.open()?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
     let numbers = job.sim.info().frame_numbers.clone();
@@ -165,7 +221,13 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
             );
         }
     }
-    let renderer = Renderer2D::new(job, width, height, args.view.as_deref())?;
+    let renderer = FrameRenderer::new(
+        job,
+        width,
+        height,
+        args.view.as_deref(),
+        args.camera.as_deref(),
+    )?;
     let indices = renderer.job.indices.clone();
     let bar = progress::bar(indices.clone().count(), "rendering");
     for i in indices.clone() {
