@@ -11,6 +11,8 @@ pub mod kinematics;
 pub mod params;
 pub mod pipeline;
 pub mod render;
+pub mod scenes;
 pub mod sequence;
+pub mod solver;
 pub mod state;
 pub mod synthetic;

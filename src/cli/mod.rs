@@ -3,6 +3,7 @@
 mod info;
 mod progress;
 mod render;
+mod simulate;
 mod stats;
 mod stylize;
 
@@ -31,6 +32,8 @@ pub enum Command {
     Render(render::RenderArgs),
     /// Per frame: particles per state, total air, water area (2D) or volume (3D).
     Stats(stats::StatsArgs),
+    /// Simulate a built-in scene with the built-in solver (SPlisHSPlasH-style .bgeo frames).
+    Simulate(simulate::SimulateArgs),
 }
 
 /// How to read a simulation: overrides of what is read or estimated.
@@ -68,6 +71,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Info(args)) => info::run(args),
         Some(Command::Render(args)) => render::run(args),
         Some(Command::Stats(args)) => stats::run(args),
+        Some(Command::Simulate(args)) => simulate::run(args),
         None => {
             use clap::CommandFactory;
             Cli::command().print_help()?;

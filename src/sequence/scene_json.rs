@@ -1,5 +1,7 @@
 //! Settings from a SPlisHSPlasH `scene.json` beside the frames: export
-//! frame rate, particle radius, 2D flag and rest density.
+//! frame rate, particle radius, 2D flag and rest density; and, from the
+//! `kanagawa` section that `kanagawa simulate` adds, the scene's air
+//! emitters.
 
 use std::path::{Path, PathBuf};
 
@@ -10,6 +12,8 @@ pub struct SceneSettings {
     pub radius: Option<f32>,
     pub two_d: Option<bool>,
     pub rest_density: Option<f32>,
+    /// `kanagawa.air_emitters` (empty when absent).
+    pub air_emitters: Vec<crate::params::AirEmitter>,
 }
 
 /// Looks for `scene.json` in the frames' folder and its parent.
@@ -30,6 +34,10 @@ pub fn read_scene_settings(path: &Path) -> Result<SceneSettings, String> {
         .get("Configuration")
         .ok_or_else(|| format!("{}: no `Configuration` section", path.display()))?;
     let number = |v: Option<&serde_json::Value>| v.and_then(|v| v.as_f64()).map(|x| x as f32);
+    let air_emitters = match json.get("kanagawa").and_then(|k| k.get("air_emitters")) {
+        None => Vec::new(),
+        Some(list) => read_air_emitters(list).map_err(|e| format!("{}: {e}", path.display()))?,
+    };
     Ok(SceneSettings {
         path: path.to_path_buf(),
         fps: number(config.get("dataExportFPS")).filter(|f| *f > 0.0),
@@ -46,5 +54,71 @@ pub fn read_scene_settings(path: &Path) -> Result<SceneSettings, String> {
             .and_then(|m| m.get(0))
             .and_then(|m| number(m.get("density0")))
             .filter(|d| *d > 0.0),
+        air_emitters,
     })
+}
+
+/// `[{center: [x, y, z], radius, rate, air, start, end?}, …]`.
+fn read_air_emitters(list: &serde_json::Value) -> Result<Vec<crate::params::AirEmitter>, String> {
+    let items = list
+        .as_array()
+        .ok_or("`kanagawa.air_emitters` must be a list")?;
+    items
+        .iter()
+        .enumerate()
+        .map(|(i, item)| {
+            let mut e = crate::params::AirEmitter::default();
+            let num = |key: &str| item.get(key).and_then(|v| v.as_f64()).map(|x| x as f32);
+            let center = item
+                .get("center")
+                .and_then(|c| c.as_array())
+                .filter(|c| c.len() == 3)
+                .and_then(|c| {
+                    let v: Option<Vec<f32>> =
+                        c.iter().map(|x| x.as_f64().map(|x| x as f32)).collect();
+                    v
+                })
+                .ok_or(format!("air emitter {}: `center` must be [x, y, z]", i + 1))?;
+            e.center = glam::Vec3::new(center[0], center[1], center[2]);
+            e.radius = num("radius").unwrap_or(e.radius);
+            e.rate = num("rate").unwrap_or(e.rate);
+            e.air = num("air").unwrap_or(e.air);
+            e.start = num("start").unwrap_or(e.start);
+            e.end = num("end").unwrap_or(e.end);
+            e.validate()
+                .map_err(|m| format!("air emitter {}: {m}", i + 1))?;
+            Ok(e)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_air_emitters_of_the_kanagawa_section() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("scene.json");
+        std::fs::write(
+            &path,
+            r#"{"Configuration": {"sim2D": true, "particleRadius": 0.01, "dataExportFPS": 25},
+                "Materials": [{"density0": 1000}],
+                "kanagawa": {"air_emitters": [{"center": [0, 0.08, 0], "radius": 0.08, "rate": 8, "air": 0.8, "start": 0}]}}"#,
+        )
+        .unwrap();
+        let s = read_scene_settings(&path).unwrap();
+        assert_eq!(s.air_emitters.len(), 1);
+        let e = s.air_emitters[0];
+        assert_eq!(e.center, glam::Vec3::new(0.0, 0.08, 0.0));
+        assert_eq!((e.radius, e.rate, e.air, e.end), (0.08, 8.0, 0.8, f32::MAX));
+        std::fs::write(
+            &path,
+            r#"{"Configuration": {}, "kanagawa": {"air_emitters": [{"radius": 1}]}}"#,
+        )
+        .unwrap();
+        assert!(read_scene_settings(&path).unwrap_err().contains("center"));
+        std::fs::write(&path, r#"{"Configuration": {}}"#).unwrap();
+        assert!(read_scene_settings(&path).unwrap().air_emitters.is_empty());
+    }
 }

@@ -1,0 +1,424 @@
+//! Built-in scenes after the paper's (wave, fountain, bubbles, rain,
+//! splash, droplets), simulated with [`crate::solver`] and written as
+//! SPlisHSPlasH-style sequences.
+//!
+//! A scene is a function of a particle count and a seed ([`scene`]): its
+//! geometry (domain box, walls, fluid blocks, emitters, air emitters) is
+//! fixed in metres, and the particle radius is chosen so the count comes
+//! out right — the initial blocks plus what the emitters release over the
+//! scene's default duration make `particles`, and emitters stop there (so a
+//! longer `--seconds` never exceeds it). The result is a [`SceneSpec`]: a
+//! complete, serialisable description of a run, from which the solver is
+//! built and whose hash keys the simulation cache ([`run`]).
+
+mod builtin;
+pub mod run;
+
+use std::collections::HashSet;
+
+use glam::{IVec3, Vec3};
+use serde::{Deserialize, Serialize};
+
+pub use builtin::{DEFAULT_PARTICLES, DEFAULT_SCENE, DEFAULT_SECONDS, SCENES, SceneInfo};
+pub use run::{
+    Progress, RunOutcome, RunSummary, SimulateError, cache_key, default_cache_dir, simulate_cached,
+    simulate_to_dir,
+};
+
+use crate::kinematics::Execution;
+use crate::params::AirEmitter;
+use crate::sequence::Dimension;
+use crate::solver::{Aabb, Boundary, Emitter, Solver, SolverParams, Wall};
+use crate::synthetic::XorShift;
+
+/// Export frame rate of every built-in scene (SPlisHSPlasH's default).
+pub const EXPORT_FPS: f32 = 25.0;
+
+/// Initial liquid: a box or a ball of particles on the lattice, moving.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "shape", rename_all = "kebab-case")]
+pub enum FluidBlock {
+    Box {
+        min: Vec3,
+        max: Vec3,
+        velocity: Vec3,
+    },
+    Ball {
+        center: Vec3,
+        radius: f32,
+        velocity: Vec3,
+    },
+}
+
+impl FluidBlock {
+    fn bounds(&self) -> (Vec3, Vec3) {
+        match *self {
+            FluidBlock::Box { min, max, .. } => (min, max),
+            FluidBlock::Ball { center, radius, .. } => {
+                (center - Vec3::splat(radius), center + Vec3::splat(radius))
+            }
+        }
+    }
+    fn contains(&self, p: Vec3, dimension: Dimension) -> bool {
+        let eps = 1e-5;
+        match *self {
+            FluidBlock::Box { min, max, .. } => {
+                let axes = if dimension == Dimension::Two { 2 } else { 3 };
+                (0..axes).all(|a| p[a] >= min[a] - eps && p[a] <= max[a] + eps)
+            }
+            FluidBlock::Ball { center, radius, .. } => {
+                let mut d = p - center;
+                if dimension == Dimension::Two {
+                    d.z = 0.0;
+                }
+                d.length() <= radius + eps
+            }
+        }
+    }
+    fn velocity(&self) -> Vec3 {
+        match *self {
+            FluidBlock::Box { velocity, .. } | FluidBlock::Ball { velocity, .. } => velocity,
+        }
+    }
+}
+
+/// Everything that defines a simulation run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SceneSpec {
+    pub name: String,
+    pub description: String,
+    pub dimension: Dimension,
+    /// Requested particle count: the initial blocks plus the emitters'
+    /// budget.
+    pub particles: usize,
+    /// Particles in the initial blocks.
+    pub initial_particles: usize,
+    /// Simulated duration (s); frames at t = (k−1)/fps, k = 1..
+    pub seconds: f32,
+    pub seed: u64,
+    /// Particle radius R (rest spacing 2R).
+    pub radius: f32,
+    pub rest_density: f32,
+    pub fps: f32,
+    pub gravity: Vec3,
+    /// Kinematic viscosity (m²/s) of the standard viscosity.
+    pub viscosity: f32,
+    /// Seeded random offset of initial particles, as a fraction of 2R.
+    pub jitter: f32,
+    pub domain: Aabb,
+    pub walls: Vec<Wall>,
+    pub blocks: Vec<FluidBlock>,
+    pub emitters: Vec<Emitter>,
+    /// Air emitters for the visual state (bubble columns in still water);
+    /// the solver ignores them, `scene.json` carries them.
+    #[serde(with = "air_emitters_serde")]
+    pub air_emitters: Vec<AirEmitter>,
+}
+
+/// Serde for [`AirEmitter`], which has no serde derive of its own.
+pub(crate) mod air_emitters_serde {
+    use super::AirEmitter;
+    use glam::Vec3;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    #[derive(Serialize, Deserialize)]
+    pub(crate) struct AirEmitterJson {
+        pub center: Vec3,
+        pub radius: f32,
+        pub rate: f32,
+        pub air: f32,
+        pub start: f32,
+        /// Absent: no end.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub end: Option<f32>,
+    }
+
+    impl From<&AirEmitter> for AirEmitterJson {
+        fn from(e: &AirEmitter) -> Self {
+            Self {
+                center: e.center,
+                radius: e.radius,
+                rate: e.rate,
+                air: e.air,
+                start: e.start,
+                end: (e.end < f32::MAX).then_some(e.end),
+            }
+        }
+    }
+
+    impl From<AirEmitterJson> for AirEmitter {
+        fn from(e: AirEmitterJson) -> Self {
+            AirEmitter {
+                center: e.center,
+                radius: e.radius,
+                rate: e.rate,
+                air: e.air,
+                start: e.start,
+                end: e.end.unwrap_or(f32::MAX),
+            }
+        }
+    }
+
+    pub fn serialize<S: Serializer>(v: &[AirEmitter], s: S) -> Result<S::Ok, S::Error> {
+        let items: Vec<AirEmitterJson> = v.iter().map(AirEmitterJson::from).collect();
+        items.serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<AirEmitter>, D::Error> {
+        let items = Vec::<AirEmitterJson>::deserialize(d)?;
+        Ok(items.into_iter().map(AirEmitter::from).collect())
+    }
+}
+
+/// The rest lattice: a square (cubic) grid of spacing 2R aligned with the
+/// domain, the same grid the walls' boundary particles continue, so a
+/// block at rest against a wall starts exactly at rest density.
+struct Lattice {
+    origin: Vec3,
+    dimension: Dimension,
+    s: f32,
+}
+
+impl Lattice {
+    fn new(domain: &Aabb, radius: f32, dimension: Dimension) -> Self {
+        Self {
+            origin: domain.min + Vec3::splat(radius),
+            dimension,
+            s: 2.0 * radius,
+        }
+    }
+
+    /// Lattice points in `[lo, hi]` with a unique integer key each.
+    fn points(&self, lo: Vec3, hi: Vec3, mut f: impl FnMut(IVec3, Vec3)) {
+        let a = ((lo - self.origin) / self.s).floor();
+        let b = ((hi - self.origin) / self.s).ceil();
+        let (z0, z1) = if self.dimension == Dimension::Two {
+            (0, 0)
+        } else {
+            (a.z as i32, b.z as i32)
+        };
+        for k in z0..=z1 {
+            for j in a.y as i32..=b.y as i32 {
+                for i in a.x as i32..=b.x as i32 {
+                    let mut p = self.origin + Vec3::new(i as f32, j as f32, k as f32) * self.s;
+                    if self.dimension == Dimension::Two {
+                        p.z = 0.0;
+                    }
+                    f(IVec3::new(i, j, k), p);
+                }
+            }
+        }
+    }
+}
+
+/// Lattice points (see [`Lattice`]; aligned so a block touching the
+/// domain's lower walls starts R from them) of the blocks, in block order,
+/// without duplicates where blocks overlap and outside solids.
+fn lattice_fill(
+    blocks: &[FluidBlock],
+    domain: &Aabb,
+    boundary: &Boundary,
+    radius: f32,
+    dimension: Dimension,
+) -> Vec<(Vec3, Vec3)> {
+    let lattice = Lattice::new(domain, radius, dimension);
+    let mut seen: HashSet<IVec3> = HashSet::new();
+    let mut out = Vec::new();
+    for block in blocks {
+        let (lo, hi) = block.bounds();
+        lattice.points(lo, hi, |key, p| {
+            if block.contains(p, dimension) && !boundary.is_solid(p) && seen.insert(key) {
+                out.push((p, block.velocity()));
+            }
+        });
+    }
+    out
+}
+
+impl SceneSpec {
+    /// Number of exported frames: t = 0, 1/fps, … up to `seconds`.
+    pub fn frames(&self) -> usize {
+        (self.seconds * self.fps + 1e-3).floor() as usize + 1
+    }
+
+    /// Time of frame k (1-based).
+    pub fn frame_time(&self, k: usize) -> f64 {
+        (k as f64 - 1.0) / self.fps as f64
+    }
+
+    /// Total liquid volume (area in 2D) the emitters release over `seconds`.
+    fn emitted_volume(&self, seconds: f32) -> f32 {
+        self.emitters
+            .iter()
+            .map(|e| e.expected_volume(seconds, self.dimension))
+            .sum()
+    }
+
+    fn solid_test(&self, radius: f32) -> Boundary {
+        Boundary::new(self.domain, self.walls.clone(), radius, self.dimension)
+    }
+
+    /// Chooses the radius so that the initial blocks plus what the
+    /// emitters release over the default duration make `particles`.
+    pub(crate) fn fit(mut self, particles: usize) -> Self {
+        let particles = particles.max(1);
+        let volume_of = |r: f32| match self.dimension {
+            Dimension::Two => (2.0 * r).powi(2),
+            Dimension::Three => (2.0 * r).powi(3),
+        };
+        let emitted = self.emitted_volume(self.seconds);
+        let count = |r: f32| {
+            let fill = lattice_fill(
+                &self.blocks,
+                &self.domain,
+                &self.solid_test(r),
+                r,
+                self.dimension,
+            );
+            fill.len() as f64 + (emitted / volume_of(r)) as f64
+        };
+        // Start from the blocks' box volumes, then bisect on log R.
+        let block_volume: f32 = self
+            .blocks
+            .iter()
+            .map(|b| {
+                let (lo, hi) = b.bounds();
+                let e = hi - lo;
+                match self.dimension {
+                    Dimension::Two => e.x * e.y,
+                    Dimension::Three => e.x * e.y * e.z,
+                }
+            })
+            .sum();
+        let d = self.dimension.count() as f32;
+        let guess = 0.5 * ((block_volume + emitted) / particles as f32).powf(1.0 / d);
+        let (mut lo, mut hi) = (guess / 4.0, guess * 4.0);
+        for _ in 0..40 {
+            let mid = (lo * hi).sqrt();
+            if count(mid) > particles as f64 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let best = [lo, hi]
+            .into_iter()
+            .min_by(|a, b| {
+                let ea = (count(*a) - particles as f64).abs();
+                let eb = (count(*b) - particles as f64).abs();
+                ea.total_cmp(&eb)
+            })
+            .expect("two candidates");
+        // Round to 6 significant digits so the spec (and its hash) is stable.
+        let digits = 6 - best.log10().ceil() as i32;
+        let scale = 10f32.powi(digits);
+        self.radius = (best * scale).round() / scale;
+        let initial = self.initial_state().0.len();
+        self.initial_particles = initial;
+        self.particles = if self.emitters.is_empty() {
+            initial
+        } else {
+            particles.max(initial)
+        };
+        self
+    }
+
+    /// Initial positions and velocities (seeded jitter applied).
+    pub fn initial_state(&self) -> (Vec<Vec3>, Vec<Vec3>) {
+        let boundary = self.solid_test(self.radius);
+        let fill = lattice_fill(
+            &self.blocks,
+            &self.domain,
+            &boundary,
+            self.radius,
+            self.dimension,
+        );
+        let mut rng = XorShift::new(self.seed);
+        let amp = self.jitter * 2.0 * self.radius;
+        let mut x = Vec::with_capacity(fill.len());
+        let mut v = Vec::with_capacity(fill.len());
+        for (p, u) in fill {
+            let mut j = Vec3::new(
+                rng.range(-amp, amp),
+                rng.range(-amp, amp),
+                rng.range(-amp, amp),
+            );
+            if self.dimension == Dimension::Two {
+                j.z = 0.0;
+            }
+            x.push(p + j);
+            v.push(u);
+        }
+        (x, v)
+    }
+
+    pub fn solver_params(&self, execution: Execution) -> SolverParams {
+        SolverParams {
+            rest_density: self.rest_density,
+            gravity: self.gravity,
+            viscosity: self.viscosity,
+            execution,
+            ..SolverParams::new(self.dimension, self.radius)
+        }
+    }
+
+    /// A solver at t = 0 for this scene.
+    pub fn solver(&self, execution: Execution) -> Result<Solver, String> {
+        let boundary = Boundary::new(self.domain, self.walls.clone(), self.radius, self.dimension);
+        let (x, v) = self.initial_state();
+        Solver::new(
+            self.solver_params(execution),
+            boundary,
+            x,
+            v,
+            self.emitters.clone(),
+            self.particles,
+            self.seed,
+        )
+    }
+
+    /// The same scene simulated for `seconds` instead.
+    pub fn with_seconds(mut self, seconds: f32) -> Self {
+        self.seconds = seconds;
+        self
+    }
+
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.seconds >= 0.0 && self.seconds <= 3600.0) {
+            return Err(format!("seconds must be 0 to 3600 (got {})", self.seconds));
+        }
+        if self.fps.is_nan() || self.fps <= 0.0 {
+            return Err("the export frame rate must be positive".into());
+        }
+        for e in &self.emitters {
+            e.validate()?;
+        }
+        for e in &self.air_emitters {
+            e.validate().map_err(|m| format!("air emitter: {m}"))?;
+        }
+        self.solver_params(Execution::Sequential).validate()
+    }
+}
+
+/// The built-in scene `name` with about `particles` particles (its default
+/// when `None`) and `seed`.
+pub fn scene(name: &str, particles: Option<usize>, seed: u64) -> Result<SceneSpec, String> {
+    let info = SCENES.iter().find(|s| s.name == name).ok_or_else(|| {
+        let names: Vec<&str> = SCENES.iter().map(|s| s.name).collect();
+        format!("no built-in scene `{name}` (known: {})", names.join(", "))
+    })?;
+    let particles = particles.unwrap_or(info.default_particles);
+    if !(10..=5_000_000).contains(&particles) {
+        return Err(format!(
+            "--particles must be 10 to 5000000 (got {particles})"
+        ));
+    }
+    Ok(info.build(particles, seed))
+}
+
+/// The embedded default: a small fountain that simulates in seconds.
+pub fn default_scene() -> SceneSpec {
+    scene(DEFAULT_SCENE, Some(DEFAULT_PARTICLES), 1)
+        .expect("the default scene exists")
+        .with_seconds(DEFAULT_SECONDS)
+}
