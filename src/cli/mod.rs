@@ -5,6 +5,7 @@ mod info;
 mod params;
 mod progress;
 mod render;
+mod simulate;
 mod stats;
 mod stylize;
 
@@ -37,6 +38,8 @@ pub enum Command {
     Render(render::RenderArgs),
     /// Per frame: particles per state, total air, water area (2D) or volume (3D).
     Stats(stats::StatsArgs),
+    /// Simulate a built-in scene with the built-in solver (SPlisHSPlasH-style .bgeo frames).
+    Simulate(simulate::SimulateArgs),
 }
 
 /// How to read a simulation: overrides of what is read or estimated.
@@ -76,6 +79,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Params(args)) => params::run(args),
         Some(Command::Render(args)) => render::run(args),
         Some(Command::Stats(args)) => stats::run(args),
+        Some(Command::Simulate(args)) => simulate::run(args),
         None => {
             use clap::CommandFactory;
             Cli::command().print_help()?;
