@@ -6,6 +6,7 @@ use serde::Serialize;
 
 use super::progress;
 use super::stylize::StylizeArgs;
+use crate::fields::measure_spacing;
 use crate::pipeline::frame_field;
 use crate::sequence::Dimension;
 
@@ -28,14 +29,6 @@ pub struct FrameStats {
     pub air: f64,
     /// Area (2D) or volume (3D) of the water layer, in simulation units.
     pub water: f64,
-}
-
-/// Grid spacing of the water measurement, in particle radii.
-pub fn measure_spacing(dimension: Dimension) -> f32 {
-    match dimension {
-        Dimension::Two => 0.25,
-        Dimension::Three => 0.5,
-    }
 }
 
 pub fn run(args: StatsArgs) -> anyhow::Result<()> {

@@ -114,14 +114,22 @@ impl StylizeArgs {
 }
 
 impl Job {
+    /// The preset's air emitters, or the scene's when the preset has none.
+    pub fn emitters(&self) -> Vec<crate::params::AirEmitter> {
+        if self.preset.emitters.is_empty() {
+            self.sim.info().air_emitters.clone()
+        } else {
+            self.preset.emitters.clone()
+        }
+    }
+
     pub fn params(&self) -> crate::params::Params {
         self.preset.params(self.sim.dimension())
     }
 
     /// Computes the visual state up to the last frame of the range.
     pub fn visual_state(&self) -> anyhow::Result<VisualTimeline> {
-        let mut timeline =
-            VisualTimeline::new(self.sim.clone(), &self.params(), &self.preset.emitters);
+        let mut timeline = VisualTimeline::new(self.sim.clone(), &self.params(), &self.emitters());
         let last = *self.indices.end();
         let bar = progress::bar(last + 1, "visual state");
         let never = AtomicBool::new(false);

@@ -21,6 +21,15 @@ pub use shapes::{FrameShapes, ShapeInput, ViewRay, build_shapes};
 use crate::params::BubbleBlend;
 use crate::sequence::Dimension;
 
+/// Grid spacing of water area/volume measurements, in particle radii (the
+/// `stats` command, the editor's plot).
+pub fn measure_spacing(dimension: Dimension) -> f32 {
+    match dimension {
+        Dimension::Two => 0.25,
+        Dimension::Three => 0.5,
+    }
+}
+
 /// The layers at one point: water = Σ droplets + max* concave (sum of the
 /// two), bubbles = O() or max of bubbles, foam = max, streak = Σ.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]

@@ -82,6 +82,9 @@ pub struct SimulationInfo {
     /// False when the first frame had no ids (particles matched by index).
     pub ids_from_file: bool,
     pub warnings: Vec<String>,
+    /// Air emitters the scene defines (`kanagawa simulate` writes them into
+    /// its scene.json); presets without emitters use these.
+    pub air_emitters: Vec<crate::params::AirEmitter>,
 }
 
 enum Source {
@@ -460,5 +463,6 @@ fn settle_info(
         attributes,
         ids_from_file,
         warnings,
+        air_emitters: scene.map(|s| s.air_emitters.clone()).unwrap_or_default(),
     })
 }
