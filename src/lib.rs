@@ -14,6 +14,7 @@ pub mod pipeline;
 pub mod render;
 pub mod scenes;
 pub mod sequence;
+pub mod session;
 pub mod solver;
 pub mod state;
 pub mod synthetic;

@@ -1,0 +1,198 @@
+//! The editor's engine, headless: a simulation with its visual state
+//! computed in a background thread, frames rendered in another, and the
+//! per-frame statistics the timeline plot shows. The GUI only sends
+//! requests and polls results, so it never waits on computation.
+
+pub mod export_job;
+mod render_worker;
+mod state_worker;
+
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::mpsc::{Receiver, Sender, channel};
+use std::sync::{Arc, Mutex, RwLock};
+use std::thread::JoinHandle;
+
+pub use export_job::{ExportJob, ExportRequest};
+pub use render_worker::{Overlay, OverlayData, RenderRequest, RenderResult, RenderTarget};
+
+use crate::params::{AirEmitter, Params};
+use crate::sequence::Simulation;
+use crate::state::VisualFrame;
+
+/// What the timeline plot shows of a frame.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct FrameStats {
+    /// Particles per state (droplet, concave, bubble, foam).
+    pub counts: [usize; 4],
+    pub air: f64,
+    /// Water area (2D) or volume (3D); `None` until measured.
+    pub water: Option<f64>,
+}
+
+/// State shared between the workers and the UI.
+pub(crate) struct Shared {
+    /// The visual state of a prefix of the frames, for the current parameters.
+    pub frames: RwLock<Vec<Arc<VisualFrame>>>,
+    pub stats: Mutex<Vec<FrameStats>>,
+    /// Bumped whenever the visual state is dropped and restarted.
+    pub generation: AtomicU64,
+    /// Frames whose water measure is done.
+    pub measured: AtomicUsize,
+    pub error: Mutex<Option<String>>,
+    pub shutdown: AtomicBool,
+}
+
+pub(crate) enum StateCommand {
+    SetParams(Box<Params>, Vec<AirEmitter>),
+}
+
+/// A loaded simulation and its workers.
+pub struct Session {
+    sim: Arc<Simulation>,
+    shared: Arc<Shared>,
+    state_tx: Sender<StateCommand>,
+    render_tx: Sender<RenderRequest>,
+    render_rx: Receiver<RenderResult>,
+    threads: Vec<JoinHandle<()>>,
+    next_request: u64,
+}
+
+impl Session {
+    /// Starts computing the visual state of `sim` with `params`.
+    pub fn new(sim: Arc<Simulation>, params: &Params, emitters: &[AirEmitter]) -> Self {
+        let shared = Arc::new(Shared {
+            frames: RwLock::new(Vec::new()),
+            stats: Mutex::new(Vec::new()),
+            generation: AtomicU64::new(0),
+            measured: AtomicUsize::new(0),
+            error: Mutex::new(None),
+            shutdown: AtomicBool::new(false),
+        });
+        let (state_tx, state_rx) = channel();
+        let (render_tx, render_rx_worker) = channel();
+        let (result_tx, render_rx) = channel();
+        let state = {
+            let (sim, shared, params, emitters) = (
+                sim.clone(),
+                shared.clone(),
+                params.clone(),
+                emitters.to_vec(),
+            );
+            std::thread::Builder::new()
+                .name("kanagawa-state".into())
+                .spawn(move || state_worker::run(sim, shared, params, emitters, state_rx))
+                .expect("spawn the state thread")
+        };
+        let render = {
+            let (sim, shared) = (sim.clone(), shared.clone());
+            std::thread::Builder::new()
+                .name("kanagawa-render".into())
+                .spawn(move || render_worker::run(sim, shared, render_rx_worker, result_tx))
+                .expect("spawn the render thread")
+        };
+        Self {
+            sim,
+            shared,
+            state_tx,
+            render_tx,
+            render_rx,
+            threads: vec![state, render],
+            next_request: 1,
+        }
+    }
+
+    pub fn simulation(&self) -> &Arc<Simulation> {
+        &self.sim
+    }
+
+    /// New parameters: a state change restarts the visual state in the
+    /// background; a shape change only re-measures the water.
+    pub fn set_params(&self, params: &Params, emitters: &[AirEmitter]) {
+        let _ = self.state_tx.send(StateCommand::SetParams(
+            Box::new(params.clone()),
+            emitters.to_vec(),
+        ));
+    }
+
+    /// Frames whose visual state is ready (a prefix of the sequence).
+    pub fn ready_frames(&self) -> usize {
+        self.shared
+            .frames
+            .read()
+            .unwrap_or_else(|e| e.into_inner())
+            .len()
+    }
+
+    /// Frames whose water area/volume is measured.
+    pub fn measured_frames(&self) -> usize {
+        self.shared.measured.load(Ordering::Relaxed)
+    }
+
+    pub fn generation(&self) -> u64 {
+        self.shared.generation.load(Ordering::Relaxed)
+    }
+
+    pub fn visual_frame(&self, index: usize) -> Option<Arc<VisualFrame>> {
+        self.shared
+            .frames
+            .read()
+            .unwrap_or_else(|e| e.into_inner())
+            .get(index)
+            .cloned()
+    }
+
+    pub fn stats(&self) -> Vec<FrameStats> {
+        self.shared
+            .stats
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone()
+    }
+
+    /// An error of the background work (e.g. a frame that cannot be read).
+    pub fn error(&self) -> Option<String> {
+        self.shared
+            .error
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone()
+    }
+
+    /// Asks for a frame to be rendered; returns the request's id. Older
+    /// requests still waiting are dropped in favour of the newest.
+    pub fn request_render(&mut self, mut request: RenderRequest) -> u64 {
+        request.id = self.next_request;
+        self.next_request += 1;
+        let id = request.id;
+        let _ = self.render_tx.send(request);
+        id
+    }
+
+    /// The newest finished render, if any arrived since the last call.
+    pub fn poll_render(&self) -> Option<RenderResult> {
+        let mut latest = None;
+        while let Ok(result) = self.render_rx.try_recv() {
+            latest = Some(result);
+        }
+        latest
+    }
+
+    /// Blocks until a render arrives (for tools and tests, not the UI).
+    pub fn wait_render(&self, timeout: std::time::Duration) -> Option<RenderResult> {
+        self.render_rx.recv_timeout(timeout).ok()
+    }
+}
+
+impl Drop for Session {
+    fn drop(&mut self) {
+        self.shared.shutdown.store(true, Ordering::Relaxed);
+        // Dropping the senders wakes both workers.
+        let (dead_state, _) = channel();
+        let (dead_render, _) = channel();
+        drop(std::mem::replace(&mut self.state_tx, dead_state));
+        drop(std::mem::replace(&mut self.render_tx, dead_render));
+        for t in self.threads.drain(..) {
+            let _ = t.join();
+        }
+    }
+}

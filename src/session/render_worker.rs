@@ -1,0 +1,219 @@
+//! The background thread that renders the requested frame: always the
+//! newest request, from the nearest frame whose visual state is ready.
+
+use std::sync::Arc;
+use std::sync::atomic::Ordering;
+use std::sync::mpsc::{Receiver, Sender};
+
+use glam::Vec3;
+
+use super::Shared;
+use crate::fields::FrameField;
+use crate::params::Params;
+use crate::pipeline::{frame_field, render_frame_3d};
+use crate::render::{Camera, RgbaImage, View2D, render_2d};
+use crate::sequence::Simulation;
+use crate::state::ParticleState;
+
+/// What the image shows of the world.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RenderTarget {
+    /// A 2D view rectangle.
+    Plane(View2D),
+    /// A 3D scene in this box, seen by the orbit camera of the look
+    /// parameters (`camera_yaw`, `camera_pitch`, `camera_distance`, ...).
+    Space { min: Vec3, max: Vec3 },
+}
+
+/// Inspection overlays drawn over the stylized frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Overlay {
+    /// Particles as dots coloured by state.
+    pub particles: bool,
+    /// Droplet skeletons as polylines.
+    pub skeletons: bool,
+    /// The streak field as a heat map over the image.
+    pub streak: bool,
+}
+
+/// Geometry for the overlays, in world units (the UI maps it to the screen).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct OverlayData {
+    pub particles: Vec<(Vec3, ParticleState)>,
+    pub skeletons: Vec<Vec<Vec3>>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct RenderRequest {
+    /// Set by [`super::Session::request_render`].
+    pub id: u64,
+    pub frame: usize,
+    pub params: Params,
+    pub target: RenderTarget,
+    pub width: u32,
+    pub height: u32,
+    pub overlay: Overlay,
+}
+
+#[derive(Debug, Clone)]
+pub struct RenderResult {
+    pub request_id: u64,
+    /// The frame asked for, and the one shown (the nearest ready one).
+    pub requested_frame: usize,
+    pub shown_frame: usize,
+    /// The visual-state generation the image was made from.
+    pub generation: u64,
+    pub image: RgbaImage,
+    pub overlay: OverlayData,
+    pub target: RenderTarget,
+    pub render_ms: f32,
+}
+
+pub(crate) fn run(
+    sim: Arc<Simulation>,
+    shared: Arc<Shared>,
+    requests: Receiver<RenderRequest>,
+    results: Sender<RenderResult>,
+) {
+    while let Ok(mut request) = requests.recv() {
+        // Only the newest request matters.
+        while let Ok(newer) = requests.try_recv() {
+            request = newer;
+        }
+        if shared.shutdown.load(Ordering::Relaxed) {
+            return;
+        }
+        let generation = shared.generation.load(Ordering::Relaxed);
+        let (shown, visual) = {
+            let frames = shared.frames.read().unwrap_or_else(|e| e.into_inner());
+            if frames.is_empty() {
+                continue; // nothing to show yet; the UI asks again when frames are ready
+            }
+            let shown = request.frame.min(frames.len() - 1);
+            (shown, frames[shown].clone())
+        };
+        let started = std::time::Instant::now();
+        let (image, overlay) = match request.target {
+            RenderTarget::Plane(view) => {
+                let field = match frame_field(&sim, shown, &visual, &request.params, None) {
+                    Ok(f) => f,
+                    Err(e) => {
+                        *shared.error.lock().unwrap_or_else(|e| e.into_inner()) =
+                            Some(e.to_string());
+                        continue;
+                    }
+                };
+                let mut image =
+                    render_2d(&field, &request.params, request.width, request.height, view);
+                if request.overlay.streak {
+                    streak_heat(&field, &mut image, view);
+                }
+                (
+                    image,
+                    overlay_data(
+                        &sim,
+                        shown,
+                        &visual,
+                        &field,
+                        &request.params,
+                        request.overlay,
+                    ),
+                )
+            }
+            RenderTarget::Space { min, max } => {
+                let camera =
+                    Camera::from_params(&request.params, min, max, request.width, request.height);
+                match render_frame_3d(
+                    &sim,
+                    shown,
+                    &visual,
+                    &request.params,
+                    &camera,
+                    request.width,
+                    request.height,
+                ) {
+                    Ok(image) => (image, OverlayData::default()),
+                    Err(e) => {
+                        *shared.error.lock().unwrap_or_else(|e| e.into_inner()) =
+                            Some(e.to_string());
+                        continue;
+                    }
+                }
+            }
+        };
+        let result = RenderResult {
+            request_id: request.id,
+            requested_frame: request.frame,
+            shown_frame: shown,
+            generation,
+            image,
+            overlay,
+            target: request.target,
+            render_ms: started.elapsed().as_secs_f32() * 1e3,
+        };
+        if results.send(result).is_err() {
+            return;
+        }
+    }
+}
+
+/// Tints the image by the streak field W (magenta, stronger where W is larger).
+fn streak_heat(field: &FrameField, image: &mut RgbaImage, view: View2D) {
+    let (w, h) = (image.width, image.height);
+    for y in 0..h {
+        for x in 0..w {
+            let q = view.world(x, y, w, h);
+            if !field.reaches(q) {
+                continue;
+            }
+            let s = field.evaluate(q).streak;
+            if s <= 0.0 {
+                continue;
+            }
+            let a = (s / (1.0 + s)).clamp(0.0, 0.85);
+            let i = ((y * w + x) * 4) as usize;
+            let tint = [230.0, 40.0, 200.0];
+            for (channel, t) in image.pixels[i..i + 3].iter_mut().zip(tint) {
+                *channel = (*channel as f32 * (1.0 - a) + t * a) as u8;
+            }
+        }
+    }
+}
+
+fn overlay_data(
+    sim: &Simulation,
+    index: usize,
+    visual: &crate::state::VisualFrame,
+    field: &FrameField,
+    _params: &Params,
+    overlay: Overlay,
+) -> OverlayData {
+    let mut data = OverlayData::default();
+    if overlay.particles
+        && let Ok(frame) = sim.frame(index)
+    {
+        data.particles = frame
+            .positions
+            .iter()
+            .zip(&visual.state)
+            .map(|(p, s)| (*p, *s))
+            .collect();
+    }
+    if overlay.skeletons {
+        data.skeletons = field
+            .shapes
+            .droplets
+            .iter()
+            .filter(|d| d.node_count > 1)
+            .map(|d| {
+                field
+                    .shapes
+                    .droplet_nodes(d)
+                    .iter()
+                    .map(|n| n.center)
+                    .collect()
+            })
+            .collect();
+    }
+    data
+}
