@@ -8,6 +8,8 @@ pub mod cli;
 pub mod export;
 pub mod fields;
 pub mod formats;
+#[cfg(feature = "gui")]
+pub mod gui;
 pub mod kinematics;
 pub mod params;
 pub mod pipeline;

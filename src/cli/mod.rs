@@ -32,6 +32,9 @@ pub enum Command {
     Export(export::ExportArgs),
     /// Describe simulations: format, frames, particles, attributes, dimension, radius, bounds.
     Info(info::InfoArgs),
+    /// Open the editor on a simulation (a path, a built-in scene name) or the default scene.
+    #[cfg(feature = "gui")]
+    Edit(EditArgs),
     /// List every parameter: key, default, range, unit and what it does.
     Params(params::ParamsArgs),
     /// Render stylized frames of a 2D or 3D simulation to PNG images.
@@ -40,6 +43,29 @@ pub enum Command {
     Stats(stats::StatsArgs),
     /// Simulate a built-in scene with the built-in solver (SPlisHSPlasH-style .bgeo frames).
     Simulate(simulate::SimulateArgs),
+}
+
+#[cfg(feature = "gui")]
+#[derive(Args, Debug, Clone, Default)]
+pub struct EditArgs {
+    /// A folder, pattern or file, or a built-in scene (wave-2d, fountain-2d, ...). Default: the last one, else the embedded scene.
+    #[arg(value_name = "INPUT|SCENE")]
+    pub input: Option<String>,
+    /// A preset file or shipped preset name.
+    #[arg(long, value_name = "PRESET")]
+    pub preset: Option<String>,
+}
+
+#[cfg(feature = "gui")]
+fn edit(args: EditArgs) -> anyhow::Result<()> {
+    crate::gui::run(crate::gui::EditorOptions {
+        input: args
+            .input
+            .as_deref()
+            .map(crate::gui::InputSource::from_argument),
+        preset: args.preset,
+        ignore_saved: false,
+    })
 }
 
 /// How to read a simulation: overrides of what is read or estimated.
@@ -80,6 +106,11 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Render(args)) => render::run(args),
         Some(Command::Stats(args)) => stats::run(args),
         Some(Command::Simulate(args)) => simulate::run(args),
+        #[cfg(feature = "gui")]
+        Some(Command::Edit(args)) => edit(args),
+        #[cfg(feature = "gui")]
+        None => edit(EditArgs::default()),
+        #[cfg(not(feature = "gui"))]
         None => {
             use clap::CommandFactory;
             Cli::command().print_help()?;

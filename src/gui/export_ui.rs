@@ -1,0 +1,208 @@
+//! The export dialog: frame range, resolution, format and file, run in the
+//! background with progress and cancel; an existing file is only replaced
+//! after the user says so.
+
+use std::path::PathBuf;
+
+use crate::export::{ExportFormat, ExportSettings, Mp4Encoder};
+use crate::session::{ExportJob, ExportRequest, RenderTarget};
+
+/// The dialog's settings (remembered between runs) and its running job.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct ExportDialog {
+    #[serde(skip)]
+    pub open: bool,
+    pub path: String,
+    pub width: u32,
+    pub height: u32,
+    /// Frame numbers as the timeline shows them (inclusive).
+    #[serde(skip)]
+    pub first: i64,
+    #[serde(skip)]
+    pub last: i64,
+    pub fps: f32,
+    pub builtin_encoder: bool,
+    #[serde(skip)]
+    pub confirm_replace: bool,
+    #[serde(skip)]
+    pub job: Option<ExportJob>,
+    #[serde(skip)]
+    pub message: Option<String>,
+}
+
+impl Default for ExportDialog {
+    fn default() -> Self {
+        Self {
+            open: false,
+            path: std::env::current_dir()
+                .unwrap_or_default()
+                .join("kanagawa.mp4")
+                .display()
+                .to_string(),
+            width: 1280,
+            height: 720,
+            first: 0,
+            last: 0,
+            fps: 25.0,
+            builtin_encoder: true,
+            confirm_replace: false,
+            job: None,
+            message: None,
+        }
+    }
+}
+
+/// What the dialog asks the app to do.
+pub enum ExportAction {
+    None,
+    /// Pick the target with a file dialog.
+    Browse,
+    /// Start with these settings (`overwrite` confirmed by the user when true).
+    Start {
+        overwrite: bool,
+    },
+}
+
+impl ExportDialog {
+    pub fn is_running(&self) -> bool {
+        self.job.is_some()
+    }
+
+    /// Opens the dialog for a sequence (frame numbers of the files).
+    pub fn show_for(&mut self, numbers: &[i64], fps: f32) {
+        if !self.open {
+            self.first = numbers.first().copied().unwrap_or(0);
+            self.last = numbers.last().copied().unwrap_or(0);
+            self.fps = fps;
+        }
+        self.open = true;
+        self.message = None;
+    }
+
+    /// The request for the chosen settings.
+    pub fn request(
+        &self,
+        numbers: &[i64],
+        overwrite: bool,
+        params: &crate::params::Params,
+        emitters: &[crate::params::AirEmitter],
+        target: RenderTarget,
+    ) -> Result<ExportRequest, String> {
+        let path = PathBuf::from(self.path.trim());
+        let mut settings = ExportSettings::new(&path).map_err(|e| e.to_string())?;
+        settings.fps = self.fps;
+        settings.overwrite = overwrite;
+        settings.encoder = if self.builtin_encoder {
+            Mp4Encoder::BuiltIn
+        } else {
+            Mp4Encoder::Ffmpeg
+        };
+        let first = numbers
+            .iter()
+            .position(|&n| n >= self.first)
+            .ok_or("the first frame is past the end")?;
+        let last = numbers
+            .iter()
+            .rposition(|&n| n <= self.last)
+            .ok_or("the last frame is before the start")?;
+        if first > last {
+            return Err("the first frame is after the last".into());
+        }
+        Ok(ExportRequest {
+            settings,
+            first,
+            last,
+            width: self.width,
+            height: self.height,
+            params: params.clone(),
+            emitters: emitters.to_vec(),
+            target,
+        })
+    }
+
+    /// Draws the dialog window.
+    pub fn ui(&mut self, ctx: &egui::Context, numbers: &[i64]) -> ExportAction {
+        let mut action = ExportAction::None;
+        if !self.open {
+            return action;
+        }
+        let mut open = self.open;
+        egui::Window::new("Export").open(&mut open).resizable(false).collapsible(false).show(ctx, |ui| {
+            let running = self.job.is_some();
+            ui.add_enabled_ui(!running, |ui| {
+                ui.horizontal(|ui| {
+                    let label = ui.label("file");
+                    ui.add(egui::TextEdit::singleline(&mut self.path).desired_width(320.0)).labelled_by(label.id);
+                    if ui.button("Browse…").clicked() {
+                        action = ExportAction::Browse;
+                    }
+                });
+                let format = ExportFormat::from_path(std::path::Path::new(self.path.trim()));
+                ui.label(match &format {
+                    Ok(ExportFormat::Mp4) => "MP4 (H.264) video".to_string(),
+                    Ok(ExportFormat::Gif) => "animated GIF".to_string(),
+                    Ok(ExportFormat::PngSequence) => "PNG sequence with alpha (a folder of frame_0001.png …)".to_string(),
+                    Err(e) => e.to_string(),
+                });
+                let (lo, hi) = (numbers.first().copied().unwrap_or(0), numbers.last().copied().unwrap_or(0));
+                ui.horizontal(|ui| {
+                    ui.label("frames");
+                    ui.add(egui::DragValue::new(&mut self.first).range(lo..=hi));
+                    ui.label("to");
+                    ui.add(egui::DragValue::new(&mut self.last).range(lo..=hi));
+                });
+                ui.horizontal(|ui| {
+                    ui.label("size");
+                    ui.add(egui::DragValue::new(&mut self.width).range(16..=7680).suffix(" px"));
+                    ui.label("×");
+                    ui.add(egui::DragValue::new(&mut self.height).range(16..=4320).suffix(" px"));
+                    for (w, h) in [(1280, 720), (1920, 1080), (640, 360)] {
+                        if ui.small_button(format!("{w}×{h}")).clicked() {
+                            (self.width, self.height) = (w, h);
+                        }
+                    }
+                });
+                ui.horizontal(|ui| {
+                    ui.label("frame rate");
+                    ui.add(egui::DragValue::new(&mut self.fps).range(1.0..=120.0).speed(0.2).suffix(" fps"));
+                });
+                if matches!(format, Ok(ExportFormat::Mp4)) {
+                    ui.checkbox(&mut self.builtin_encoder, "built-in H.264 encoder (off: the ffmpeg program)")
+                        .on_hover_text("The built-in encoder (OpenH264) needs nothing installed; ffmpeg gives smaller files");
+                }
+            });
+            ui.separator();
+            if let Some(job) = &self.job {
+                ui.add(egui::ProgressBar::new(job.progress()).show_percentage().animate(true));
+                if ui.button("Cancel").clicked() {
+                    job.cancel.store(true, std::sync::atomic::Ordering::Relaxed);
+                }
+            } else if self.confirm_replace {
+                ui.colored_label(egui::Color32::YELLOW, format!("{} exists. Replace it?", self.path.trim()));
+                ui.horizontal(|ui| {
+                    if ui.button("Replace").clicked() {
+                        self.confirm_replace = false;
+                        action = ExportAction::Start { overwrite: true };
+                    }
+                    if ui.button("Keep it").clicked() {
+                        self.confirm_replace = false;
+                    }
+                });
+            } else if ui.button("Export").clicked() {
+                if std::path::Path::new(self.path.trim()).exists() {
+                    self.confirm_replace = true;
+                } else {
+                    action = ExportAction::Start { overwrite: false };
+                }
+            }
+            if let Some(m) = &self.message {
+                ui.label(m);
+            }
+        });
+        if !self.is_running() {
+            self.open = open;
+        }
+        action
+    }
+}

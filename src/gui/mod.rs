@@ -1,0 +1,35 @@
+//! The desktop editor (eframe + egui, wgpu): a thin layer over the
+//! headless [`crate::session`] engine. Everything it computes happens in
+//! background threads; the UI only sends requests and shows results.
+
+mod app;
+mod dialogs;
+mod export_ui;
+mod inspect;
+mod params_ui;
+mod presets;
+mod source;
+mod timeline;
+mod viewport;
+
+pub use app::{EditorApp, EditorOptions, PresetRef};
+pub use source::InputSource;
+
+/// Opens the editor window on an input (default: the embedded scene).
+pub fn run(options: EditorOptions) -> anyhow::Result<()> {
+    let native = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title("kanagawa")
+            .with_inner_size([1400.0, 860.0])
+            .with_min_inner_size([720.0, 480.0])
+            .with_drag_and_drop(true),
+        renderer: eframe::Renderer::Wgpu,
+        ..Default::default()
+    };
+    eframe::run_native(
+        "kanagawa",
+        native,
+        Box::new(move |cc| Ok(Box::new(EditorApp::new(cc, options)))),
+    )
+    .map_err(|e| anyhow::anyhow!("the editor window could not be opened: {e}"))
+}

@@ -1,0 +1,230 @@
+//! The parameter controls, generated from the one parameter table: a
+//! slider (with range, unit and tooltip), a toggle, a colour picker or a
+//! choice per row, grouped State / Shape / Look. No parameter is listed here.
+
+use glam::Vec3;
+
+use crate::params::{
+    AirEmitter, PARAMS, ParamGroup, ParamKind, ParamSpec, ParamValue, Params, Rgba,
+};
+
+fn tooltip(spec: &ParamSpec) -> String {
+    let unit = if spec.unit.is_empty() {
+        String::new()
+    } else {
+        format!(" ({})", spec.unit)
+    };
+    format!(
+        "{}\n\nkey `{}` · {}{unit}",
+        spec.description.trim(),
+        spec.key,
+        spec.kind.range_text()
+    )
+}
+
+/// One control; returns the new value when the user changed it.
+fn control_ui(ui: &mut egui::Ui, spec: &ParamSpec, value: ParamValue) -> Option<ParamValue> {
+    let tip = tooltip(spec);
+    match (spec.kind, value) {
+        (
+            ParamKind::Float {
+                min,
+                max,
+                logarithmic,
+                ..
+            },
+            ParamValue::Float(mut v),
+        ) => {
+            let mut slider = egui::Slider::new(&mut v, min..=max)
+                .text(spec.label)
+                .logarithmic(logarithmic)
+                .clamping(egui::SliderClamping::Always);
+            if !spec.unit.is_empty() {
+                slider = slider.suffix(format!(" {}", spec.unit));
+            }
+            ui.add(slider)
+                .on_hover_text(tip)
+                .changed()
+                .then_some(ParamValue::Float(v))
+        }
+        (ParamKind::Int { min, max, .. }, ParamValue::Int(mut v)) => {
+            let mut slider = egui::Slider::new(&mut v, min..=max)
+                .text(spec.label)
+                .clamping(egui::SliderClamping::Always);
+            if !spec.unit.is_empty() {
+                slider = slider.suffix(format!(" {}", spec.unit));
+            }
+            ui.add(slider)
+                .on_hover_text(tip)
+                .changed()
+                .then_some(ParamValue::Int(v))
+        }
+        (ParamKind::Bool { .. }, ParamValue::Bool(mut v)) => ui
+            .checkbox(&mut v, spec.label)
+            .on_hover_text(tip)
+            .changed()
+            .then_some(ParamValue::Bool(v)),
+        (ParamKind::Color { .. }, ParamValue::Color(c)) => {
+            let mut colour = egui::Color32::from_rgba_unmultiplied(c.0[0], c.0[1], c.0[2], c.0[3]);
+            let changed = ui
+                .horizontal(|ui| {
+                    let r = ui
+                        .color_edit_button_srgba(&mut colour)
+                        .on_hover_text(tip.clone());
+                    ui.label(spec.label).on_hover_text(tip);
+                    r.changed()
+                })
+                .inner;
+            changed.then(|| ParamValue::Color(Rgba(colour.to_srgba_unmultiplied())))
+        }
+        (ParamKind::Choice { options, .. }, ParamValue::Choice(mut i)) => {
+            let before = i;
+            egui::ComboBox::from_label(spec.label)
+                .selected_text(options[i])
+                .show_ui(ui, |ui| {
+                    for (k, name) in options.iter().enumerate() {
+                        ui.selectable_value(&mut i, k, *name);
+                    }
+                });
+            (i != before).then_some(ParamValue::Choice(i))
+        }
+        (ParamKind::Vec3 { min, max, .. }, ParamValue::Vec3(mut v)) => {
+            let changed = ui
+                .horizontal(|ui| {
+                    let mut changed = false;
+                    for c in &mut v {
+                        changed |= ui
+                            .add(egui::DragValue::new(c).range(min..=max).speed(0.05))
+                            .on_hover_text(tip.clone())
+                            .changed();
+                    }
+                    ui.label(format!("{} ({})", spec.label, spec.unit))
+                        .on_hover_text(tip);
+                    changed
+                })
+                .inner;
+            changed.then_some(ParamValue::Vec3(v))
+        }
+        _ => None,
+    }
+}
+
+/// Every parameter of a group; returns true when one changed.
+pub fn group_ui(ui: &mut egui::Ui, group: ParamGroup, params: &mut Params, filter: &str) -> bool {
+    let mut changed = false;
+    let filter = filter.to_lowercase();
+    // Effect toggles first, then the rest in table order.
+    let rows: Vec<&ParamSpec> = PARAMS
+        .iter()
+        .filter(|s| s.group == group)
+        .filter(|s| {
+            filter.is_empty()
+                || s.key.contains(&filter)
+                || s.label.to_lowercase().contains(&filter)
+                || s.description.to_lowercase().contains(&filter)
+        })
+        .collect();
+    let (toggles, others): (Vec<&ParamSpec>, Vec<&ParamSpec>) = rows
+        .into_iter()
+        .partition(|s| matches!(s.kind, ParamKind::Bool { .. }));
+    if !toggles.is_empty() {
+        ui.horizontal_wrapped(|ui| {
+            for spec in &toggles {
+                let value = params.get(spec.key).expect("table key");
+                if let Some(v) = control_ui(ui, spec, value) {
+                    changed |= params.set(spec.key, v).is_ok();
+                }
+            }
+        });
+        ui.separator();
+    }
+    for spec in others {
+        let value = params.get(spec.key).expect("table key");
+        if let Some(v) = control_ui(ui, spec, value) {
+            changed |= params.set(spec.key, v).is_ok();
+        }
+    }
+    changed
+}
+
+/// The air emitters of the scene or preset: add, edit, remove.
+pub fn emitters_ui(ui: &mut egui::Ui, emitters: &mut Vec<AirEmitter>, centre_hint: Vec3) -> bool {
+    let mut changed = false;
+    let mut remove = None;
+    for (i, e) in emitters.iter_mut().enumerate() {
+        ui.push_id(i, |ui| {
+            ui.horizontal(|ui| {
+                ui.label(format!("emitter {}", i + 1));
+                if ui.small_button("remove").clicked() {
+                    remove = Some(i);
+                }
+            });
+            ui.horizontal(|ui| {
+                ui.label("centre");
+                for c in [&mut e.center.x, &mut e.center.y, &mut e.center.z] {
+                    changed |= ui.add(egui::DragValue::new(c).speed(0.005)).changed();
+                }
+            });
+            changed |= ui
+                .add(
+                    egui::Slider::new(&mut e.radius, 0.005..=1.0)
+                        .text("radius")
+                        .suffix(" m")
+                        .logarithmic(true),
+                )
+                .changed();
+            changed |= ui
+                .add(egui::Slider::new(&mut e.rate, 0.0..=100.0).text("bubbles per second"))
+                .changed();
+            changed |= ui
+                .add(
+                    egui::Slider::new(&mut e.air, 0.05..=4.0)
+                        .text("air per bubble")
+                        .suffix(" V"),
+                )
+                .changed();
+            ui.horizontal(|ui| {
+                ui.label("from");
+                changed |= ui
+                    .add(
+                        egui::DragValue::new(&mut e.start)
+                            .speed(0.05)
+                            .range(0.0..=1.0e6)
+                            .suffix(" s"),
+                    )
+                    .changed();
+                ui.label("to");
+                let mut end = if e.end >= f32::MAX { 1.0e6 } else { e.end };
+                if ui
+                    .add(
+                        egui::DragValue::new(&mut end)
+                            .speed(0.05)
+                            .range(0.0..=1.0e6)
+                            .suffix(" s"),
+                    )
+                    .changed()
+                {
+                    e.end = if end >= 1.0e6 { f32::MAX } else { end };
+                    changed = true;
+                }
+            });
+            ui.separator();
+        });
+    }
+    if let Some(i) = remove {
+        emitters.remove(i);
+        changed = true;
+    }
+    if ui
+        .button("add an air emitter")
+        .on_hover_text("A region that turns droplets into bubbles at a rate")
+        .clicked()
+    {
+        emitters.push(AirEmitter {
+            center: centre_hint,
+            ..Default::default()
+        });
+        changed = true;
+    }
+    changed
+}

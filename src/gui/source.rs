@@ -1,0 +1,161 @@
+//! Where the editor's simulation comes from — a file, a folder, a pattern
+//! or a built-in scene — and the background job that opens (or first
+//! simulates) it.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc::{Receiver, channel};
+use std::sync::{Arc, Mutex};
+
+use serde::{Deserialize, Serialize};
+
+use crate::params::AirEmitter;
+use crate::scenes;
+use crate::sequence::{Simulation, SimulationOptions};
+
+/// A simulation the editor can open.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum InputSource {
+    /// The embedded default scene.
+    Default,
+    /// A folder, pattern or file on disk.
+    Path(PathBuf),
+    /// A built-in scene, simulated (once; then cached) in the background.
+    Scene {
+        name: String,
+        particles: usize,
+        seed: u64,
+    },
+}
+
+impl InputSource {
+    pub fn describe(&self) -> String {
+        match self {
+            InputSource::Default => format!("default scene ({})", scenes::DEFAULT_SCENE),
+            InputSource::Path(p) => p.display().to_string(),
+            InputSource::Scene {
+                name, particles, ..
+            } => format!("{name} ({particles} particles)"),
+        }
+    }
+
+    /// Parses a command-line argument: a built-in scene name, else a path.
+    pub fn from_argument(text: &str) -> Self {
+        match scenes::SCENES.iter().find(|s| s.name == text) {
+            Some(s) => InputSource::Scene {
+                name: s.name.into(),
+                particles: s.default_particles,
+                seed: 1,
+            },
+            None => InputSource::Path(PathBuf::from(text)),
+        }
+    }
+}
+
+/// An opened simulation, with the air emitters its scene defines.
+pub struct Loaded {
+    pub source: InputSource,
+    pub sim: Arc<Simulation>,
+    pub scene_emitters: Vec<AirEmitter>,
+}
+
+/// A simulation being opened (or simulated) in the background.
+pub struct Loader {
+    pub cancel: Arc<AtomicBool>,
+    /// Frames simulated so far and in all (0 / 0 while only opening).
+    pub done: Arc<AtomicUsize>,
+    pub total: Arc<AtomicUsize>,
+    pub message: Arc<Mutex<String>>,
+    result: Receiver<Result<Loaded, String>>,
+}
+
+impl Loader {
+    pub fn start(source: InputSource, ctx: &egui::Context) -> Self {
+        let cancel = Arc::new(AtomicBool::new(false));
+        let done = Arc::new(AtomicUsize::new(0));
+        let total = Arc::new(AtomicUsize::new(0));
+        let message = Arc::new(Mutex::new(String::from("opening")));
+        let (tx, rx) = channel();
+        {
+            let (source, cancel, done, total, message, ctx) = (
+                source.clone(),
+                cancel.clone(),
+                done.clone(),
+                total.clone(),
+                message.clone(),
+                ctx.clone(),
+            );
+            std::thread::Builder::new()
+                .name("kanagawa-load".into())
+                .spawn(move || {
+                    let result = load(&source, &cancel, &done, &total, &message, &ctx);
+                    let _ = tx.send(result);
+                    ctx.request_repaint();
+                })
+                .expect("spawn the loading thread");
+        }
+        Self {
+            cancel,
+            done,
+            total,
+            message,
+            result: rx,
+        }
+    }
+
+    /// The result, once the job is over.
+    pub fn poll(&self) -> Option<Result<Loaded, String>> {
+        self.result.try_recv().ok()
+    }
+
+    pub fn progress(&self) -> (usize, usize) {
+        (
+            self.done.load(Ordering::Relaxed),
+            self.total.load(Ordering::Relaxed),
+        )
+    }
+}
+
+fn load(
+    source: &InputSource,
+    cancel: &AtomicBool,
+    done: &AtomicUsize,
+    total: &AtomicUsize,
+    message: &Mutex<String>,
+    ctx: &egui::Context,
+) -> Result<Loaded, String> {
+    let (path, scene_emitters) = match source {
+        InputSource::Path(p) => (p.clone(), Vec::new()),
+        InputSource::Default | InputSource::Scene { .. } => {
+            let spec = match source {
+                InputSource::Scene {
+                    name,
+                    particles,
+                    seed,
+                } => scenes::scene(name, Some(*particles), *seed)?,
+                _ => scenes::default_scene(),
+            };
+            *message.lock().unwrap_or_else(|e| e.into_inner()) =
+                format!("simulating {} ({} particles)", spec.name, spec.particles);
+            total.store(spec.frames(), Ordering::Relaxed);
+            let dir = scenes::run::simulate_cached(
+                &spec,
+                &scenes::run::default_cache_dir(),
+                |p| {
+                    done.store(p.frame, Ordering::Relaxed);
+                    ctx.request_repaint();
+                },
+                cancel,
+            )
+            .map_err(|e| e.to_string())?;
+            (dir, spec.air_emitters.clone())
+        }
+    };
+    *message.lock().unwrap_or_else(|e| e.into_inner()) = format!("opening {}", path.display());
+    let sim = Simulation::open(&path, SimulationOptions::default()).map_err(|e| e.to_string())?;
+    Ok(Loaded {
+        source: source.clone(),
+        sim: Arc::new(sim),
+        scene_emitters,
+    })
+}
