@@ -88,3 +88,45 @@ pub fn lattice(origin: Vec3, nx: usize, ny: usize, nz: usize, r: f32) -> Vec<Vec
     }
     out
 }
+
+/// Frames, width and height of a video by ffprobe; `None` when ffprobe is
+/// missing (then CI=true fails the test).
+pub fn ffprobe_frames(path: &std::path::Path) -> Option<(usize, u32, u32)> {
+    let out = std::process::Command::new("ffprobe")
+        .args([
+            "-v",
+            "error",
+            "-count_frames",
+            "-select_streams",
+            "v:0",
+            "-show_entries",
+            "stream=nb_read_frames,width,height",
+            "-of",
+            "csv=p=0",
+        ])
+        .arg(path)
+        .output();
+    let out = match out {
+        Ok(o) => o,
+        Err(_) => {
+            assert!(
+                std::env::var("CI").is_err(),
+                "CI=true but ffprobe is missing"
+            );
+            return None;
+        }
+    };
+    let text = String::from_utf8_lossy(&out.stdout);
+    let fields: Vec<&str> = text.trim().split(',').collect();
+    assert_eq!(
+        fields.len(),
+        3,
+        "ffprobe said {text:?} ({})",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    Some((
+        fields[2].parse().unwrap(),
+        fields[0].parse().unwrap(),
+        fields[1].parse().unwrap(),
+    ))
+}

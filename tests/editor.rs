@@ -1,0 +1,257 @@
+//! The editor, driven headless with egui_kittest (wgpu, on lavapipe in CI).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use glam::Vec3;
+use kanagawa::formats::bgeo;
+use kanagawa::gui::{EditorApp, EditorOptions, InputSource};
+use kanagawa::params::ParamValue;
+
+const R: f32 = 0.01;
+
+/// A 12-frame 2D sequence: a resting pool and a block falling into it.
+fn write_sequence(dir: &Path) {
+    let pool = common::lattice(Vec3::new(R, R, 0.0), 60, 12, 1, R);
+    let drop = common::lattice(Vec3::new(0.5, 0.5, 0.0), 8, 8, 1, R);
+    for k in 0..12 {
+        let t = k as f32 / 25.0;
+        let mut positions = pool.clone();
+        let mut velocities = vec![Vec3::ZERO; pool.len()];
+        for p in &drop {
+            positions.push(*p + Vec3::new(0.8 * t, -4.9 * t * t, 0.0));
+            velocities.push(Vec3::new(0.8, -9.81 * t, 0.0));
+        }
+        let ids: Vec<i64> = (0..positions.len() as i64).collect();
+        let frame = common::raw_frame(&positions, &velocities, &ids);
+        bgeo::write(
+            std::fs::File::create(dir.join(format!("ParticleData_Fluid_{}.bgeo", k + 1))).unwrap(),
+            &frame,
+        )
+        .unwrap();
+    }
+}
+
+fn harness(dir: &Path) -> Harness<'static, EditorApp> {
+    let options = EditorOptions {
+        input: Some(InputSource::Path(dir.to_path_buf())),
+        preset: Some("fountain-2d".into()),
+        ignore_saved: true,
+    };
+    Harness::builder()
+        .with_size(egui::Vec2::new(1280.0, 800.0))
+        .wgpu()
+        .build_eframe(move |cc| EditorApp::new(cc, options))
+}
+
+/// Steps the UI (background threads keep working) until `done` holds.
+fn run_until(
+    harness: &mut Harness<'_, EditorApp>,
+    what: &str,
+    mut done: impl FnMut(&EditorApp) -> bool,
+) {
+    let start = Instant::now();
+    while !done(harness.state()) {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "timed out waiting for {what}"
+        );
+        harness.step();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+fn wait_loaded(harness: &mut Harness<'_, EditorApp>) {
+    run_until(harness, "the simulation and a first image", |app| {
+        app.session()
+            .is_some_and(|s| s.ready_frames() == s.simulation().len())
+            && app.displayed_count > 0
+    });
+}
+
+/// The image once the viewport shows what was last asked for.
+fn settled_image(harness: &mut Harness<'_, EditorApp>) -> kanagawa::render::RgbaImage {
+    harness.step();
+    run_until(harness, "the render of the latest request", |app| {
+        app.render_settled()
+    });
+    harness.state().displayed.clone().unwrap()
+}
+
+/// Steps until egui's windows have appeared (they take a frame to size).
+fn settle_ui(harness: &mut Harness<'_, EditorApp>) {
+    for _ in 0..4 {
+        harness.step();
+    }
+}
+
+#[test]
+fn moving_a_shape_slider_changes_the_rendered_viewport() {
+    let dir = tempfile::tempdir().unwrap();
+    write_sequence(dir.path());
+    let mut harness = harness(dir.path());
+    wait_loaded(&mut harness);
+    // The falling block moves: show a frame where droplets have tails.
+    harness.key_press(egui::Key::End);
+    let before = settled_image(&mut harness);
+    let generation = harness.state().session().unwrap().generation();
+    // Drag the "droplet size" slider through its accessibility value.
+    harness
+        .get_by_role_and_label(egui::accesskit::Role::Slider, "droplet size")
+        .set_value_accesskit(1.6);
+    harness.step();
+    assert_eq!(
+        harness.state().params().get("droplet_size"),
+        Some(ParamValue::Float(1.6))
+    );
+    let after = settled_image(&mut harness);
+    assert_ne!(before.pixels, after.pixels, "the viewport did not change");
+    // A shape change does not recompute the visual state.
+    assert_eq!(harness.state().session().unwrap().generation(), generation);
+    // It is an unsaved change of the preset, and undo brings it back.
+    assert!(harness.state().is_dirty());
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    harness.step();
+    assert_eq!(
+        harness.state().params().get("droplet_size"),
+        Some(ParamValue::Float(1.1)),
+        "fountain-2d's droplet size after undo"
+    );
+    harness.key_press_modifiers(
+        egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
+        egui::Key::Z,
+    );
+    harness.step();
+    assert_eq!(
+        harness.state().params().get("droplet_size"),
+        Some(ParamValue::Float(1.6)),
+        "redo"
+    );
+    // The screen itself shows the new image (rendered by wgpu).
+    let screen = harness.render().expect("wgpu renders the UI");
+    assert!(screen.width() > 0);
+}
+
+#[test]
+fn scrubbing_shows_another_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    write_sequence(dir.path());
+    let mut harness = harness(dir.path());
+    wait_loaded(&mut harness);
+    assert_eq!(harness.state().current_frame(), 0);
+    let first = settled_image(&mut harness);
+    assert_eq!(harness.state().displayed_frame(), Some(0));
+    harness.key_press(egui::Key::End);
+    harness.step();
+    assert_eq!(harness.state().current_frame(), 11);
+    let last = settled_image(&mut harness);
+    assert_eq!(harness.state().displayed_frame(), Some(11));
+    assert_ne!(first.pixels, last.pixels);
+    // Step back one frame with the arrow key, and play with space.
+    harness.key_press(egui::Key::ArrowLeft);
+    harness.step();
+    assert_eq!(harness.state().current_frame(), 10);
+    harness.key_press(egui::Key::Home);
+    harness.key_press(egui::Key::Space);
+    let start = Instant::now();
+    while harness.state().current_frame() == 0 && start.elapsed() < Duration::from_secs(10) {
+        harness.step();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(
+        harness.state().current_frame() > 0,
+        "playback did not advance"
+    );
+}
+
+#[test]
+fn saving_and_reloading_a_preset_round_trips_every_parameter() {
+    let dir = tempfile::tempdir().unwrap();
+    write_sequence(dir.path());
+    let mut harness = harness(dir.path());
+    wait_loaded(&mut harness);
+    {
+        let app = harness.state_mut();
+        let p = app.params_mut();
+        p.kappa_star = 2.25;
+        p.tail_mid_tangent = 0.95;
+        p.water_fill = kanagawa::params::Rgba::rgb(10, 20, 30);
+        p.bubble_blend = kanagawa::params::BubbleBlend::Max;
+        p.history_frames = 9;
+        p.droplet_tails = false;
+        p.gravity = [0.0, -5.0, 0.0];
+    }
+    harness.step();
+    assert!(harness.state().is_dirty());
+    let path: PathBuf = dir.path().join("mine.toml");
+    let saved = harness.state().params().clone();
+    harness.state_mut().save_to(path.clone());
+    assert!(
+        !harness.state().is_dirty(),
+        "saving clears the unsaved mark"
+    );
+    assert_eq!(harness.state().preset_name(), "mine");
+    // Change everything, then load the file again.
+    harness
+        .state_mut()
+        .apply_preset(kanagawa::gui::PresetRef::Builtin("wave-2d".into()));
+    assert_ne!(harness.state().params(), &saved);
+    harness
+        .state_mut()
+        .apply_preset(kanagawa::gui::PresetRef::File(path.clone()));
+    assert_eq!(
+        harness.state().params(),
+        &saved,
+        "every parameter round-trips"
+    );
+    let preset = kanagawa::params::Preset::load(&path).unwrap();
+    assert_eq!(preset.values.len(), kanagawa::params::PARAMS.len());
+}
+
+#[test]
+fn exporting_a_ten_frame_range_writes_a_video_of_ten_frames() {
+    let dir = tempfile::tempdir().unwrap();
+    write_sequence(dir.path());
+    let out = dir.path().join("clip.mp4");
+    let mut harness = harness(dir.path());
+    wait_loaded(&mut harness);
+    harness.state_mut().open_export(&out, (2, 11), (320, 180));
+    settle_ui(&mut harness);
+    harness
+        .get_by_role_and_label(egui::accesskit::Role::Button, "Export")
+        .click();
+    harness.step();
+    run_until(&mut harness, "the export", |app| {
+        !app.export_status().0 && app.export_status().1.is_some()
+    });
+    let (_, message) = harness.state().export_status();
+    assert!(out.is_file(), "no video: {message:?}");
+    match common::ffprobe_frames(&out) {
+        Some((frames, w, h)) => {
+            assert_eq!(frames, 10);
+            assert_eq!((w, h), (320, 180));
+        }
+        None => eprintln!(
+            "note: ffprobe is not installed; checked only that {} exists",
+            out.display()
+        ),
+    }
+    // Exporting again asks before replacing the file.
+    let before = std::fs::read(&out).unwrap();
+    harness
+        .get_by_role_and_label(egui::accesskit::Role::Button, "Export")
+        .click();
+    settle_ui(&mut harness);
+    assert!(
+        harness.query_by_label("Replace").is_some(),
+        "no confirmation before replacing"
+    );
+    harness.get_by_label("Keep it").click();
+    settle_ui(&mut harness);
+    assert!(harness.query_by_label("Replace").is_none());
+    assert_eq!(std::fs::read(&out).unwrap(), before);
+}
