@@ -20,8 +20,10 @@ pub enum Kind {
     Disc = 5,
 }
 
-const KIND_SHIFT: u32 = 29;
-const INDEX_MASK: u32 = (1 << KIND_SHIFT) - 1;
+/// An entry is `kind << KIND_SHIFT | index` (the GPU renderer unpacks it too).
+pub const KIND_SHIFT: u32 = 29;
+/// The index bits of an entry.
+pub const INDEX_MASK: u32 = (1 << KIND_SHIFT) - 1;
 
 #[inline]
 pub fn unpack(entry: u32) -> (Kind, usize) {
@@ -198,6 +200,23 @@ impl ShapeIndex {
     pub fn cell(&self, c: IVec3) -> &[u32] {
         let cell = ((c.z * self.dims.y + c.y) * self.dims.x + c.x) as usize;
         &self.entries[self.starts[cell] as usize..self.starts[cell + 1] as usize]
+    }
+
+    /// 1 / cell size, exactly as [`at`](Self::at) uses it.
+    pub fn inv_cell(&self) -> f32 {
+        self.inv_cell
+    }
+
+    /// Cell starts: `starts()[c]..starts()[c + 1]` indexes
+    /// [`entries`](Self::entries) for cell c = (z · dims.y + y) · dims.x + x
+    /// (one more start than cells). For uploading the index to the GPU.
+    pub fn starts(&self) -> &[u32] {
+        &self.starts
+    }
+
+    /// Every cell's packed entries (see [`unpack`]), cell after cell.
+    pub fn entries(&self) -> &[u32] {
+        &self.entries
     }
 
     /// Cell size actually used.
