@@ -1,9 +1,14 @@
 //! Turning a frame's fields into pictures: the CPU 2D renderer, the CPU 3D
-//! ray caster with its camera, field grid and surface pattern, and images.
+//! ray caster with its camera, field grid and surface pattern, the GPU 2D
+//! renderer (feature `gpu`, the CPU renderer's twin), and images.
 
 pub mod camera;
 pub mod cpu2d;
 pub mod cpu3d;
+#[cfg(feature = "gpu")]
+pub mod gpu2d;
+#[cfg(feature = "gpu")]
+pub mod gpu_data;
 pub mod grid3d;
 pub mod image;
 pub mod pattern;
@@ -11,5 +16,7 @@ pub mod pattern;
 pub use camera::Camera;
 pub use cpu2d::{View2D, render_2d};
 pub use cpu3d::{render_3d, render_3d_with};
+#[cfg(feature = "gpu")]
+pub use gpu2d::{GpuError, GpuRenderer2D};
 pub use image::RgbaImage;
 pub use pattern::AirIndex;
