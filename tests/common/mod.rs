@@ -1,6 +1,9 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+pub mod images;
+pub mod scenes;
+
 use std::path::PathBuf;
 
 /// `../shared/data` beside the project, where the real SPlisHSPlasH output
