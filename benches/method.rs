@@ -1,6 +1,9 @@
 //! Method benchmarks: the visual-state update per frame (20K particles in
 //! 2D, 190K in 3D) and the CPU 2D render at 1280×720 of a 20K-particle
-//! frame. Prints a table. `cargo bench --bench method` (`-- --quick` for fewer runs).
+//! frame, and (feature `gpu`) the GPU 2D render of the same frames, upload
+//! and read-back included, on the adapter `GpuRenderer2D::new` picks
+//! (lavapipe where there is no GPU: slow, that is expected). Prints a
+//! table. `cargo bench --bench method` (`-- --quick` for fewer runs).
 
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -133,6 +136,20 @@ fn main() {
     let mut rows = Vec::new();
 
     let profiling = std::env::args().any(|a| a == "--profile-render");
+    #[cfg(feature = "gpu")]
+    let mut gpu = if profiling {
+        None
+    } else {
+        match kanagawa::render::GpuRenderer2D::new() {
+            Ok(g) => Some(g),
+            Err(e) => {
+                eprintln!("note: no GPU rows ({e})");
+                None
+            }
+        }
+    };
+    #[cfg(feature = "gpu")]
+    let mut gpu_notes: Vec<String> = Vec::new();
     for (label, count, dimension, target) in [
         ("20K 2D", 20_000, Dimension::Two, 20.0),
         ("190K 3D", 190_000, Dimension::Three, 300.0),
@@ -357,6 +374,42 @@ fn main() {
             min,
             target_ms: None,
         });
+        #[cfg(feature = "gpu")]
+        if let Some(gpu) = gpu.as_mut() {
+            let (median, min) = time(runs(5), || {
+                std::hint::black_box(
+                    gpu.render(&field, &params, 1280, 720, view)
+                        .expect("GPU render"),
+                );
+            });
+            rows.push(Row {
+                case: format!("GPU render 2D 1280×720 {label}"),
+                particles: n,
+                median,
+                min,
+                target_ms: None,
+            });
+            // How far the preview is from the reference, for the record.
+            let cpu = render_2d(&field, &params, 1280, 720, view);
+            let image = gpu
+                .render(&field, &params, 1280, 720, view)
+                .expect("GPU render");
+            let (mut most, mut differing) = (0u8, 0usize);
+            for (a, b) in cpu.pixels.chunks_exact(4).zip(image.pixels.chunks_exact(4)) {
+                let d = a
+                    .iter()
+                    .zip(b)
+                    .map(|(x, y)| x.abs_diff(*y))
+                    .max()
+                    .unwrap_or(0);
+                most = most.max(d);
+                differing += (d > 0) as usize;
+            }
+            gpu_notes.push(format!(
+                "GPU vs CPU, {label}: max channel difference {most}, {:.3}% of pixels differ",
+                100.0 * differing as f64 / (1280.0 * 720.0)
+            ));
+        }
     }
     if profiling {
         return;
@@ -385,4 +438,14 @@ fn main() {
         );
     }
     println!("\n{} threads", rayon::current_num_threads());
+    #[cfg(feature = "gpu")]
+    if let Some(info) = gpu.as_ref().and_then(|g| g.adapter_info()) {
+        println!(
+            "GPU: {} ({:?}, {:?})",
+            info.name, info.device_type, info.backend
+        );
+        for note in &gpu_notes {
+            println!("{note}");
+        }
+    }
 }
