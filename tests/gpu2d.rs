@@ -397,6 +397,56 @@ fn bubbles_foam_and_streak_under_match_the_cpu_renderer() {
     );
 }
 
+/// A 3D field drawn by the 2D renderer (its z = 0 slice): a 3D grid of
+/// cells and solid, stretched bubbles, which 2D frames never have.
+#[test]
+fn a_slice_of_a_3d_field_with_solid_bubbles_matches_the_cpu_renderer() {
+    let params = Params::defaults(Dimension::Three);
+    let positions = common::lattice(Vec3::new(-0.2, -0.1, -0.03), 20, 10, 4, R);
+    let n = positions.len();
+    let mut rng = common::Rng::new(3);
+    let mut states = vec![ParticleState::Droplet; n];
+    let mut air = vec![0.0; n];
+    for i in 0..n {
+        if rng.unit() < 0.1 {
+            states[i] = ParticleState::Bubble;
+            air[i] = rng.range(0.3, 1.2);
+        }
+    }
+    let velocities: Vec<Vec3> = (0..n)
+        .map(|_| Vec3::new(rng.range(-2.0, 2.0), rng.range(-1.0, 1.0), 0.0))
+        .collect();
+    let ids: Vec<i64> = (0..n as i64).collect();
+    let now = ParticleFrame::from_raw(
+        &common::raw_frame(&positions, &velocities, &ids),
+        0,
+        0.0,
+        Dimension::Three,
+    )
+    .unwrap();
+    let shapes = build_shapes(ShapeInput {
+        frame: &now,
+        visual: &visual(&states, &air),
+        history: &[],
+        params: &params,
+        radius: R,
+        dimension: Dimension::Three,
+        view: None,
+    });
+    assert!(!shapes.bubbles.is_empty());
+    let field = FrameField::new(shapes, R, Dimension::Three);
+    assert!(field.index.dims().z > 1);
+    let (w, h) = (320, 200);
+    assert_gpu_matches_cpu(
+        "slice_3d",
+        &field,
+        &params,
+        w,
+        h,
+        view_around(&positions, w, h),
+    );
+}
+
 fn dambreak2d(data: &Path) -> Arc<Simulation> {
     Arc::new(
         Simulation::open(

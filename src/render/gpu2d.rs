@@ -394,6 +394,21 @@ impl GpuRenderer2D {
 
     /// Builds the renderer on an existing device (for example eframe's).
     pub fn from_device(device: wgpu::Device, queue: wgpu::Queue) -> Result<Self, GpuError> {
+        let limits = device.limits();
+        if limits.max_storage_buffers_per_shader_stage < STORAGE.len() as u32
+            || limits.max_compute_invocations_per_workgroup < WORKGROUP * WORKGROUP
+            || limits.max_compute_workgroup_size_x < WORKGROUP
+            || limits.max_compute_workgroup_size_y < WORKGROUP
+        {
+            return Err(GpuError::Unsupported(format!(
+                "the device's limits are too low for the 2D compute renderer \
+                 ({} storage buffers per stage, {} invocations per workgroup; it needs {} and {})",
+                limits.max_storage_buffers_per_shader_stage,
+                limits.max_compute_invocations_per_workgroup,
+                STORAGE.len(),
+                WORKGROUP * WORKGROUP
+            )));
+        }
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("render2d.wgsl"),
