@@ -11,6 +11,7 @@ use glam::Vec3;
 use kanagawa::formats::bgeo;
 use kanagawa::gui::{EditorApp, EditorOptions, InputSource};
 use kanagawa::params::ParamValue;
+use kanagawa::session::Renderer2D;
 
 const R: f32 = 0.01;
 
@@ -134,6 +135,49 @@ fn moving_a_shape_slider_changes_the_rendered_viewport() {
     // The screen itself shows the new image (rendered by wgpu).
     let screen = harness.render().expect("wgpu renders the UI");
     assert!(screen.width() > 0);
+}
+
+#[test]
+fn the_gpu_preview_shows_the_cpu_renderers_image() {
+    let dir = tempfile::tempdir().unwrap();
+    write_sequence(dir.path());
+    let mut harness = harness(dir.path());
+    wait_loaded(&mut harness);
+    harness.key_press(egui::Key::End);
+    // The harness's adapter is lavapipe, a software one: automatic means the CPU.
+    let cpu = settled_image(&mut harness);
+    assert_eq!(harness.state().displayed_renderer(), Some(Renderer2D::Cpu));
+    harness
+        .state_mut()
+        .set_preview_renderer(Some(Renderer2D::Gpu));
+    let gpu = settled_image(&mut harness);
+    assert_eq!(
+        harness.state().displayed_renderer(),
+        Some(Renderer2D::Gpu),
+        "the GPU preview did not draw: {:?}",
+        harness.state().session().unwrap().error()
+    );
+    assert!(
+        gpu.pixels.chunks_exact(4).any(|p| p != &cpu.pixels[..4]),
+        "the GPU image is blank"
+    );
+    match common::images::compare(&cpu, &gpu, 2, 0.005) {
+        Ok(d) => eprintln!(
+            "GPU preview vs CPU at {}×{}: at most {} per channel, {} pixels differ at all",
+            gpu.width, gpu.height, d.max_channel, d.any
+        ),
+        Err(why) => {
+            let strip = common::images::write_strip(&cpu, &gpu, "kanagawa-editor", "gpu_preview");
+            panic!("GPU preview vs CPU: {why}; see {}", strip.display());
+        }
+    }
+    // Back to the CPU.
+    harness
+        .state_mut()
+        .set_preview_renderer(Some(Renderer2D::Cpu));
+    let again = settled_image(&mut harness);
+    assert_eq!(harness.state().displayed_renderer(), Some(Renderer2D::Cpu));
+    assert_eq!(again.pixels, cpu.pixels);
 }
 
 #[test]

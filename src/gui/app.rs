@@ -19,7 +19,10 @@ use crate::params::{AirEmitter, BUILTIN_PRESETS, ParamGroup, Params, Preset, bui
 use crate::render::RgbaImage;
 use crate::scenes;
 use crate::sequence::Dimension;
-use crate::session::{Overlay, OverlayData, RenderRequest, RenderResult, RenderTarget, Session};
+use crate::session::{
+    GpuPreview, Overlay, OverlayData, RenderRequest, RenderResult, RenderTarget, Renderer2D,
+    Session,
+};
 
 /// A preset by where it lives.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -44,6 +47,9 @@ struct SavedState {
     preview_scale: f32,
     show_plot: bool,
     export: ExportDialog,
+    /// The 2D preview renderer the user picked; `None`: the GPU on a
+    /// hardware adapter, the CPU on a software one (lavapipe).
+    renderer: Option<Renderer2D>,
 }
 
 impl Default for SavedState {
@@ -57,6 +63,7 @@ impl Default for SavedState {
             preview_scale: 1.0,
             show_plot: true,
             export: ExportDialog::default(),
+            renderer: None,
         }
     }
 }
@@ -81,6 +88,7 @@ struct RenderKey {
     width: u32,
     height: u32,
     overlay: Overlay,
+    renderer: Renderer2D,
 }
 
 #[derive(Clone, PartialEq)]
@@ -118,6 +126,9 @@ pub struct EditorApp {
     scene_choice: (String, usize),
     last_time: Option<f64>,
     viewport_size: egui::Vec2,
+    /// The GPU 2D renderer on eframe's device, and that adapter's name and kind.
+    gpu: Option<GpuPreview>,
+    gpu_adapter: Option<(String, bool)>,
     /// The image on screen, for tools and tests.
     pub displayed: Option<RgbaImage>,
     /// Renders that reached the screen.
@@ -151,6 +162,16 @@ impl EditorApp {
         }
         let loader = Some(Loader::start(saved.input.clone(), &cc.egui_ctx));
         let params = Params::defaults(Dimension::Two);
+        let (gpu, gpu_adapter) = match &cc.wgpu_render_state {
+            Some(rs) => {
+                let info = rs.adapter.get_info();
+                (
+                    Some(GpuPreview::new(rs.device.clone(), rs.queue.clone())),
+                    Some((info.name, info.device_type != eframe::wgpu::DeviceType::Cpu)),
+                )
+            }
+            None => (None, None),
+        };
         let overlay = Overlay {
             particles: saved.overlay.0,
             skeletons: saved.overlay.1,
@@ -183,6 +204,8 @@ impl EditorApp {
             scene_choice: (scenes::DEFAULT_SCENE.into(), scenes::DEFAULT_PARTICLES),
             last_time: None,
             viewport_size: egui::Vec2::new(800.0, 600.0),
+            gpu,
+            gpu_adapter,
             displayed: None,
             displayed_count: 0,
             saved,
@@ -208,6 +231,10 @@ impl EditorApp {
         self.shown.as_ref().is_some_and(|s| {
             s.request_id == self.last_request && s.shown_frame == s.requested_frame
         })
+    }
+    /// The renderer that drew the displayed image.
+    pub fn displayed_renderer(&self) -> Option<Renderer2D> {
+        self.shown.as_ref().map(|s| s.renderer)
     }
     /// The frame the displayed image shows.
     pub fn displayed_frame(&self) -> Option<usize> {
@@ -364,7 +391,12 @@ impl EditorApp {
                 self.view = None;
                 self.source = loaded.source.clone();
                 self.saved.input = loaded.source;
-                self.session = Some(Session::new(loaded.sim, &self.params, &self.emitters));
+                self.session = Some(Session::with_gpu(
+                    loaded.sim,
+                    &self.params,
+                    &self.emitters,
+                    self.gpu.clone(),
+                ));
                 self.undoer = Undoer::default();
                 self.texture = None;
                 self.shown = None;
@@ -578,6 +610,7 @@ impl EditorApp {
                     egui::Slider::new(&mut self.saved.preview_scale, 0.25..=1.0)
                         .text("preview resolution"),
                 );
+                self.renderer_ui(ui);
                 ui.checkbox(&mut self.saved.show_plot, "timeline plot");
                 if ui.button("Fit to the scene").clicked() {
                     self.view = None;
@@ -587,6 +620,61 @@ impl EditorApp {
             ui.separator();
             ui.label(egui::RichText::new(self.source.describe()).weak());
         });
+    }
+
+    /// The 2D preview renderer in use: the user's pick, else the GPU on a
+    /// hardware adapter; the CPU whenever there is no GPU preview.
+    pub fn preview_renderer(&self) -> Renderer2D {
+        let usable = self.gpu.as_ref().is_some_and(|g| g.failure().is_none());
+        match self.saved.renderer {
+            _ if !usable => Renderer2D::Cpu,
+            Some(choice) => choice,
+            None if self.gpu_adapter.as_ref().is_some_and(|(_, hw)| *hw) => Renderer2D::Gpu,
+            None => Renderer2D::Cpu,
+        }
+    }
+
+    /// Picks the 2D preview renderer (None: automatic).
+    pub fn set_preview_renderer(&mut self, renderer: Option<Renderer2D>) {
+        self.saved.renderer = renderer;
+    }
+
+    fn renderer_ui(&mut self, ui: &mut egui::Ui) {
+        ui.label("2D preview renderer");
+        let current = self.preview_renderer();
+        let failure = self.gpu.as_ref().and_then(|g| g.failure());
+        let gpu_text = match (&self.gpu_adapter, &failure) {
+            (_, Some(why)) => format!("GPU (unavailable: {why})"),
+            (Some((name, true)), None) => format!("GPU ({name})"),
+            (Some((name, false)), None) => format!("GPU ({name}, software: slow)"),
+            (None, None) => "GPU (no wgpu device)".into(),
+        };
+        let gpu_ok = self.gpu.is_some() && failure.is_none();
+        if ui
+            .radio(
+                current == Renderer2D::Cpu,
+                "CPU (the reference; export uses it)",
+            )
+            .clicked()
+        {
+            self.saved.renderer = Some(Renderer2D::Cpu);
+        }
+        if ui
+            .add_enabled(
+                gpu_ok,
+                egui::RadioButton::new(current == Renderer2D::Gpu, gpu_text),
+            )
+            .clicked()
+        {
+            self.saved.renderer = Some(Renderer2D::Gpu);
+        }
+        if ui
+            .radio(self.saved.renderer.is_none(), "automatic")
+            .clicked()
+        {
+            self.saved.renderer = None;
+        }
+        ui.separator();
     }
 
     fn presets_ui(&mut self, ui: &mut egui::Ui) {
@@ -830,8 +918,11 @@ impl EditorApp {
                 if let Some(shown) = &self.shown {
                     ui.label(
                         egui::RichText::new(format!(
-                            "render {:.0} ms at {}×{}",
-                            shown.render_ms, shown.image.width, shown.image.height
+                            "render {:.0} ms at {}×{} ({})",
+                            shown.render_ms,
+                            shown.image.width,
+                            shown.image.height,
+                            shown.renderer.label()
                         ))
                         .weak(),
                     );
@@ -940,9 +1031,9 @@ impl EditorApp {
     }
 
     fn request_render(&mut self, rect: egui::Rect, pixels_per_point: f32) {
-        let Some(session) = &mut self.session else {
+        if self.session.is_none() {
             return;
-        };
+        }
         let target = match (self.dimension, &self.view, self.space_bounds) {
             (Dimension::Three, _, Some((min, max))) => RenderTarget::Space { min, max },
             (Dimension::Two, Some(view), _) => RenderTarget::Plane(view.world_rect(rect.size())),
@@ -951,6 +1042,10 @@ impl EditorApp {
         let scale = self.saved.preview_scale.clamp(0.1, 1.0) * pixels_per_point;
         let width = ((rect.width() * scale).round() as u32).clamp(16, 4096);
         let height = ((rect.height() * scale).round() as u32).clamp(16, 4096);
+        let renderer = self.preview_renderer();
+        let Some(session) = &mut self.session else {
+            return;
+        };
         let key = RenderKey {
             frame: self.playback.frame,
             params: self.params.clone(),
@@ -958,6 +1053,7 @@ impl EditorApp {
             width,
             height,
             overlay: self.overlay,
+            renderer,
         };
         let ready = session.ready_frames();
         // A frame shown in place of one still being computed is asked for
@@ -978,6 +1074,7 @@ impl EditorApp {
                 width,
                 height,
                 overlay: key.overlay,
+                renderer: key.renderer,
             });
             self.last_key = Some(key);
             self.last_ready_when_sent = ready;

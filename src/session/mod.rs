@@ -13,7 +13,9 @@ use std::sync::{Arc, Mutex, RwLock};
 use std::thread::JoinHandle;
 
 pub use export_job::{ExportJob, ExportRequest};
-pub use render_worker::{Overlay, OverlayData, RenderRequest, RenderResult, RenderTarget};
+pub use render_worker::{
+    GpuPreview, Overlay, OverlayData, RenderRequest, RenderResult, RenderTarget, Renderer2D,
+};
 
 use crate::params::{AirEmitter, Params};
 use crate::sequence::Simulation;
@@ -60,6 +62,17 @@ pub struct Session {
 impl Session {
     /// Starts computing the visual state of `sim` with `params`.
     pub fn new(sim: Arc<Simulation>, params: &Params, emitters: &[AirEmitter]) -> Self {
+        Self::with_gpu(sim, params, emitters, None)
+    }
+
+    /// As [`Session::new`], with a GPU renderer for 2D frames that ask for
+    /// [`Renderer2D::Gpu`].
+    pub fn with_gpu(
+        sim: Arc<Simulation>,
+        params: &Params,
+        emitters: &[AirEmitter],
+        gpu: Option<GpuPreview>,
+    ) -> Self {
         let shared = Arc::new(Shared {
             frames: RwLock::new(Vec::new()),
             stats: Mutex::new(Vec::new()),
@@ -87,7 +100,7 @@ impl Session {
             let (sim, shared) = (sim.clone(), shared.clone());
             std::thread::Builder::new()
                 .name("kanagawa-render".into())
-                .spawn(move || render_worker::run(sim, shared, render_rx_worker, result_tx))
+                .spawn(move || render_worker::run(sim, shared, render_rx_worker, result_tx, gpu))
                 .expect("spawn the render thread")
         };
         Self {

@@ -15,6 +15,25 @@ use crate::render::{Camera, RgbaImage, View2D, render_2d};
 use crate::sequence::Simulation;
 use crate::state::ParticleState;
 
+/// Which renderer draws a 2D frame in the preview. The CPU renderer is the
+/// reference (and what export uses); the GPU one is its wgpu twin, held to
+/// the same image by `tests/gpu2d.rs`. 3D frames are always drawn on the CPU.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+pub enum Renderer2D {
+    #[default]
+    Cpu,
+    Gpu,
+}
+
+impl Renderer2D {
+    pub fn label(self) -> &'static str {
+        match self {
+            Renderer2D::Cpu => "CPU",
+            Renderer2D::Gpu => "GPU",
+        }
+    }
+}
+
 /// What the image shows of the world.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum RenderTarget {
@@ -53,6 +72,8 @@ pub struct RenderRequest {
     pub width: u32,
     pub height: u32,
     pub overlay: Overlay,
+    /// Asked for; [`RenderResult::renderer`] says which one drew it.
+    pub renderer: Renderer2D,
 }
 
 #[derive(Debug, Clone)]
@@ -67,6 +88,9 @@ pub struct RenderResult {
     pub overlay: OverlayData,
     pub target: RenderTarget,
     pub render_ms: f32,
+    /// The renderer that drew the image (the CPU when the GPU was asked for
+    /// but is missing or failed, or for 3D).
+    pub renderer: Renderer2D,
 }
 
 pub(crate) fn run(
@@ -74,6 +98,7 @@ pub(crate) fn run(
     shared: Arc<Shared>,
     requests: Receiver<RenderRequest>,
     results: Sender<RenderResult>,
+    gpu: Option<GpuPreview>,
 ) {
     while let Ok(mut request) = requests.recv() {
         // Only the newest request matters.
@@ -93,6 +118,7 @@ pub(crate) fn run(
             (shown, frames[shown].clone())
         };
         let started = std::time::Instant::now();
+        let mut renderer = Renderer2D::Cpu;
         let (image, overlay) = match request.target {
             RenderTarget::Plane(view) => {
                 let field = match frame_field(&sim, shown, &visual, &request.params, None) {
@@ -103,8 +129,33 @@ pub(crate) fn run(
                         continue;
                     }
                 };
-                let mut image =
-                    render_2d(&field, &request.params, request.width, request.height, view);
+                let gpu_image = match (&gpu, request.renderer) {
+                    (Some(gpu), Renderer2D::Gpu) => {
+                        match gpu.render(
+                            &field,
+                            &request.params,
+                            request.width,
+                            request.height,
+                            view,
+                        ) {
+                            Ok(image) => Some(image),
+                            Err(e) => {
+                                *shared.error.lock().unwrap_or_else(|e| e.into_inner()) =
+                                    Some(format!("GPU preview failed, drawing on the CPU: {e}"));
+                                None
+                            }
+                        }
+                    }
+                    _ => None,
+                };
+                renderer = if gpu_image.is_some() {
+                    Renderer2D::Gpu
+                } else {
+                    Renderer2D::Cpu
+                };
+                let mut image = gpu_image.unwrap_or_else(|| {
+                    render_2d(&field, &request.params, request.width, request.height, view)
+                });
                 if request.overlay.streak {
                     streak_heat(&field, &mut image, view);
                 }
@@ -150,10 +201,94 @@ pub(crate) fn run(
             overlay,
             target: request.target,
             render_ms: started.elapsed().as_secs_f32() * 1e3,
+            renderer,
         };
         if results.send(result).is_err() {
             return;
         }
+    }
+}
+
+/// The GPU 2D renderer shared by the sessions of one editor: built from the
+/// editor's wgpu device on first use (so building its pipeline never blocks
+/// the UI thread), then kept. Without the `gpu` feature it never renders.
+#[derive(Clone)]
+pub struct GpuPreview {
+    #[cfg(feature = "gpu")]
+    slot: Arc<std::sync::Mutex<GpuSlot>>,
+}
+
+#[cfg(feature = "gpu")]
+enum GpuSlot {
+    Device(wgpu::Device, wgpu::Queue),
+    Ready(Box<crate::render::GpuRenderer2D>),
+    Failed(String),
+}
+
+impl GpuPreview {
+    /// A preview on this device (e.g. eframe's); the renderer is built on
+    /// the render thread the first time a GPU frame is asked for.
+    #[cfg(feature = "gpu")]
+    pub fn new(device: wgpu::Device, queue: wgpu::Queue) -> Self {
+        Self {
+            slot: Arc::new(std::sync::Mutex::new(GpuSlot::Device(device, queue))),
+        }
+    }
+
+    /// Why the GPU preview cannot render, once that is known.
+    pub fn failure(&self) -> Option<String> {
+        #[cfg(feature = "gpu")]
+        {
+            match &*self.slot.lock().unwrap_or_else(|e| e.into_inner()) {
+                GpuSlot::Failed(why) => Some(why.clone()),
+                _ => None,
+            }
+        }
+        #[cfg(not(feature = "gpu"))]
+        Some("built without the `gpu` feature".into())
+    }
+
+    #[cfg(feature = "gpu")]
+    fn render(
+        &self,
+        field: &FrameField,
+        params: &Params,
+        width: u32,
+        height: u32,
+        view: View2D,
+    ) -> Result<RgbaImage, String> {
+        let mut slot = self.slot.lock().unwrap_or_else(|e| e.into_inner());
+        let built = match &*slot {
+            GpuSlot::Device(device, queue) => Some(crate::render::GpuRenderer2D::from_device(
+                device.clone(),
+                queue.clone(),
+            )),
+            _ => None,
+        };
+        match built {
+            Some(Ok(renderer)) => *slot = GpuSlot::Ready(Box::new(renderer)),
+            Some(Err(e)) => *slot = GpuSlot::Failed(e.to_string()),
+            None => {}
+        }
+        match &mut *slot {
+            GpuSlot::Ready(renderer) => renderer
+                .render(field, params, width, height, view)
+                .map_err(|e| e.to_string()),
+            GpuSlot::Failed(why) => Err(why.clone()),
+            GpuSlot::Device(..) => unreachable!("replaced above"),
+        }
+    }
+
+    #[cfg(not(feature = "gpu"))]
+    fn render(
+        &self,
+        _field: &FrameField,
+        _params: &Params,
+        _width: u32,
+        _height: u32,
+        _view: View2D,
+    ) -> Result<RgbaImage, String> {
+        Err("built without the `gpu` feature".into())
     }
 }
 
