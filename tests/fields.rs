@@ -315,3 +315,96 @@ fn the_crest_lip_is_raised_behind_the_motion() {
         "lip behind {behind}, ahead {ahead}"
     );
 }
+
+/// A block of water moving as one, over an 8-frame history, with an
+/// isolated droplet flying beside it (relative density 0.3); the block's
+/// particles have μ = 1. Returns the share of sample points in the block's
+/// middle that are not water, the block's water area, and how far behind
+/// the flying droplet its water reaches (in R).
+fn moving_block(body_tail: f32, speed: f32) -> (f64, f64, f32) {
+    let mut params = Params::defaults(Dimension::Two);
+    params.history_frames = 8;
+    params.max_tail_length = 10.0;
+    params.body_tail = body_tail;
+    let block = common::lattice(Vec3::ZERO, 30, 12, 1, R);
+    let spray = Vec3::new(0.3, 0.4, 0.0);
+    let step = Vec3::X * (speed * R);
+    let dt = 0.04;
+    let positions = |k: usize| -> Vec<Vec3> {
+        let mut p: Vec<Vec3> = block.iter().map(|q| *q - step * k as f32).collect();
+        p.push(spray - step * k as f32);
+        p
+    };
+    let velocities = vec![step / dt; block.len() + 1];
+    let history: Vec<Arc<ParticleFrame>> = (1..=8)
+        .map(|k| {
+            Arc::new(frame(
+                &positions(k),
+                &velocities,
+                -(k as f32) * dt,
+                Dimension::Two,
+            ))
+        })
+        .collect();
+    let now = frame(&positions(0), &velocities, 0.0, Dimension::Two);
+    let mut vis = visual(
+        &vec![ParticleState::Droplet; block.len() + 1],
+        &vec![0.0; block.len() + 1],
+    );
+    *vis.mu.last_mut().unwrap() = 0.3;
+    let f = field(&now, &history, &vis, &params, Dimension::Two);
+    // The middle of the block: 4R in from every side.
+    let (lo, hi) = (
+        Vec3::new(8.0 * R, 8.0 * R, 0.0),
+        Vec3::new(52.0 * R, 16.0 * R, 0.0),
+    );
+    let (mut dry, mut samples) = (0usize, 0usize);
+    let mut y = lo.y;
+    while y <= hi.y {
+        let mut x = lo.x;
+        while x <= hi.x {
+            samples += 1;
+            dry += (f.evaluate(Vec3::new(x, y, 0.0)).water.value < 0.5) as usize;
+            x += R / 8.0;
+        }
+        y += R / 8.0;
+    }
+    let behind = (0..200)
+        .map(|k| k as f32 * 0.1 * R)
+        .take_while(|d| f.evaluate(spray - Vec3::X * *d).water.value >= 0.5)
+        .last()
+        .unwrap_or(0.0);
+    // The block alone: measure without the droplet's share.
+    let area = f.water_measure(R / 10.0) - std::f64::consts::PI * (R as f64).powi(2);
+    (dry as f64 / samples as f64, area, behind / R)
+}
+
+/// With `body_tail` 0, droplets inside a moving water body keep no tail, so
+/// the body stays solid and keeps its area, while a free droplet keeps its
+/// whole tail. With the paper's tails everywhere (1) the body is striped and
+/// loses area: each droplet keeps its own area only when isolated.
+#[test]
+fn tails_inside_water_can_be_turned_down_keeping_the_bodys_area() {
+    let (_, area_rest, _) = moving_block(1.0, 0.0);
+    let (dry_paper, area_paper, tail_paper) = moving_block(1.0, 1.5);
+    let (dry_solid, area_solid, tail_solid) = moving_block(0.0, 1.5);
+    let (_, area_some, _) = moving_block(0.2, 1.5);
+    println!(
+        "moving block: not water in its middle {:.1}% with whole tails, {:.2}% with none inside; \
+         area vs at rest {:+.1}% (whole tails), {:+.1}% (0.2), {:+.2}% (none); \
+         free droplet's water behind it {tail_paper:.1}R and {tail_solid:.1}R",
+        100.0 * dry_paper,
+        100.0 * dry_solid,
+        100.0 * (area_paper / area_rest - 1.0),
+        100.0 * (area_some / area_rest - 1.0),
+        100.0 * (area_solid / area_rest - 1.0),
+    );
+    assert!(dry_paper > 0.05, "whole tails should stripe a moving body");
+    assert_eq!(dry_solid, 0.0, "the body should be solid without tails");
+    assert!(
+        (area_solid / area_rest - 1.0).abs() < 0.01,
+        "area {area_solid} vs {area_rest} at rest"
+    );
+    // The free droplet (μ = 0.3) keeps its tail: well beyond a disc's R.
+    assert!(tail_paper > 4.0 && (tail_solid - tail_paper).abs() < 1e-3);
+}

@@ -303,7 +303,11 @@ fn fountain_field() -> (FrameField, Params) {
         .map(|k| Arc::new(frame_at(k)))
         .collect();
     let n = now.len();
-    let visual = visual(&vec![ParticleState::Droplet; n], &vec![0.0; n]);
+    let mut visual = visual(&vec![ParticleState::Droplet; n], &vec![0.0; n]);
+    // The jet is spray (few neighbours), the pool a water body.
+    for mu in &mut visual.mu[pool.len()..] {
+        *mu = 0.3;
+    }
     let shapes = build_shapes(ShapeInput {
         frame: &now,
         visual: &visual,

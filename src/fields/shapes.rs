@@ -174,6 +174,22 @@ fn perpendicular_towards(v: Vec3, up: Vec3) -> Vec3 {
     }
 }
 
+/// Relative densities between which a droplet goes from free (its whole
+/// tail) to inside a water body (`body_tail` of it): a surface particle has
+/// about half its neighbours (μ ≈ 0.5–0.8), one a layer further in μ ≈ 0.95+.
+const BODY_MU: (f32, f32) = (0.7, 0.95);
+
+/// The share of the maximum tail length a droplet of relative density `mu`
+/// keeps, for the `body_tail` parameter (1: always the whole tail). It
+/// varies smoothly with μ, so a particle reaching the surface grows its tail
+/// over a few frames instead of popping; the area is kept either way (the
+/// head radius follows the length).
+pub fn body_tail_share(body_tail: f32, mu: f32) -> f32 {
+    let t = ((mu - BODY_MU.0) / (BODY_MU.1 - BODY_MU.0)).clamp(0.0, 1.0);
+    let inside = t * t * (3.0 - 2.0 * t);
+    1.0 - (1.0 - body_tail) * inside
+}
+
 /// Builds the primitives of a frame.
 pub fn build_shapes(input: ShapeInput) -> FrameShapes {
     let ShapeInput {
@@ -231,7 +247,9 @@ pub fn build_shapes(input: ShapeInput) -> FrameShapes {
                     (last, last_time, last_speed) = (q, f.time, speed);
                 }
             }
-            let joints = skeleton(&trail, p.joint_spacing * r_d, p.max_tail_length * r_d);
+            let mu = visual.mu.get(i).copied().unwrap_or(0.0);
+            let max_length = p.max_tail_length * r_d * body_tail_share(p.body_tail, mu);
+            let joints = skeleton(&trail, p.joint_spacing * r_d, max_length);
             let length: f32 = joints.windows(2).map(|w| (w[1] - w[0]).length()).sum();
             let head = r_d * table.head_radius(length / r_d);
             let mut nodes = Vec::with_capacity(if joints.len() > 1 { 16 } else { 1 });

@@ -197,6 +197,8 @@ define_params! {
     joint_spacing: float { group: Shape, label: "joint spacing ε", unit: "R", min: 0.05, max: 8.0, default: 0.5 }
     /// Longest droplet skeleton L_max.
     max_tail_length: float { group: Shape, label: "max tail length", unit: "R", min: 0.0, max: 64.0, default: 8.0 }
+    /// Share of the tail kept by droplets inside a water body (relative density μ ≥ 0.95; fading to the whole tail at μ ≤ 0.7): 1 is the paper's, lower keeps fast-moving water solid and leaves tails to spray and the surface.
+    body_tail: float { group: Shape, label: "tail inside water", unit: "×", min: 0.0, max: 1.0, default: 1.0 }
     /// Slope of the tail radius at its middle, −m r_t per unit length (0.2: bulgy, 1.2: pointed).
     tail_mid_tangent: float { group: Shape, label: "tail mid tangent m", unit: "", min: 0.0, max: 2.0, default: 0.6 }
     /// Field maximum φ_max of droplets.
