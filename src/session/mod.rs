@@ -44,6 +44,20 @@ pub(crate) struct Shared {
     pub shutdown: AtomicBool,
 }
 
+impl Shared {
+    /// Drops the visual state and its statistics: they are computed again
+    /// from the first frame, under a new generation.
+    pub(crate) fn restart(&self) {
+        self.generation.fetch_add(1, Ordering::Relaxed);
+        self.frames
+            .write()
+            .unwrap_or_else(|e| e.into_inner())
+            .clear();
+        self.stats.lock().unwrap_or_else(|e| e.into_inner()).clear();
+        self.measured.store(0, Ordering::Relaxed);
+    }
+}
+
 pub(crate) enum StateCommand {
     SetParams(Box<Params>, Vec<AirEmitter>),
 }

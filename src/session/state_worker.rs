@@ -47,18 +47,7 @@ pub(crate) fn run(
             let invalidated = timeline.set_params(&new, &new_emitters);
             params = *new;
             if invalidated {
-                shared.generation.fetch_add(1, Ordering::Relaxed);
-                shared
-                    .frames
-                    .write()
-                    .unwrap_or_else(|e| e.into_inner())
-                    .clear();
-                shared
-                    .stats
-                    .lock()
-                    .unwrap_or_else(|e| e.into_inner())
-                    .clear();
-                shared.measured.store(0, Ordering::Relaxed);
+                shared.restart();
             } else if groups.contains(&ParamGroup::Shape) {
                 // The water layer's shape changed: measure again.
                 shared.measured.store(0, Ordering::Relaxed);
@@ -101,18 +90,7 @@ pub(crate) fn run(
                             *shared.error.lock().unwrap_or_else(|e| e.into_inner()) = None;
                             timeline.set_params(&new, &new_emitters);
                             params = *new;
-                            shared.generation.fetch_add(1, Ordering::Relaxed);
-                            shared
-                                .frames
-                                .write()
-                                .unwrap_or_else(|e| e.into_inner())
-                                .clear();
-                            shared
-                                .stats
-                                .lock()
-                                .unwrap_or_else(|e| e.into_inner())
-                                .clear();
-                            shared.measured.store(0, Ordering::Relaxed);
+                            shared.restart();
                         }
                         Err(_) => return,
                     }
