@@ -884,8 +884,12 @@ impl EditorApp {
                 };
                 ui.add(
                     egui::ProgressBar::new(fraction)
-                        .desired_width(260.0)
-                        .text(format!("{message} {done}/{total}"))
+                        .desired_width(420.0)
+                        .text(if total > 0 {
+                            format!("{message}: frame {done} of {total}")
+                        } else {
+                            message
+                        })
                         .animate(true),
                 );
                 if ui.button("cancel").clicked() {

@@ -151,6 +151,7 @@ fn load(
             (dir, spec.air_emitters.clone())
         }
     };
+    total.store(0, Ordering::Relaxed);
     *message.lock().unwrap_or_else(|e| e.into_inner()) = format!("opening {}", path.display());
     let sim = Simulation::open(&path, SimulationOptions::default()).map_err(|e| e.to_string())?;
     Ok(Loaded {
