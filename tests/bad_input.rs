@@ -209,9 +209,29 @@ fn truncated_gzip_bgeo() {
         let err = seq.frame_3_error();
         assert_mentions(
             &err.to_string(),
-            &[&path_str(&seq.bad_path), "frame 3", "gzip"],
+            &[&path_str(&seq.bad_path), "frame 3", "gzip", "at byte"],
         );
     }
+}
+
+/// A stream that inflates beyond the limit is refused with a clear error
+/// instead of filling memory (the real limit is 4 GiB; a small one here).
+#[test]
+fn a_gzip_bomb_is_refused() {
+    let bomb = gzip(&vec![0u8; 1 << 20]);
+    assert!(bomb.len() < 4096, "a megabyte of zeros compresses well");
+    let err = bgeo::gunzip_limited(&bomb, 64 << 10)
+        .unwrap_err()
+        .in_file("bomb.bgeo.gz")
+        .to_string();
+    assert_mentions(
+        &err,
+        &["bomb.bgeo.gz", "gzip", "more than 65536 bytes", "refused"],
+    );
+    // Within the limit the same stream inflates.
+    assert_eq!(bgeo::gunzip_limited(&bomb, 2 << 20).unwrap().len(), 1 << 20);
+    // Exactly at the limit is allowed.
+    assert_eq!(bgeo::gunzip_limited(&bomb, 1 << 20).unwrap().len(), 1 << 20);
 }
 
 #[test]

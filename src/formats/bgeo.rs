@@ -40,21 +40,53 @@ pub fn has_bgeo_magic(bytes: &[u8]) -> bool {
     bytes.starts_with(MAGIC) || bytes.starts_with(&NEW_BGEO_MAGIC)
 }
 
+/// Most bytes a gzip particle file may inflate to. A 1M-particle frame
+/// with a dozen float attributes is about 50 MB; beyond 4 GiB the file is
+/// a gzip bomb or not a particle file, and is refused before it exhausts
+/// memory.
+pub const GUNZIP_LIMIT: u64 = 4 << 30;
+
 /// Decompresses gzip data, naming the offset where the stream broke.
 pub fn gunzip(bytes: &[u8]) -> Result<Vec<u8>, FormatError> {
-    let mut out = Vec::with_capacity(bytes.len() * 4);
-    let mut decoder = flate2::read::MultiGzDecoder::new(bytes);
-    decoder.read_to_end(&mut out).map_err(|e| {
-        let kind = if e.kind() == std::io::ErrorKind::UnexpectedEof {
-            ReadErrorKind::Truncated {
-                what: "the gzip stream".into(),
-                needed: 1,
-            }
+    gunzip_limited(bytes, GUNZIP_LIMIT)
+}
+
+/// [`gunzip`] with a limit on the inflated size.
+pub fn gunzip_limited(bytes: &[u8], limit: u64) -> Result<Vec<u8>, FormatError> {
+    let mut out = Vec::with_capacity(bytes.len().saturating_mul(4).min(limit as usize));
+    let mut input = bytes;
+    let mut decoder = flate2::bufread::MultiGzDecoder::new(&mut input).take(limit + 1);
+    let result = decoder.read_to_end(&mut out);
+    drop(decoder);
+    // Where in the compressed file the decoder stopped reading.
+    let offset = bytes.len() - input.len();
+    result.map_err(|e| {
+        if e.kind() == std::io::ErrorKind::UnexpectedEof {
+            FormatError::at_byte(
+                offset,
+                ReadErrorKind::Truncated {
+                    what: format!("the gzip stream (after {} bytes inflated)", out.len()),
+                    needed: 1,
+                },
+            )
         } else {
-            ReadErrorKind::Malformed(format!("corrupt gzip stream: {e}"))
-        };
-        FormatError::new(kind)
+            FormatError::at_byte(
+                offset,
+                ReadErrorKind::Malformed(format!("corrupt gzip stream: {e}")),
+            )
+        }
     })?;
+    if out.len() as u64 > limit {
+        let most = if limit >= 1 << 20 {
+            format!("{} MiB", limit >> 20)
+        } else {
+            format!("{limit} bytes")
+        };
+        return Err(FormatError::new(ReadErrorKind::Malformed(format!(
+            "the gzip stream inflates to more than {most}, the most a particle file may; \
+             refused (a gzip bomb, or not a particle file)"
+        ))));
+    }
     Ok(out)
 }
 

@@ -9,7 +9,8 @@ use std::path::PathBuf;
 /// Where in a file an error was found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Location {
-    /// Byte offset from the start of the (decompressed) data.
+    /// Byte offset from the start of the data: of the file for a broken
+    /// gzip stream, of the inflated data for what is read from it.
     Byte(u64),
     /// One-based line number of a text file.
     Line(usize),
