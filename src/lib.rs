@@ -11,6 +11,7 @@ pub mod formats;
 #[cfg(feature = "gui")]
 pub mod gui;
 pub mod kinematics;
+pub mod measure;
 pub mod params;
 pub mod pipeline;
 pub mod render;

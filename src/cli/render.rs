@@ -175,6 +175,14 @@ impl FrameRenderer {
         })
     }
 
+    /// The 2D view rectangle (`None` for a 3D camera).
+    pub fn view_2d(&self) -> Option<View2D> {
+        match &self.target {
+            Target::Plane(view) => Some(*view),
+            Target::Space(_) => None,
+        }
+    }
+
     /// Renders frame `index` of the simulation.
     pub fn render(&self, index: usize) -> anyhow::Result<RgbaImage> {
         let visual = self

@@ -1,12 +1,17 @@
 //! `kanagawa stats`: per frame the count per state, the total air and the
-//! water area (2D) or volume (3D), so behaviour can be checked without looking.
+//! water area (2D) or volume (3D), so behaviour can be checked without
+//! looking; with `--artifacts`, the meters of the look on rendered frames.
 
 use clap::Args;
 use serde::Serialize;
 
 use super::progress;
-use super::stylize::StylizeArgs;
+use super::render::{FrameRenderer, parse_size};
+use super::stylize::{Job, StylizeArgs};
 use crate::fields::measure_spacing;
+use crate::measure::{
+    flat_look_overrides, lambert_look_overrides, measure_artifacts, shading_roughness,
+};
 use crate::pipeline::frame_field;
 use crate::sequence::Dimension;
 
@@ -17,6 +22,83 @@ pub struct StatsArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Also measure the look on rendered frames: 2D pinholes and hair of the
+    /// water layer (flat look), 3D shading roughness (Lambert look).
+    #[arg(long)]
+    pub artifacts: bool,
+    /// Size of the measured renders (default 1280x720 in 2D, 960x540 in 3D).
+    #[arg(long, value_name = "WxH", requires = "artifacts")]
+    pub size: Option<String>,
+    /// 2D: the world rectangle of the measured renders, `x0,y0,x1,y1` (default: the particles' bounding box).
+    #[arg(long, value_name = "x0,y0,x1,y1", allow_hyphen_values = true, requires = "artifacts")]
+    pub view: Option<String>,
+}
+
+/// The meters of one frame's look.
+#[derive(Debug, Serialize, Default)]
+pub struct LookStats {
+    /// 2D: enclosed holes of the water layer inside the particle body.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pinholes: Option<usize>,
+    /// 2D: thin-strand pixels per pixel of body outline.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hair: Option<f64>,
+    /// 2D: pixels of water bodies.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub body_px: Option<usize>,
+    /// 3D: mean |Laplacian| of the Lambert shading over the water.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub roughness: Option<f64>,
+}
+
+/// Renders frames with the look the meters read and measures them.
+struct LookMeter {
+    renderer: FrameRenderer,
+    view: Option<crate::render::View2D>,
+}
+
+impl LookMeter {
+    fn new(job: &Job, size: Option<&str>, view: Option<&str>) -> anyhow::Result<Self> {
+        let three = job.sim.dimension() == Dimension::Three;
+        let default_size = if three { "960x540" } else { "1280x720" };
+        let (width, height) = parse_size(size.unwrap_or(default_size))?;
+        let mut preset = job.preset.clone();
+        let overrides = if three {
+            lambert_look_overrides()
+        } else {
+            flat_look_overrides()
+        };
+        preset.values.extend(overrides);
+        let flat = Job {
+            sim: job.sim.clone(),
+            preset,
+            indices: job.indices.clone(),
+        };
+        let renderer = FrameRenderer::new(flat, width, height, view, None)?;
+        let view = renderer.view_2d();
+        Ok(Self { renderer, view })
+    }
+
+    fn measure(&self, index: usize) -> anyhow::Result<LookStats> {
+        let image = self.renderer.render(index)?;
+        Ok(match self.view {
+            Some(view) => {
+                let sim = &self.renderer.job.sim;
+                let frame = sim.frame(index)?;
+                let a = measure_artifacts(&image, &frame.positions, view, sim.radius());
+                LookStats {
+                    pinholes: Some(a.pinholes),
+                    hair: Some(a.hair),
+                    body_px: Some(a.body_px),
+                    ..Default::default()
+                }
+            }
+            None => LookStats {
+                roughness: shading_roughness(&image),
+                ..Default::default()
+            },
+        })
+    }
 }
 
 #[derive(Debug, Serialize)]
@@ -29,6 +111,8 @@ pub struct FrameStats {
     pub air: f64,
     /// Area (2D) or volume (3D) of the water layer, in simulation units.
     pub water: f64,
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub look: Option<LookStats>,
 }
 
 pub fn run(args: StatsArgs) -> anyhow::Result<()> {
@@ -36,6 +120,15 @@ pub fn run(args: StatsArgs) -> anyhow::Result<()> {
     let params = job.params();
     let timeline = job.visual_state()?;
     let spacing = measure_spacing(job.sim.dimension()) * job.sim.radius();
+    let meter = if args.artifacts {
+        Some(LookMeter::new(
+            &job,
+            args.size.as_deref(),
+            args.view.as_deref(),
+        )?)
+    } else {
+        None
+    };
     let bar = progress::bar(job.indices.clone().count(), "measuring");
     let mut frames = Vec::new();
     for i in job.indices.clone() {
@@ -52,6 +145,7 @@ pub fn run(args: StatsArgs) -> anyhow::Result<()> {
             foam,
             air: visual.total_air(),
             water: field.water_measure(spacing),
+            look: meter.as_ref().map(|m| m.measure(i)).transpose()?,
         });
         bar.inc(1);
     }
@@ -68,8 +162,13 @@ pub fn run(args: StatsArgs) -> anyhow::Result<()> {
     } else {
         "volume"
     };
+    let look_header = match (&meter, job.sim.dimension()) {
+        (None, _) => String::new(),
+        (Some(_), Dimension::Two) => format!(" {:>9} {:>6}", "pinholes", "hair"),
+        (Some(_), Dimension::Three) => format!(" {:>10}", "roughness"),
+    };
     println!(
-        "{:>6} {:>9} {:>8} {:>7} {:>6} {:>10} {:>12}",
+        "{:>6} {:>9} {:>8} {:>7} {:>6} {:>10} {:>12}{look_header}",
         "frame",
         "droplet",
         "concave",
@@ -79,10 +178,51 @@ pub fn run(args: StatsArgs) -> anyhow::Result<()> {
         format!("water {unit}")
     );
     for f in &frames {
+        let look = match &f.look {
+            None => String::new(),
+            Some(l) => match (l.pinholes, l.hair, l.roughness) {
+                (Some(p), Some(h), _) => format!(" {p:>9} {h:>6.3}"),
+                (_, _, Some(r)) => format!(" {r:>10.3}"),
+                _ => format!(" {:>10}", "-"),
+            },
+        };
         println!(
-            "{:>6} {:>9} {:>8} {:>7} {:>6} {:>10.3} {:>12.6}",
+            "{:>6} {:>9} {:>8} {:>7} {:>6} {:>10.3} {:>12.6}{look}",
             f.frame, f.droplet, f.concave, f.bubble, f.foam, f.air, f.water
         );
     }
+    if let Some(summary) = look_summary(&frames) {
+        println!("{summary}");
+    }
     Ok(())
+}
+
+/// One line over all frames: pinholes mean / max and hair mean (2D), or
+/// the mean roughness (3D).
+fn look_summary(frames: &[FrameStats]) -> Option<String> {
+    let looks: Vec<&LookStats> = frames.iter().filter_map(|f| f.look.as_ref()).collect();
+    if looks.is_empty() {
+        return None;
+    }
+    let n = looks.len() as f64;
+    let pins: Vec<usize> = looks.iter().filter_map(|l| l.pinholes).collect();
+    if !pins.is_empty() {
+        let hair: f64 = looks.iter().filter_map(|l| l.hair).sum::<f64>() / n;
+        return Some(format!(
+            "frames {}  pinholes/frame mean {:.2} max {}  hair mean {:.3}",
+            looks.len(),
+            pins.iter().sum::<usize>() as f64 / n,
+            pins.iter().max().unwrap_or(&0),
+            hair
+        ));
+    }
+    let rough: Vec<f64> = looks.iter().filter_map(|l| l.roughness).collect();
+    (!rough.is_empty()).then(|| {
+        format!(
+            "frames {}  roughness mean {:.2} max {:.2}",
+            rough.len(),
+            rough.iter().sum::<f64>() / rough.len() as f64,
+            rough.iter().cloned().fold(0.0, f64::max)
+        )
+    })
 }

@@ -1,0 +1,240 @@
+//! Binary images and the few morphological operations the artifact meters
+//! need: connected components (4-connected, as scipy's default), erosion
+//! and dilation by a structuring element with everything outside the image
+//! taken as empty, and centres of mass.
+
+/// A boolean image, rows top to bottom.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Mask {
+    pub width: usize,
+    pub height: usize,
+    pub bits: Vec<bool>,
+}
+
+/// Offsets of a disc of radius `r` pixels (`max(1, round(r))`, ties to
+/// even as Python rounds): the structuring element of the hair meter.
+pub fn disc_offsets(r: f64) -> Vec<(isize, isize)> {
+    let r = (r.round_ties_even() as isize).max(1);
+    let mut out = Vec::new();
+    for dy in -r..=r {
+        for dx in -r..=r {
+            if dx * dx + dy * dy <= r * r {
+                out.push((dx, dy));
+            }
+        }
+    }
+    out
+}
+
+/// The 4-neighbourhood cross with its centre.
+pub const CROSS: [(isize, isize); 5] = [(0, 0), (-1, 0), (1, 0), (0, -1), (0, 1)];
+
+/// Connected components of a mask: a label per pixel (0 outside the mask,
+/// 1.. inside, numbered in scan order) and the pixel count of each label.
+pub struct Components {
+    pub labels: Vec<u32>,
+    /// `sizes[k]` is the number of pixels with label k + 1.
+    pub sizes: Vec<usize>,
+}
+
+impl Mask {
+    pub fn new(width: usize, height: usize) -> Self {
+        Self {
+            width,
+            height,
+            bits: vec![false; width * height],
+        }
+    }
+
+    #[inline]
+    pub fn get(&self, x: usize, y: usize) -> bool {
+        self.bits[y * self.width + x]
+    }
+
+    pub fn count(&self) -> usize {
+        self.bits.iter().filter(|&&b| b).count()
+    }
+
+    pub fn not(&self) -> Mask {
+        Mask {
+            width: self.width,
+            height: self.height,
+            bits: self.bits.iter().map(|b| !b).collect(),
+        }
+    }
+
+    /// Pixels set in `self` and not in `other`.
+    pub fn and_not(&self, other: &Mask) -> Mask {
+        Mask {
+            width: self.width,
+            height: self.height,
+            bits: self
+                .bits
+                .iter()
+                .zip(&other.bits)
+                .map(|(&a, &b)| a && !b)
+                .collect(),
+        }
+    }
+
+    /// Pixels whose every offset of the element lies in the mask (outside
+    /// the image counts as empty).
+    pub fn erode(&self, element: &[(isize, isize)]) -> Mask {
+        self.morph(element, true)
+    }
+
+    /// Pixels with any offset of the (symmetric) element in the mask.
+    pub fn dilate(&self, element: &[(isize, isize)]) -> Mask {
+        self.morph(element, false)
+    }
+
+    /// Erosion then dilation: removes what the element does not fit in.
+    pub fn open(&self, element: &[(isize, isize)]) -> Mask {
+        self.erode(element).dilate(element)
+    }
+
+    fn morph(&self, element: &[(isize, isize)], all: bool) -> Mask {
+        let (w, h) = (self.width as isize, self.height as isize);
+        let mut bits = vec![false; self.bits.len()];
+        for y in 0..h {
+            for x in 0..w {
+                let test = |&(dx, dy): &(isize, isize)| {
+                    let (u, v) = (x + dx, y + dy);
+                    u >= 0 && v >= 0 && u < w && v < h && self.bits[(v * w + u) as usize]
+                };
+                bits[(y * w + x) as usize] = if all {
+                    element.iter().all(test)
+                } else {
+                    element.iter().any(test)
+                };
+            }
+        }
+        Mask {
+            width: self.width,
+            height: self.height,
+            bits,
+        }
+    }
+
+    /// 4-connected components, labelled in scan order.
+    pub fn components(&self) -> Components {
+        let (w, h) = (self.width, self.height);
+        let mut labels = vec![0u32; w * h];
+        let mut sizes = Vec::new();
+        let mut stack = Vec::new();
+        for start in 0..w * h {
+            if !self.bits[start] || labels[start] != 0 {
+                continue;
+            }
+            let label = sizes.len() as u32 + 1;
+            let mut size = 0;
+            labels[start] = label;
+            stack.push(start);
+            while let Some(p) = stack.pop() {
+                size += 1;
+                let (x, y) = (p % w, p / w);
+                let mut visit = |q: usize| {
+                    if self.bits[q] && labels[q] == 0 {
+                        labels[q] = label;
+                        stack.push(q);
+                    }
+                };
+                if x > 0 {
+                    visit(p - 1);
+                }
+                if x + 1 < w {
+                    visit(p + 1);
+                }
+                if y > 0 {
+                    visit(p - w);
+                }
+                if y + 1 < h {
+                    visit(p + w);
+                }
+            }
+            sizes.push(size);
+        }
+        Components { labels, sizes }
+    }
+}
+
+impl Components {
+    /// Labels of the components that touch the image border.
+    pub fn touching_border(&self, width: usize, height: usize) -> Vec<bool> {
+        let mut touch = vec![false; self.sizes.len() + 1];
+        let mut mark = |p: usize| touch[self.labels[p] as usize] = true;
+        for x in 0..width {
+            mark(x);
+            mark((height - 1) * width + x);
+        }
+        for y in 0..height {
+            mark(y * width);
+            mark(y * width + width - 1);
+        }
+        touch
+    }
+
+    /// Centre of mass (x, y) in pixel indices of every component.
+    pub fn centres(&self, width: usize) -> Vec<(f64, f64)> {
+        let mut sum = vec![(0.0f64, 0.0f64); self.sizes.len()];
+        for (p, &l) in self.labels.iter().enumerate() {
+            if l > 0 {
+                let s = &mut sum[l as usize - 1];
+                s.0 += (p % width) as f64;
+                s.1 += (p / width) as f64;
+            }
+        }
+        sum.iter()
+            .zip(&self.sizes)
+            .map(|(&(x, y), &n)| (x / n as f64, y / n as f64))
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn from_rows(rows: &[&str]) -> Mask {
+        let mut m = Mask::new(rows[0].len(), rows.len());
+        for (y, row) in rows.iter().enumerate() {
+            for (x, c) in row.chars().enumerate() {
+                m.bits[y * m.width + x] = c == '#';
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn components_are_four_connected() {
+        let m = from_rows(&["#..#", ".#..", "....", "##.#"]);
+        let c = m.components();
+        // The diagonal pair is two components.
+        assert_eq!(c.sizes, vec![1, 1, 1, 2, 1]);
+        let border = c.touching_border(4, 4);
+        assert!(!border[3], "the middle pixel does not touch the border");
+        assert!(border[1] && border[4]);
+    }
+
+    #[test]
+    fn opening_removes_thin_strands_and_keeps_blocks() {
+        let mut rows = vec![String::from("...................."); 12];
+        for row in rows.iter_mut().take(10).skip(2) {
+            row.replace_range(2..10, "########");
+        }
+        // A strand one pixel thick sticking out of the block.
+        rows[5].replace_range(10..18, "########");
+        let refs: Vec<&str> = rows.iter().map(String::as_str).collect();
+        let m = from_rows(&refs);
+        let opened = m.open(&disc_offsets(2.0));
+        let thin = m.and_not(&opened);
+        assert_eq!(thin.count(), 8 + 4, "the strand and the block's four corners");
+        assert!(opened.get(5, 5));
+    }
+
+    #[test]
+    fn disc_radius_rounds_like_python() {
+        assert_eq!(disc_offsets(2.5).len(), disc_offsets(2.0).len());
+        assert_eq!(disc_offsets(0.2).len(), 5);
+    }
+}
