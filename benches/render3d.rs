@@ -145,6 +145,7 @@ fn main() {
         time_in_state: vec![1.0; n],
         foam_lifetime: vec![0.0; n],
         mu: vec![1.0; n],
+        body: vec![],
         emitter_carry: vec![],
         ledger: Default::default(),
         changes: Default::default(),

@@ -20,6 +20,7 @@ const KIND_BUBBLE: u32 = 2u;
 const KIND_FOAM: u32 = 3u;
 const KIND_STREAK: u32 = 4u;
 const KIND_DISC: u32 = 5u;
+const KIND_BODY: u32 = 6u;
 
 const BLEND_OPPOSING: u32 = 0u;
 
@@ -45,6 +46,11 @@ struct FrameUniforms {
     streak_strength: f32,
     streak_opacity: f32,
     streak_over: u32,
+    // Body members follow the discs in `points` (weight in `reach`).
+    body_base: u32,
+    body_support: f32,
+    body_radius: f32,
+    body_enabled: u32,
     _pad: u32,
     // Linear-light colours, straight alpha.
     background: vec4<f32>,
@@ -394,6 +400,67 @@ struct Layers {
     streak: f32,
 }
 
+// fields::body: the smooth surface of water bodies (kernel-weighted mean position).
+struct BodySums {
+    weight: f32,
+    moment: vec3<f32>,
+    weight_gradient: vec3<f32>,
+    moment_gradient: mat3x3<f32>,
+}
+
+fn body_kernel(d2: f32) -> vec2<f32> {
+    let s2 = frame.body_support * frame.body_support;
+    let u = 1.0 - d2 / s2;
+    if u <= 0.0 {
+        return vec2<f32>(0.0);
+    }
+    return vec2<f32>(u * u * u, -6.0 * u * u / s2);
+}
+
+fn body_gather(sums: ptr<function, BodySums>, p: Point, q: vec3<f32>) {
+    let offset = q - p.center;
+    let k = body_kernel(dot(offset, offset));
+    if k.x <= 0.0 {
+        return;
+    }
+    let w = p.reach * k.x;
+    let grad = offset * (p.reach * k.y);
+    (*sums).weight += w;
+    (*sums).moment += p.center * w;
+    (*sums).weight_gradient += grad;
+    (*sums).moment_gradient += mat3x3<f32>(p.center * grad.x, p.center * grad.y, p.center * grad.z);
+}
+
+fn body_finish(sums: BodySums, q: vec3<f32>) -> Sample {
+    if sums.weight <= 0.0 {
+        return zero_sample();
+    }
+    let inv = 1.0 / sums.weight;
+    let mean = sums.moment * inv;
+    let to_q = q - mean;
+    let d = length(to_q);
+    let slope = 1.0 / (2.0 * max(frame.body_support - frame.body_radius, 1e-6 * frame.body_support));
+    let base = 0.5 + (frame.body_radius - d) * slope;
+    if base <= 0.0 {
+        return zero_sample();
+    }
+    let wg = sums.weight_gradient;
+    let outer = mat3x3<f32>(mean * wg.x, mean * wg.y, mean * wg.z);
+    let jacobian = (sums.moment_gradient - outer) * inv;
+    var grad_d = vec3<f32>(0.0);
+    if d > 1e-12 {
+        let identity = mat3x3<f32>(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(0.0, 0.0, 1.0));
+        grad_d = transpose(identity - jacobian) * (to_q / d);
+    }
+    let grad_base = -slope * grad_d;
+    let full = body_kernel(frame.body_radius * frame.body_radius).x;
+    if sums.weight >= full {
+        return Sample(base, grad_base);
+    }
+    let c = sums.weight / full;
+    return Sample(c * base, c * grad_base + base * wg / full);
+}
+
 // index::ShapeIndex::at: the range of `entries` listing what may reach q.
 fn cell_range(q: vec3<f32>) -> vec2<u32> {
     let c = (q - frame.origin) * frame.inv_cell;
@@ -425,6 +492,7 @@ fn evaluate(q: vec3<f32>) -> Layers {
     // The droplet whose chunks are being visited, and its closest point so far.
     var current = 0xffffffffu;
     var best = Nearest(BIG, vec3<f32>(0.0), 0.0);
+    var body = BodySums(0.0, vec3<f32>(0.0), vec3<f32>(0.0), mat3x3<f32>(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0)));
     var concave = zero_sample();
     var bubbles = zero_sample();
     var has_bubbles = false;
@@ -464,6 +532,10 @@ fn evaluate(q: vec3<f32>) -> Layers {
                 }
                 droplets = blend_sum(droplets, Sample(f.x, g));
             }
+        } else if kind == KIND_BODY {
+            if frame.body_enabled != 0u {
+                body_gather(&body, points[frame.body_base + i], q);
+            }
         } else if kind == KIND_CONCAVE {
             let s = ring_evaluate(rings[i], q);
             if s.value != 0.0 {
@@ -497,6 +569,9 @@ fn evaluate(q: vec3<f32>) -> Layers {
     }
     if best.h < 1.0 {
         droplets = blend_sum(droplets, falloff_at(best, q, phi_max));
+    }
+    if frame.body_enabled != 0u {
+        droplets = blend_max(droplets, body_finish(body, q));
     }
     return Layers(blend_sum(droplets, concave), bubbles, foam, streak);
 }

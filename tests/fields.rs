@@ -37,6 +37,7 @@ fn visual(states: &[ParticleState], air: &[f32]) -> VisualFrame {
         time_in_state: vec![1.0; n],
         foam_lifetime: vec![3.0; n],
         mu: vec![1.0; n],
+        body: vec![],
         emitter_carry: vec![],
         ledger: Default::default(),
         changes: Default::default(),
@@ -316,16 +317,26 @@ fn the_crest_lip_is_raised_behind_the_motion() {
     );
 }
 
+/// How a moving water body is drawn: the paper's summed droplets with
+/// tails everywhere, or body members (membership 1) as one smooth surface.
+#[derive(Clone, Copy, PartialEq)]
+enum BodyLook {
+    PaperTails,
+    SmoothBody,
+}
+
 /// A block of water moving as one, over an 8-frame history, with an
-/// isolated droplet flying beside it (relative density 0.3); the block's
-/// particles have μ = 1. Returns the share of sample points in the block's
-/// middle that are not water, the block's water area, and how far behind
-/// the flying droplet its water reaches (in R).
-fn moving_block(body_tail: f32, speed: f32) -> (f64, f64, f32) {
+/// isolated droplet flying beside it (a free particle). Returns the share
+/// of sample points in the block's middle that are not water, the block's
+/// water area, and how far behind the flying droplet its water reaches (in R).
+fn moving_block(look: BodyLook, speed: f32) -> (f64, f64, f32) {
     let mut params = Params::defaults(Dimension::Two);
     params.history_frames = 8;
     params.max_tail_length = 10.0;
-    params.body_tail = body_tail;
+    if look == BodyLook::PaperTails {
+        params.body_smoothing = 0.0;
+        params.body_tail = 1.0;
+    }
     let block = common::lattice(Vec3::ZERO, 30, 12, 1, R);
     let spray = Vec3::new(0.3, 0.4, 0.0);
     let step = Vec3::X * (speed * R);
@@ -351,7 +362,8 @@ fn moving_block(body_tail: f32, speed: f32) -> (f64, f64, f32) {
         &vec![ParticleState::Droplet; block.len() + 1],
         &vec![0.0; block.len() + 1],
     );
-    *vis.mu.last_mut().unwrap() = 0.3;
+    vis.body = vec![1.0; block.len() + 1];
+    *vis.body.last_mut().unwrap() = 0.0;
     let f = field(&now, &history, &vis, &params, Dimension::Two);
     // The middle of the block: 4R in from every side.
     let (lo, hi) = (
@@ -379,32 +391,70 @@ fn moving_block(body_tail: f32, speed: f32) -> (f64, f64, f32) {
     (dry as f64 / samples as f64, area, behind / R)
 }
 
-/// With `body_tail` 0, droplets inside a moving water body keep no tail, so
-/// the body stays solid and keeps its area, while a free droplet keeps its
-/// whole tail. With the paper's tails everywhere (1) the body is striped and
-/// loses area: each droplet keeps its own area only when isolated.
+/// The paper's tails on every droplet stripe a moving body and lose its
+/// area (each droplet keeps its own area only when isolated). Drawn as one
+/// smooth surface, the moving body stays solid and keeps the area of the
+/// resting block drawn as summed discs, while a free droplet keeps its
+/// whole tail.
 #[test]
-fn tails_inside_water_can_be_turned_down_keeping_the_bodys_area() {
-    let (_, area_rest, _) = moving_block(1.0, 0.0);
-    let (dry_paper, area_paper, tail_paper) = moving_block(1.0, 1.5);
-    let (dry_solid, area_solid, tail_solid) = moving_block(0.0, 1.5);
-    let (_, area_some, _) = moving_block(0.2, 1.5);
+fn a_moving_body_is_solid_and_keeps_its_area_while_free_droplets_keep_tails() {
+    let (_, area_rest, _) = moving_block(BodyLook::PaperTails, 0.0);
+    let (dry_paper, area_paper, tail_paper) = moving_block(BodyLook::PaperTails, 1.5);
+    let (dry_solid, area_solid, tail_solid) = moving_block(BodyLook::SmoothBody, 1.5);
     println!(
-        "moving block: not water in its middle {:.1}% with whole tails, {:.2}% with none inside; \
-         area vs at rest {:+.1}% (whole tails), {:+.1}% (0.2), {:+.2}% (none); \
+        "moving block: not water in its middle {:.1}% with the paper's tails, {:.2}% as a smooth \
+         body; area vs summed discs at rest {:+.1}% (tails), {:+.2}% (smooth body); \
          free droplet's water behind it {tail_paper:.1}R and {tail_solid:.1}R",
         100.0 * dry_paper,
         100.0 * dry_solid,
         100.0 * (area_paper / area_rest - 1.0),
-        100.0 * (area_some / area_rest - 1.0),
         100.0 * (area_solid / area_rest - 1.0),
     );
     assert!(dry_paper > 0.05, "whole tails should stripe a moving body");
-    assert_eq!(dry_solid, 0.0, "the body should be solid without tails");
+    assert_eq!(dry_solid, 0.0, "the body should be solid");
     assert!(
-        (area_solid / area_rest - 1.0).abs() < 0.01,
+        (area_solid / area_rest - 1.0).abs() < 0.03,
         "area {area_solid} vs {area_rest} at rest"
     );
-    // The free droplet (μ = 0.3) keeps its tail: well beyond a disc's R.
+    // The free droplet keeps its tail: well beyond a disc's R.
     assert!(tail_paper > 4.0 && (tail_solid - tail_paper).abs() < 1e-3);
+}
+
+/// A disordered body (a lattice jittered by up to 0.45R) drawn as summed
+/// discs leaves pinholes; as a smooth body it has none, and its outline is
+/// no bead per particle.
+#[test]
+fn a_disordered_body_has_no_pinholes() {
+    let mut rng = 12345u64;
+    let mut jitter = || {
+        rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((rng >> 33) as f32 / (1u64 << 31) as f32 - 0.5) * 0.9 * R
+    };
+    let positions: Vec<Vec3> = common::lattice(Vec3::ZERO, 24, 16, 1, R)
+        .into_iter()
+        .map(|p| p + Vec3::new(jitter(), jitter(), 0.0))
+        .collect();
+    let n = positions.len();
+    let now = frame(&positions, &vec![Vec3::ZERO; n], 0.0, Dimension::Two);
+    let mut vis = visual(&vec![ParticleState::Droplet; n], &vec![0.0; n]);
+    vis.body = vec![1.0; n];
+    let holes = |smoothing: f32| {
+        let mut params = Params::defaults(Dimension::Two);
+        params.droplet_phi_max = 1.0;
+        params.body_smoothing = smoothing;
+        let f = field(&now, &[], &vis, &params, Dimension::Two);
+        // Dry sample points at least 3R inside the block.
+        let mut dry = 0;
+        for j in 0..96 {
+            for i in 0..160 {
+                let q = Vec3::new(3.0 * R + i as f32 * 0.25 * R, 3.0 * R + j as f32 * 0.25 * R, 0.0);
+                dry += (f.evaluate(q).water.value < 0.5) as usize;
+            }
+        }
+        dry
+    };
+    let (discs, smooth) = (holes(0.0), holes(3.0));
+    println!("dry points inside a disordered block: summed discs {discs}, smooth body {smooth}");
+    assert!(discs > 0, "the test should have holes to fill");
+    assert_eq!(smooth, 0);
 }

@@ -40,6 +40,7 @@ fn visual(states: &[ParticleState], air: &[f32]) -> VisualFrame {
         time_in_state: vec![1.0; n],
         foam_lifetime: vec![3.0; n],
         mu: vec![1.0; n],
+        body: vec![],
         emitter_carry: vec![],
         ledger: Default::default(),
         changes: Default::default(),

@@ -18,6 +18,8 @@ pub enum Kind {
     Streak = 4,
     /// A droplet without a tail.
     Disc = 5,
+    /// A member of a water body (its smooth surface).
+    Body = 6,
 }
 
 /// An entry is `kind << KIND_SHIFT | index` (the GPU renderer unpacks it too).
@@ -33,7 +35,8 @@ pub fn unpack(entry: u32) -> (Kind, usize) {
         2 => Kind::Bubble,
         3 => Kind::Foam,
         4 => Kind::Streak,
-        _ => Kind::Disc,
+        5 => Kind::Disc,
+        _ => Kind::Body,
     };
     (kind, (entry & INDEX_MASK) as usize)
 }
@@ -66,6 +69,12 @@ impl ShapeIndex {
         for (i, d) in shapes.discs.iter().enumerate() {
             let (a, b) = ball(d.center, d.reach);
             boxes.push((pack(Kind::Disc, i), a, b));
+        }
+        if let Some(kernel) = &shapes.body_kernel {
+            for (i, p) in shapes.body.iter().enumerate() {
+                let (a, b) = ball(p.center, kernel.reach());
+                boxes.push((pack(Kind::Body, i), a, b));
+            }
         }
         for (i, (_, s)) in shapes.concave.iter().enumerate() {
             let (a, b) = ball(s.center, s.reach());

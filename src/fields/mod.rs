@@ -3,6 +3,7 @@
 
 pub mod blend;
 pub mod blob;
+pub mod body;
 pub mod droplet;
 pub mod index;
 pub mod profile;
@@ -30,7 +31,7 @@ pub fn measure_spacing(dimension: Dimension) -> f32 {
     }
 }
 
-/// The layers at one point: water = Σ droplets + max* concave (sum of the
+/// The layers at one point: water = max(Σ droplets, body surface) + max* concave (sum of the
 /// two), bubbles = O() or max of bubbles, foam = max, streak = Σ.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Layers {
@@ -95,6 +96,7 @@ impl FrameField {
                 *droplets = blend::sum(*droplets, Sample::new(v, g));
             }
         };
+        let mut body = body::BodySums::default();
         let mut concave = Sample::ZERO;
         let mut bubbles: Option<Sample> = None;
         let mut foam = Sample::ZERO;
@@ -133,6 +135,11 @@ impl FrameField {
                         droplets = blend::sum(droplets, Sample::new(v, g));
                     }
                 }
+                Kind::Body => {
+                    if let Some(kernel) = &shapes.body_kernel {
+                        kernel.gather(&mut body, &shapes.body[i], q);
+                    }
+                }
                 Kind::Concave => {
                     let (v, g) = shapes.concave[i].1.evaluate(q);
                     if v != 0.0 {
@@ -166,6 +173,10 @@ impl FrameField {
             }
         }
         finish(best, &mut droplets);
+        if let Some(kernel) = &shapes.body_kernel {
+            let (v, g) = kernel.finish(&body, q);
+            droplets = blend::max(droplets, Sample::new(v, g));
+        }
         Layers {
             water: blend::sum(droplets, concave),
             bubbles: bubbles.unwrap_or(Sample::ZERO),
@@ -179,7 +190,7 @@ impl FrameField {
     pub fn water_measure(&self, spacing: f32) -> f64 {
         let cells = self
             .index
-            .occupied_cells(&[Kind::Droplet, Kind::Disc, Kind::Concave]);
+            .occupied_cells(&[Kind::Droplet, Kind::Disc, Kind::Body, Kind::Concave]);
         let size = self.index.cell_size();
         let n = (size / spacing).ceil().max(1.0) as usize;
         let step = size / n as f32;

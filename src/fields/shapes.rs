@@ -8,6 +8,7 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 use super::blob::Blob;
+use super::body::{BodyKernel, BodyPoint};
 use super::droplet::{HeadRadiusTable, SkeletonNode, contour_scale, skeleton, skeleton_nodes};
 use super::ring::{Asymmetry, Ring, RingProfile, air_radii};
 use super::streak::StreakSource;
@@ -96,6 +97,10 @@ pub struct FrameShapes {
     /// Droplets without a tail, as single discs (the common, fast case).
     pub discs: Vec<SkeletonNode>,
     pub droplet_phi_max: f32,
+    /// Members of water bodies, drawn as one smooth surface, in id order.
+    pub body: Vec<BodyPoint>,
+    /// The body surface's kernel; `None` when body smoothing is off.
+    pub body_kernel: Option<BodyKernel>,
     pub concave: Vec<(i64, Ring)>,
     pub bubbles: Vec<(i64, BubbleShape)>,
     pub bubble_blend: BubbleBlend,
@@ -112,6 +117,7 @@ impl FrameShapes {
     }
     pub fn is_empty(&self) -> bool {
         self.droplets.is_empty()
+            && self.body.is_empty()
             && self.concave.is_empty()
             && self.bubbles.is_empty()
             && self.foam.is_empty()
@@ -174,20 +180,34 @@ fn perpendicular_towards(v: Vec3, up: Vec3) -> Vec3 {
     }
 }
 
-/// Relative densities between which a droplet goes from free (its whole
-/// tail) to inside a water body (`body_tail` of it): a surface particle has
-/// about half its neighbours (μ ≈ 0.5–0.8), one a layer further in μ ≈ 0.95+.
-const BODY_MU: (f32, f32) = (0.7, 0.95);
+/// The share of the maximum tail length a droplet keeps: the whole tail
+/// when it is free, `body_tail` of it as a member of a water body (`body`
+/// is its membership, [`crate::state::body`]). Membership is smoothed over
+/// frames, so a droplet leaving a body grows its tail over a few frames
+/// instead of popping; the area is kept either way (the head radius follows
+/// the length).
+pub fn body_tail_share(body_tail: f32, body: f32) -> f32 {
+    // Half a member already counts as one: surface particles of a disordered
+    // body hover around 0.7, and any tail of theirs would be hair.
+    let t = (body / 0.5).clamp(0.0, 1.0);
+    1.0 - (1.0 - body_tail) * t * t * (3.0 - 2.0 * t)
+}
 
-/// The share of the maximum tail length a droplet of relative density `mu`
-/// keeps, for the `body_tail` parameter (1: always the whole tail). It
-/// varies smoothly with μ, so a particle reaching the surface grows its tail
-/// over a few frames instead of popping; the area is kept either way (the
-/// head radius follows the length).
-pub fn body_tail_share(body_tail: f32, mu: f32) -> f32 {
-    let t = ((mu - BODY_MU.0) / (BODY_MU.1 - BODY_MU.0)).clamp(0.0, 1.0);
-    let inside = t * t * (3.0 - 2.0 * t);
-    1.0 - (1.0 - body_tail) * inside
+/// The body surface's kernel for these parameters (`None`: off). The
+/// kernel radius is `body_smoothing` R (at least 1.5 R). The surface radius
+/// around the members' mean is a little over R, because the mean of a
+/// point near the surface lies inside the outer row: 1.2 R for a 3 R
+/// kernel, 1.28 R for 4 R, so that a resting block keeps the area of its
+/// summed discs (measured on a 30 × 12 lattice: within 0.5%).
+pub fn body_kernel(p: &Params, radius: f32) -> Option<BodyKernel> {
+    (p.body_smoothing > 0.0).then(|| {
+        let r = radius * p.droplet_size;
+        let support = p.body_smoothing.max(1.5);
+        BodyKernel {
+            support: r * support,
+            radius: r * (1.2 + 0.08 * (support - 3.0)).clamp(1.0, 1.5),
+        }
+    })
 }
 
 /// Builds the primitives of a frame.
@@ -212,7 +232,14 @@ pub fn build_shapes(input: ShapeInput) -> FrameShapes {
     let mut order: Vec<usize> = (0..frame.len()).collect();
     order.sort_unstable_by_key(|&i| frame.ids[i]);
 
+    let body_kernel = body_kernel(p, r);
+    let membership = |i: usize| visual.body.get(i).copied().unwrap_or(0.0);
+    // Members of a body draw no droplet of their own: the body surface is theirs.
+    let draws_droplet = |i: usize| {
+        visual.state[i] == ParticleState::Droplet && !(body_kernel.is_some() && membership(i) >= 1.0)
+    };
     let mut shapes = FrameShapes {
+        body_kernel,
         droplet_phi_max: p.droplet_phi_max,
         bubble_blend: p.bubble_blend,
         ..Default::default()
@@ -225,7 +252,7 @@ pub fn build_shapes(input: ShapeInput) -> FrameShapes {
     let droplet_nodes: Vec<Vec<SkeletonNode>> = order
         .par_iter()
         .map(|&i| {
-            if visual.state[i] != ParticleState::Droplet {
+            if !draws_droplet(i) {
                 return Vec::new();
             }
             let (id, x, v) = (frame.ids[i], frame.positions[i], frame.velocities[i]);
@@ -247,8 +274,7 @@ pub fn build_shapes(input: ShapeInput) -> FrameShapes {
                     (last, last_time, last_speed) = (q, f.time, speed);
                 }
             }
-            let mu = visual.mu.get(i).copied().unwrap_or(0.0);
-            let max_length = p.max_tail_length * r_d * body_tail_share(p.body_tail, mu);
+            let max_length = p.max_tail_length * r_d * body_tail_share(p.body_tail, membership(i));
             let joints = skeleton(&trail, p.joint_spacing * r_d, max_length);
             let length: f32 = joints.windows(2).map(|w| (w[1] - w[0]).length()).sum();
             let head = r_d * table.head_radius(length / r_d);
@@ -265,6 +291,16 @@ pub fn build_shapes(input: ShapeInput) -> FrameShapes {
         let air = visual.air[i];
         match visual.state[i] {
             ParticleState::Droplet => {
+                let g = membership(i);
+                if shapes.body_kernel.is_some() && g > 0.0 {
+                    shapes.body.push(BodyPoint {
+                        center: x,
+                        weight: g.min(1.0),
+                    });
+                }
+                if !draws_droplet(i) {
+                    continue;
+                }
                 let first = shapes.nodes.len() as u32;
                 shapes.nodes.extend_from_slice(&droplet_nodes[rank]);
                 let count = shapes.nodes.len() as u32 - first;

@@ -197,8 +197,10 @@ define_params! {
     joint_spacing: float { group: Shape, label: "joint spacing ε", unit: "R", min: 0.05, max: 8.0, default: 0.5 }
     /// Longest droplet skeleton L_max.
     max_tail_length: float { group: Shape, label: "max tail length", unit: "R", min: 0.0, max: 64.0, default: 8.0 }
-    /// Share of the tail kept by droplets inside a water body (relative density μ ≥ 0.95; fading to the whole tail at μ ≤ 0.7): 1 is the paper's, lower keeps fast-moving water solid and leaves tails to spray and the surface.
-    body_tail: float { group: Shape, label: "tail inside water", unit: "×", min: 0.0, max: 1.0, default: 1.0 }
+    /// Share of the tail kept by droplets that belong to a water body (by their neighbour count, smoothed over recent frames; free droplets keep the whole tail): 1 is the paper's, 0 leaves tails to droplets that are leaving or have left a body.
+    body_tail: float { group: Shape, label: "tail inside water", unit: "×", min: 0.0, max: 1.0, default: 0.0 }
+    /// Kernel radius of the smooth body surface: particles of a water body are drawn as one surface through their kernel-weighted mean position (no pinholes, no bead per particle) instead of summed discs; 0: summed discs everywhere (the paper's).
+    body_smoothing: float { group: Shape, label: "body smoothing", unit: "R", min: 0.0, max: 8.0, default: 3.0, default_3d: 4.0 }
     /// Slope of the tail radius at its middle, −m r_t per unit length (0.2: bulgy, 1.2: pointed).
     tail_mid_tangent: float { group: Shape, label: "tail mid tangent m", unit: "", min: 0.0, max: 2.0, default: 0.6 }
     /// Field maximum φ_max of droplets.

@@ -72,6 +72,7 @@ const _: () = assert!(
         && Kind::Foam as u32 == 3
         && Kind::Streak as u32 == 4
         && Kind::Disc as u32 == 5
+        && Kind::Body as u32 == 6
 );
 
 /// What can go wrong on the GPU path.
@@ -228,8 +229,13 @@ pub fn pack_frame<'a>(
             center: n.center.to_array(),
             reach: n.reach,
         })
+        .chain(shapes.body.iter().map(|b| gpu_data::Point {
+            center: b.center.to_array(),
+            reach: b.weight,
+        }))
         .collect();
     let disc_base = shapes.nodes.len() as u32;
+    let body_base = disc_base + shapes.discs.len() as u32;
     if points.is_empty() {
         points.push(bytemuck::Zeroable::zeroed());
     }
@@ -294,6 +300,10 @@ pub fn pack_frame<'a>(
         streak_strength: params.streak_strength,
         streak_opacity: params.streak_opacity,
         streak_over: (params.streak_placement == StreakPlacement::Over) as u32,
+        body_base,
+        body_support: shapes.body_kernel.map_or(0.0, |k| k.support),
+        body_radius: shapes.body_kernel.map_or(0.0, |k| k.radius),
+        body_enabled: shapes.body_kernel.is_some() as u32,
         _pad: 0,
         background: linear(params.background),
         water_fill: linear(params.water_fill),

@@ -39,6 +39,15 @@ pub struct FrameUniforms {
     pub streak_opacity: f32,
     /// 1: the streak is drawn over the other layers, 0: under.
     pub streak_over: u32,
+    /// Index of the first body member in the point buffer (after the discs;
+    /// a member's `reach` holds its weight).
+    pub body_base: u32,
+    /// The body surface's kernel radius and surface radius
+    /// ([`BodyKernel`](crate::fields::body::BodyKernel)).
+    pub body_support: f32,
+    pub body_radius: f32,
+    /// 1 when the frame has a body surface.
+    pub body_enabled: u32,
     pub _pad: u32,
     /// Linear-light colours with straight alpha.
     pub background: [f32; 4],
@@ -54,7 +63,8 @@ pub struct FrameUniforms {
     pub srgb_thresholds: [f32; 256],
 }
 
-/// A skeleton node or a tailless droplet's disc.
+/// A skeleton node, a tailless droplet's disc, or a body member (its
+/// weight in `reach`).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
 pub struct Point {
@@ -126,7 +136,7 @@ pub struct StreakSource {
 
 // WGSL sizes: each a whole number of 16-byte rows (a struct holding a
 // vec3 or vec4 is 16-byte aligned, its size rounded up to that).
-const _: () = assert!(size_of::<FrameUniforms>() == 1248);
+const _: () = assert!(size_of::<FrameUniforms>() == 1264);
 const _: () = assert!(size_of::<Point>() == 16);
 const _: () = assert!(size_of::<Chunk>() == 48);
 const _: () = assert!(size_of::<Ring>() == 64);

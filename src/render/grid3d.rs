@@ -107,7 +107,7 @@ impl<'a> FieldGrid<'a> {
                     for &entry in index.cell(IVec3::new(x, y, z)) {
                         match index::unpack(entry).0 {
                             // Concave fields alone stay below the iso-value.
-                            Kind::Disc => drawn |= layers.water,
+                            Kind::Disc | Kind::Body => drawn |= layers.water,
                             Kind::Droplet => {
                                 drawn |= layers.water;
                                 tail |= layers.water;

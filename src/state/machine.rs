@@ -7,6 +7,7 @@
 
 use glam::Vec3;
 
+use super::body;
 use super::random::{self, Purpose};
 use super::{AirLedger, ParticleState, StateChanges, VisualFrame};
 use crate::kinematics::Kinematics;
@@ -326,6 +327,16 @@ pub fn step(input: StepInput) -> VisualFrame {
         *carry = carry.min(1.0);
     }
 
+    // Body membership by neighbour count, smoothed by id over the frames.
+    let body: Vec<f32> = map_indices(n, execution, |i| {
+        let now = body::membership(kin.neighbours.count(i), dimension, p.support_factor);
+        let previous = previous.and_then(|(pf, vf)| {
+            pf.index_of(frame.ids[i])
+                .and_then(|j| vf.body.get(j).copied())
+        });
+        body::smoothed(previous, now)
+    });
+
     ledger.total = air.iter().map(|&a| a as f64).sum();
     VisualFrame {
         state,
@@ -333,6 +344,7 @@ pub fn step(input: StepInput) -> VisualFrame {
         time_in_state,
         foam_lifetime,
         mu,
+        body,
         emitter_carry,
         ledger,
         changes,

@@ -2,6 +2,7 @@
 //! effect state — droplet, concave, bubble, foam — with its air and time in
 //! state, computed frame after frame from the first, and cached per frame.
 
+pub mod body;
 mod machine;
 pub mod random;
 mod timeline;
@@ -123,6 +124,10 @@ pub struct VisualFrame {
     pub foam_lifetime: Vec<f32>,
     /// Relative density μ = ρ/ρ0 (the file's density where present).
     pub mu: Vec<f32>,
+    /// Body membership in [0, 1] (0: a free droplet, 1: inside or on a
+    /// water body; [`body`]), smoothed over the particle's recent frames.
+    /// Empty when not computed: every particle then counts as free.
+    pub body: Vec<f32>,
     /// Fractional bubbles owed by each air emitter.
     pub emitter_carry: Vec<f32>,
     pub ledger: AirLedger,
@@ -148,6 +153,6 @@ impl VisualFrame {
         self.air.iter().map(|&a| a as f64).sum()
     }
     pub fn heap_bytes(&self) -> usize {
-        self.len() * 17
+        self.len() * 21
     }
 }
