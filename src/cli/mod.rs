@@ -1,6 +1,7 @@
 //! The command line: `kanagawa info`, and the commands of later stages.
 
 mod export;
+mod gallery;
 mod info;
 mod params;
 mod progress;
@@ -30,6 +31,8 @@ pub struct Cli {
 pub enum Command {
     /// Export stylized frames of a 2D simulation as MP4 (H.264), animated GIF or PNG sequence.
     Export(export::ExportArgs),
+    /// A contact sheet per shipped preset: its built-in scene and the real data, a few frames each.
+    Gallery(gallery::GalleryArgs),
     /// Describe simulations: format, frames, particles, attributes, dimension, radius, bounds.
     Info(info::InfoArgs),
     /// Open the editor on a simulation (a path, a built-in scene name) or the default scene.
@@ -101,6 +104,7 @@ impl InputOptions {
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Some(Command::Export(args)) => export::run(args),
+        Some(Command::Gallery(args)) => gallery::run(args),
         Some(Command::Info(args)) => info::run(args),
         Some(Command::Params(args)) => params::run(args),
         Some(Command::Render(args)) => render::run(args),

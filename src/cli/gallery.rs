@@ -1,0 +1,171 @@
+//! `kanagawa gallery`: a contact sheet per shipped preset — the preset on
+//! its own built-in scene (simulated once, then cached) and on every real
+//! simulation of its dimension found in a data folder — so anyone can see
+//! what every preset does to every input with one command.
+//!
+//! A sheet has one row per sequence and one column per sampled frame (a
+//! quarter, half, three quarters and the end of the sequence); the README's
+//! gallery section says which row is which.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+use anyhow::Context;
+use clap::Args;
+
+use super::progress;
+use super::render::{FrameRenderer, parse_size};
+use super::stylize::{Job, StylizeArgs};
+use crate::params::BUILTIN_PRESETS;
+use crate::render::RgbaImage;
+use crate::render::image::write_atomically;
+use crate::scenes::{self, SCENES, default_cache_dir};
+use crate::sequence::Dimension;
+
+#[derive(Args, Debug)]
+pub struct GalleryArgs {
+    /// Folder for the contact sheets (`<preset>.png`).
+    #[arg(long, value_name = "DIR", default_value = "assets/gallery")]
+    pub out: PathBuf,
+    /// Folder of real simulations (`splishsplash/<name>/partio`); skipped when missing.
+    #[arg(long, value_name = "DIR", default_value = "../shared/data")]
+    pub data: PathBuf,
+    /// Size of one tile.
+    #[arg(long, value_name = "WxH", default_value = "480x270")]
+    pub tile: String,
+    /// Particles of the built-in 2D scenes (3D scenes use a third of the paper's count at most 20000).
+    #[arg(long, value_name = "N", default_value_t = 3000)]
+    pub particles_2d: usize,
+    /// Only these presets (default: every shipped one).
+    #[arg(long = "preset", value_name = "PRESET")]
+    pub presets: Vec<String>,
+}
+
+/// The sampled frames of a sequence of `n` frames.
+fn sample_frames(n: usize) -> Vec<usize> {
+    let mut out: Vec<usize> = [0.25, 0.5, 0.75, 1.0]
+        .iter()
+        .map(|f| ((n as f32 * f).round() as usize).clamp(1, n) - 1)
+        .collect();
+    out.dedup();
+    out
+}
+
+/// Real sequences of this dimension under `data/splishsplash`.
+fn real_sequences(data: &Path, dimension: Dimension) -> Vec<PathBuf> {
+    let root = data.join("splishsplash");
+    let Ok(entries) = std::fs::read_dir(&root) else {
+        return Vec::new();
+    };
+    let mut out: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.join("partio").is_dir())
+        .filter(|p| {
+            let scene = std::fs::read_to_string(p.join("scene.json")).unwrap_or_default();
+            let two = scene.contains("\"sim2D\": true") || scene.contains("\"sim2D\":true");
+            two == (dimension == Dimension::Two)
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+/// Pastes `tile` at (x, y) of `sheet`.
+fn paste(sheet: &mut RgbaImage, tile: &RgbaImage, x: u32, y: u32) {
+    for row in 0..tile.height {
+        let src = (row * tile.width * 4) as usize;
+        let dst = (((y + row) * sheet.width + x) * 4) as usize;
+        let len = (tile.width * 4) as usize;
+        sheet.pixels[dst..dst + len].copy_from_slice(&tile.pixels[src..src + len]);
+    }
+}
+
+pub fn run(args: GalleryArgs) -> anyhow::Result<()> {
+    let (tw, th) = parse_size(&args.tile)?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let presets: Vec<&str> = if args.presets.is_empty() {
+        BUILTIN_PRESETS.iter().map(|(n, _)| *n).collect()
+    } else {
+        args.presets.iter().map(String::as_str).collect()
+    };
+    let cancel = AtomicBool::new(false);
+    for preset in presets {
+        let Some(scene) = SCENES.iter().find(|s| s.name == preset) else {
+            anyhow::bail!("preset {preset} has no built-in scene of its name");
+        };
+        let particles = match scene.dimension {
+            Dimension::Two => args.particles_2d,
+            Dimension::Three => (scene.default_particles / 3).min(20_000),
+        };
+        let spec = scenes::scene(scene.name, Some(particles), 1).map_err(anyhow::Error::msg)?;
+        let bar = progress::bar(spec.frames(), format!("simulating {}", scene.name));
+        let own = scenes::simulate_cached(
+            &spec,
+            &default_cache_dir(),
+            |p| bar.set_position(p.frame as u64),
+            &cancel,
+        )
+        .with_context(|| format!("simulating {}", scene.name))?;
+        bar.finish_and_clear();
+        let mut inputs = vec![own];
+        inputs.extend(real_sequences(&args.data, scene.dimension));
+        let mut rows: Vec<Vec<RgbaImage>> = Vec::new();
+        for input in &inputs {
+            let stylize = StylizeArgs {
+                input: input.display().to_string(),
+                preset: preset.to_string(),
+                frames: None,
+                overrides: Vec::new(),
+                input_options: Default::default(),
+            };
+            let job: Job = stylize.open()?;
+            let frames = sample_frames(job.sim.len());
+            let renderer = FrameRenderer::new(job, tw, th, None, None)?;
+            let bar = progress::bar(frames.len(), format!("{preset}: {}", input.display()));
+            let mut row = Vec::new();
+            for &i in &frames {
+                row.push(renderer.render(i)?);
+                bar.inc(1);
+            }
+            bar.finish_and_clear();
+            rows.push(row);
+        }
+        let gap = 4;
+        let columns = rows.iter().map(Vec::len).max().unwrap_or(0) as u32;
+        let width = columns * tw + (columns + 1) * gap;
+        let height = rows.len() as u32 * th + (rows.len() as u32 + 1) * gap;
+        let mut sheet = RgbaImage::new(width, height);
+        for px in sheet.pixels.chunks_exact_mut(4) {
+            px.copy_from_slice(&[40, 40, 40, 255]);
+        }
+        for (r, row) in rows.iter().enumerate() {
+            for (c, tile) in row.iter().enumerate() {
+                let x = gap + c as u32 * (tw + gap);
+                let y = gap + r as u32 * (th + gap);
+                paste(&mut sheet, tile, x, y);
+            }
+        }
+        let path = args.out.join(format!("{preset}.png"));
+        let png = sheet.to_png().context("encoding the contact sheet")?;
+        write_atomically(&path, &png).with_context(|| format!("cannot write {}", path.display()))?;
+        let names: Vec<String> = inputs
+            .iter()
+            .map(|p| p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into()))
+            .collect();
+        eprintln!("{}: rows {}", path.display(), names.join(", "));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn samples_spread_over_the_sequence() {
+        assert_eq!(sample_frames(100), vec![24, 49, 74, 99]);
+        assert_eq!(sample_frames(2), vec![0, 1]);
+        assert_eq!(sample_frames(1), vec![0]);
+    }
+}
