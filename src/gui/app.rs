@@ -133,17 +133,20 @@ pub struct EditorApp {
     pub displayed: Option<RgbaImage>,
     /// Renders that reached the screen.
     pub displayed_count: u64,
+    /// No saved state: the first simulation opened starts at its showcase frame.
+    fresh_start: bool,
 }
 
 impl EditorApp {
     pub fn new(cc: &eframe::CreationContext<'_>, options: EditorOptions) -> Self {
-        let saved: SavedState = if options.ignore_saved {
-            SavedState::default()
+        let stored: Option<SavedState> = if options.ignore_saved {
+            None
         } else {
-            cc.storage
-                .and_then(|s| eframe::get_value(s, eframe::APP_KEY))
-                .unwrap_or_default()
+            cc.storage.and_then(|s| eframe::get_value(s, eframe::APP_KEY))
         };
+        // Nothing remembered: the first simulation opens at its showcase frame.
+        let fresh_start = stored.is_none();
+        let saved = stored.unwrap_or_default();
         let mut saved = saved;
         if let Some(input) = options.input.clone() {
             if input != saved.input {
@@ -208,6 +211,7 @@ impl EditorApp {
             gpu_adapter,
             displayed: None,
             displayed_count: 0,
+            fresh_start,
             saved,
         }
     }
@@ -364,8 +368,8 @@ impl EditorApp {
                     self.emitters = p.emitters.clone();
                 }
                 let frames = loaded.sim.len();
-                if !same_source {
-                    self.playback.frame = 0;
+                if !same_source || std::mem::take(&mut self.fresh_start) {
+                    self.playback.frame = loaded.source.opening_frame(loaded.sim.fps(), frames);
                 }
                 self.playback.frame = self.playback.frame.min(frames.saturating_sub(1));
                 // The first, middle and last frames bound the motion well enough to frame it.

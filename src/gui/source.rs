@@ -39,6 +39,22 @@ impl InputSource {
         }
     }
 
+    /// The frame index a newly opened source is shown at: a built-in scene's
+    /// showcase moment (the default scene's jet in full flight), else the
+    /// first frame.
+    pub fn opening_frame(&self, fps: f32, frames: usize) -> usize {
+        let name = match self {
+            InputSource::Default => scenes::DEFAULT_SCENE,
+            InputSource::Scene { name, .. } => name.as_str(),
+            InputSource::Path(_) => return 0,
+        };
+        scenes::SCENES
+            .iter()
+            .find(|s| s.name == name)
+            .map_or(0, |s| (s.showcase_seconds * fps).round() as usize)
+            .min(frames.saturating_sub(1))
+    }
+
     /// Parses a command-line argument: a built-in scene name, else a path.
     pub fn from_argument(text: &str) -> Self {
         match scenes::SCENES.iter().find(|s| s.name == text) {

@@ -20,6 +20,9 @@ pub struct SceneInfo {
     pub sizes: &'static [usize],
     /// Default duration (s).
     pub seconds: f32,
+    /// When the scene shows its effect best (the editor opens it there):
+    /// the jet in full flight, the wave plunging, the splash.
+    pub showcase_seconds: f32,
     geometry: fn() -> SceneSpec,
 }
 
@@ -49,6 +52,7 @@ pub static SCENES: &[SceneInfo] = &[
         default_particles: 26_000,
         sizes: &[26_000],
         seconds: 4.0,
+        showcase_seconds: 1.6,
         geometry: wave_2d,
     },
     SceneInfo {
@@ -58,6 +62,7 @@ pub static SCENES: &[SceneInfo] = &[
         default_particles: 20_000,
         sizes: &[3_000, 20_000],
         seconds: 4.0,
+        showcase_seconds: 2.4,
         geometry: fountain_2d,
     },
     SceneInfo {
@@ -67,6 +72,7 @@ pub static SCENES: &[SceneInfo] = &[
         default_particles: 10_000,
         sizes: &[10_000],
         seconds: 6.0,
+        showcase_seconds: 3.0,
         geometry: bubbles_2d,
     },
     SceneInfo {
@@ -76,6 +82,7 @@ pub static SCENES: &[SceneInfo] = &[
         default_particles: 12_000,
         sizes: &[12_000],
         seconds: 4.0,
+        showcase_seconds: 2.0,
         geometry: rain_2d,
     },
     SceneInfo {
@@ -85,6 +92,7 @@ pub static SCENES: &[SceneInfo] = &[
         default_particles: 15_000,
         sizes: &[15_000],
         seconds: 3.0,
+        showcase_seconds: 1.0,
         geometry: splash_2d,
     },
     SceneInfo {
@@ -94,6 +102,7 @@ pub static SCENES: &[SceneInfo] = &[
         default_particles: 82_000,
         sizes: &[82_000, 160_000, 190_000],
         seconds: 3.0,
+        showcase_seconds: 1.4,
         geometry: wave_3d,
     },
     SceneInfo {
@@ -103,6 +112,7 @@ pub static SCENES: &[SceneInfo] = &[
         default_particles: 1_000,
         sizes: &[1_000, 10_000],
         seconds: 3.0,
+        showcase_seconds: 1.6,
         geometry: fountain_3d,
     },
     SceneInfo {
@@ -112,6 +122,7 @@ pub static SCENES: &[SceneInfo] = &[
         default_particles: 20_000,
         sizes: &[20_000],
         seconds: 4.0,
+        showcase_seconds: 2.4,
         geometry: bubbles_3d,
     },
     SceneInfo {
@@ -121,6 +132,7 @@ pub static SCENES: &[SceneInfo] = &[
         default_particles: 15_000,
         sizes: &[15_000],
         seconds: 3.0,
+        showcase_seconds: 1.2,
         geometry: droplets_3d,
     },
 ];
