@@ -2,8 +2,9 @@
 //! 2D, 190K in 3D) and the CPU 2D render at 1280×720 of a 20K-particle
 //! frame, and (feature `gpu`) the GPU 2D render of the same frames, upload
 //! and read-back included, on the adapter `GpuRenderer2D::new` picks
-//! (lavapipe where there is no GPU: slow, that is expected). Prints a
-//! table. `cargo bench --bench method` (`-- --quick` for fewer runs).
+//! (lavapipe where there is no GPU: slow, that is expected), and the CPU
+//! 2D render of a real 16K SPlisHSPlasH frame when `../shared/data` is
+//! there. Prints a table. `cargo bench --bench method` (`-- --quick` for fewer runs).
 
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -189,6 +190,7 @@ fn main() {
             time_in_state: vec![1.0; n],
             foam_lifetime: vec![3.0; n],
             mu: vec![1.0; n],
+            body: vec![],
             emitter_carry: vec![],
             ledger: Default::default(),
             changes: Default::default(),
@@ -293,6 +295,7 @@ fn main() {
             time_in_state: vec![1.0; n],
             foam_lifetime: vec![3.0; n],
             mu: vec![1.0; n],
+            body: vec![],
             emitter_carry: vec![],
             ledger: Default::default(),
             changes: Default::default(),
@@ -414,6 +417,7 @@ fn main() {
     if profiling {
         return;
     }
+    real_frame_rows(&mut rows, runs(10));
 
     println!(
         "\n{:<38} {:>10} {:>12} {:>10} {:>10}  status",
@@ -448,4 +452,55 @@ fn main() {
             println!("{note}");
         }
     }
+}
+
+/// The CPU 2D render of a real SPlisHSPlasH frame at the paper's resolution
+/// (dambreak2d16k, 16,144 particles, frame 40 — the wave running up the far
+/// wall — with the splash-2d preset), when `../shared/data` is there.
+fn real_frame_rows(rows: &mut Vec<Row>, runs: usize) {
+    use kanagawa::params::builtin_preset;
+    use kanagawa::pipeline::frame_field;
+    use kanagawa::sequence::{Simulation, SimulationOptions};
+    use kanagawa::state::VisualTimeline;
+    let dir = std::path::Path::new("../shared/data/splishsplash/dambreak2d16k/partio");
+    if !dir.is_dir() {
+        eprintln!("note: no real-frame rows ({} is missing)", dir.display());
+        return;
+    }
+    let sim = Arc::new(Simulation::open(dir, SimulationOptions::default()).expect("dambreak2d16k"));
+    let preset = builtin_preset("splash-2d").expect("shipped preset");
+    let params = preset.params(sim.dimension());
+    let index = 39;
+    let mut timeline = VisualTimeline::new(sim.clone(), &params, &preset.emitters);
+    let never = std::sync::atomic::AtomicBool::new(false);
+    timeline
+        .compute_until(index, &never, |_, _| {})
+        .expect("visual state");
+    let visual = timeline.get(index).expect("computed");
+    let view = View2D {
+        min: Vec2::new(-1.55, -0.05),
+        max: Vec2::new(1.55, 1.694),
+    };
+    let (median, min) = time(runs, || {
+        let field = frame_field(&sim, index, &visual, &params, None).expect("field");
+        std::hint::black_box(field);
+    });
+    rows.push(Row {
+        case: "shapes + index dambreak2d16k f40".into(),
+        particles: sim.frame(index).expect("frame").len(),
+        median,
+        min,
+        target_ms: None,
+    });
+    let field = frame_field(&sim, index, &visual, &params, None).expect("field");
+    let (median, min) = time(runs, || {
+        std::hint::black_box(render_2d(&field, &params, 1280, 720, view));
+    });
+    rows.push(Row {
+        case: "render 2D 1280×720 dambreak2d16k f40".into(),
+        particles: sim.frame(index).expect("frame").len(),
+        median,
+        min,
+        target_ms: None,
+    });
 }
