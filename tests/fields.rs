@@ -408,3 +408,52 @@ fn tails_inside_water_can_be_turned_down_keeping_the_bodys_area() {
     // The free droplet (μ = 0.3) keeps its tail: well beyond a disc's R.
     assert!(tail_paper > 4.0 && (tail_solid - tail_paper).abs() < 1e-3);
 }
+
+/// The foam blob of a single foam particle with this μ and air.
+fn foam_radius(params: &Params, mu: f32, air: f32) -> f32 {
+    let current = frame(&[Vec3::ZERO], &[Vec3::ZERO], 0.0, Dimension::Two);
+    let mut v = visual(&[ParticleState::Foam], &[air]);
+    v.mu = vec![mu];
+    let shapes = build_shapes(ShapeInput {
+        frame: &current,
+        visual: &v,
+        history: &[],
+        params,
+        radius: R,
+        dimension: Dimension::Two,
+        view: None,
+    });
+    assert_eq!(shapes.foam.len(), 1);
+    shapes.foam[0].1.radius
+}
+
+#[test]
+fn foam_never_grows_past_its_maximum_radius() {
+    let mut params = Params::defaults(Dimension::Two);
+    assert_eq!(params.foam_mu_min, 0.7);
+    // At rest density and no air: R.
+    assert!((foam_radius(&params, 1.0, 0.0) - R).abs() < 1e-6);
+    // A thin surface particle is clamped to μ = 0.7: (1/0.7)² R ≈ 2 R.
+    let thin = foam_radius(&params, 0.3, 0.0);
+    assert!((thin - R / 0.49).abs() < 1e-5, "{thin}");
+    // Even with the old clamp of 0.3, lots of air and a large foam size,
+    // the blob stops at foam_max_radius · R.
+    params.foam_mu_min = 0.3;
+    params.foam_size = 4.0;
+    for air in [0.0, 1.0, 4.0, 40.0] {
+        for mu in [0.05, 0.3, 0.5, 1.0] {
+            let r = foam_radius(&params, mu, air);
+            assert!(
+                r <= params.foam_max_radius * R * (1.0 + 1e-6),
+                "μ {mu}, air {air}: radius {} R",
+                r / R
+            );
+        }
+    }
+    assert!((foam_radius(&params, 0.3, 4.0) - 3.0 * R).abs() < 1e-6);
+    params.foam_max_radius = 8.0;
+    assert!((foam_radius(&params, 0.3, 4.0) - 8.0 * R).abs() < 1e-6);
+    // Below the cap the foam size still scales the blob.
+    params.foam_size = 2.0;
+    assert!((foam_radius(&params, 1.0, 0.0) - 2.0 * R).abs() < 1e-6);
+}

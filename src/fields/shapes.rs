@@ -391,7 +391,10 @@ pub fn build_shapes(input: ShapeInput) -> FrameShapes {
             }
             ParticleState::Foam => {
                 let mu = visual.mu[i].clamp(p.foam_mu_min, p.foam_mu_max);
-                let radius = (1.0 / mu).powi(2) * (1.0 + p.foam_alpha * air) * r * p.foam_size;
+                // Foam size applies before the cap: foam_max_radius bounds the blob.
+                let radius = ((1.0 / mu).powi(2) * (1.0 + p.foam_alpha * air) * p.foam_size)
+                    .min(p.foam_max_radius)
+                    * r;
                 let center = x + up * (p.foam_raise * r);
                 let blob = Blob {
                     center,

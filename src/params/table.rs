@@ -243,12 +243,14 @@ define_params! {
     foam_alpha: float { group: Shape, label: "foam scale α_F", unit: "", min: 0.0, max: 10.0, default: 1.0 }
     /// Foam is drawn raised by this, against gravity.
     foam_raise: float { group: Shape, label: "foam raise", unit: "R", min: -8.0, max: 16.0, default: 1.0 }
-    /// Lower clamp of μ in the foam size (1/μ)².
-    foam_mu_min: float { group: Shape, label: "foam μ min", unit: "ρ0", min: 0.05, max: 1.0, default: 0.3 }
+    /// Lower clamp of μ in the foam size (1/μ)² (a surface particle's μ is often 0.3–0.5; 0.3 grew foam of 11 R).
+    foam_mu_min: float { group: Shape, label: "foam μ min", unit: "ρ0", min: 0.05, max: 1.0, default: 0.7 }
     /// Upper clamp of μ in the foam size.
     foam_mu_max: float { group: Shape, label: "foam μ max", unit: "ρ0", min: 1.0, max: 4.0, default: 1.5 }
     /// Size multiplier of foam.
     foam_size: float { group: Shape, label: "foam size", unit: "×", min: 0.1, max: 4.0, default: 1.0 }
+    /// Largest foam radius r_o: the foam size (1/μ)² (1 + α_F V_air) R × foam size is capped at this, so foam size scales below the cap and never past it.
+    foam_max_radius: float { group: Shape, label: "foam max radius", unit: "R", min: 0.5, max: 32.0, default: 3.0 }
 
     // ---------------------------------------------------------------- look
     /// Background colour.
