@@ -144,6 +144,7 @@ fn main() {
         air,
         time_in_state: vec![1.0; n],
         foam_lifetime: vec![0.0; n],
+        time_below_surface: vec![0.0; n],
         mu: vec![1.0; n],
         emitter_carry: vec![],
         ledger: Default::default(),

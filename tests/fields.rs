@@ -36,6 +36,7 @@ fn visual(states: &[ParticleState], air: &[f32]) -> VisualFrame {
         air: air.to_vec(),
         time_in_state: vec![1.0; n],
         foam_lifetime: vec![3.0; n],
+        time_below_surface: vec![0.0; n],
         mu: vec![1.0; n],
         emitter_carry: vec![],
         ledger: Default::default(),

@@ -147,12 +147,16 @@ define_params! {
     kappa_star: float { group: State, label: "crest curvature κ*", unit: "", min: 0.0, max: 20.0, default: 1.5, default_3d: 3.0 }
     /// A crest must move at least this fast (resting corners are not crests).
     crest_min_speed: float { group: State, label: "min crest speed", unit: "m/s", min: 0.0, max: 20.0, default: 0.5 }
+    /// A crest moves out of its own body, not with it (DESIGN.md §3): a droplet becomes concave only where its velocity relative to the local mean velocity, v − v̄, points outward ((v − v̄)·n̂ > 0) and is faster than this. Without it the leading face of any blob moving along its normal (a falling block) reads as a crest.
+    crest_relative_speed: float { group: State, label: "crest relative speed", unit: "m/s", min: 0.0, max: 5.0, default: 0.05 }
     /// Concave → bubble when the velocity difference to the neighbours falls below this (homogeneous flow).
     vdiff_threshold: float { group: State, label: "v_diff threshold", unit: "m/s", min: 0.0, max: 50.0, default: 0.3, default_3d: 1.0 }
     /// Concave → bubble only where the relative density μ = ρ/ρ0 exceeds this.
     density_threshold: float { group: State, label: "density threshold μ", unit: "ρ0", min: 0.0, max: 2.0, default: 0.9 }
-    /// A concave particle with fewer neighbours than this is spray: it releases its air and becomes a droplet.
+    /// A concave, bubble or foam particle with fewer neighbours than this is spray: it releases its air and becomes a droplet (concave after its minimum lifetime; bubble and foam at once, since out of the water no air survives).
     spray_neighbours: int { group: State, label: "spray neighbours", unit: "", min: 0, max: 100, default: 3, default_3d: 6 }
+    /// t_sub: a concave particle that has not been a surface particle for this long was carried under the water; after its minimum lifetime it becomes a bubble (or, with bubbles off, a droplet releasing its air) whatever its v_diff.
+    concave_submerged_time: float { group: State, label: "concave under water t_sub", unit: "s", min: 0.0, max: 10.0, default: 0.25 }
     /// Air absorption rate k_abs of concave particles.
     air_absorption: float { group: State, label: "air absorption k_abs", unit: "", min: 0.0, max: 20.0, default: 1.0 }
     /// Most air a particle carries, as a fraction of its rest volume.

@@ -42,6 +42,10 @@ enum Decision {
     Spray,
     /// C → D: would have become a bubble, but bubbles are off.
     Dissolve,
+    /// B → D or F → D: flew off as spray, releasing its air (out of the
+    /// water no bubble and no foam survives; taken at once, whatever the
+    /// particle's time in state).
+    SprayOut,
     ToBubble,
     /// B → D, air to this particle index.
     Transfer(u32),
@@ -91,6 +95,19 @@ pub fn step(input: StepInput) -> VisualFrame {
             })
             .unwrap_or((Droplet, 0.0, 0.0, 0.0))
     });
+    // Seconds since each particle was last a surface particle (0 at the
+    // surface; a new particle starts its count now).
+    let below: Vec<f32> = map_indices(n, execution, |i| {
+        if kin.surface[i] {
+            return 0.0;
+        }
+        previous
+            .and_then(|(pf, vf)| {
+                pf.index_of(frame.ids[i])
+                    .map(|j| vf.time_below_surface[j] + dt)
+            })
+            .unwrap_or(0.0)
+    });
     let mut ledger = AirLedger::default();
     if let Some((pf, vf)) = previous {
         for (j, &id) in pf.ids.iter().enumerate() {
@@ -112,11 +129,21 @@ pub fn step(input: StepInput) -> VisualFrame {
         let neighbours = kin.neighbours.count(i);
         match state {
             Droplet => {
+                // A crest moves out of its own body, not with it (DESIGN.md
+                // §3): the motion relative to the neighbourhood must point
+                // outward, or the leading face of a falling blob would read
+                // as a crest.
+                let mut relative = v - kin.mean_velocity[i];
+                if planar {
+                    relative.z = 0.0;
+                }
                 let crest = p.concave_enabled
                     && kin.surface[i]
                     && kin.curvature[i] > p.kappa_star
                     && speed > p.crest_min_speed
-                    && neighbours >= p.spray_neighbours as usize;
+                    && neighbours >= p.spray_neighbours as usize
+                    && relative.dot(kin.unit_normal(i)) > 0.0
+                    && relative.length() > p.crest_relative_speed;
                 (
                     if crest {
                         Decision::ToConcave
@@ -139,9 +166,12 @@ pub fn step(input: StepInput) -> VisualFrame {
                     Decision::Stay
                 } else if neighbours < p.spray_neighbours as usize {
                     Decision::Spray
-                } else if kin.velocity_difference[i] < p.vdiff_threshold
-                    && mu[i] > p.density_threshold
+                } else if (kin.velocity_difference[i] < p.vdiff_threshold
+                    && mu[i] > p.density_threshold)
+                    || below[i] >= p.concave_submerged_time
                 {
+                    // Entered dense, homogeneous water, or was carried under
+                    // the water for t_sub.
                     if p.bubbles_enabled {
                         Decision::ToBubble
                     } else {
@@ -152,6 +182,7 @@ pub fn step(input: StepInput) -> VisualFrame {
                 };
                 (decision, air)
             }
+            Bubble | Foam if neighbours < p.spray_neighbours as usize => (Decision::SprayOut, air),
             Foam => {
                 let burst = time >= p.min_life_foam && time >= lifetime;
                 (
@@ -163,14 +194,19 @@ pub fn step(input: StepInput) -> VisualFrame {
                     air,
                 )
             }
+            // Bubbles decide in pass 2.
             Bubble => (Decision::Stay, air),
         }
     });
-    // Bubble air never goes to a concave particle, nor to foam that bursts now.
+    // Bubble air never goes to a concave particle, nor to foam that bursts
+    // now, nor to a bubble or foam particle that flies off as spray now.
     let ineligible: Vec<bool> = (0..n)
         .map(|i| {
             carried[i].0 == Concave
-                || matches!(first[i].0, Decision::ToConcave | Decision::BurstFoam)
+                || matches!(
+                    first[i].0,
+                    Decision::ToConcave | Decision::BurstFoam | Decision::SprayOut
+                )
         })
         .collect();
 
@@ -179,7 +215,11 @@ pub fn step(input: StepInput) -> VisualFrame {
     let hop_frame = frame_index % p.transfer_interval.max(1) as usize == 0;
     let bubble: Vec<Decision> = map_indices(n, execution, |i| {
         let (state, _, time, _) = carried[i];
-        if state != Bubble || time < p.min_life_bubble || !hop_frame {
+        if state != Bubble
+            || first[i].0 == Decision::SprayOut
+            || time < p.min_life_bubble
+            || !hop_frame
+        {
             return Decision::Stay;
         }
         let x = frame.positions[i];
@@ -214,21 +254,33 @@ pub fn step(input: StepInput) -> VisualFrame {
     let mut air = Vec::with_capacity(n);
     let mut time_in_state = Vec::with_capacity(n);
     let mut foam_lifetime = Vec::with_capacity(n);
+    let mut time_below_surface = below;
     let mut changes = StateChanges::default();
     let mut transfers: Vec<(i64, usize, usize)> = Vec::new();
     for i in 0..n {
         let (s0, air0, t0, life0) = carried[i];
         let (d1, air1) = first[i];
-        let decision = if s0 == Bubble { bubble[i] } else { d1 };
+        let decision = if s0 == Bubble && d1 != Decision::SprayOut {
+            bubble[i]
+        } else {
+            d1
+        };
         let (s, a, t, life) = match decision {
             Decision::Stay => (s0, air1, t0, life0),
-            Decision::ToConcave => (Concave, air1, 0.0, 0.0),
+            Decision::ToConcave => {
+                time_below_surface[i] = 0.0;
+                (Concave, air1, 0.0, 0.0)
+            }
             Decision::Spray => {
                 ledger.released_spray += air1 as f64;
                 (Droplet, 0.0, 0.0, 0.0)
             }
             Decision::Dissolve => {
                 ledger.released_dissolved += air1 as f64;
+                (Droplet, 0.0, 0.0, 0.0)
+            }
+            Decision::SprayOut => {
+                ledger.released_out_of_water += air1 as f64;
                 (Droplet, 0.0, 0.0, 0.0)
             }
             Decision::ToBubble => (Bubble, air1, 0.0, 0.0),
@@ -332,9 +384,307 @@ pub fn step(input: StepInput) -> VisualFrame {
         air,
         time_in_state,
         foam_lifetime,
+        time_below_surface,
         mu,
         emitter_carry,
         ledger,
         changes,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::formats::{Attribute, Format, RawFrame};
+    use crate::kinematics::KinematicsInput;
+
+    const R: f32 = 0.0125;
+    const RHO: f32 = 1000.0;
+    const DT: f32 = 0.04;
+
+    /// Particles on a square lattice of spacing 2R, lower corner at `origin`.
+    fn lattice(origin: Vec3, nx: usize, ny: usize) -> Vec<Vec3> {
+        let mut out = Vec::new();
+        for j in 0..ny {
+            for i in 0..nx {
+                out.push(origin + Vec3::new(i as f32, j as f32, 0.0) * 2.0 * R);
+            }
+        }
+        out
+    }
+
+    /// A 2D frame with ids 0, 1, ...
+    fn frame(positions: &[Vec3], velocities: &[Vec3]) -> ParticleFrame {
+        let ids: Vec<i64> = (0..positions.len() as i64).collect();
+        let raw = RawFrame {
+            format: Format::Bgeo,
+            positions: positions.to_vec(),
+            attributes: vec![
+                Attribute::int("id", 1, ids),
+                Attribute::float(
+                    "velocity",
+                    3,
+                    velocities.iter().flat_map(|v| v.to_array()).collect(),
+                ),
+            ],
+        };
+        ParticleFrame::from_raw(&raw, 0, 0.0, Dimension::Two).unwrap()
+    }
+
+    fn kinematics(frame: &ParticleFrame, p: &Params) -> Kinematics {
+        Kinematics::compute_sequential(
+            KinematicsInput {
+                positions: &frame.positions,
+                velocities: &frame.velocities,
+                dimension: Dimension::Two,
+                radius: R,
+                rest_density: RHO,
+            },
+            &p.kinematics(),
+        )
+    }
+
+    fn run(
+        frame_index: usize,
+        frame: &ParticleFrame,
+        kin: &Kinematics,
+        previous: Option<(&ParticleFrame, &VisualFrame)>,
+        p: &Params,
+    ) -> VisualFrame {
+        step(StepInput {
+            frame_index,
+            frame,
+            kinematics: kin,
+            previous,
+            dt: DT,
+            radius: R,
+            rest_density: RHO,
+            dimension: Dimension::Two,
+            params: p,
+            emitters: &[],
+            execution: Execution::Sequential,
+        })
+    }
+
+    /// A visual frame of droplets, settled (1 s in state), with no air.
+    fn droplets(n: usize) -> VisualFrame {
+        VisualFrame {
+            state: vec![Droplet; n],
+            air: vec![0.0; n],
+            time_in_state: vec![1.0; n],
+            foam_lifetime: vec![0.0; n],
+            time_below_surface: vec![0.0; n],
+            mu: vec![1.0; n],
+            emitter_carry: vec![],
+            ledger: AirLedger::default(),
+            changes: StateChanges::default(),
+        }
+    }
+
+    fn balanced(now: &VisualFrame, previous_total: f64) -> bool {
+        (now.ledger.total - now.ledger.expected_total(previous_total)).abs() < 1e-6
+            && (now.ledger.total - now.total_air()).abs() < 1e-6
+    }
+
+    /// Crest candidates by the curvature test alone (Ihmsen's).
+    fn curvature_crests(frame: &ParticleFrame, kin: &Kinematics, p: &Params) -> Vec<usize> {
+        (0..frame.len())
+            .filter(|&i| {
+                kin.surface[i]
+                    && kin.curvature[i] > p.kappa_star
+                    && frame.velocities[i].length() > p.crest_min_speed
+                    && kin.neighbours.count(i) >= p.spray_neighbours as usize
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_falling_block_is_no_crest_but_a_particle_leaving_its_body_is() {
+        let p = Params::defaults(Dimension::Two);
+        // Jittered like simulated particles: a perfect lattice has no
+        // curvature above κ* at all.
+        let positions = jittered(lattice(Vec3::ZERO, 16, 10), 0.3);
+        let mut velocities = vec![Vec3::new(0.0, -2.0, 0.0); positions.len()];
+        let f = frame(&positions, &velocities);
+        let kin = kinematics(&f, &p);
+        let candidates = curvature_crests(&f, &kin, &p);
+        assert!(
+            !candidates.is_empty(),
+            "the leading face of the block should pass the curvature test"
+        );
+        let v = run(0, &f, &kin, None, &p);
+        assert_eq!(v.counts()[Concave.index()], 0, "a falling block has no crest");
+        assert_eq!(v.changes.count(Droplet, Concave), 0);
+
+        // One particle of the leading face moves out of the block.
+        let i = candidates[0];
+        velocities[i] = Vec3::new(0.0, -2.6, 0.0);
+        let f = frame(&positions, &velocities);
+        let kin = kinematics(&f, &p);
+        assert!(kin.curvature[i] > p.kappa_star);
+        let v = run(0, &f, &kin, None, &p);
+        assert_eq!(v.state[i], Concave, "moving out of its body, it is a crest");
+        assert_eq!(v.counts()[Concave.index()], 1);
+        // ... unless the relative speed threshold is above its relative speed.
+        let relative = (f.velocities[i] - kin.mean_velocity[i]).length();
+        let mut strict = p.clone();
+        strict.crest_relative_speed = relative + 0.01;
+        let v = run(0, &f, &kin, None, &strict);
+        assert_eq!(v.counts()[Concave.index()], 0);
+        // Moving into its body (slower than the block) is no crest either.
+        velocities[i] = Vec3::new(0.0, -1.4, 0.0);
+        let f = frame(&positions, &velocities);
+        let kin = kinematics(&f, &p);
+        assert!(kin.curvature[i] > p.kappa_star);
+        let v = run(0, &f, &kin, None, &p);
+        assert_eq!(v.state[i], Droplet);
+    }
+
+    #[test]
+    fn bubbles_and_foam_flying_off_as_spray_become_droplets_and_release_their_air() {
+        let mut p = Params::defaults(Dimension::Two);
+        p.transfer_jitter = 0.0;
+        let mut positions = lattice(Vec3::ZERO, 20, 8);
+        let top = 7 * 20;
+        // A bubble on the pool's top row; a foam particle just above it,
+        // whose only neighbour is that bubble; a lone bubble far away.
+        let b = top + 10;
+        let s = positions.len();
+        positions.push(positions[b] + Vec3::new(0.0, 3.5 * R, 0.0));
+        let q = positions.len();
+        positions.push(Vec3::new(2.0, 0.5, 0.0));
+        let velocities = vec![Vec3::ZERO; positions.len()];
+        let f = frame(&positions, &velocities);
+        let kin = kinematics(&f, &p);
+        assert_eq!(kin.neighbours.count(s), 1);
+        assert_eq!(kin.neighbours.count(q), 0);
+        assert!(kin.neighbours.of(b).any(|j| j == s));
+
+        let mut before = droplets(positions.len());
+        before.state[b] = Bubble;
+        before.air[b] = 0.5;
+        // Just entered their states: the spray edge does not wait.
+        before.state[s] = Foam;
+        before.air[s] = 0.3;
+        before.time_in_state[s] = 0.0;
+        before.foam_lifetime[s] = 3.0;
+        before.state[q] = Bubble;
+        before.air[q] = 0.7;
+        before.time_in_state[q] = 0.0;
+        before.ledger.total = before.total_air();
+
+        let now = run(1, &f, &kin, Some((&f, &before)), &p);
+        assert_eq!(now.state[s], Droplet);
+        assert_eq!(now.state[q], Droplet);
+        assert_eq!((now.air[s], now.air[q]), (0.0, 0.0));
+        assert!((now.ledger.released_out_of_water - 1.0).abs() < 1e-6);
+        assert_eq!(now.ledger.released_burst, 0.0);
+        assert_eq!(now.changes.count(Foam, Droplet), 1);
+        assert_eq!(now.changes.count(Bubble, Droplet), 1);
+        // The bubble below would have hopped up to the foam particle; that
+        // leaves now, so the bubble is at the surface and turns to foam.
+        assert_eq!(now.state[b], Foam);
+        assert_eq!(now.air[b], 0.5);
+        assert_eq!(now.changes.count(Bubble, Foam), 1);
+        assert!(balanced(&now, before.ledger.total));
+        assert!((now.ledger.total - 0.5).abs() < 1e-6);
+
+        // A pair of bubbles flying off together: neither passes air on.
+        let pair = vec![Vec3::new(0.0, 0.0, 0.0), Vec3::new(0.0, 2.0 * R, 0.0)];
+        let f = frame(&pair, &[Vec3::ZERO; 2]);
+        let kin = kinematics(&f, &p);
+        let mut before = droplets(2);
+        before.state = vec![Bubble; 2];
+        before.air = vec![0.25, 0.5];
+        before.ledger.total = 0.75;
+        let now = run(1, &f, &kin, Some((&f, &before)), &p);
+        assert_eq!(now.state, vec![Droplet; 2]);
+        assert_eq!(now.changes.count(Bubble, Droplet), 2);
+        assert_eq!(now.changes.bubble_moves, 0);
+        assert!((now.ledger.released_out_of_water - 0.75).abs() < 1e-6);
+        assert!(balanced(&now, 0.75));
+        assert_eq!(now.ledger.total, 0.0);
+    }
+
+    /// Steps a still pool with one concave particle deep inside and one on
+    /// its top row until the deep one leaves the concave state; returns the
+    /// frame at which it did and the frames.
+    fn submerge(p: &Params, frames: usize) -> (usize, usize, Vec<VisualFrame>) {
+        let positions = lattice(Vec3::ZERO, 20, 12);
+        let f = frame(&positions, &vec![Vec3::ZERO; positions.len()]);
+        let kin = kinematics(&f, p);
+        let deep = 5 * 20 + 10;
+        let top = 11 * 20 + 10;
+        assert!(!kin.surface[deep] && kin.surface[top]);
+        let mut v = droplets(positions.len());
+        for i in [deep, top] {
+            v.state[i] = Concave;
+            v.air[i] = 0.5;
+        }
+        v.ledger.total = v.total_air();
+        let mut out = vec![v];
+        for k in 1..=frames {
+            let now = run(k, &f, &kin, Some((&f, &out[k - 1])), p);
+            assert!(balanced(&now, out[k - 1].ledger.total), "frame {k}");
+            out.push(now);
+        }
+        (deep, top, out)
+    }
+
+    #[test]
+    fn a_concave_particle_carried_under_the_water_becomes_a_bubble_after_t_sub() {
+        let mut p = Params::defaults(Dimension::Two);
+        // Whatever its v_diff: the v_diff test alone never fires.
+        p.vdiff_threshold = 0.0;
+        let t_sub = p.concave_submerged_time;
+        let (deep, top, frames) = submerge(&p, 12);
+        let left = (1..frames.len())
+            .find(|&k| frames[k].state[deep] != Concave)
+            .expect("the submerged concave particle leaves the concave state");
+        assert_eq!(frames[left].state[deep], Bubble);
+        assert_eq!(frames[left].air[deep], 0.5);
+        assert_eq!(frames[left].changes.count(Concave, Bubble), 1);
+        // It waited t_sub below the surface, and not a frame longer.
+        assert!(frames[left - 1].time_below_surface[deep] < t_sub);
+        assert!(left as f32 * DT >= t_sub - 1e-5);
+        assert!(((left - 1) as f32 * DT) < t_sub);
+        // The one at the surface stays concave.
+        assert!(frames.iter().all(|v| v.state[top] == Concave));
+        assert!(frames.iter().all(|v| v.time_below_surface[top] == 0.0));
+
+        // A long t_sub keeps it concave.
+        let mut patient = p.clone();
+        patient.concave_submerged_time = 10.0;
+        let (deep, _, frames) = submerge(&patient, 12);
+        assert!(frames.iter().all(|v| v.state[deep] == Concave));
+
+        // With bubbles off it releases its air and becomes a droplet.
+        let mut no_bubbles = p.clone();
+        no_bubbles.bubbles_enabled = false;
+        let (deep, _, frames) = submerge(&no_bubbles, 12);
+        let k = (1..frames.len())
+            .find(|&k| frames[k].state[deep] != Concave)
+            .unwrap();
+        assert_eq!(k, left);
+        assert_eq!(frames[k].state[deep], Droplet);
+        assert_eq!(frames[k].air[deep], 0.0);
+        assert!((frames[k].ledger.released_dissolved - 0.5).abs() < 1e-6);
+        assert_eq!(frames[k].changes.count(Concave, Droplet), 1);
+    }
+
+    /// Moves each particle by up to `amount` R in x and y (deterministic).
+    fn jittered(mut positions: Vec<Vec3>, amount: f32) -> Vec<Vec3> {
+        for (i, q) in positions.iter_mut().enumerate() {
+            let u = random::unit(7, i as i64, 0, Purpose::FoamLifetime, 0);
+            let w = random::unit(7, i as i64, 0, Purpose::FoamLifetime, 1);
+            *q += Vec3::new(2.0 * u - 1.0, 2.0 * w - 1.0, 0.0) * amount * R;
+        }
+        positions
+    }
+
+    #[test]
+    fn heap_bytes_counts_every_per_particle_vector() {
+        let v = droplets(10);
+        assert_eq!(v.heap_bytes(), 10 * (1 + 5 * 4));
     }
 }

@@ -45,7 +45,8 @@ impl ParticleState {
 }
 
 /// The only state changes the machine makes (DESIGN.md §4): the paper's
-/// graph plus the spray edge C → D. A droplet receiving bubble air (D → B) is
+/// graph plus the spray edge C → D (B → D and F → D are also taken by
+/// bubbles and foam flying off as spray). A droplet receiving bubble air (D → B) is
 /// the bubble moving on, counted in [`StateChanges::bubble_moves`], and an
 /// emitter turning a droplet into a bubble is counted as emission.
 pub const ALLOWED_EDGES: [(ParticleState, ParticleState); 6] = [
@@ -88,7 +89,11 @@ pub struct AirLedger {
     pub emitted: f64,
     /// Released by concave particles flying off as spray (C → D).
     pub released_spray: f64,
-    /// Released by concave particles that would have become bubbles with bubbles off.
+    /// Released by bubble and foam particles flying off as spray (B → D,
+    /// F → D): out of the water no air survives.
+    pub released_out_of_water: f64,
+    /// Released by concave particles that would have become bubbles with
+    /// bubbles off (dense, homogeneous water, or carried under water for t_sub).
     pub released_dissolved: f64,
     /// Released by bursting foam (F → D), or bubbles at the surface with foam off.
     pub released_burst: f64,
@@ -103,6 +108,7 @@ impl AirLedger {
     pub fn expected_total(&self, previous_total: f64) -> f64 {
         previous_total + self.absorbed + self.emitted
             - self.released_spray
+            - self.released_out_of_water
             - self.released_dissolved
             - self.released_burst
             - self.lost
@@ -121,6 +127,10 @@ pub struct VisualFrame {
     pub time_in_state: Vec<f32>,
     /// Lifetime of foam particles (0 for others).
     pub foam_lifetime: Vec<f32>,
+    /// Seconds since the particle was last a surface particle (0 while it is
+    /// one; also reset when it becomes concave). A concave particle under
+    /// the water for `concave_submerged_time` becomes a bubble.
+    pub time_below_surface: Vec<f32>,
     /// Relative density μ = ρ/ρ0 (the file's density where present).
     pub mu: Vec<f32>,
     /// Fractional bubbles owed by each air emitter.
@@ -148,6 +158,14 @@ impl VisualFrame {
         self.air.iter().map(|&a| a as f64).sum()
     }
     pub fn heap_bytes(&self) -> usize {
-        self.len() * 17
+        use std::mem::size_of;
+        self.state.len() * size_of::<ParticleState>()
+            + (self.air.len()
+                + self.time_in_state.len()
+                + self.foam_lifetime.len()
+                + self.time_below_surface.len()
+                + self.mu.len()
+                + self.emitter_carry.len())
+                * size_of::<f32>()
     }
 }
