@@ -81,7 +81,10 @@ fn a_still_pool_with_an_air_emitter_grows_a_rising_bubble_column_that_foams_and_
         // Air is created by the emitter only and leaves by bursts only.
         assert_eq!(ledger.absorbed, 0.0);
         assert_eq!(
-            ledger.released_spray + ledger.released_dissolved + ledger.lost,
+            ledger.released_spray
+                + ledger.released_out_of_water
+                + ledger.released_dissolved
+                + ledger.lost,
             0.0
         );
         emitted += ledger.emitted;
@@ -261,4 +264,94 @@ fn a_state_parameter_change_invalidates_the_state_and_a_shape_change_does_not() 
     timeline.compute_until(3, &never, |_, _| {}).unwrap();
     assert!(timeline.set_params(&state, &[]));
     assert_eq!(timeline.ready(), 0);
+}
+
+/// A 2D block of 10 × 10 particles falling at a constant 2 m/s onto a still
+/// pool of 60 × 10, its lower edge `gap` above the pool's top at frame 0.
+fn falling_block(frames: usize, gap: f32) -> (Arc<Simulation>, usize, f32, f32) {
+    let pool = common::lattice(Vec3::new(R, R, 0.0), 60, 10, 1, R);
+    let top = pool.iter().map(|p| p.y).fold(f32::MIN, f32::max);
+    // Jittered like simulated particles (a perfect lattice has no curvature
+    // above κ*).
+    let mut rng = common::Rng::new(5);
+    let block: Vec<Vec3> = common::lattice(Vec3::new(0.6, top + gap, 0.0), 10, 10, 1, R)
+        .into_iter()
+        .map(|p| p + Vec3::new(rng.range(-0.3, 0.3), rng.range(-0.3, 0.3), 0.0) * R)
+        .collect();
+    let n_pool = pool.len();
+    let speed = 2.0;
+    let ids: Vec<i64> = (0..(n_pool + block.len()) as i64).collect();
+    let frames = (0..frames)
+        .map(|k| {
+            let fall = Vec3::new(0.0, -speed * k as f32 / FPS, 0.0);
+            let mut positions = pool.clone();
+            positions.extend(block.iter().map(|&p| p + fall));
+            let mut velocities = vec![Vec3::ZERO; n_pool];
+            velocities.extend(vec![Vec3::new(0.0, -speed, 0.0); block.len()]);
+            (k as i64, common::raw_frame(&positions, &velocities, &ids))
+        })
+        .collect();
+    let options = SimulationOptions {
+        fps: Some(FPS),
+        radius: Some(R),
+        dimension: Some(Dimension::Two),
+        ..Default::default()
+    };
+    let sim = Simulation::from_frames("falling block", frames, options).unwrap();
+    (Arc::new(sim), n_pool, top, speed)
+}
+
+#[test]
+fn a_block_falling_onto_a_pool_has_no_crest_before_it_touches_the_water() {
+    use kanagawa::kinematics::{Kinematics, KinematicsInput};
+    let frames = 10;
+    let gap = 0.5;
+    let (sim, n_pool, top, speed) = falling_block(frames, gap);
+    let params = Params::defaults(Dimension::Two);
+    let mut timeline = VisualTimeline::new(sim.clone(), &params, &[]);
+    let never = std::sync::atomic::AtomicBool::new(false);
+    timeline
+        .compute_until(frames - 1, &never, |_, _| {})
+        .unwrap();
+    let support = params.support_factor * R;
+    let mut checked = 0;
+    let mut curvature_crests = 0;
+    for k in 0..frames {
+        let bottom = top + gap - speed * k as f32 / FPS;
+        if bottom - top <= support {
+            break; // touching the pool
+        }
+        checked += 1;
+        let visual = timeline.get(k).unwrap();
+        assert_eq!(
+            visual.counts()[ParticleState::Concave.index()],
+            0,
+            "frame {k}: concave particles on a block in free fall"
+        );
+        // Ihmsen's curvature test alone would have found crests on its
+        // leading face.
+        let frame = sim.frame(k).unwrap();
+        let kin = Kinematics::compute(
+            KinematicsInput {
+                positions: &frame.positions,
+                velocities: &frame.velocities,
+                dimension: Dimension::Two,
+                radius: R,
+                rest_density: sim.info().rest_density,
+            },
+            &params.kinematics(),
+        );
+        curvature_crests += (n_pool..frame.len())
+            .filter(|&i| {
+                kin.surface[i]
+                    && kin.curvature[i] > params.kappa_star
+                    && frame.velocities[i].length() > params.crest_min_speed
+            })
+            .count();
+    }
+    assert!(checked >= 4, "only {checked} frames before the impact");
+    assert!(
+        curvature_crests > 0,
+        "the curvature test alone finds no crest: the test shows nothing"
+    );
 }
