@@ -513,7 +513,11 @@ mod tests {
             "the leading face of the block should pass the curvature test"
         );
         let v = run(0, &f, &kin, None, &p);
-        assert_eq!(v.counts()[Concave.index()], 0, "a falling block has no crest");
+        assert_eq!(
+            v.counts()[Concave.index()],
+            0,
+            "a falling block has no crest"
+        );
         assert_eq!(v.changes.count(Droplet, Concave), 0);
 
         // One particle of the leading face moves out of the block.
