@@ -147,8 +147,8 @@ define_params! {
     kappa_star: float { group: State, label: "crest curvature κ*", unit: "", min: 0.0, max: 20.0, default: 1.5, default_3d: 3.0 }
     /// A crest must move at least this fast (resting corners are not crests).
     crest_min_speed: float { group: State, label: "min crest speed", unit: "m/s", min: 0.0, max: 20.0, default: 0.5 }
-    /// A crest moves out of its own body, not with it (DESIGN.md §3): a droplet becomes concave only where its velocity relative to the local mean velocity, v − v̄, points outward ((v − v̄)·n̂ > 0) and is faster than this. Without it the leading face of any blob moving along its normal (a falling block) reads as a crest.
-    crest_relative_speed: float { group: State, label: "crest relative speed", unit: "m/s", min: 0.0, max: 5.0, default: 0.05 }
+    /// A crest moves out of its own body, not with it (DESIGN.md §3): a droplet becomes concave only where its velocity relative to the local mean velocity, v − v̄, points outward ((v − v̄)·n̂ > 0) and is faster than this. Without it the leading face of any blob moving along its normal (a falling block) reads as a crest. Measured on drop2d7k (splash-2d): 0.05 leaves 29–31 concave particles on the falling block before impact, 0.2 none; on dambreak2d16k (wave-2d) 0.2 keeps 6–10 on the breaking wave (frames 41–51), 0.3 only 2–5.
+    crest_relative_speed: float { group: State, label: "crest relative speed", unit: "m/s", min: 0.0, max: 5.0, default: 0.2 }
     /// Concave → bubble when the velocity difference to the neighbours falls below this (homogeneous flow).
     vdiff_threshold: float { group: State, label: "v_diff threshold", unit: "m/s", min: 0.0, max: 50.0, default: 0.3, default_3d: 1.0 }
     /// Concave → bubble only where the relative density μ = ρ/ρ0 exceeds this.
