@@ -36,6 +36,7 @@ fn visual(states: &[ParticleState], air: &[f32]) -> VisualFrame {
         air: air.to_vec(),
         time_in_state: vec![1.0; n],
         foam_lifetime: vec![3.0; n],
+        time_below_surface: vec![0.0; n],
         mu: vec![1.0; n],
         body: vec![],
         emitter_carry: vec![],
@@ -457,4 +458,53 @@ fn a_disordered_body_has_no_pinholes() {
     println!("dry points inside a disordered block: summed discs {discs}, smooth body {smooth}");
     assert!(discs > 0, "the test should have holes to fill");
     assert_eq!(smooth, 0);
+}
+
+/// The foam blob of a single foam particle with this μ and air.
+fn foam_radius(params: &Params, mu: f32, air: f32) -> f32 {
+    let current = frame(&[Vec3::ZERO], &[Vec3::ZERO], 0.0, Dimension::Two);
+    let mut v = visual(&[ParticleState::Foam], &[air]);
+    v.mu = vec![mu];
+    let shapes = build_shapes(ShapeInput {
+        frame: &current,
+        visual: &v,
+        history: &[],
+        params,
+        radius: R,
+        dimension: Dimension::Two,
+        view: None,
+    });
+    assert_eq!(shapes.foam.len(), 1);
+    shapes.foam[0].1.radius
+}
+
+#[test]
+fn foam_never_grows_past_its_maximum_radius() {
+    let mut params = Params::defaults(Dimension::Two);
+    assert_eq!(params.foam_mu_min, 0.7);
+    // At rest density and no air: R.
+    assert!((foam_radius(&params, 1.0, 0.0) - R).abs() < 1e-6);
+    // A thin surface particle is clamped to μ = 0.7: (1/0.7)² R ≈ 2 R.
+    let thin = foam_radius(&params, 0.3, 0.0);
+    assert!((thin - R / 0.49).abs() < 1e-5, "{thin}");
+    // Even with the old clamp of 0.3, lots of air and a large foam size,
+    // the blob stops at foam_max_radius · R.
+    params.foam_mu_min = 0.3;
+    params.foam_size = 4.0;
+    for air in [0.0, 1.0, 4.0, 40.0] {
+        for mu in [0.05, 0.3, 0.5, 1.0] {
+            let r = foam_radius(&params, mu, air);
+            assert!(
+                r <= params.foam_max_radius * R * (1.0 + 1e-6),
+                "μ {mu}, air {air}: radius {} R",
+                r / R
+            );
+        }
+    }
+    assert!((foam_radius(&params, 0.3, 4.0) - 3.0 * R).abs() < 1e-6);
+    params.foam_max_radius = 8.0;
+    assert!((foam_radius(&params, 0.3, 4.0) - 8.0 * R).abs() < 1e-6);
+    // Below the cap the foam size still scales the blob.
+    params.foam_size = 2.0;
+    assert!((foam_radius(&params, 1.0, 0.0) - 2.0 * R).abs() < 1e-6);
 }
