@@ -204,6 +204,10 @@ fn gpu_structs_have_the_shader_layout() {
             streak_strength,
             streak_opacity,
             streak_over,
+            body_base,
+            body_support,
+            body_radius,
+            body_enabled,
             _pad,
             background,
             water_fill,
@@ -493,6 +497,9 @@ fn a_dambreak2d_frame_with_wave_2d_matches_the_cpu_renderer() {
         w,
         h,
     );
+    // The water body is drawn through the body surface, with free droplets beside it.
+    assert!(field.shapes.body_kernel.is_some() && field.shapes.body.len() > 1000);
+    assert!(!field.shapes.discs.is_empty());
     assert_gpu_matches_cpu("dambreak2d_wave", &field, &params, w, h, view);
 }
 
