@@ -428,7 +428,9 @@ fn a_moving_body_is_solid_and_keeps_its_area_while_free_droplets_keep_tails() {
 fn a_disordered_body_has_no_pinholes() {
     let mut rng = 12345u64;
     let mut jitter = || {
-        rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        rng = rng
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((rng >> 33) as f32 / (1u64 << 31) as f32 - 0.5) * 0.9 * R
     };
     let positions: Vec<Vec3> = common::lattice(Vec3::ZERO, 24, 16, 1, R)
@@ -448,7 +450,11 @@ fn a_disordered_body_has_no_pinholes() {
         let mut dry = 0;
         for j in 0..96 {
             for i in 0..160 {
-                let q = Vec3::new(3.0 * R + i as f32 * 0.25 * R, 3.0 * R + j as f32 * 0.25 * R, 0.0);
+                let q = Vec3::new(
+                    3.0 * R + i as f32 * 0.25 * R,
+                    3.0 * R + j as f32 * 0.25 * R,
+                    0.0,
+                );
                 dry += (f.evaluate(q).water.value < 0.5) as usize;
             }
         }

@@ -30,7 +30,12 @@ pub struct StatsArgs {
     #[arg(long, value_name = "WxH", requires = "artifacts")]
     pub size: Option<String>,
     /// 2D: the world rectangle of the measured renders, `x0,y0,x1,y1` (default: the particles' bounding box).
-    #[arg(long, value_name = "x0,y0,x1,y1", allow_hyphen_values = true, requires = "artifacts")]
+    #[arg(
+        long,
+        value_name = "x0,y0,x1,y1",
+        allow_hyphen_values = true,
+        requires = "artifacts"
+    )]
     pub view: Option<String>,
 }
 

@@ -84,7 +84,8 @@ impl BodyKernel {
         sums.moment += p.center * w;
         sums.weight_gradient += grad;
         // x ⊗ ∇w: row a = x_a ∇w.
-        sums.moment_gradient += Mat3::from_cols(p.center * grad.x, p.center * grad.y, p.center * grad.z);
+        sums.moment_gradient +=
+            Mat3::from_cols(p.center * grad.x, p.center * grad.y, p.center * grad.z);
     }
 
     /// The field value and gradient from the gathered sums.
@@ -121,10 +122,7 @@ impl BodyKernel {
             (base, grad_base)
         } else {
             let c = sums.weight / full;
-            (
-                c * base,
-                c * grad_base + base * sums.weight_gradient / full,
-            )
+            (c * base, c * grad_base + base * sums.weight_gradient / full)
         }
     }
 
@@ -208,7 +206,11 @@ mod tests {
             for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
                 let fd = (field(&KERNEL, &p, q + axis * e).0 - field(&KERNEL, &p, q - axis * e).0)
                     / (2.0 * e);
-                assert!((fd - g.dot(axis)).abs() < 2e-3, "{q} {axis}: {fd} vs {}", g.dot(axis));
+                assert!(
+                    (fd - g.dot(axis)).abs() < 2e-3,
+                    "{q} {axis}: {fd} vs {}",
+                    g.dot(axis)
+                );
             }
         }
     }

@@ -188,9 +188,9 @@ impl FrameField {
     /// Area (2D) or volume (3D) of {water ≥ 0.5}, by the midpoint rule on a
     /// grid of the given spacing over the cells that hold water primitives.
     pub fn water_measure(&self, spacing: f32) -> f64 {
-        let cells = self
-            .index
-            .occupied_cells(&[Kind::Droplet, Kind::Disc, Kind::Body, Kind::Concave]);
+        let cells =
+            self.index
+                .occupied_cells(&[Kind::Droplet, Kind::Disc, Kind::Body, Kind::Concave]);
         let size = self.index.cell_size();
         let n = (size / spacing).ceil().max(1.0) as usize;
         let step = size / n as f32;

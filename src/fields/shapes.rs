@@ -236,7 +236,8 @@ pub fn build_shapes(input: ShapeInput) -> FrameShapes {
     let membership = |i: usize| visual.body.get(i).copied().unwrap_or(0.0);
     // Members of a body draw no droplet of their own: the body surface is theirs.
     let draws_droplet = |i: usize| {
-        visual.state[i] == ParticleState::Droplet && !(body_kernel.is_some() && membership(i) >= 1.0)
+        visual.state[i] == ParticleState::Droplet
+            && !(body_kernel.is_some() && membership(i) >= 1.0)
     };
     let mut shapes = FrameShapes {
         body_kernel,

@@ -142,7 +142,8 @@ impl EditorApp {
         let stored: Option<SavedState> = if options.ignore_saved {
             None
         } else {
-            cc.storage.and_then(|s| eframe::get_value(s, eframe::APP_KEY))
+            cc.storage
+                .and_then(|s| eframe::get_value(s, eframe::APP_KEY))
         };
         // Nothing remembered: the first simulation opens at its showcase frame.
         let fresh_start = stored.is_none();

@@ -263,7 +263,9 @@ mod tests {
     #[test]
     fn strands_on_a_body_are_hair_and_a_separate_droplet_is_not() {
         let mut plain = RgbaImage::new(100, 100);
-        paint(&mut plain, |x, y| (20..80).contains(&x) && (40..90).contains(&y));
+        paint(&mut plain, |x, y| {
+            (20..80).contains(&x) && (40..90).contains(&y)
+        });
         let base = measure_artifacts(&plain, &[], view(), 3.0);
         let mut hairy = RgbaImage::new(100, 100);
         // Five 1 px strands, 15 px long, on top of the body, and a thin
@@ -275,7 +277,12 @@ mod tests {
             body || strand || droplet
         });
         let hair = measure_artifacts(&hairy, &[], view(), 3.0);
-        assert!(hair.hair > base.hair + 0.2, "{} vs {}", hair.hair, base.hair);
+        assert!(
+            hair.hair > base.hair + 0.2,
+            "{} vs {}",
+            hair.hair,
+            base.hair
+        );
         assert_eq!(hair.body_px, base.body_px + 5 * 15);
         // The droplet alone is not a body.
         let mut lone = RgbaImage::new(100, 100);

@@ -117,7 +117,8 @@ mod tests {
     #[test]
     fn speckled_shading_is_rougher_than_a_gradient() {
         let smooth = shading_roughness(&image(|x, _| 60 + x as u8 / 2)).unwrap();
-        let bumpy = shading_roughness(&image(|x, y| 100 + 40 * ((x / 2 + y / 2) % 2) as u8)).unwrap();
+        let bumpy =
+            shading_roughness(&image(|x, y| 100 + 40 * ((x / 2 + y / 2) % 2) as u8)).unwrap();
         // Near the silhouette the blur mixes in the background, so even a
         // ramp is not 0; speckles are far rougher.
         assert!(bumpy > 3.0 * smooth, "{bumpy} vs {smooth}");
