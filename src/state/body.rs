@@ -53,6 +53,15 @@ pub fn membership(neighbours: usize, dimension: Dimension, support_factor: f32) 
     t * t * (3.0 - 2.0 * t)
 }
 
+/// A particle's membership from its own and the largest of its
+/// neighbours' (within the support radius): a droplet flying beside a body
+/// counts as half a member, so it draws no tail — side by side with the
+/// body, a tail would be a strand glued to it (measured on the jet of
+/// SPlisHSPlasH's fountain2d).
+pub fn with_neighbours(own: f32, nearest_member: f32) -> f32 {
+    own.max(0.5 * nearest_member)
+}
+
 /// This frame's smoothed membership from the previous one (`None` for a
 /// particle new in this frame) and this frame's measurement.
 pub fn smoothed(previous: Option<f32>, now: f32) -> f32 {
@@ -83,6 +92,13 @@ mod tests {
         // The edge of a resting 3D block (about 8 neighbours) is a member.
         assert_eq!(membership(8, Dimension::Three, 4.0), 1.0);
         assert_eq!(membership(15, Dimension::Three, 4.0), 1.0);
+    }
+
+    #[test]
+    fn a_droplet_beside_a_body_is_half_a_member() {
+        assert_eq!(with_neighbours(0.0, 1.0), 0.5);
+        assert_eq!(with_neighbours(0.0, 0.0), 0.0);
+        assert_eq!(with_neighbours(0.8, 1.0), 0.8);
     }
 
     #[test]

@@ -380,9 +380,14 @@ pub fn step(input: StepInput) -> VisualFrame {
         *carry = carry.min(1.0);
     }
 
-    // Body membership by neighbour count, smoothed by id over the frames.
+    // Body membership by neighbour count, raised near a body, smoothed by
+    // id over the frames.
+    let counted: Vec<f32> = map_indices(n, execution, |i| {
+        body::membership(kin.neighbours.count(i), dimension, p.support_factor)
+    });
     let body: Vec<f32> = map_indices(n, execution, |i| {
-        let now = body::membership(kin.neighbours.count(i), dimension, p.support_factor);
+        let near = kin.neighbours.of(i).map(|j| counted[j]).fold(0.0, f32::max);
+        let now = body::with_neighbours(counted[i], near);
         let previous = previous.and_then(|(pf, vf)| {
             pf.index_of(frame.ids[i])
                 .and_then(|j| vf.body.get(j).copied())
