@@ -33,7 +33,7 @@ pub struct GalleryArgs {
     /// Size of one tile.
     #[arg(long, value_name = "WxH", default_value = "480x270")]
     pub tile: String,
-    /// Particles of the built-in 2D scenes (3D scenes use the paper's count, at most 10000).
+    /// Particles of the built-in 2D scenes (3D scenes: a quarter of the paper's count, 1000 to 10000).
     #[arg(long, value_name = "N", default_value_t = 3000)]
     pub particles_2d: usize,
     /// Only these presets (default: every shipped one).
@@ -96,7 +96,9 @@ pub fn run(args: GalleryArgs) -> anyhow::Result<()> {
         };
         let particles = match scene.dimension {
             Dimension::Two => args.particles_2d,
-            Dimension::Three => scene.default_particles.min(10_000),
+            Dimension::Three => (scene.default_particles / 4)
+                .max(scene.default_particles.min(1000))
+                .min(10_000),
         };
         let spec = scenes::scene(scene.name, Some(particles), 1).map_err(anyhow::Error::msg)?;
         let bar = progress::bar(spec.frames(), format!("simulating {}", scene.name));
