@@ -88,6 +88,19 @@ impl BodyKernel {
             Mat3::from_cols(p.center * grad.x, p.center * grad.y, p.center * grad.z);
     }
 
+    /// [`gather`](Self::gather) for the value only: the gradient sums stay
+    /// zero, and [`finish`](Self::finish)'s value is the same.
+    #[inline]
+    pub fn gather_value(&self, sums: &mut BodySums, p: &BodyPoint, q: Vec3) {
+        let (k, _) = self.kernel((q - p.center).length_squared());
+        if k <= 0.0 {
+            return;
+        }
+        let w = p.weight * k;
+        sums.weight += w;
+        sums.moment += p.center * w;
+    }
+
     /// The field value and gradient from the gathered sums.
     #[inline]
     pub fn finish(&self, sums: &BodySums, q: Vec3) -> (f32, Vec3) {
@@ -178,6 +191,27 @@ mod tests {
             })
             .collect();
         assert!(field(&KERNEL, &p, Vec3::ZERO).0 > 0.6);
+    }
+
+    #[test]
+    fn the_value_alone_is_the_same() {
+        let p = [
+            BodyPoint {
+                center: Vec3::ZERO,
+                weight: 1.0,
+            },
+            BodyPoint {
+                center: Vec3::new(1.7, 0.3, 0.2),
+                weight: 0.6,
+            },
+        ];
+        for q in [Vec3::new(0.9, 1.2, 0.1), Vec3::new(2.9, 0.0, 0.0)] {
+            let mut sums = BodySums::default();
+            for b in &p {
+                KERNEL.gather_value(&mut sums, b, q);
+            }
+            assert_eq!(KERNEL.finish(&sums, q).0, field(&KERNEL, &p, q).0);
+        }
     }
 
     #[test]

@@ -72,18 +72,30 @@ impl FrameField {
     /// The layers at `q`, folding each state's contributions in id order.
     #[inline]
     pub fn evaluate(&self, q: Vec3) -> Layers {
-        self.evaluate_with(q, true)
+        self.evaluate_with(q, true, true)
     }
 
     /// The water, bubble and foam layers at `q`, without the streak (which
     /// 3D renders do not draw): the same values as [`evaluate`](Self::evaluate).
     #[inline]
     pub fn evaluate_surfaces(&self, q: Vec3) -> Layers {
-        self.evaluate_with(q, false)
+        self.evaluate_with(q, false, true)
     }
 
+    /// The values of the water, foam and bubble layers at `q`, as
+    /// [`evaluate_surfaces`](Self::evaluate_surfaces) gives them, without
+    /// the body surface's gradient (its costly part): what a 3D field grid
+    /// samples.
     #[inline]
-    fn evaluate_with(&self, q: Vec3, with_streak: bool) -> Layers {
+    pub fn surface_values(&self, q: Vec3) -> [f32; 3] {
+        let l = self.evaluate_with(q, false, false);
+        [l.water.value, l.foam.value, l.bubbles.value]
+    }
+
+    /// `body_gradient` false: the water layer's gradient misses the body
+    /// surface's (only values are wanted).
+    #[inline]
+    fn evaluate_with(&self, q: Vec3, with_streak: bool, body_gradient: bool) -> Layers {
         let shapes = &self.shapes;
         let phi_max = shapes.droplet_phi_max;
         let mut droplets = Sample::ZERO;
@@ -137,7 +149,11 @@ impl FrameField {
                 }
                 Kind::Body => {
                     if let Some(kernel) = &shapes.body_kernel {
-                        kernel.gather(&mut body, &shapes.body[i], q);
+                        if body_gradient {
+                            kernel.gather(&mut body, &shapes.body[i], q);
+                        } else {
+                            kernel.gather_value(&mut body, &shapes.body[i], q);
+                        }
                     }
                 }
                 Kind::Concave => {

@@ -158,8 +158,7 @@ impl<'a> FieldGrid<'a> {
     /// The exact layer values at `p`.
     #[inline]
     pub fn exact(&self, p: Vec3) -> [f32; LAYERS] {
-        let l = self.field.evaluate_surfaces(p);
-        [l.water.value, l.foam.value, l.bubbles.value]
+        self.field.surface_values(p)
     }
 
     /// The part [t0, t1] of the ray inside the grid's box, if any (t0 ≥ 0).
