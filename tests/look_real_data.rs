@@ -1,0 +1,125 @@
+//! The look on real SPlisHSPlasH output at the paper's resolution, measured
+//! with the artifact meter (`src/measure/`): water bodies without pinholes
+//! or hair in 2D, smooth bodies in 3D.
+
+mod common;
+
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use glam::Vec2;
+use kanagawa::measure::{
+    flat_look_overrides, lambert_look_overrides, measure_artifacts, shading_roughness,
+};
+use kanagawa::params::{ParamValue, builtin_preset};
+use kanagawa::pipeline::{frame_field, particle_bounds, render_frame_3d};
+use kanagawa::render::{Camera, View2D, render_2d};
+use kanagawa::sequence::{Simulation, SimulationOptions};
+use kanagawa::state::VisualTimeline;
+
+fn open(data: &std::path::Path, name: &str) -> Arc<Simulation> {
+    Arc::new(
+        Simulation::open(
+            &data.join("splishsplash").join(name).join("partio"),
+            SimulationOptions::default(),
+        )
+        .unwrap(),
+    )
+}
+
+/// Pinholes per frame and mean hair of `preset` in the flat look over the
+/// frames `indices` of a sequence.
+fn artifacts(
+    sim: &Arc<Simulation>,
+    preset: &str,
+    view: View2D,
+    indices: &[usize],
+) -> (Vec<usize>, f64) {
+    let mut preset = builtin_preset(preset).unwrap();
+    preset.values.extend(flat_look_overrides());
+    let params = preset.params(sim.dimension());
+    let mut timeline = VisualTimeline::new(sim.clone(), &params, &preset.emitters);
+    let last = *indices.iter().max().unwrap();
+    timeline
+        .compute_until(last, &AtomicBool::new(false), |_, _| {})
+        .unwrap();
+    let mut pins = Vec::new();
+    let mut hair = 0.0;
+    for &i in indices {
+        let visual = timeline.get(i).unwrap();
+        let field = frame_field(sim, i, &visual, &params, None).unwrap();
+        let image = render_2d(&field, &params, 1280, 720, view);
+        let a = measure_artifacts(&image, &sim.frame(i).unwrap().positions, view, sim.radius());
+        pins.push(a.pinholes);
+        hair += a.hair;
+    }
+    (pins, hair / indices.len() as f64)
+}
+
+fn view(x0: f32, y0: f32, x1: f32, y1: f32) -> View2D {
+    View2D {
+        min: Vec2::new(x0, y0),
+        max: Vec2::new(x1, y1),
+    }
+}
+
+/// dambreak2d16k (16,144 particles) while the wave runs up and plunges, and
+/// drop2d7k while its block falls and hits the pool, with the tail-heavy
+/// presets: at most 5 pinholes in any frame, at most 1 on average, hair at
+/// most 0.1. (Before the body surface: ~80–300 pinholes and 0.5–1.3 hair.)
+#[test]
+fn water_bodies_are_solid_and_smooth_on_real_splashes() {
+    let data = require_data!();
+    let cases = [
+        (
+            "dambreak2d16k",
+            view(-1.55, -0.05, 1.55, 1.694),
+            vec![29, 33, 37, 41, 45, 49],
+        ),
+        (
+            "drop2d7k",
+            view(-1.22, -0.02, 1.22, 1.3525),
+            vec![4, 6, 8, 10, 14, 20],
+        ),
+    ];
+    for (name, view, frames) in cases {
+        let sim = open(&data, name);
+        for preset in ["splash-2d", "rain-2d"] {
+            let (pins, hair) = artifacts(&sim, preset, view, &frames);
+            let mean = pins.iter().sum::<usize>() as f64 / pins.len() as f64;
+            println!("{name} {preset}: pinholes {pins:?} (mean {mean:.2}), hair {hair:.3}");
+            assert!(pins.iter().all(|&p| p <= 5), "{name} {preset}: {pins:?}");
+            assert!(mean <= 1.0, "{name} {preset}: mean {mean}");
+            assert!(hair <= 0.1, "{name} {preset}: hair {hair}");
+        }
+    }
+}
+
+/// The body surface at least halves the shading roughness of a 3D body
+/// (Lambert look) against the paper's summed spheres.
+#[test]
+fn the_body_surface_halves_the_roughness_of_a_3d_body() {
+    let data = require_data!();
+    let sim = open(&data, "dambreak3d");
+    let index = 11;
+    let roughness = |smoothing: f32| {
+        let mut preset = builtin_preset("wave-3d").unwrap();
+        preset.values.extend(lambert_look_overrides());
+        preset
+            .values
+            .insert("body_smoothing", ParamValue::Float(smoothing));
+        let params = preset.params(sim.dimension());
+        let mut timeline = VisualTimeline::new(sim.clone(), &params, &preset.emitters);
+        timeline
+            .compute_until(index, &AtomicBool::new(false), |_, _| {})
+            .unwrap();
+        let visual = timeline.get(index).unwrap();
+        let (lo, hi) = particle_bounds(&sim, [index]).unwrap();
+        let camera = Camera::from_params(&params, lo, hi, 480, 270);
+        let image = render_frame_3d(&sim, index, &visual, &params, &camera, 480, 270).unwrap();
+        shading_roughness(&image).unwrap()
+    };
+    let (paper, smooth) = (roughness(0.0), roughness(4.0));
+    println!("dambreak3d frame 12 roughness: summed spheres {paper:.2}, body surface {smooth:.2}");
+    assert!(smooth <= 0.5 * paper, "{smooth} vs {paper}");
+}
