@@ -184,18 +184,10 @@ fn main() {
             ParticleState::Bubble,
             ParticleState::Foam,
         ];
-        let previous = VisualFrame {
-            state: (0..n).map(|i| states[i % states.len()]).collect(),
-            air: (0..n).map(|i| if i % 5 >= 2 { 0.5 } else { 0.0 }).collect(),
-            time_in_state: vec![1.0; n],
-            foam_lifetime: vec![3.0; n],
-            time_below_surface: vec![0.0; n],
-            mu: vec![1.0; n],
-            body: vec![],
-            emitter_carry: vec![],
-            ledger: Default::default(),
-            changes: Default::default(),
-        };
+        let previous = VisualFrame::settled(
+            (0..n).map(|i| states[i % states.len()]).collect(),
+            (0..n).map(|i| if i % 5 >= 2 { 0.5 } else { 0.0 }).collect(),
+        );
         let input = || StepInput {
             frame_index: 1,
             frame: &frames[1],
@@ -274,8 +266,8 @@ fn main() {
             ParticleState::Bubble,
             ParticleState::Foam,
         ];
-        let visual = VisualFrame {
-            state: (0..n)
+        let visual = VisualFrame::settled(
+            (0..n)
                 .map(|i| {
                     if i % 40 == 0 && kin.surface[i] {
                         states[(i / 40) % 3]
@@ -284,7 +276,7 @@ fn main() {
                     }
                 })
                 .collect(),
-            air: (0..n)
+            (0..n)
                 .map(|i| {
                     if i % 40 == 0 && kin.surface[i] {
                         0.6
@@ -293,15 +285,7 @@ fn main() {
                     }
                 })
                 .collect(),
-            time_in_state: vec![1.0; n],
-            foam_lifetime: vec![3.0; n],
-            time_below_surface: vec![0.0; n],
-            mu: vec![1.0; n],
-            body: vec![],
-            emitter_carry: vec![],
-            ledger: Default::default(),
-            changes: Default::default(),
-        };
+        );
         let params = Params::defaults(Dimension::Two);
         let build = || {
             let shapes = build_shapes(ShapeInput {

@@ -139,18 +139,7 @@ fn main() {
             air[i] = 0.6;
         }
     }
-    let visual = VisualFrame {
-        state,
-        air,
-        time_in_state: vec![1.0; n],
-        foam_lifetime: vec![0.0; n],
-        time_below_surface: vec![0.0; n],
-        mu: vec![1.0; n],
-        body: vec![],
-        emitter_carry: vec![],
-        ledger: Default::default(),
-        changes: Default::default(),
-    };
+    let visual = VisualFrame::settled(state, air);
     let params = preset.params(Dimension::Three);
     let (lo, hi) = kanagawa::sequence::bounding_box(&frame.positions);
     let (lo, hi) = (

@@ -33,19 +33,7 @@ fn frame(positions: &[Vec3], velocities: &[Vec3], time: f32) -> ParticleFrame {
 }
 
 fn visual(states: &[ParticleState], air: &[f32]) -> VisualFrame {
-    let n = states.len();
-    VisualFrame {
-        state: states.to_vec(),
-        air: air.to_vec(),
-        time_in_state: vec![1.0; n],
-        foam_lifetime: vec![3.0; n],
-        time_below_surface: vec![0.0; n],
-        mu: vec![1.0; n],
-        body: vec![],
-        emitter_carry: vec![],
-        ledger: Default::default(),
-        changes: Default::default(),
-    }
+    VisualFrame::settled(states.to_vec(), air.to_vec())
 }
 
 /// A scene: particles, their states and air, and earlier frames.

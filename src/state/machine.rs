@@ -486,18 +486,9 @@ mod tests {
 
     /// A visual frame of droplets, settled (1 s in state), with no air.
     fn droplets(n: usize) -> VisualFrame {
-        VisualFrame {
-            state: vec![Droplet; n],
-            air: vec![0.0; n],
-            time_in_state: vec![1.0; n],
-            foam_lifetime: vec![0.0; n],
-            time_below_surface: vec![0.0; n],
-            mu: vec![1.0; n],
-            body: vec![],
-            emitter_carry: vec![],
-            ledger: AirLedger::default(),
-            changes: StateChanges::default(),
-        }
+        let mut v = VisualFrame::settled(vec![Droplet; n], vec![0.0; n]);
+        v.foam_lifetime.fill(0.0);
+        v
     }
 
     fn balanced(now: &VisualFrame, previous_total: f64) -> bool {

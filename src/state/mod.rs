@@ -145,6 +145,27 @@ pub struct VisualFrame {
 }
 
 impl VisualFrame {
+    /// A frame of these states and air, settled: every particle 1 s in its
+    /// state, at rest density, with a 3 s foam lifetime, never below the
+    /// surface, and no body membership computed (every particle free). For
+    /// hand-built cases in tests and benchmarks.
+    pub fn settled(state: Vec<ParticleState>, air: Vec<f32>) -> Self {
+        assert_eq!(state.len(), air.len(), "one air value per particle");
+        let n = state.len();
+        Self {
+            state,
+            air,
+            time_in_state: vec![1.0; n],
+            foam_lifetime: vec![3.0; n],
+            time_below_surface: vec![0.0; n],
+            mu: vec![1.0; n],
+            body: Vec::new(),
+            emitter_carry: Vec::new(),
+            ledger: AirLedger::default(),
+            changes: StateChanges::default(),
+        }
+    }
+
     pub fn len(&self) -> usize {
         self.state.len()
     }
