@@ -20,7 +20,7 @@ use crate::params::BUILTIN_PRESETS;
 use crate::render::RgbaImage;
 use crate::render::image::write_atomically;
 use crate::scenes::{self, SCENES, default_cache_dir};
-use crate::sequence::Dimension;
+use crate::sequence::{Dimension, Simulation, SimulationOptions};
 
 #[derive(Args, Debug)]
 pub struct GalleryArgs {
@@ -61,9 +61,9 @@ fn real_sequences(data: &Path, dimension: Dimension) -> Vec<PathBuf> {
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.join("partio").is_dir())
         .filter(|p| {
-            let scene = std::fs::read_to_string(p.join("scene.json")).unwrap_or_default();
-            let two = scene.contains("\"sim2D\": true") || scene.contains("\"sim2D\":true");
-            two == (dimension == Dimension::Two)
+            // The dimension as every command sees it (scene.json, else the positions).
+            Simulation::open(&p.join("partio"), SimulationOptions::default())
+                .is_ok_and(|sim| sim.dimension() == dimension)
         })
         .collect();
     out.sort();
