@@ -116,6 +116,22 @@ fn main() {
                     median,
                     min,
                 });
+                if (w, h) == SIZES[1] {
+                    // The same frame drawn as the paper's summed discs (no
+                    // body surface): what the body surface costs.
+                    let mut discs = params.clone();
+                    discs.body_smoothing = 0.0;
+                    let field = frame_field(&sim, i, &visual, &discs, view).expect("field");
+                    let (median, min) = time(runs(5), || {
+                        std::hint::black_box(render_3d(&field, &air, &discs, &camera, w, h));
+                    });
+                    rows.push(Row {
+                        case: "  same, body surface off (summed discs)".into(),
+                        particles: frame.len(),
+                        median,
+                        min,
+                    });
+                }
             }
         }
     } else {

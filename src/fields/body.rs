@@ -101,6 +101,29 @@ impl BodyKernel {
         sums.moment += p.center * w;
     }
 
+    /// The slope of the surface's profile: the field falls by `slope` per
+    /// unit of distance from the mean.
+    #[inline]
+    fn slope(&self) -> f32 {
+        1.0 / (2.0 * (self.support - self.radius).max(1e-6 * self.support))
+    }
+
+    /// The field value from the weight Σw and the distance |q − x̄| of the
+    /// query from the members' mean: what [`finish`](Self::finish) gives,
+    /// for callers that interpolate the sums (the 3D render's lattice).
+    #[inline]
+    pub fn value_at(&self, weight: f32, distance: f32) -> f32 {
+        if weight <= 0.0 {
+            return 0.0;
+        }
+        let base = 0.5 + (self.radius - distance) * self.slope();
+        if base <= 0.0 {
+            return 0.0;
+        }
+        let full = self.kernel(self.radius * self.radius).0;
+        base * (weight / full).min(1.0)
+    }
+
     /// The field value and gradient from the gathered sums.
     #[inline]
     pub fn finish(&self, sums: &BodySums, q: Vec3) -> (f32, Vec3) {
@@ -111,7 +134,7 @@ impl BodyKernel {
         let mean = sums.moment * inv;
         let to_q = q - mean;
         let d = to_q.length();
-        let slope = 1.0 / (2.0 * (self.support - self.radius).max(1e-6 * self.support));
+        let slope = self.slope();
         let base = 0.5 + (self.radius - d) * slope;
         if base <= 0.0 {
             return (0.0, Vec3::ZERO);
@@ -137,6 +160,17 @@ impl BodyKernel {
             let c = sums.weight / full;
             (c * base, c * grad_base + base * sums.weight_gradient / full)
         }
+    }
+
+    /// The weight Σw and the offset x̄ − q of the members' mean from the
+    /// query (zero without weight): the smooth quantities a lattice of
+    /// queries can interpolate.
+    #[inline]
+    pub fn weight_and_offset(&self, sums: &BodySums, q: Vec3) -> (f32, Vec3) {
+        if sums.weight <= 0.0 {
+            return (0.0, Vec3::ZERO);
+        }
+        (sums.weight, sums.moment / sums.weight - q)
     }
 
     /// How far a member's field reaches.
@@ -211,6 +245,33 @@ mod tests {
                 KERNEL.gather_value(&mut sums, b, q);
             }
             assert_eq!(KERNEL.finish(&sums, q).0, field(&KERNEL, &p, q).0);
+        }
+    }
+
+    #[test]
+    fn the_value_from_weight_and_offset_is_the_same() {
+        let p = [
+            BodyPoint {
+                center: Vec3::ZERO,
+                weight: 1.0,
+            },
+            BodyPoint {
+                center: Vec3::new(1.7, 0.3, 0.2),
+                weight: 0.6,
+            },
+        ];
+        for q in [
+            Vec3::new(0.9, 1.2, 0.1),
+            Vec3::new(2.9, 0.0, 0.0),
+            Vec3::X * 3.5,
+        ] {
+            let mut sums = BodySums::default();
+            for b in &p {
+                KERNEL.gather_value(&mut sums, b, q);
+            }
+            let (w, offset) = KERNEL.weight_and_offset(&sums, q);
+            let v = KERNEL.value_at(w, offset.length());
+            assert!((v - field(&KERNEL, &p, q).0).abs() < 1e-6, "{q}: {v}");
         }
     }
 

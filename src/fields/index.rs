@@ -70,12 +70,6 @@ impl ShapeIndex {
             let (a, b) = ball(d.center, d.reach);
             boxes.push((pack(Kind::Disc, i), a, b));
         }
-        if let Some(kernel) = &shapes.body_kernel {
-            for (i, p) in shapes.body.iter().enumerate() {
-                let (a, b) = ball(p.center, kernel.reach());
-                boxes.push((pack(Kind::Body, i), a, b));
-            }
-        }
         for (i, (_, s)) in shapes.concave.iter().enumerate() {
             let (a, b) = ball(s.center, s.reach());
             boxes.push((pack(Kind::Concave, i), a, b));
@@ -91,6 +85,14 @@ impl ShapeIndex {
         for (i, (_, s)) in shapes.streak.iter().enumerate() {
             let (a, b) = ball(s.center, s.reach());
             boxes.push((pack(Kind::Streak, i), a, b));
+        }
+        // Body members last: a cell's members are the tail of its list
+        // ([`body_entries`](Self::body_entries)).
+        if let Some(kernel) = &shapes.body_kernel {
+            for (i, p) in shapes.body.iter().enumerate() {
+                let (a, b) = ball(p.center, kernel.reach());
+                boxes.push((pack(Kind::Body, i), a, b));
+            }
         }
         let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
         for (_, a, b) in &boxes {
@@ -151,7 +153,8 @@ impl ShapeIndex {
         let starts = counts.clone();
         let mut fill = counts;
         let mut entries = vec![0u32; starts[cell_count] as usize];
-        // Boxes are in kind order and, within a kind, in id order: so is every cell.
+        // Boxes are grouped by kind (members last) and, within a kind, in id
+        // order: so is every cell.
         for ((entry, _, _), (c0, c1)) in boxes.iter().zip(&ranges) {
             for z in c0.z..=c1.z {
                 for y in c0.y..=c1.y {
@@ -192,6 +195,13 @@ impl ShapeIndex {
         }
         let cell = ((z * self.dims.y + y) * self.dims.x + x) as usize;
         &self.entries[self.starts[cell] as usize..self.starts[cell + 1] as usize]
+    }
+
+    /// The body members listed in a cell's entries (they come last).
+    #[inline]
+    pub fn body_entries(entries: &[u32]) -> &[u32] {
+        let first = entries.partition_point(|&e| unpack(e).0 != Kind::Body);
+        &entries[first..]
     }
 
     /// Cells per axis.

@@ -41,6 +41,17 @@ pub struct Layers {
     pub streak: f32,
 }
 
+/// How an evaluation takes the body surface.
+#[derive(Debug, Clone, Copy)]
+enum BodyPart {
+    /// Gathered from the members, with its exact gradient.
+    Gradient,
+    /// Gathered, value only (the water layer's gradient misses it).
+    Value,
+    /// Given by the caller (value only).
+    Given(f32),
+}
+
 /// A frame's primitives with their index: everything needed to evaluate
 /// the layers anywhere.
 pub struct FrameField {
@@ -72,14 +83,14 @@ impl FrameField {
     /// The layers at `q`, folding each state's contributions in id order.
     #[inline]
     pub fn evaluate(&self, q: Vec3) -> Layers {
-        self.evaluate_with(q, true, true)
+        self.evaluate_with(q, true, BodyPart::Gradient)
     }
 
     /// The water, bubble and foam layers at `q`, without the streak (which
     /// 3D renders do not draw): the same values as [`evaluate`](Self::evaluate).
     #[inline]
     pub fn evaluate_surfaces(&self, q: Vec3) -> Layers {
-        self.evaluate_with(q, false, true)
+        self.evaluate_with(q, false, BodyPart::Gradient)
     }
 
     /// The values of the water, foam and bubble layers at `q`, as
@@ -88,14 +99,21 @@ impl FrameField {
     /// samples.
     #[inline]
     pub fn surface_values(&self, q: Vec3) -> [f32; 3] {
-        let l = self.evaluate_with(q, false, false);
+        let l = self.evaluate_with(q, false, BodyPart::Value);
         [l.water.value, l.foam.value, l.bubbles.value]
     }
 
-    /// `body_gradient` false: the water layer's gradient misses the body
-    /// surface's (only values are wanted).
+    /// [`surface_values`](Self::surface_values) with the body surface's
+    /// value given (`body`, from an interpolated lattice of its sums):
+    /// the members are not visited.
     #[inline]
-    fn evaluate_with(&self, q: Vec3, with_streak: bool, body_gradient: bool) -> Layers {
+    pub fn surface_values_with_body(&self, q: Vec3, body: f32) -> [f32; 3] {
+        let l = self.evaluate_with(q, false, BodyPart::Given(body));
+        [l.water.value, l.foam.value, l.bubbles.value]
+    }
+
+    #[inline]
+    fn evaluate_with(&self, q: Vec3, with_streak: bool, body_part: BodyPart) -> Layers {
         let shapes = &self.shapes;
         let phi_max = shapes.droplet_phi_max;
         let mut droplets = Sample::ZERO;
@@ -149,10 +167,11 @@ impl FrameField {
                 }
                 Kind::Body => {
                     if let Some(kernel) = &shapes.body_kernel {
-                        if body_gradient {
-                            kernel.gather(&mut body, &shapes.body[i], q);
-                        } else {
-                            kernel.gather_value(&mut body, &shapes.body[i], q);
+                        match body_part {
+                            BodyPart::Gradient => kernel.gather(&mut body, &shapes.body[i], q),
+                            BodyPart::Value => kernel.gather_value(&mut body, &shapes.body[i], q),
+                            // Members end the list: nothing else follows.
+                            BodyPart::Given(_) => break,
                         }
                     }
                 }
@@ -190,7 +209,10 @@ impl FrameField {
         }
         finish(best, &mut droplets);
         if let Some(kernel) = &shapes.body_kernel {
-            let (v, g) = kernel.finish(&body, q);
+            let (v, g) = match body_part {
+                BodyPart::Given(v) => (v, Vec3::ZERO),
+                _ => kernel.finish(&body, q),
+            };
             droplets = blend::max(droplets, Sample::new(v, g));
         }
         Layers {

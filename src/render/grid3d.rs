@@ -24,6 +24,7 @@ use std::sync::OnceLock;
 
 use glam::{IVec3, Vec3};
 
+use super::body_lattice::BodyLattice;
 use super::camera::Ray;
 use crate::fields::{FrameField, ISO, Kind, index};
 
@@ -88,6 +89,8 @@ pub struct FieldGrid<'a> {
     cells: Vec<u32>,
     bricks: Vec<OnceLock<Brick>>,
     drawn: [bool; LAYERS],
+    /// The body surface's sums on the same lattice (`None`: no body).
+    body: Option<BodyLattice<'a>>,
 }
 
 impl<'a> FieldGrid<'a> {
@@ -139,6 +142,7 @@ impl<'a> FieldGrid<'a> {
             cells,
             bricks: (0..slots).map(|_| OnceLock::new()).collect(),
             drawn: [layers.water, layers.foam, layers.bubbles],
+            body: BodyLattice::new(field, cell / n as f32),
         }
     }
 
@@ -155,10 +159,15 @@ impl<'a> FieldGrid<'a> {
         )
     }
 
-    /// The exact layer values at `p`.
+    /// The layer values at `p`: exact, but for the body surface, which is
+    /// interpolated from its [`BodyLattice`] (within a few hundredths of R
+    /// of the gathered one, at a fraction of its cost).
     #[inline]
     pub fn exact(&self, p: Vec3) -> [f32; LAYERS] {
-        self.field.surface_values(p)
+        match &self.body {
+            Some(body) => self.field.surface_values_with_body(p, body.value(p)),
+            None => self.field.surface_values(p),
+        }
     }
 
     /// The part [t0, t1] of the ray inside the grid's box, if any (t0 ≥ 0).

@@ -2,6 +2,7 @@
 //! ray caster with its camera, field grid and surface pattern, the GPU 2D
 //! renderer (feature `gpu`, the CPU renderer's twin), and images.
 
+pub mod body_lattice;
 pub mod camera;
 pub mod cpu2d;
 pub mod cpu3d;
