@@ -3,7 +3,10 @@
 //!
 //! Rays from a perspective [`Camera`] march through the sparse field grid
 //! of [`FieldGrid`] (trilinear samples every half grid spacing, empty
-//! cells jumped over); a change of side of the 0.5 iso-value of a layer is
+//! cells jumped over, and where every drawn layer is on its side by more
+//! than the margin, as far ahead as its brick's bound on the field's slope
+//! allows — through the soft outer band of a body surface, whose field
+//! falls over some 2.7 R); a change of side of the 0.5 iso-value of a layer is
 //! refined by bisection on the exact field, down to a quarter of the
 //! pixel's footprint, and finished by a secant step; the normal is the
 //! exact gradient there. Drawn: the water (φ_SD + φ_SC) and the foam
@@ -164,7 +167,7 @@ impl Tracer<'_> {
             // Trilinear values, and exact ones where known.
             let (values, mut exact) = match sample {
                 CellSample::Skip { .. } => ([0.0; LAYERS], None),
-                CellSample::Grid(v) => (v, None),
+                CellSample::Grid { values, .. } => (values, None),
                 CellSample::Exact(v) => (v, Some(v)),
             };
             let mut opaque: Option<(Surface, usize, f32)> = None;
@@ -215,10 +218,38 @@ impl Tracer<'_> {
                 break;
             }
             (t, t_prev) = (t_next, t_next);
-            if let CellSample::Skip { exit } = sample
-                && exit > t
-            {
-                (t, t_prev) = (exit, exit);
+            match sample {
+                CellSample::Skip { exit } if exit > t => (t, t_prev) = (exit, exit),
+                CellSample::Grid {
+                    values,
+                    slope,
+                    exit,
+                } => {
+                    // Every drawn layer on its side by more than the margin
+                    // stays there for (gap / slope) of the ray (within the cell).
+                    let mut reach = f32::INFINITY;
+                    for layer in [WATER, FOAM, BUBBLES] {
+                        if !self.drawn[layer] {
+                            continue;
+                        }
+                        let v = values[layer];
+                        let gap = if side[layer] {
+                            v - (ISO + MARGIN)
+                        } else {
+                            (ISO - MARGIN) - v
+                        };
+                        reach = reach.min(if gap > 0.0 {
+                            gap / slope[layer].max(1e-12)
+                        } else {
+                            0.0
+                        });
+                    }
+                    let jump = (t + reach).min(exit);
+                    if jump > t + dt {
+                        (t, t_prev) = (jump - dt, jump - dt);
+                    }
+                }
+                _ => {}
             }
         }
         out

@@ -53,8 +53,16 @@ pub enum CellSample {
     /// sample of its brick is on the side the ray is on by more than
     /// [`MARGIN`], so the trilinear field is too.
     Skip { exit: f32 },
-    /// Trilinear field values.
-    Grid([f32; LAYERS]),
+    /// Trilinear field values, with the brick's bound on how fast each
+    /// layer's trilinear field changes per unit of length (its Lipschitz
+    /// constant) and the ray parameter where the ray leaves the cell: no
+    /// layer can reach the iso-value before the ray has gone
+    /// (|v − ISO|) / slope further, so a ray well on one side jumps ahead.
+    Grid {
+        values: [f32; LAYERS],
+        slope: [f32; LAYERS],
+        exit: f32,
+    },
     /// Exact field values (outside the grid, and in cells crossed by tails).
     Exact([f32; LAYERS]),
 }
@@ -73,6 +81,9 @@ struct Brick {
     values: Box<[[f32; LAYERS]]>,
     min: [f32; LAYERS],
     max: [f32; LAYERS],
+    /// Per layer, a bound on the trilinear field's gradient in the cell:
+    /// √3 × the largest difference of neighbouring samples / spacing.
+    slope: [f32; LAYERS],
 }
 
 /// The sparse brick grid of one frame's fields.
@@ -232,7 +243,14 @@ impl<'a> FieldGrid<'a> {
                 if settled {
                     exit()
                 } else {
-                    CellSample::Grid(self.trilinear(brick, c, p))
+                    let CellSample::Skip { exit } = exit() else {
+                        unreachable!()
+                    };
+                    CellSample::Grid {
+                        values: self.trilinear(brick, c, p),
+                        slope: brick.slope,
+                        exit,
+                    }
                 }
             }
         }
@@ -257,10 +275,30 @@ impl<'a> FieldGrid<'a> {
                     }
                 }
             }
+            // Along each axis, the largest step between neighbouring samples.
+            let mut step = [0.0f32; LAYERS];
+            let at = |i: usize, j: usize, k: usize| &values[(k * m + j) * m + i];
+            for k in 0..m {
+                for j in 0..m {
+                    for i in 0..m {
+                        let v = at(i, j, k);
+                        for (di, dj, dk) in [(1, 0, 0), (0, 1, 0), (0, 0, 1)] {
+                            if i + di < m && j + dj < m && k + dk < m {
+                                let w = at(i + di, j + dj, k + dk);
+                                for l in 0..LAYERS {
+                                    step[l] = step[l].max((w[l] - v[l]).abs());
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            let slope = step.map(|d| 3f32.sqrt() * d / self.spacing);
             Brick {
                 values: values.into_boxed_slice(),
                 min,
                 max,
+                slope,
             }
         })
     }
