@@ -10,7 +10,11 @@ pub struct AirEmitter {
     pub center: Vec3,
     /// Radius of the region.
     pub radius: f32,
-    /// Bubbles emitted per second.
+    /// Bubbles emitted per second, for particles of the reference radius
+    /// (`reference_radius`): a simulation with radius R gets
+    /// (R_ref/R)² (2D) or (R_ref/R)³ (3D) times as many, each carrying the
+    /// air of one of its particles, so the air emitted per second is the
+    /// same at every resolution.
     pub rate: f32,
     /// Air of each new bubble, as a fraction of a particle's rest volume.
     pub air: f32,

@@ -145,10 +145,14 @@ define_params! {
     foam_enabled: toggle { group: State, label: "foam", unit: "", default: true }
     /// Curvature threshold κ* above which a moving surface droplet becomes concave.
     kappa_star: float { group: State, label: "crest curvature κ*", unit: "", min: 0.0, max: 20.0, default: 1.5, default_3d: 3.0 }
+    /// The particle radius R_ref the resolution-dependent state settings are given for; they are scaled to the simulation's radius R so that a scene looks the same at every resolution. κ* — the curvature κ of a surface with curvature radius ρ grows as (R/ρ)², so κ (R_ref/R)² is compared with κ* (a fixed κ* found 6.5× fewer crests on fountain-2d at 20K than at 3K particles), and κ* means one curvature radius in metres. Air emitters — a bubble carries the air of one particle, so they emit (R_ref/R)² (2D) or (R_ref/R)³ (3D) times their rate, the same air volume per second. 0: unscaled (the paper's).
+    reference_radius: float { group: State, label: "reference particle radius", unit: "m", min: 0.0, max: 1.0, default: 0.0125, default_3d: 0.025 }
     /// A crest must move at least this fast (resting corners are not crests).
     crest_min_speed: float { group: State, label: "min crest speed", unit: "m/s", min: 0.0, max: 20.0, default: 0.5 }
     /// A crest moves out of its own body, not with it (DESIGN.md §3): a droplet becomes concave only where its velocity relative to the local mean velocity, v − v̄, points outward ((v − v̄)·n̂ > 0) and is faster than this. Without it the leading face of any blob moving along its normal (a falling block) reads as a crest. Measured on drop2d7k (splash-2d): 0.05 leaves 29–31 concave particles on the falling block before impact, 0.2 none; on dambreak2d16k (wave-2d) 0.2 keeps 6–10 on the breaking wave (frames 41–51), 0.3 only 2–5.
     crest_relative_speed: float { group: State, label: "crest relative speed", unit: "m/s", min: 0.0, max: 5.0, default: 0.2 }
+    /// A crest is at the free surface, where a particle misses neighbours and its SPH density ratio μ = ρ/ρ0 is low; at or above this μ its neighbourhood is full and the long colour-field normal comes from a gap inside the water (the shear band of a collapsing dam, an air pocket), not from the outer surface. Measured on dambreak2d (wave-2d): 0.95 removes the concave particles drawn inside the water under the breaking wave and keeps those of its crest; on dambreak2d16k it leaves 17 instead of 134 in the column as it starts to collapse (frames 2–9).
+    crest_max_density: float { group: State, label: "crest max density μ", unit: "ρ0", min: 0.0, max: 2.0, default: 0.95 }
     /// Concave → bubble when the velocity difference to the neighbours falls below this (homogeneous flow).
     vdiff_threshold: float { group: State, label: "v_diff threshold", unit: "m/s", min: 0.0, max: 50.0, default: 0.3, default_3d: 1.0 }
     /// Concave → bubble only where the relative density μ = ρ/ρ0 exceeds this.
@@ -165,7 +169,7 @@ define_params! {
     buoyancy: float { group: State, label: "buoyancy k_b", unit: "", min: 0.0, max: 20.0, default: 2.0 }
     /// Drag k_d carrying bubble air with the local flow (Eq. 1).
     drag: float { group: State, label: "drag k_d", unit: "", min: 0.0, max: 5.0, default: 0.8 }
-    /// Bubble air hops to one neighbour every this many frames.
+    /// Bubble air moves every this many frames: one hop to a neighbour for particles of the reference radius, R_ref/R hops in a row (carried over between frames) for radius R, so bubbles rise at the same speed at every resolution.
     transfer_interval: int { group: State, label: "transfer interval", unit: "frames", min: 1, max: 50, default: 1 }
     /// Random jitter of the bubble flow direction, relative to its length (keeps bubbles from sticking).
     transfer_jitter: float { group: State, label: "transfer jitter", unit: "", min: 0.0, max: 2.0, default: 0.15 }
@@ -342,6 +346,18 @@ define_params! {
 }
 
 impl Params {
+    /// (R_ref / R) for particles of radius `radius`, or 1 when the
+    /// reference radius is 0: κ is multiplied by its square before it is
+    /// compared with κ*, emitter rates by its power `dimension`.
+    pub fn resolution_scale(&self, radius: f32) -> f32 {
+        let r_ref = self.reference_radius;
+        if r_ref > 0.0 && radius > 0.0 {
+            r_ref / radius
+        } else {
+            1.0
+        }
+    }
+
     /// Every parameter at its default for a dimension.
     pub fn defaults(dimension: Dimension) -> Self {
         let mut p = Self::blank();

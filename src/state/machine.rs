@@ -78,6 +78,13 @@ pub fn step(input: StepInput) -> VisualFrame {
         execution,
     } = input;
     let n = frame.len();
+    // Resolution-dependent settings are given for particles of radius R_ref.
+    let scale = p.resolution_scale(radius);
+    let curvature_scale = scale * scale;
+    let emission_scale = match dimension {
+        Dimension::Two => scale * scale,
+        Dimension::Three => scale * scale * scale,
+    };
     let planar = dimension == Dimension::Two;
     let seed = p.seed as u64;
 
@@ -140,11 +147,12 @@ pub fn step(input: StepInput) -> VisualFrame {
                 }
                 let crest = p.concave_enabled
                     && kin.surface[i]
-                    && kin.curvature[i] > p.kappa_star
+                    && kin.curvature[i] * curvature_scale > p.kappa_star
                     && speed > p.crest_min_speed
                     && neighbours >= p.spray_neighbours as usize
                     && relative.dot(kin.unit_normal(i)) > 0.0
-                    && relative.length() > p.crest_relative_speed;
+                    && relative.length() > p.crest_relative_speed
+                    && mu[i] < p.crest_max_density;
                 (
                     if crest {
                         Decision::ToConcave
@@ -211,43 +219,64 @@ pub fn step(input: StepInput) -> VisualFrame {
         })
         .collect();
 
-    // Pass 2: bubbles pick the neighbour their air hops to (Eq. 1).
+    // Pass 2: bubbles pick the neighbour their air hops to (Eq. 1). A hop
+    // goes about one support radius, so a bubble would rise at a speed
+    // proportional to R: at a transfer frame the air makes as many hops in
+    // a row as the resolution scale R_ref/R gives (carried over from frame
+    // to frame), each from the last receiver towards its own target.
     let g = Vec3::from_array(p.gravity);
-    let hop_frame = frame_index % p.transfer_interval.max(1) as usize == 0;
+    let interval = p.transfer_interval.max(1) as usize;
+    let hops = if frame_index % interval == 0 {
+        let k = (frame_index / interval) as f64;
+        let s = f64::from(scale);
+        ((k + 1.0) * s).floor() as i64 - (k * s).floor() as i64
+    } else {
+        0
+    };
     let bubble: Vec<Decision> = map_indices(n, execution, |i| {
         let (state, _, time, _) = carried[i];
         if state != Bubble
             || first[i].0 == Decision::SprayOut
             || time < p.min_life_bubble
-            || !hop_frame
+            || hops <= 0
         {
             return Decision::Stay;
         }
-        let x = frame.positions[i];
         let mut f_d = -dt * p.buoyancy * g + p.drag * (kin.mean_velocity[i] - frame.velocities[i]);
         if p.transfer_jitter > 0.0 {
             f_d += p.transfer_jitter
                 * f_d.length()
                 * random::direction(seed, frame.ids[i], frame_index, planar);
         }
-        let target = x + f_d;
-        let best = kin
-            .neighbours
-            .of(i)
-            .filter(|&j| !ineligible[j])
-            .min_by(|&a, &b| {
-                let da = (frame.positions[a] - target).length_squared();
-                let db = (frame.positions[b] - target).length_squared();
-                da.total_cmp(&db).then(frame.ids[a].cmp(&frame.ids[b]))
-            });
         let along = f_d.normalize_or_zero();
-        match best {
-            Some(j) if (frame.positions[j] - x).dot(along) > MIN_HOP_PROGRESS * radius => {
-                Decision::Transfer(j as u32)
+        // The neighbour of `c` nearest to its target, if the air gets on.
+        let hop = |c: usize| {
+            let x = frame.positions[c];
+            let target = x + f_d;
+            kin.neighbours
+                .of(c)
+                .filter(|&j| !ineligible[j] && j != i)
+                .min_by(|&a, &b| {
+                    let da = (frame.positions[a] - target).length_squared();
+                    let db = (frame.positions[b] - target).length_squared();
+                    da.total_cmp(&db).then(frame.ids[a].cmp(&frame.ids[b]))
+                })
+                .filter(|&j| (frame.positions[j] - x).dot(along) > MIN_HOP_PROGRESS * radius)
+        };
+        let Some(mut receiver) = hop(i) else {
+            return if p.foam_enabled {
+                Decision::ToFoam
+            } else {
+                Decision::BurstBubble
+            };
+        };
+        for _ in 1..hops {
+            match hop(receiver) {
+                Some(j) => receiver = j,
+                None => break,
             }
-            _ if p.foam_enabled => Decision::ToFoam,
-            _ => Decision::BurstBubble,
         }
+        Decision::Transfer(receiver as u32)
     });
 
     // Apply.
@@ -357,7 +386,7 @@ pub fn step(input: StepInput) -> VisualFrame {
         if !p.bubbles_enabled || !emitter.active_at(time_now) || frame_index == 0 {
             continue;
         }
-        *carry += emitter.rate * dt;
+        *carry += emitter.rate * emission_scale * dt;
         let mut candidates: Vec<usize> = (0..n)
             .filter(|&i| state[i] == Droplet && emitter.contains(frame.positions[i]))
             .collect();
@@ -501,7 +530,7 @@ mod tests {
         (0..frame.len())
             .filter(|&i| {
                 kin.surface[i]
-                    && kin.curvature[i] > p.kappa_star
+                    && kin.curvature[i] * p.resolution_scale(R).powi(2) > p.kappa_star
                     && frame.velocities[i].length() > p.crest_min_speed
                     && kin.neighbours.count(i) >= p.spray_neighbours as usize
             })
@@ -684,6 +713,117 @@ mod tests {
         assert_eq!(frames[k].air[deep], 0.0);
         assert!((frames[k].ledger.released_dissolved - 0.5).abs() < 1e-6);
         assert_eq!(frames[k].changes.count(Concave, Droplet), 1);
+    }
+
+    #[test]
+    fn a_crest_in_a_full_neighbourhood_is_no_crest() {
+        // The particle leaving the falling block's face is a crest at the
+        // density the kinematics give it (the face misses neighbours) ...
+        let p = Params::defaults(Dimension::Two);
+        let positions = jittered(lattice(Vec3::ZERO, 16, 10), 0.3);
+        let mut velocities = vec![Vec3::new(0.0, -2.0, 0.0); positions.len()];
+        let f = frame(&positions, &velocities);
+        let kin = kinematics(&f, &p);
+        let i = curvature_crests(&f, &kin, &p)[0];
+        velocities[i] = Vec3::new(0.0, -2.6, 0.0);
+        let f = frame(&positions, &velocities);
+        let kin = kinematics(&f, &p);
+        assert!(kin.density[i] / RHO < p.crest_max_density);
+        assert_eq!(run(0, &f, &kin, None, &p).state[i], Concave);
+        // ... but not where the simulation says its neighbourhood is full
+        // (μ from the file's densities): its long normal comes from a gap
+        // inside the water, as along a collapsing dam's shear band.
+        let mut raw = RawFrame {
+            format: Format::Bgeo,
+            positions: positions.clone(),
+            attributes: vec![
+                Attribute::int("id", 1, (0..positions.len() as i64).collect()),
+                Attribute::float(
+                    "velocity",
+                    3,
+                    velocities.iter().flat_map(|v| v.to_array()).collect(),
+                ),
+            ],
+        };
+        let mut density = vec![0.7 * RHO; positions.len()];
+        density[i] = p.crest_max_density * RHO;
+        raw.attributes.push(Attribute::float("density", 1, density));
+        let full = ParticleFrame::from_raw(&raw, 0, 0.0, Dimension::Two).unwrap();
+        assert_eq!(run(0, &full, &kin, None, &p).state[i], Droplet);
+        let mut lax = p.clone();
+        lax.crest_max_density = 2.0;
+        assert_eq!(run(0, &full, &kin, None, &lax).state[i], Concave);
+    }
+
+    #[test]
+    fn kappa_star_is_a_curvature_radius_in_metres() {
+        // The same particles twice as fine (R_ref = 2R: the simulation's
+        // radius is half the reference) curve twice as tightly in metres
+        // as their κ says at R_ref: κ counts four times.
+        let p = Params::defaults(Dimension::Two);
+        assert_eq!(p.resolution_scale(R), 1.0);
+        let positions = jittered(lattice(Vec3::ZERO, 16, 10), 0.3);
+        let mut velocities = vec![Vec3::new(0.0, -2.0, 0.0); positions.len()];
+        let f = frame(&positions, &velocities);
+        let kin = kinematics(&f, &p);
+        let i = curvature_crests(&f, &kin, &p)[0];
+        velocities[i] = Vec3::new(0.0, -2.6, 0.0);
+        let f = frame(&positions, &velocities);
+        let kin = kinematics(&f, &p);
+        let mut coarse = p.clone();
+        coarse.kappa_star = 1.5 * kin.curvature[i];
+        assert_eq!(run(0, &f, &kin, None, &coarse).state[i], Droplet);
+        let mut fine = coarse.clone();
+        fine.reference_radius = 2.0 * R;
+        assert_eq!(run(0, &f, &kin, None, &fine).state[i], Concave);
+        // Off, κ is compared raw.
+        let mut raw = fine.clone();
+        raw.reference_radius = 0.0;
+        assert_eq!(run(0, &f, &kin, None, &raw).state[i], Droplet);
+    }
+
+    #[test]
+    fn bubbles_rise_as_far_per_second_at_every_resolution() {
+        // A still pool, a bubble near its bottom. With R_ref = R its air
+        // hops once per frame; with R_ref = 2R (the particles are half the
+        // reference) it makes two hops in a row, and rises twice as far in
+        // units of R: as far in metres as particles of the reference size.
+        let mut p = Params::defaults(Dimension::Two);
+        p.transfer_jitter = 0.0;
+        let positions = lattice(Vec3::ZERO, 20, 16);
+        let f = frame(&positions, &vec![Vec3::ZERO; positions.len()]);
+        let kin = kinematics(&f, &p);
+        let b = 20 + 10;
+        let mut before = droplets(positions.len());
+        before.state[b] = Bubble;
+        before.air[b] = 0.5;
+        before.ledger.total = 0.5;
+        let rise = |p: &Params| {
+            let now = run(1, &f, &kin, Some((&f, &before)), p);
+            assert!(balanced(&now, 0.5));
+            assert_eq!(now.counts()[Bubble.index()], 1);
+            let j = (0..positions.len())
+                .find(|&j| now.state[j] == Bubble)
+                .unwrap();
+            assert_eq!(now.air[j], 0.5);
+            (positions[j].y - positions[b].y) / R
+        };
+        let one = rise(&p);
+        assert!(one >= 1.9, "one hop rises {one} R");
+        let mut fine = p.clone();
+        fine.reference_radius = 2.0 * R;
+        let two = rise(&fine);
+        assert!((two - 2.0 * one).abs() < 0.5, "{two} R vs {one} R");
+        // Coarser than the reference: every other frame (scale ½).
+        let mut coarse = p.clone();
+        coarse.reference_radius = 0.5 * R;
+        let moved: Vec<bool> = (1..5)
+            .map(|k| {
+                let now = run(k, &f, &kin, Some((&f, &before)), &coarse);
+                now.state[b] != Bubble
+            })
+            .collect();
+        assert_eq!(moved.iter().filter(|&&m| m).count(), 2, "{moved:?}");
     }
 
     /// Moves each particle by up to `amount` R in x and y (deterministic).
