@@ -87,11 +87,10 @@ fn concave_particles_appear_at_the_crest_while_the_wave_breaks() {
         "concave particles before the wave: {:?}",
         &counts[..10]
     );
-    // 3.6 per frame measured (6.8 before crests had to be at the free
-    // surface, μ < crest_max_density: the others were drawn inside the
-    // water under the breaking wave).
+    // 5.4 per frame measured (6.8 before crests had to be out of
+    // compressed water, μ < crest_max_density).
     assert!(
-        breaking >= 3.0 && breaking > 5.0 * early,
+        breaking >= 5.0 && breaking > 5.0 * early,
         "{breaking} concave particles per frame while the wave breaks, {early} before"
     );
 }
