@@ -228,28 +228,7 @@ mod tests {
     }
 
     #[test]
-    fn the_value_alone_is_the_same() {
-        let p = [
-            BodyPoint {
-                center: Vec3::ZERO,
-                weight: 1.0,
-            },
-            BodyPoint {
-                center: Vec3::new(1.7, 0.3, 0.2),
-                weight: 0.6,
-            },
-        ];
-        for q in [Vec3::new(0.9, 1.2, 0.1), Vec3::new(2.9, 0.0, 0.0)] {
-            let mut sums = BodySums::default();
-            for b in &p {
-                KERNEL.gather_value(&mut sums, b, q);
-            }
-            assert_eq!(KERNEL.finish(&sums, q).0, field(&KERNEL, &p, q).0);
-        }
-    }
-
-    #[test]
-    fn the_value_from_weight_and_offset_is_the_same() {
+    fn the_value_alone_and_from_weight_and_offset_is_the_same() {
         let p = [
             BodyPoint {
                 center: Vec3::ZERO,
@@ -269,9 +248,11 @@ mod tests {
             for b in &p {
                 KERNEL.gather_value(&mut sums, b, q);
             }
+            let exact = field(&KERNEL, &p, q).0;
+            assert_eq!(KERNEL.finish(&sums, q).0, exact);
             let (w, offset) = KERNEL.weight_and_offset(&sums, q);
             let v = KERNEL.value_at(w, offset.length());
-            assert!((v - field(&KERNEL, &p, q).0).abs() < 1e-6, "{q}: {v}");
+            assert!((v - exact).abs() < 1e-6, "{q}: {v} vs {exact}");
         }
     }
 

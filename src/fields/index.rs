@@ -197,6 +197,14 @@ impl ShapeIndex {
         &self.entries[self.starts[cell] as usize..self.starts[cell + 1] as usize]
     }
 
+    /// Every cell's list of entries, in cell order
+    /// c = (z · dims.y + y) · dims.x + x.
+    pub fn cell_lists(&self) -> impl Iterator<Item = &[u32]> {
+        self.starts
+            .windows(2)
+            .map(|w| &self.entries[w[0] as usize..w[1] as usize])
+    }
+
     /// The body members listed in a cell's entries (they come last).
     #[inline]
     pub fn body_entries(entries: &[u32]) -> &[u32] {

@@ -24,6 +24,7 @@ use std::sync::OnceLock;
 
 use glam::{IVec3, Vec3, Vec4};
 
+use super::grid3d::intervals_per_cell;
 use crate::fields::body::{BodyKernel, BodySums};
 use crate::fields::{FrameField, ShapeIndex, index};
 
@@ -55,24 +56,20 @@ impl<'a> BodyLattice<'a> {
         }
         let index = &field.index;
         let cell = index.cell_size();
-        let n = ((cell / spacing.max(1e-9)).round() as usize).clamp(1, 16);
+        let n = intervals_per_cell(cell, spacing);
         let dims = index.dims();
-        let mut cells = Vec::with_capacity((dims.x * dims.y * dims.z) as usize);
         let mut slots = 0u32;
-        for z in 0..dims.z {
-            for y in 0..dims.y {
-                for x in 0..dims.x {
-                    let listed =
-                        !ShapeIndex::body_entries(index.cell(IVec3::new(x, y, z))).is_empty();
-                    cells.push(if listed {
-                        slots += 1;
-                        slots - 1
-                    } else {
-                        NONE
-                    });
+        let cells = index
+            .cell_lists()
+            .map(|list| {
+                if ShapeIndex::body_entries(list).is_empty() {
+                    NONE
+                } else {
+                    slots += 1;
+                    slots - 1
                 }
-            }
-        }
+            })
+            .collect();
         Some(Self {
             field,
             kernel,

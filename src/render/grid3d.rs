@@ -104,44 +104,48 @@ pub struct FieldGrid<'a> {
     body: Option<BodyLattice<'a>>,
 }
 
+/// Sample intervals per index cell edge for about `spacing` between
+/// samples: at least 1, at most 16.
+pub fn intervals_per_cell(cell: f32, spacing: f32) -> usize {
+    ((cell / spacing.max(1e-9)).round() as usize).clamp(1, 16)
+}
+
 impl<'a> FieldGrid<'a> {
     /// A grid over `field` with about `spacing` between samples (clamped to
     /// at least 1 and at most 16 intervals per index cell).
     pub fn new(field: &'a FrameField, spacing: f32, layers: DrawnLayers) -> Self {
         let index = &field.index;
         let cell = index.cell_size();
-        let n = ((cell / spacing.max(1e-9)).round() as usize).clamp(1, 16);
+        let n = intervals_per_cell(cell, spacing);
         let dims = index.dims();
-        let mut cells = Vec::with_capacity((dims.x * dims.y * dims.z) as usize);
         let mut slots = 0u32;
-        for z in 0..dims.z {
-            for y in 0..dims.y {
-                for x in 0..dims.x {
-                    let (mut drawn, mut tail) = (false, false);
-                    for &entry in index.cell(IVec3::new(x, y, z)) {
-                        match index::unpack(entry).0 {
-                            // Concave fields alone stay below the iso-value.
-                            Kind::Disc | Kind::Body => drawn |= layers.water,
-                            Kind::Droplet => {
-                                drawn |= layers.water;
-                                tail |= layers.water;
-                            }
-                            Kind::Foam => drawn |= layers.foam,
-                            Kind::Bubble => drawn |= layers.bubbles,
-                            Kind::Concave | Kind::Streak => {}
+        let cells = index
+            .cell_lists()
+            .map(|list| {
+                let (mut drawn, mut tail) = (false, false);
+                for &entry in list {
+                    match index::unpack(entry).0 {
+                        // Concave fields alone stay below the iso-value.
+                        Kind::Disc | Kind::Body => drawn |= layers.water,
+                        Kind::Droplet => {
+                            drawn |= layers.water;
+                            tail |= layers.water;
                         }
+                        Kind::Foam => drawn |= layers.foam,
+                        Kind::Bubble => drawn |= layers.bubbles,
+                        Kind::Concave | Kind::Streak => {}
                     }
-                    cells.push(if !drawn {
-                        EMPTY
-                    } else if tail {
-                        EXACT
-                    } else {
-                        slots += 1;
-                        slots - 1
-                    });
                 }
-            }
-        }
+                if !drawn {
+                    EMPTY
+                } else if tail {
+                    EXACT
+                } else {
+                    slots += 1;
+                    slots - 1
+                }
+            })
+            .collect();
         Self {
             field,
             origin: index.origin(),

@@ -537,6 +537,18 @@ mod tests {
             .collect()
     }
 
+    /// The jittered block of the falling-block test with one particle of
+    /// its leading face (a curvature crest) moving out of it: positions,
+    /// velocities, that particle.
+    fn block_with_a_particle_leaving(p: &Params) -> (Vec<Vec3>, Vec<Vec3>, usize) {
+        let positions = jittered(lattice(Vec3::ZERO, 16, 10), 0.3);
+        let mut velocities = vec![Vec3::new(0.0, -2.0, 0.0); positions.len()];
+        let f = frame(&positions, &velocities);
+        let i = curvature_crests(&f, &kinematics(&f, p), p)[0];
+        velocities[i] = Vec3::new(0.0, -2.6, 0.0);
+        (positions, velocities, i)
+    }
+
     #[test]
     fn a_falling_block_is_no_crest_but_a_particle_leaving_its_body_is() {
         let p = Params::defaults(Dimension::Two);
@@ -720,12 +732,7 @@ mod tests {
         // The particle leaving the falling block's face is a crest at the
         // density the kinematics give it (the face misses neighbours) ...
         let p = Params::defaults(Dimension::Two);
-        let positions = jittered(lattice(Vec3::ZERO, 16, 10), 0.3);
-        let mut velocities = vec![Vec3::new(0.0, -2.0, 0.0); positions.len()];
-        let f = frame(&positions, &velocities);
-        let kin = kinematics(&f, &p);
-        let i = curvature_crests(&f, &kin, &p)[0];
-        velocities[i] = Vec3::new(0.0, -2.6, 0.0);
+        let (positions, velocities, i) = block_with_a_particle_leaving(&p);
         let f = frame(&positions, &velocities);
         let kin = kinematics(&f, &p);
         assert!(kin.density[i] / RHO < p.crest_max_density);
@@ -762,12 +769,7 @@ mod tests {
         // as their κ says at R_ref: κ counts four times.
         let p = Params::defaults(Dimension::Two);
         assert_eq!(p.resolution_scale(R), 1.0);
-        let positions = jittered(lattice(Vec3::ZERO, 16, 10), 0.3);
-        let mut velocities = vec![Vec3::new(0.0, -2.0, 0.0); positions.len()];
-        let f = frame(&positions, &velocities);
-        let kin = kinematics(&f, &p);
-        let i = curvature_crests(&f, &kin, &p)[0];
-        velocities[i] = Vec3::new(0.0, -2.6, 0.0);
+        let (positions, velocities, i) = block_with_a_particle_leaving(&p);
         let f = frame(&positions, &velocities);
         let kin = kinematics(&f, &p);
         let mut coarse = p.clone();
