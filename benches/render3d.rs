@@ -10,15 +10,17 @@
 //! lazily inside it). The paper's Table 2 (RTX 4070 GPU): ~82K 1.72 s,
 //! ~190K 3.53 s per frame.
 //!
-//! Measured on the 2-core development machine (median ms, wave-3d look):
+//! Measured on the 2-core development machine (median ms, wave-3d look;
+//! "discs": the same frame with the body surface off):
 //!
-//! | case                         | particles | 640×360 | 1280×720 |
-//! |------------------------------|-----------|---------|----------|
-//! | dambreak3d frame 15          | 10032     | 311     | 894      |
-//! | dambreak3d frame 30          | 10032     | 532     | 1390     |
-//! | synthetic block              | 190000    | 775     | 1559     |
+//! | case                         | particles | 640×360 | 1280×720 | discs |
+//! |------------------------------|-----------|---------|----------|-------|
+//! | dambreak3d frame 15          | 10032     | 570     | 957      | 721   |
+//! | dambreak3d frame 30          | 10032     | 676     | 1413     | 1045  |
+//! | synthetic block              | 190000    | 806     | 1617     |       |
 //!
-//! Fields + air index: 7 ms (dam break), 124 ms (block).
+//! Fields + air index: 17–21 ms (dam break), 173 ms (block). Timings vary by
+//! ±30% between runs on that machine: compare rows of one run.
 
 use std::path::PathBuf;
 use std::sync::Arc;

@@ -17,8 +17,9 @@
 //! 0.05 R of the gathered one (the test below); hits are shaded with the
 //! exact gradient ([`FrameField::evaluate_surfaces`]). The shading
 //! roughness of `kanagawa stats --artifacts` is unchanged by it (dambreak3d
-//! wave-3d 1.04, cube3d15k wave-3d 1.62, frames 5–40), and a dambreak3d
-//! frame renders in about 0.7 of the time.
+//! wave-3d 1.04, cube3d15k wave-3d 1.62, frames 5–40), and dambreak3d
+//! frames 15–19 at 1280×720 went through `kanagawa render` in 6.2 s
+//! instead of 8.4 s.
 
 use std::sync::OnceLock;
 
