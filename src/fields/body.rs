@@ -101,6 +101,13 @@ impl BodyKernel {
         sums.moment += p.center * w;
     }
 
+    /// A member's kernel weight (1 − d²/s²)³ at squared distance `d2`,
+    /// before its membership weight (0 beyond the support).
+    #[inline]
+    pub fn weight_at(&self, d2: f32) -> f32 {
+        self.kernel(d2).0
+    }
+
     /// The slope of the surface's profile: the field falls by `slope` per
     /// unit of distance from the mean.
     #[inline]
@@ -162,17 +169,6 @@ impl BodyKernel {
         }
     }
 
-    /// The weight Σw and the offset x̄ − q of the members' mean from the
-    /// query (zero without weight): the smooth quantities a lattice of
-    /// queries can interpolate.
-    #[inline]
-    pub fn weight_and_offset(&self, sums: &BodySums, q: Vec3) -> (f32, Vec3) {
-        if sums.weight <= 0.0 {
-            return (0.0, Vec3::ZERO);
-        }
-        (sums.weight, sums.moment / sums.weight - q)
-    }
-
     /// How far a member's field reaches.
     pub fn reach(&self) -> f32 {
         self.support
@@ -228,7 +224,7 @@ mod tests {
     }
 
     #[test]
-    fn the_value_alone_and_from_weight_and_offset_is_the_same() {
+    fn the_value_alone_and_from_weight_and_mean_is_the_same() {
         let p = [
             BodyPoint {
                 center: Vec3::ZERO,
@@ -250,8 +246,12 @@ mod tests {
             }
             let exact = field(&KERNEL, &p, q).0;
             assert_eq!(KERNEL.finish(&sums, q).0, exact);
-            let (w, offset) = KERNEL.weight_and_offset(&sums, q);
-            let v = KERNEL.value_at(w, offset.length());
+            // The lattice's sums: Σw and Σw x from the bare kernel weights.
+            let (w, moment) = p.iter().fold((0.0, Vec3::ZERO), |(w, m), b| {
+                let wb = b.weight * KERNEL.weight_at((q - b.center).length_squared());
+                (w + wb, m + b.center * wb)
+            });
+            let v = KERNEL.value_at(w, (moment / w - q).length());
             assert!((v - exact).abs() < 1e-6, "{q}: {v} vs {exact}");
         }
     }

@@ -7,26 +7,24 @@
 //! gathers is smooth at the kernel's scale: the weight Σw and the offset
 //! x̄ − q of the members' mean from the query (for a lone member the offset
 //! is exactly linear in q). So the lattice stores both at the points of one
-//! global lattice (spacing about R/2, as the field grid), cell by cell
+//! global lattice (spacing R, twice the field grid's), cell by cell
 //! of the frame's index, built the first time a point of the cell is asked
 //! for, and interpolates them trilinearly; the field follows from them as
 //! from the gathered sums ([`BodyKernel::value_at`]). Faces shared by two
 //! cells hold the same points, so the interpolated field is continuous.
 //!
+//! The spacing is [`super::grid3d::BODY_LATTICE_SPACING`] grid spacings.
 //! On a jittered block of members the interpolated surface lies within
-//! 0.05 R of the gathered one (the test below); hits are shaded with the
-//! exact gradient ([`FrameField::evaluate_surfaces`]). The shading
-//! roughness of `kanagawa stats --artifacts` is unchanged by it (dambreak3d
-//! wave-3d 1.04, cube3d15k wave-3d 1.62, frames 5–40), and dambreak3d
-//! frames 15–19 at 1280×720 went through `kanagawa render` in 6.2 s
-//! instead of 8.4 s.
+//! 0.06 R of the gathered one at the 90th percentile, 0.11 R at the 99th
+//! (the test below); hits are shaded with the exact gradient
+//! ([`FrameField::evaluate_surfaces`]).
 
 use std::sync::OnceLock;
 
 use glam::{IVec3, Vec3, Vec4};
 
 use super::grid3d::intervals_per_cell;
-use crate::fields::body::{BodyKernel, BodySums};
+use crate::fields::body::BodyKernel;
 use crate::fields::{FrameField, ShapeIndex, index};
 
 const NONE: u32 = u32::MAX;
@@ -121,39 +119,38 @@ impl<'a> BodyLattice<'a> {
     /// A cell's points, by scattering each listed member over the points
     /// its kernel reaches (a quarter of the cell's points for a member
     /// listed there, on average); every point sums its members in list
-    /// order, as a gather would.
+    /// order, as a gather would. The sums are (Σ w (x − corner), Σ w): the
+    /// moment relative to the cell's corner keeps f32 precision far from
+    /// the origin.
     fn block(&self, slot: usize, c: IVec3) -> &[Vec4] {
         self.blocks[slot].get_or_init(|| {
             let members = &self.field.shapes.body;
-            let m = self.n + 1;
+            let n = self.n;
+            let m = n + 1;
             let h = self.spacing;
-            let base = c * self.n as i32;
-            let corner = self.origin + base.as_vec3() * h;
-            // The points of the global lattice, as the field grid places its samples.
-            let point = |i: usize, j: usize, k: usize| {
-                self.origin + (base + IVec3::new(i as i32, j as i32, k as i32)).as_vec3() * h
-            };
-            let mut sums = vec![BodySums::default(); m * m * m];
+            let corner = self.origin + (c * n as i32).as_vec3() * h;
+            let mut sums = vec![Vec4::ZERO; m * m * m];
             let reach = self.kernel.reach();
+            let reach2 = reach * reach;
             // Lattice points within `r` of `x` along one axis (local coordinates).
             let span = |x: f32, r: f32| {
                 let lo = ((x - r) / h).floor().max(0.0) as usize;
-                let hi = ((x + r) / h).ceil().min(self.n as f32);
-                (lo, if hi < 0.0 { None } else { Some(hi as usize) })
+                let hi = ((x + r) / h).ceil().min(n as f32);
+                (hi >= 0.0).then_some((lo, hi as usize))
             };
             for &entry in ShapeIndex::body_entries(self.field.index.cell(c)) {
                 let b = &members[index::unpack(entry).1];
                 let x = b.center - corner;
-                let (k0, Some(k1)) = span(x.z, reach) else {
+                let Some((k0, k1)) = span(x.z, reach) else {
                     continue;
                 };
                 for k in k0..=k1 {
                     let dz = x.z - k as f32 * h;
-                    let rz = reach * reach - dz * dz;
+                    let rz = reach2 - dz * dz;
                     if rz <= 0.0 {
                         continue;
                     }
-                    let (j0, Some(j1)) = span(x.y, rz.sqrt()) else {
+                    let Some((j0, j1)) = span(x.y, rz.sqrt()) else {
                         continue;
                     };
                     for j in j0..=j1 {
@@ -162,29 +159,34 @@ impl<'a> BodyLattice<'a> {
                         if ry <= 0.0 {
                             continue;
                         }
-                        let (i0, Some(i1)) = span(x.x, ry.sqrt()) else {
+                        let Some((i0, i1)) = span(x.x, ry.sqrt()) else {
                             continue;
                         };
-                        let row = (k * m + j) * m;
-                        for i in i0..=i1 {
-                            self.kernel
-                                .gather_value(&mut sums[row + i], b, point(i, j, k));
+                        let d2_yz = dz * dz + dy * dy;
+                        let row = &mut sums[(k * m + j) * m..][..m];
+                        for (i, sum) in row.iter_mut().enumerate().take(i1 + 1).skip(i0) {
+                            let dx = x.x - i as f32 * h;
+                            let w = b.weight * self.kernel.weight_at(d2_yz + dx * dx);
+                            *sum += x.extend(1.0) * w;
                         }
                     }
                 }
             }
-            let mut out = Vec::with_capacity(m * m * m);
+            // (offset x̄ − q, Σw) at every point.
             for k in 0..m {
                 for j in 0..m {
                     for i in 0..m {
-                        let q = point(i, j, k);
-                        let (w, offset) =
-                            self.kernel.weight_and_offset(&sums[(k * m + j) * m + i], q);
-                        out.push(offset.extend(w));
+                        let sum = &mut sums[(k * m + j) * m + i];
+                        let q = Vec3::new(i as f32, j as f32, k as f32) * h;
+                        *sum = if sum.w > 0.0 {
+                            (sum.truncate() / sum.w - q).extend(sum.w)
+                        } else {
+                            Vec4::ZERO
+                        };
                     }
                 }
             }
-            out.into_boxed_slice()
+            sums.into_boxed_slice()
         })
     }
 }
@@ -227,13 +229,14 @@ mod tests {
     #[test]
     fn the_lattice_surface_follows_the_gathered_one() {
         let field = block_field();
-        let lattice = BodyLattice::new(&field, 0.5).expect("a body");
+        // The render's lattice: twice the grid's R/2 spacing.
+        let lattice = BodyLattice::new(&field, 1.0).expect("a body");
         let mut seed = 3u32;
         let mut unit = || {
             seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
             (seed >> 8) as f32 / (1u32 << 24) as f32
         };
-        let (mut worst, mut checked) = (0.0f32, 0);
+        let mut moved = Vec::new();
         for _ in 0..20_000 {
             let q = Vec3::new(
                 unit() * 22.0 - 4.0,
@@ -245,17 +248,23 @@ mod tests {
             // Near the surface, compare positions: value error over slope.
             if (exact - ISO).abs() < 0.1 {
                 let g = field.evaluate_surfaces(q).water.gradient;
-                worst = worst.max((interpolated - exact).abs() / g.length().max(1e-6));
-                checked += 1;
+                moved.push((interpolated - exact).abs() / g.length().max(1e-6));
             }
+            // 0.066 measured.
             assert!(
-                (interpolated - exact).abs() < 0.02,
+                (interpolated - exact).abs() < 0.08,
                 "{q}: {interpolated} vs {exact}"
             );
         }
-        assert!(checked > 500, "{checked}");
-        // The iso-surface moves by less than 0.08 R (0.05 R measured).
-        assert!(worst < 0.08, "{worst}");
+        assert!(moved.len() > 500, "{}", moved.len());
+        moved.sort_by(f32::total_cmp);
+        // The iso-surface moves by 0.06 R at the 90th percentile, 0.11 R at
+        // the 99th; at most 0.23 R, where the block's half-weight face
+        // makes the field shallow (its slope a third of a full face's).
+        let at = |share: f32| moved[((moved.len() - 1) as f32 * share) as usize];
+        assert!(at(0.9) < 0.08, "{}", at(0.9));
+        assert!(at(0.99) < 0.15, "{}", at(0.99));
+        assert!(at(1.0) < 0.3, "{}", at(1.0));
     }
 
     #[test]

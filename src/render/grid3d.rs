@@ -76,6 +76,16 @@ pub enum CellSample {
 /// bricks are skipped only when all their samples are beyond it.
 pub const MARGIN: f32 = 0.1;
 
+/// The body surface's lattice spacing, in grid spacings. Its sums are
+/// smooth at the kernel's scale (4 R), so a lattice of spacing R keeps
+/// them: on dambreak3d the images differ from those of an R/2 lattice in
+/// 0.15–0.3% of the pixels (by more than 5%: small holes in splashes move
+/// a little), the flat-shading roughness fell from 1.01 to 0.86 and
+/// cube3d15k's stayed at 2.04, while the members are scattered over 8×
+/// fewer points (the body surface's cost fell from about 1.4× to 1.1× of
+/// the summed discs' render).
+pub const BODY_LATTICE_SPACING: f32 = 2.0;
+
 /// The samples of one cell with their range per layer.
 struct Brick {
     values: Box<[[f32; LAYERS]]>,
@@ -157,7 +167,7 @@ impl<'a> FieldGrid<'a> {
             cells,
             bricks: (0..slots).map(|_| OnceLock::new()).collect(),
             drawn: [layers.water, layers.foam, layers.bubbles],
-            body: BodyLattice::new(field, cell / n as f32),
+            body: BodyLattice::new(field, BODY_LATTICE_SPACING * cell / n as f32),
         }
     }
 
