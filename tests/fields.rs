@@ -409,6 +409,93 @@ fn a_moving_body_is_solid_and_keeps_its_area_while_free_droplets_keep_tails() {
     assert!(tail_paper > 4.0 && (tail_solid - tail_paper).abs() < 1e-3);
 }
 
+/// A droplet flying straight up out of a resting body (`falling`: down onto
+/// it), its head `height` above the body's top row (in R), with
+/// `clearance` as tail_clearance:
+/// the water behind its head (in R, along its trail), whether the trail's
+/// line is dry anywhere between the head and the body's top row, and the
+/// droplet's skeleton nodes (1: a disc, no tail).
+fn droplet_over_a_body(height: f32, clearance: f32, falling: bool) -> (f32, bool, u32) {
+    let mut params = Params::defaults(Dimension::Two);
+    params.history_frames = 8;
+    params.max_tail_length = 10.0;
+    params.tail_clearance = clearance;
+    let block = common::lattice(Vec3::ZERO, 30, 12, 1, R);
+    let top = block.iter().map(|p| p.y).fold(f32::MIN, f32::max);
+    let head = Vec3::new(29.0 * R, top + height * R, 0.0);
+    let dt = 0.04;
+    let step = Vec3::Y * (if falling { -1.5 } else { 1.5 } * R);
+    let positions = |k: usize| -> Vec<Vec3> {
+        let mut p = block.clone();
+        p.push(head - step * k as f32);
+        p
+    };
+    let mut velocities = vec![Vec3::ZERO; block.len() + 1];
+    *velocities.last_mut().unwrap() = step / dt;
+    let history: Vec<Arc<ParticleFrame>> = (1..=8)
+        .map(|k| {
+            Arc::new(frame(
+                &positions(k),
+                &velocities,
+                -(k as f32) * dt,
+                Dimension::Two,
+            ))
+        })
+        .collect();
+    let now = frame(&positions(0), &velocities, 0.0, Dimension::Two);
+    let n = block.len() + 1;
+    let mut vis = visual(&vec![ParticleState::Droplet; n], &vec![0.0; n]);
+    vis.body = vec![1.0; n];
+    *vis.body.last_mut().unwrap() = 0.0;
+    let f = field(&now, &history, &vis, &params, Dimension::Two);
+    let water = |d: f32| f.evaluate(head - Vec3::Y * d).water.value >= 0.5;
+    let behind = (0..400)
+        .map(|k| k as f32 * 0.05 * R)
+        .take_while(|&d| water(d))
+        .last()
+        .unwrap_or(0.0);
+    let gap = (0..400)
+        .map(|k| k as f32 * 0.05 * R)
+        .take_while(|&d| d < height * R)
+        .any(|d| !water(d));
+    let droplets = &f.shapes.droplets;
+    assert_eq!(
+        droplets.len(),
+        1,
+        "only the flying particle draws a droplet"
+    );
+    (behind / R, gap, droplets[0].node_count)
+}
+
+/// The trail of a droplet that left a body runs back into it: with the
+/// whole trail its tail is a strand glued to the body (hair); with the
+/// clearance the tail stops short of the body, and a droplet still beside
+/// the body has none. A droplet falling onto a body keeps its tail.
+#[test]
+fn a_droplet_leaving_a_body_keeps_its_tail_off_the_body() {
+    let (glued, glued_gap, _) = droplet_over_a_body(8.0, 0.0, false);
+    let (tail, gap, _) = droplet_over_a_body(8.0, 2.5, false);
+    let (_, _, beside) = droplet_over_a_body(2.0, 2.5, false);
+    let (_, _, beside_glued) = droplet_over_a_body(2.0, 0.0, false);
+    let (_, _, falling) = droplet_over_a_body(2.0, 2.5, true);
+    println!(
+        "droplet 8R above a body: water behind it {glued:.1}R without clearance (into the body), \
+         {tail:.1}R with"
+    );
+    assert!(
+        !glued_gap,
+        "without clearance the tail should reach the body"
+    );
+    assert!(gap, "the tail should stop short of the body");
+    assert!(tail > 3.0, "the droplet should keep a tail: {tail}R");
+    assert!(
+        beside_glued > 1,
+        "2R above a body, the whole trail is a tail"
+    );
+    assert_eq!(beside, 1, "a droplet beside a body has no tail");
+    assert!(falling > 1, "a droplet falling onto a body keeps its tail");
+}
+
 /// A disordered body (a lattice jittered by up to 0.45R) drawn as summed
 /// discs leaves pinholes; as a smooth body it has none, and its outline is
 /// no bead per particle.

@@ -12,6 +12,7 @@ use super::body::{BodyKernel, BodyPoint};
 use super::droplet::{HeadRadiusTable, SkeletonNode, contour_scale, skeleton, skeleton_nodes};
 use super::ring::{Asymmetry, Ring, RingProfile, air_radii};
 use super::streak::StreakSource;
+use crate::kinematics::grid::UniformGrid;
 use crate::params::{BubbleBlend, Params};
 use crate::sequence::{Dimension, ParticleFrame};
 use crate::state::{ParticleState, VisualFrame};
@@ -193,6 +194,100 @@ pub fn body_tail_share(body_tail: f32, body: f32) -> f32 {
     1.0 - (1.0 - body_tail) * t * t * (3.0 - 2.0 * t)
 }
 
+/// The membership from which a particle keeps droplet tails away: a
+/// quarter (two or three neighbours in 2D). Loose clusters of a spray
+/// sheet are drawn as one water component too, and tails running into
+/// them were most of the hair left on SPlisHSPlasH's fountain2d
+/// (fountain-2d: 0.121 px per px of outline without clearance, 0.105 with
+/// members of at least one half, 0.077 with a quarter, 0.063 with every
+/// particle — which would also take the tails of droplets flying in pairs).
+const CLEARANCE_MEMBERSHIP: f32 = 0.25;
+
+/// The particles of a frame's water bodies (membership at least
+/// [`CLEARANCE_MEMBERSHIP`]), for keeping droplet tails
+/// [`tail_clearance`](Params::tail_clearance) away from them.
+struct BodyClearance {
+    grid: UniformGrid,
+    /// Member positions and particle indices, by the grid's index.
+    members: Vec<(Vec3, usize)>,
+    distance: f32,
+}
+
+impl BodyClearance {
+    /// `None` when tails, the body surface or the clearance are off, or
+    /// the frame has no body.
+    fn new(
+        frame: &ParticleFrame,
+        visual: &VisualFrame,
+        p: &Params,
+        r_d: f32,
+        bodies: bool,
+        dimension: Dimension,
+    ) -> Option<Self> {
+        let distance = p.tail_clearance * r_d;
+        if !(p.droplet_tails && bodies && distance > 0.0) {
+            return None;
+        }
+        let members: Vec<(Vec3, usize)> = (0..frame.len())
+            .filter(|&i| {
+                visual
+                    .body
+                    .get(i)
+                    .is_some_and(|&g| g >= CLEARANCE_MEMBERSHIP)
+            })
+            .map(|i| (frame.positions[i], i))
+            .collect();
+        if members.is_empty() {
+            return None;
+        }
+        let positions: Vec<Vec3> = members.iter().map(|m| m.0).collect();
+        Some(Self {
+            grid: UniformGrid::for_radius(&positions, distance, dimension),
+            members,
+            distance,
+        })
+    }
+
+    /// Whether a member other than particle `own` lies within the clearance of `q`.
+    fn near(&self, q: Vec3, own: usize) -> bool {
+        let d2 = self.distance * self.distance;
+        let mut near = false;
+        self.grid.for_each_candidate(q, |j| {
+            let (x, i) = self.members[j as usize];
+            near |= i != own && (x - q).length_squared() < d2;
+        });
+        near
+    }
+
+    /// Cuts `trail` (head first) of particle `own` where it runs into a
+    /// body: between the last point clear of every body and the first one
+    /// within the clearance (found by bisection, so the tail grows smoothly
+    /// as the droplet flies off), or at the head when the head and the next
+    /// point are both near (a droplet moving along or out of a body has no
+    /// tail). A droplet falling onto a body keeps its tail: the trail leads
+    /// away from the body.
+    fn clip(&self, trail: &mut Vec<Vec3>, own: usize) {
+        let Some(k) = (1..trail.len()).find(|&k| self.near(trail[k], own)) else {
+            return;
+        };
+        if k == 1 && self.near(trail[0], own) {
+            trail.truncate(1);
+            return;
+        }
+        let (mut clear, mut near) = (trail[k - 1], trail[k]);
+        for _ in 0..8 {
+            let mid = 0.5 * (clear + near);
+            if self.near(mid, own) {
+                near = mid;
+            } else {
+                clear = mid;
+            }
+        }
+        trail[k] = clear;
+        trail.truncate(k + 1);
+    }
+}
+
 /// The body surface's kernel for these parameters (`None`: off). The
 /// kernel radius is `body_smoothing` R (at least 1.5 R). The surface radius
 /// around the members' mean is a little over R, because the mean of a
@@ -249,6 +344,7 @@ pub fn build_shapes(input: ShapeInput) -> FrameShapes {
     let r_d = r * p.droplet_size;
     let table = head_radius_table(p.tail_mid_tangent, dimension);
     let history_len = (p.history_frames as usize).min(history.len());
+    let clearance = BodyClearance::new(frame, visual, p, r_d, body_kernel.is_some(), dimension);
     // The droplets' skeleton nodes, in parallel (the costly part).
     let droplet_nodes: Vec<Vec<SkeletonNode>> = order
         .par_iter()
@@ -274,6 +370,9 @@ pub fn build_shapes(input: ShapeInput) -> FrameShapes {
                     trail.push(q);
                     (last, last_time, last_speed) = (q, f.time, speed);
                 }
+            }
+            if let Some(clearance) = &clearance {
+                clearance.clip(&mut trail, i);
             }
             let max_length = p.max_tail_length * r_d * body_tail_share(p.body_tail, membership(i));
             let joints = skeleton(&trail, p.joint_spacing * r_d, max_length);

@@ -207,6 +207,8 @@ define_params! {
     max_tail_length: float { group: Shape, label: "max tail length", unit: "R", min: 0.0, max: 64.0, default: 8.0 }
     /// Share of the tail kept by droplets that belong to a water body (by their neighbour count, smoothed over recent frames; free droplets keep the whole tail): 1 is the paper's, 0 leaves tails to droplets that are leaving or have left a body.
     body_tail: float { group: Shape, label: "tail inside water", unit: "×", min: 0.0, max: 1.0, default: 0.0 }
+    /// A droplet's tail ends this far from the particles of any water body (the current frame's members): the trail of a droplet that left a body runs back into it, and a tail touching the body would be a strand glued to its outline (hair). A droplet moving along or out of a body has no tail while it is within this distance of it and grows one as it flies away; a droplet falling onto a body keeps its tail (its trail leads away from the body). 0: off.
+    tail_clearance: float { group: Shape, label: "tail clearance from bodies", unit: "R", min: 0.0, max: 8.0, default: 2.5 }
     /// Kernel radius of the smooth body surface: particles of a water body are drawn as one surface through their kernel-weighted mean position (no pinholes, no bead per particle) instead of summed discs; 0: summed discs everywhere (the paper's).
     body_smoothing: float { group: Shape, label: "body smoothing", unit: "R", min: 0.0, max: 8.0, default: 3.0, default_3d: 4.0 }
     /// Slope of the tail radius at its middle, −m r_t per unit length (0.2: bulgy, 1.2: pointed).
