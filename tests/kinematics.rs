@@ -364,16 +364,20 @@ fn parallel_kinematics_equal_sequential_bit_for_bit() {
             radius: sim.radius(),
             rest_density: 1000.0,
         };
-        let a = Kinematics::compute(input, &KinematicsParams::default());
         let b = Kinematics::compute_sequential(input, &KinematicsParams::default());
-        assert_eq!(a.density, b.density);
-        assert_eq!(a.normal, b.normal);
-        assert_eq!(a.surface, b.surface);
-        assert_eq!(a.curvature, b.curvature);
-        assert_eq!(a.velocity_difference, b.velocity_difference);
-        assert_eq!(a.mean_velocity, b.mean_velocity);
-        for i in 0..f.len() {
-            assert!(a.neighbours.of(i).eq(b.neighbours.of(i)));
+        for threads in [2, 3] {
+            let a = common::on_threads(threads, || {
+                Kinematics::compute(input, &KinematicsParams::default())
+            });
+            assert_eq!(a.density, b.density, "{scene}, {threads} threads");
+            assert_eq!(a.normal, b.normal);
+            assert_eq!(a.surface, b.surface);
+            assert_eq!(a.curvature, b.curvature);
+            assert_eq!(a.velocity_difference, b.velocity_difference);
+            assert_eq!(a.mean_velocity, b.mean_velocity);
+            for i in 0..f.len() {
+                assert!(a.neighbours.of(i).eq(b.neighbours.of(i)));
+            }
         }
     }
 }

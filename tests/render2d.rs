@@ -113,9 +113,11 @@ fn a_small_frame_matches_its_reviewed_golden_image() {
 
 #[test]
 fn rendering_is_deterministic_and_independent_of_threads() {
-    let a = render_small(Execution::Parallel);
-    let b = render_small(Execution::Parallel);
     let c = render_small(Execution::Sequential);
-    assert_eq!(a, b);
-    assert_eq!(a, c);
+    for threads in [2, 3] {
+        let a = common::on_threads(threads, || render_small(Execution::Parallel));
+        let b = common::on_threads(threads, || render_small(Execution::Parallel));
+        assert_eq!(a, b, "{threads} threads: two runs differ");
+        assert_eq!(a, c, "{threads} threads: parallel ≠ sequential");
+    }
 }

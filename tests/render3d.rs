@@ -488,18 +488,22 @@ fn render_small(execution: Execution) -> RgbaImage {
 
 #[test]
 fn rendering_is_deterministic_and_independent_of_threads() {
-    let a = render_small(Execution::Parallel);
-    let b = render_small(Execution::Parallel);
     let c = render_small(Execution::Sequential);
-    assert_eq!(a, b);
-    assert_eq!(a, c);
     // Antialiased and outlined too.
     let mut p = small_params();
     p.antialias = 2;
     let scene = small_scene();
-    let d = scene.render(&p, &small_camera(), (80, 60), Execution::Parallel);
     let e = scene.render(&p, &small_camera(), (80, 60), Execution::Sequential);
-    assert_eq!(d, e);
+    for threads in [2, 3] {
+        let a = common::on_threads(threads, || render_small(Execution::Parallel));
+        let b = common::on_threads(threads, || render_small(Execution::Parallel));
+        assert_eq!(a, b, "{threads} threads: two runs differ");
+        assert_eq!(a, c, "{threads} threads: parallel ≠ sequential");
+        let d = common::on_threads(threads, || {
+            scene.render(&p, &small_camera(), (80, 60), Execution::Parallel)
+        });
+        assert_eq!(d, e, "{threads} threads, antialiased");
+    }
 }
 
 fn golden_path() -> PathBuf {

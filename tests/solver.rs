@@ -10,6 +10,7 @@ use kanagawa::formats::{self, AttributeData, bgeo};
 use kanagawa::kinematics::Execution;
 use kanagawa::scenes::{self, RunOutcome, SCENES, SceneSpec, simulate_to_dir};
 use kanagawa::sequence::{Dimension, Simulation, SimulationOptions};
+use kanagawa::solver::Solver;
 
 fn small(name: &str, particles: usize, seconds: f32) -> SceneSpec {
     scenes::scene(name, Some(particles), 7)
@@ -18,7 +19,10 @@ fn small(name: &str, particles: usize, seconds: f32) -> SceneSpec {
 }
 
 fn run_frames(spec: &SceneSpec, execution: Execution) -> Vec<kanagawa::formats::RawFrame> {
-    let mut solver = spec.solver(execution).unwrap();
+    frames_of(spec.solver(execution).unwrap(), spec)
+}
+
+fn frames_of(mut solver: Solver, spec: &SceneSpec) -> Vec<kanagawa::formats::RawFrame> {
     let mut frames = vec![solver.frame()];
     for k in 2..=spec.frames() {
         solver.advance_to(spec.frame_time(k), |_| {});
@@ -162,22 +166,21 @@ fn a_seed_gives_the_same_frames_on_every_run_and_thread_count() {
     let a = run_frames(&spec, Execution::Sequential);
     let b = run_frames(&spec, Execution::Sequential);
     assert_eq!(a, b, "one thread: bit-identical");
+    // The parallel passes, even on a scene this small (by default it would
+    // run on one thread: see SolverParams::parallel_min).
     let parallel = |threads: usize| {
+        let mut params = spec.solver_params(Execution::Parallel);
+        params.parallel_min = 0;
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap()
-            .install(|| run_frames(&spec, Execution::Parallel))
+            .install(|| frames_of(spec.solver_with(params).unwrap(), &spec))
     };
-    for threads in [1, 2, 3] {
+    for threads in [2, 3] {
         let c = parallel(threads);
-        assert_eq!(a.len(), c.len());
-        for (fa, fc) in a.iter().zip(&c) {
-            assert_eq!(fa.len(), fc.len());
-            for (p, q) in fa.positions.iter().zip(&fc.positions) {
-                assert!((*p - *q).abs().max_element() <= 1e-5, "{threads} threads");
-            }
-        }
+        // Bit-identical: the same bytes, not merely close.
+        assert_eq!(a, c, "{threads} threads");
     }
     // Another seed gives another run.
     let other = run_frames(

@@ -229,9 +229,9 @@ fn the_visual_state_is_deterministic_and_independent_of_threads() {
     let mut a = VisualTimeline::new(sim.clone(), &params, &emitters);
     let mut b = VisualTimeline::new(sim.clone(), &params, &emitters).sequential();
     let mut c = VisualTimeline::new(sim, &params, &emitters);
-    a.compute_until(79, &never, |_, _| {}).unwrap();
+    common::on_threads(2, || a.compute_until(79, &never, |_, _| {}).unwrap());
     b.compute_until(79, &never, |_, _| {}).unwrap();
-    c.compute_until(79, &never, |_, _| {}).unwrap();
+    common::on_threads(3, || c.compute_until(79, &never, |_, _| {}).unwrap());
     for k in 0..80 {
         assert_eq!(
             *a.get(k).unwrap(),
@@ -241,7 +241,7 @@ fn the_visual_state_is_deterministic_and_independent_of_threads() {
         assert_eq!(
             *a.get(k).unwrap(),
             *c.get(k).unwrap(),
-            "frame {k}: two runs differ"
+            "frame {k}: 2 threads ≠ 3 threads"
         );
     }
 }

@@ -364,10 +364,16 @@ impl SceneSpec {
 
     /// A solver at t = 0 for this scene.
     pub fn solver(&self, execution: Execution) -> Result<Solver, String> {
+        self.solver_with(self.solver_params(execution))
+    }
+
+    /// A solver at t = 0 for this scene with these settings (from
+    /// [`solver_params`](Self::solver_params), changed).
+    pub fn solver_with(&self, params: SolverParams) -> Result<Solver, String> {
         let boundary = Boundary::new(self.domain, self.walls.clone(), self.radius, self.dimension);
         let (x, v) = self.initial_state();
         Solver::new(
-            self.solver_params(execution),
+            params,
             boundary,
             x,
             v,

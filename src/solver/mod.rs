@@ -68,9 +68,9 @@ use dfsph::{Hood, Scratch};
 use emitter::EmitterState;
 use neighbours::{CellGrid, PairLists};
 
-/// Below this many particles a step runs on one thread (see
-/// [`Solver::execution`]).
-const PARALLEL_MIN: usize = 6000;
+/// Below this many particles a step runs on one thread by default (see
+/// [`SolverParams::parallel_min`]).
+pub const PARALLEL_MIN: usize = 6000;
 
 /// Bumped whenever a change of the solver changes its output; part of the
 /// simulation cache key.
@@ -101,6 +101,13 @@ pub struct SolverParams {
     pub max_iterations: usize,
     pub divergence_solver: bool,
     pub execution: Execution,
+    /// With [`Execution::Parallel`], steps of fewer particles than this
+    /// run on one thread: their passes are too short to pay for waking the
+    /// worker threads (measured: the 3000-particle default scene ran 3×
+    /// slower in wall time on two threads than on one). Every pass gives
+    /// bit-identical results either way, so this changes timing only (0:
+    /// always parallel, as the tests run it).
+    pub parallel_min: usize,
 }
 
 impl SolverParams {
@@ -121,6 +128,7 @@ impl SolverParams {
             max_iterations: 100,
             divergence_solver: true,
             execution: Execution::Parallel,
+            parallel_min: PARALLEL_MIN,
         }
     }
 
@@ -401,13 +409,9 @@ impl Solver {
         &self.id
     }
 
-    /// How this step runs: below `PARALLEL_MIN` particles the per-step
-    /// passes are too short to pay for waking the worker threads (measured:
-    /// the 3000-particle default scene ran 3× slower in wall time on two
-    /// threads than on one). Every pass gives bit-identical results either
-    /// way, so this changes timing only.
+    /// How this step runs (see [`SolverParams::parallel_min`]).
     fn execution(&self) -> Execution {
-        if self.x.len() < PARALLEL_MIN {
+        if self.x.len() < self.params.parallel_min {
             Execution::Sequential
         } else {
             self.params.execution

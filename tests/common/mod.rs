@@ -133,3 +133,14 @@ pub fn ffprobe_frames(path: &std::path::Path) -> Option<(usize, u32, u32)> {
         fields[1].parse().unwrap(),
     ))
 }
+
+/// Runs `f` on a pool of `threads` worker threads (the parallel paths'
+/// twins are tested on 2 and 3, against the sequential one).
+#[allow(dead_code)]
+pub fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a thread pool")
+        .install(f)
+}
