@@ -256,6 +256,31 @@ fn saving_and_reloading_a_preset_round_trips_every_parameter() {
     assert_eq!(preset.values.len(), kanagawa::params::PARAMS.len());
 }
 
+/// A preset file that does not parse is never silently replaced by the
+/// defaults: its error, naming the file, is shown in the editor.
+#[test]
+fn a_broken_preset_file_shows_its_error() {
+    let dir = tempfile::tempdir().unwrap();
+    write_sequence(dir.path());
+    let mut harness = harness(dir.path());
+    wait_loaded(&mut harness);
+    let path = dir.path().join("broken.toml");
+    std::fs::write(&path, "[shape]\ndroplet_size = \"big\"\n").unwrap();
+    harness
+        .state_mut()
+        .apply_preset(kanagawa::gui::PresetRef::File(path));
+    settle_ui(&mut harness);
+    let errors = harness.state().errors();
+    assert!(
+        errors.iter().any(|e| e.contains("broken.toml")),
+        "the error names the file: {errors:?}"
+    );
+    assert!(
+        harness.query_by_label_contains("broken.toml").is_some(),
+        "the error is shown in the window"
+    );
+}
+
 #[test]
 fn exporting_a_ten_frame_range_writes_a_video_of_ten_frames() {
     let dir = tempfile::tempdir().unwrap();

@@ -286,14 +286,23 @@ impl EditorApp {
         self.loader = Some(Loader::start(source, ctx));
     }
 
+    /// The preset `reference` names; a file that cannot be read or parsed
+    /// gives the defaults and its error in the editor's error list (never
+    /// a silent reset).
     fn resolve_preset(
-        &self,
+        &mut self,
         reference: &PresetRef,
         dimension: Dimension,
     ) -> (String, Option<PathBuf>, Params, Vec<AirEmitter>) {
         let preset = match reference {
             PresetRef::Builtin(name) => builtin_preset(name),
-            PresetRef::File(path) => Preset::load(path).ok(),
+            PresetRef::File(path) => match Preset::load(path) {
+                Ok(p) => Some(p),
+                Err(e) => {
+                    self.errors.push(format!("{e}; using the default settings"));
+                    None
+                }
+            },
             PresetRef::Defaults => None,
         };
         match preset {
