@@ -3,6 +3,8 @@
 mod common;
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use egui_kittest::Harness;
@@ -254,6 +256,48 @@ fn saving_and_reloading_a_preset_round_trips_every_parameter() {
     );
     let preset = kanagawa::params::Preset::load(&path).unwrap();
     assert_eq!(preset.values.len(), kanagawa::params::PARAMS.len());
+}
+
+/// The render worker wakes the UI when its image is ready: the next frame
+/// shows it, with no timer in between.
+#[test]
+fn a_finished_render_is_shown_on_the_frame_after_its_wake() {
+    let dir = tempfile::tempdir().unwrap();
+    write_sequence(dir.path());
+    let mut harness = harness(dir.path());
+    wait_loaded(&mut harness);
+    settled_image(&mut harness);
+    // Nothing else left to wake for: every frame's state and water measured.
+    run_until(&mut harness, "the water measures", |app| {
+        app.session()
+            .is_some_and(|s| s.measured_frames() == s.simulation().len())
+    });
+    let woken = Arc::new(AtomicBool::new(false));
+    {
+        let woken = woken.clone();
+        harness
+            .state()
+            .session()
+            .unwrap()
+            .set_waker(move || woken.store(true, Ordering::SeqCst));
+    }
+    let shown = harness.state().displayed_count;
+    harness.state_mut().params_mut().droplet_size = 1.5;
+    // One frame sends the request.
+    harness.step();
+    let start = Instant::now();
+    while !woken.load(Ordering::SeqCst) {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the render worker never woke the UI"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    harness.step();
+    assert!(
+        harness.state().displayed_count > shown,
+        "the frame after the wake shows the new image"
+    );
 }
 
 /// A preset file that does not parse is never silently replaced by the

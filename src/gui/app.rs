@@ -348,7 +348,7 @@ impl EditorApp {
         }
     }
 
-    fn poll_loader(&mut self) {
+    fn poll_loader(&mut self, ctx: &egui::Context) {
         let Some(loader) = &self.loader else { return };
         let Some(result) = loader.poll() else { return };
         self.loader = None;
@@ -405,12 +405,11 @@ impl EditorApp {
                 self.view = None;
                 self.source = loaded.source.clone();
                 self.saved.input = loaded.source;
-                self.session = Some(Session::with_gpu(
-                    loaded.sim,
-                    &self.params,
-                    &self.emitters,
-                    self.gpu.clone(),
-                ));
+                let session =
+                    Session::with_gpu(loaded.sim, &self.params, &self.emitters, self.gpu.clone());
+                let wake = ctx.clone();
+                session.set_waker(move || wake.request_repaint());
+                self.session = Some(session);
                 self.undoer = Undoer::default();
                 self.texture = None;
                 self.shown = None;
@@ -1103,7 +1102,7 @@ impl EditorApp {
 impl eframe::App for EditorApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
-        self.poll_loader();
+        self.poll_loader(&ctx);
         self.poll_dialogs(&ctx);
         self.poll_render(&ctx);
         let dropped: Vec<PathBuf> = ctx.input(|i| {
@@ -1257,22 +1256,11 @@ impl eframe::App for EditorApp {
             emitters: self.emitters.clone(),
         };
         self.undoer.feed_state(now, &current);
-        let busy = self.loader.is_some()
-            || self.saved.export.is_running()
-            || self.playback.playing
-            || self.dialogs.is_open()
-            || self.session.as_ref().is_some_and(|s| {
-                s.ready_frames() < s.simulation().len()
-                    || s.measured_frames() < s.simulation().len()
-            })
-            || self.last_key.is_some()
-                && self.shown.as_ref().is_none_or(|s| {
-                    Some(s.request_id) != self.session.as_ref().map(|_| s.request_id)
-                });
+        // The session's workers, the loader, dialogs and exports wake the UI
+        // when they have a result; only playback needs a clock.
+        let busy = self.loader.is_some() || self.saved.export.is_running() || self.playback.playing;
         if busy {
             ctx.request_repaint_after(std::time::Duration::from_millis(30));
-        } else {
-            ctx.request_repaint_after(std::time::Duration::from_millis(250));
         }
     }
 

@@ -32,11 +32,6 @@ impl Default for Dialogs {
 }
 
 impl Dialogs {
-    /// True while a dialog is open (the app waits for its answer).
-    pub fn is_open(&self) -> bool {
-        self.open
-    }
-
     /// Opens a dialog in a background thread.
     pub fn open(&mut self, purpose: DialogPurpose, start: Option<PathBuf>, ctx: &egui::Context) {
         if self.open {

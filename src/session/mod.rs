@@ -1,7 +1,8 @@
 //! The editor's engine, headless: a simulation with its visual state
 //! computed in a background thread, frames rendered in another, and the
 //! per-frame statistics the timeline plot shows. The GUI only sends
-//! requests and polls results, so it never waits on computation.
+//! requests and polls results, so it never waits on computation; a waker
+//! ([`Session::set_waker`]) tells it when there is something new to poll.
 
 pub mod export_job;
 mod render_worker;
@@ -42,9 +43,23 @@ pub(crate) struct Shared {
     pub measured: AtomicUsize,
     pub error: Mutex<Option<String>>,
     pub shutdown: AtomicBool,
+    /// Called by the workers whenever a result is ready to poll.
+    pub waker: Mutex<Option<Waker>>,
 }
 
+/// What the workers call when they have a result (the editor asks egui to
+/// repaint).
+pub type Waker = Arc<dyn Fn() + Send + Sync>;
+
 impl Shared {
+    /// Tells the UI there is something new to poll.
+    pub(crate) fn wake(&self) {
+        let waker = self.waker.lock().unwrap_or_else(|e| e.into_inner()).clone();
+        if let Some(wake) = waker {
+            wake();
+        }
+    }
+
     /// Drops the visual state and its statistics: they are computed again
     /// from the first frame, under a new generation.
     pub(crate) fn restart(&self) {
@@ -94,6 +109,7 @@ impl Session {
             measured: AtomicUsize::new(0),
             error: Mutex::new(None),
             shutdown: AtomicBool::new(false),
+            waker: Mutex::new(None),
         });
         let (state_tx, state_rx) = channel();
         let (render_tx, render_rx_worker) = channel();
@@ -183,6 +199,13 @@ impl Session {
             .lock()
             .unwrap_or_else(|e| e.into_inner())
             .clone()
+    }
+
+    /// Calls `wake` (from a worker thread) whenever a render, a frame of
+    /// the visual state, a water measure or an error is ready to poll, so
+    /// the UI shows it on its next frame instead of polling on a timer.
+    pub fn set_waker(&self, wake: impl Fn() + Send + Sync + 'static) {
+        *self.shared.waker.lock().unwrap_or_else(|e| e.into_inner()) = Some(Arc::new(wake));
     }
 
     /// Asks for a frame to be rendered; returns the request's id. Older

@@ -126,6 +126,7 @@ pub(crate) fn run(
                     Err(e) => {
                         *shared.error.lock().unwrap_or_else(|e| e.into_inner()) =
                             Some(e.to_string());
+                        shared.wake();
                         continue;
                     }
                 };
@@ -187,6 +188,7 @@ pub(crate) fn run(
                     Err(e) => {
                         *shared.error.lock().unwrap_or_else(|e| e.into_inner()) =
                             Some(e.to_string());
+                        shared.wake();
                         continue;
                     }
                 }
@@ -206,6 +208,7 @@ pub(crate) fn run(
         if results.send(result).is_err() {
             return;
         }
+        shared.wake();
     }
 }
 

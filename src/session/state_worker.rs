@@ -80,10 +80,12 @@ pub(crate) fn run(
                         .write()
                         .unwrap_or_else(|e| e.into_inner())
                         .push(frame);
+                    shared.wake();
                 }
                 Ok(None) => {}
                 Err(e) => {
                     *shared.error.lock().unwrap_or_else(|e| e.into_inner()) = Some(e.to_string());
+                    shared.wake();
                     // Wait for new parameters (or shutdown) instead of spinning.
                     match commands.recv() {
                         Ok(StateCommand::SetParams(new, new_emitters)) => {
@@ -116,10 +118,12 @@ pub(crate) fn run(
                         s.water = Some(water);
                     }
                     shared.measured.store(k + 1, Ordering::Relaxed);
+                    shared.wake();
                 }
                 Err(e) => {
                     *shared.error.lock().unwrap_or_else(|e| e.into_inner()) = Some(e.to_string());
                     shared.measured.store(sim.len(), Ordering::Relaxed);
+                    shared.wake();
                 }
             }
         }
