@@ -300,6 +300,25 @@ fn a_finished_render_is_shown_on_the_frame_after_its_wake() {
     );
 }
 
+/// `edit DIR` uses the air emitters of the folder's scene.json, as
+/// `render DIR` does, when the preset defines none.
+#[test]
+fn a_folder_opens_with_the_air_emitters_of_its_scene_json() {
+    let dir = tempfile::tempdir().unwrap();
+    write_sequence(dir.path());
+    std::fs::write(
+        dir.path().join("scene.json"),
+        r#"{"Configuration": {"sim2D": true, "particleRadius": 0.01, "dataExportFPS": 25},
+            "kanagawa": {"air_emitters": [{"center": [0.3, 0.1, 0], "radius": 0.05, "rate": 8, "air": 0.8, "start": 0}]}}"#,
+    )
+    .unwrap();
+    let mut harness = harness(dir.path());
+    wait_loaded(&mut harness);
+    let emitters = harness.state().emitters();
+    assert_eq!(emitters.len(), 1, "the scene's emitter: {emitters:?}");
+    assert_eq!(emitters[0].center, Vec3::new(0.3, 0.1, 0.0));
+}
+
 /// A preset file that does not parse is never silently replaced by the
 /// defaults: its error, naming the file, is shown in the editor.
 #[test]

@@ -170,6 +170,13 @@ fn load(
     total.store(0, Ordering::Relaxed);
     *message.lock().unwrap_or_else(|e| e.into_inner()) = format!("opening {}", path.display());
     let sim = Simulation::open(&path, SimulationOptions::default()).map_err(|e| e.to_string())?;
+    // A folder's scene.json may define air emitters: the same ones
+    // `kanagawa render DIR` uses.
+    let scene_emitters = if scene_emitters.is_empty() {
+        sim.info().air_emitters.clone()
+    } else {
+        scene_emitters
+    };
     Ok(Loaded {
         source: source.clone(),
         sim: Arc::new(sim),
