@@ -2,26 +2,71 @@
 //! move by itself (DESIGN.md §4), e.g. a bubble column in a still pool.
 
 use glam::Vec3;
+use serde::{Deserialize, Deserializer, Serialize};
 
 /// A region that turns droplets into bubbles at a rate.
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// One serde form for presets (`[[emitters]]` in TOML), scene.json
+/// (`kanagawa.air_emitters`) and the built-in scenes' specs: `center`
+/// ([x, y, z], or [x, y] in 2D, required), `radius`, `rate`, `air`,
+/// `start` and an optional `end`; another missing key takes its default,
+/// an unknown one is an error. Readers call [`validate`](Self::validate)
+/// after parsing.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct AirEmitter {
     /// Centre of the spherical (circular in 2D) region, in simulation units.
+    #[serde(deserialize_with = "xyz")]
     pub center: Vec3,
     /// Radius of the region.
+    #[serde(default = "default_radius")]
     pub radius: f32,
     /// Bubbles emitted per second, for particles of the reference radius
     /// (`reference_radius`): a simulation with radius R gets
     /// (R_ref/R)² (2D) or (R_ref/R)³ (3D) times as many, each carrying the
     /// air of one of its particles, so the air emitted per second is the
     /// same at every resolution.
+    #[serde(default = "default_rate")]
     pub rate: f32,
     /// Air of each new bubble, as a fraction of a particle's rest volume.
+    #[serde(default = "default_air")]
     pub air: f32,
     /// Emission starts at this time (s).
+    #[serde(default)]
     pub start: f32,
-    /// Emission ends at this time (s).
+    /// Emission ends at this time (s); `f32::MAX` (the key left out): never.
+    #[serde(default = "default_end", skip_serializing_if = "endless")]
     pub end: f32,
+}
+
+fn default_radius() -> f32 {
+    AirEmitter::default().radius
+}
+fn default_rate() -> f32 {
+    AirEmitter::default().rate
+}
+fn default_air() -> f32 {
+    AirEmitter::default().air
+}
+fn default_end() -> f32 {
+    AirEmitter::default().end
+}
+
+fn endless(end: &f32) -> bool {
+    *end >= f32::MAX
+}
+
+/// [x, y, z], or [x, y] with z = 0.
+fn xyz<'de, D: Deserializer<'de>>(d: D) -> Result<Vec3, D::Error> {
+    let v = Vec::<f32>::deserialize(d)?;
+    match v[..] {
+        [x, y] => Ok(Vec3::new(x, y, 0.0)),
+        [x, y, z] => Ok(Vec3::new(x, y, z)),
+        _ => Err(serde::de::Error::custom(format!(
+            "`center` must be [x, y, z] (got {} numbers)",
+            v.len()
+        ))),
+    }
 }
 
 impl Default for AirEmitter {

@@ -334,28 +334,7 @@ fn vec3(value: &toml::Value) -> Result<Vec3, String> {
 }
 
 fn parse_emitter(value: &toml::Value) -> Result<AirEmitter, String> {
-    let table = value.as_table().ok_or("must be a table")?;
-    let mut e = AirEmitter::default();
-    for (key, v) in table {
-        let num = || {
-            number(v)
-                .map(|x| x as f32)
-                .ok_or_else(|| format!("`{key}` must be a number, got {v}"))
-        };
-        match key.as_str() {
-            "center" => e.center = vec3(v).map_err(|m| format!("`center`: {m}"))?,
-            "radius" => e.radius = num()?,
-            "rate" => e.rate = num()?,
-            "air" => e.air = num()?,
-            "start" => e.start = num()?,
-            "end" => e.end = num()?,
-            other => {
-                return Err(format!(
-                    "unknown key `{other}` (known: center, radius, rate, air, start, end)"
-                ));
-            }
-        }
-    }
+    let e: AirEmitter = value.clone().try_into().map_err(|e| e.to_string())?;
     e.validate()?;
     Ok(e)
 }
@@ -424,6 +403,15 @@ mod tests {
         assert!(e.message.contains("water_fill"), "{e}");
         let e = Preset::parse("colour = 1\n").unwrap_err();
         assert!(e.message.contains("unknown key `colour`"), "{e}");
+        let e = Preset::parse("[[emitters]]\ncenter = [0, 0]\nradus = 1\n").unwrap_err();
+        assert!(
+            e.message.contains("emitter 1") && e.message.contains("radus"),
+            "an unknown key is an error: {e}"
+        );
+        let p = Preset::parse("[[emitters]]\ncenter = [1, 2]\nrate = 3\n").unwrap();
+        assert_eq!(p.emitters[0].center, Vec3::new(1.0, 2.0, 0.0));
+        assert_eq!(p.emitters[0].rate, 3.0);
+        assert_eq!(p.emitters[0].end, f32::MAX);
         let e = Preset::parse("[[emitters]]\ncenter = [0, 0, 0]\nradius = -1\n").unwrap_err();
         assert!(
             e.message.contains("emitter 1") && e.message.contains("radius"),

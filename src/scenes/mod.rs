@@ -111,63 +111,7 @@ pub struct SceneSpec {
     pub emitters: Vec<Emitter>,
     /// Air emitters for the visual state (bubble columns in still water);
     /// the solver ignores them, `scene.json` carries them.
-    #[serde(with = "air_emitters_serde")]
     pub air_emitters: Vec<AirEmitter>,
-}
-
-/// Serde for [`AirEmitter`], which has no serde derive of its own.
-pub(crate) mod air_emitters_serde {
-    use super::AirEmitter;
-    use glam::Vec3;
-    use serde::{Deserialize, Deserializer, Serialize, Serializer};
-
-    #[derive(Serialize, Deserialize)]
-    pub(crate) struct AirEmitterJson {
-        pub center: Vec3,
-        pub radius: f32,
-        pub rate: f32,
-        pub air: f32,
-        pub start: f32,
-        /// Absent: no end.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        pub end: Option<f32>,
-    }
-
-    impl From<&AirEmitter> for AirEmitterJson {
-        fn from(e: &AirEmitter) -> Self {
-            Self {
-                center: e.center,
-                radius: e.radius,
-                rate: e.rate,
-                air: e.air,
-                start: e.start,
-                end: (e.end < f32::MAX).then_some(e.end),
-            }
-        }
-    }
-
-    impl From<AirEmitterJson> for AirEmitter {
-        fn from(e: AirEmitterJson) -> Self {
-            AirEmitter {
-                center: e.center,
-                radius: e.radius,
-                rate: e.rate,
-                air: e.air,
-                start: e.start,
-                end: e.end.unwrap_or(f32::MAX),
-            }
-        }
-    }
-
-    pub fn serialize<S: Serializer>(v: &[AirEmitter], s: S) -> Result<S::Ok, S::Error> {
-        let items: Vec<AirEmitterJson> = v.iter().map(AirEmitterJson::from).collect();
-        items.serialize(s)
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<AirEmitter>, D::Error> {
-        let items = Vec::<AirEmitterJson>::deserialize(d)?;
-        Ok(items.into_iter().map(AirEmitter::from).collect())
-    }
 }
 
 /// The rest lattice: a square (cubic) grid of spacing 2R aligned with the

@@ -195,8 +195,7 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SimulateError> {
 
 /// The SPlisHSPlasH-style `scene.json` of a spec.
 pub fn scene_json(spec: &SceneSpec) -> serde_json::Value {
-    let air: Vec<super::air_emitters_serde::AirEmitterJson> =
-        spec.air_emitters.iter().map(Into::into).collect();
+    let air = &spec.air_emitters;
     let params = spec.solver_params(Execution::Sequential);
     serde_json::json!({
         "Configuration": {

@@ -58,7 +58,8 @@ pub fn read_scene_settings(path: &Path) -> Result<SceneSettings, String> {
     })
 }
 
-/// `[{center: [x, y, z], radius, rate, air, start, end?}, …]`.
+/// `[{center: [x, y, z], radius, rate, air, start, end?}, …]` (the serde
+/// form of [`AirEmitter`](crate::params::AirEmitter)).
 fn read_air_emitters(list: &serde_json::Value) -> Result<Vec<crate::params::AirEmitter>, String> {
     let items = list
         .as_array()
@@ -67,24 +68,8 @@ fn read_air_emitters(list: &serde_json::Value) -> Result<Vec<crate::params::AirE
         .iter()
         .enumerate()
         .map(|(i, item)| {
-            let mut e = crate::params::AirEmitter::default();
-            let num = |key: &str| item.get(key).and_then(|v| v.as_f64()).map(|x| x as f32);
-            let center = item
-                .get("center")
-                .and_then(|c| c.as_array())
-                .filter(|c| c.len() == 3)
-                .and_then(|c| {
-                    let v: Option<Vec<f32>> =
-                        c.iter().map(|x| x.as_f64().map(|x| x as f32)).collect();
-                    v
-                })
-                .ok_or(format!("air emitter {}: `center` must be [x, y, z]", i + 1))?;
-            e.center = glam::Vec3::new(center[0], center[1], center[2]);
-            e.radius = num("radius").unwrap_or(e.radius);
-            e.rate = num("rate").unwrap_or(e.rate);
-            e.air = num("air").unwrap_or(e.air);
-            e.start = num("start").unwrap_or(e.start);
-            e.end = num("end").unwrap_or(e.end);
+            let e: crate::params::AirEmitter = serde_json::from_value(item.clone())
+                .map_err(|m| format!("air emitter {}: {m}", i + 1))?;
             e.validate()
                 .map_err(|m| format!("air emitter {}: {m}", i + 1))?;
             Ok(e)
@@ -118,6 +103,16 @@ mod tests {
         )
         .unwrap();
         assert!(read_scene_settings(&path).unwrap_err().contains("center"));
+        std::fs::write(
+            &path,
+            r#"{"Configuration": {}, "kanagawa": {"air_emitters": [{"center": [0, 0, 0], "radius": 1, "rte": 3}]}}"#,
+        )
+        .unwrap();
+        let e = read_scene_settings(&path).unwrap_err();
+        assert!(
+            e.contains("air emitter 1") && e.contains("rte"),
+            "an unknown key is an error: {e}"
+        );
         std::fs::write(&path, r#"{"Configuration": {}}"#).unwrap();
         assert!(read_scene_settings(&path).unwrap().air_emitters.is_empty());
     }
