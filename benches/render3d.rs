@@ -10,16 +10,17 @@
 //! lazily inside it). The paper's Table 2 (RTX 4070 GPU): ~82K 1.72 s,
 //! ~190K 3.53 s per frame.
 //!
-//! Measured on the 2-core development machine (median ms, wave-3d look;
-//! "discs": the same frame with the body surface off):
+//! Measured on the 2-core development machine (median ms of two `--quick`
+//! runs, wave-3d look; "discs": the same frame with the body surface off;
+//! "9e617af": the renderer before the body surface, run right before):
 //!
-//! | case                         | particles | 640×360 | 1280×720 | discs |
-//! |------------------------------|-----------|---------|----------|-------|
-//! | dambreak3d frame 15          | 10032     | 570     | 957      | 721   |
-//! | dambreak3d frame 30          | 10032     | 676     | 1413     | 1045  |
-//! | synthetic block              | 190000    | 806     | 1617     |       |
+//! | case                         | particles | 640×360 | 1280×720 | discs | 9e617af      |
+//! |------------------------------|-----------|---------|----------|-------|--------------|
+//! | dambreak3d frame 15          | 10032     | 357     | 944      | 796   | 328 / 805    |
+//! | dambreak3d frame 30          | 10032     | 550     | 1297     | 1039  | 410 / 1134   |
+//! | synthetic block              | 190000    | 744     | 1772     |       | 692 / 1530   |
 //!
-//! Fields + air index: 17–21 ms (dam break), 173 ms (block). Timings vary by
+//! Fields + air index: 15–23 ms (dam break), 180 ms (block). Timings vary by
 //! ±30% between runs on that machine: compare rows of one run.
 
 use std::path::PathBuf;

@@ -80,10 +80,10 @@ pub const MARGIN: f32 = 0.1;
 /// smooth at the kernel's scale (4 R), so a lattice of spacing R keeps
 /// them: on dambreak3d the images differ from those of an R/2 lattice in
 /// 0.15–0.3% of the pixels (by more than 5%: small holes in splashes move
-/// a little), the flat-shading roughness fell from 1.01 to 0.86 and
-/// cube3d15k's stayed at 2.04, while the members are scattered over 8×
-/// fewer points (the body surface's cost fell from about 1.4× to 1.1× of
-/// the summed discs' render).
+/// a little), the flat-shading roughness is unchanged (dambreak3d 1.02,
+/// cube3d15k 2.04 with wave-3d, frames 5–40), while the members are
+/// scattered over 8× fewer points (the body surface's cost fell from about
+/// 1.4× to 1.1–1.3× of the summed discs' render).
 pub const BODY_LATTICE_SPACING: f32 = 2.0;
 
 /// The samples of one cell with their range per layer.
