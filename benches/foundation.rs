@@ -8,9 +8,8 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use kanagawa::formats::{self, bgeo};
-use kanagawa::kinematics::{
-    Execution, Kinematics, KinematicsInput, KinematicsParams, NeighbourLists,
-};
+use kanagawa::kinematics::{Kinematics, KinematicsInput, KinematicsParams, NeighbourLists};
+use kanagawa::parallel::Execution;
 use kanagawa::sequence::{Dimension, ParticleFrame, Simulation, SimulationOptions};
 use kanagawa::synthetic::liquid_block;
 

@@ -10,7 +10,8 @@
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
-use kanagawa::kinematics::{Execution, NeighbourLists};
+use kanagawa::kinematics::NeighbourLists;
+use kanagawa::parallel::Execution;
 use kanagawa::scenes::{self, SCENES, default_scene};
 use kanagawa::sequence::Dimension;
 

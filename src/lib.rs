@@ -12,6 +12,7 @@ pub mod formats;
 pub mod gui;
 pub mod kinematics;
 pub mod measure;
+pub mod parallel;
 pub mod params;
 pub mod pipeline;
 pub mod render;

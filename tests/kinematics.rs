@@ -4,9 +4,8 @@ mod common;
 
 use common::Rng;
 use glam::Vec3;
-use kanagawa::kinematics::{
-    Execution, Kinematics, KinematicsInput, KinematicsParams, NeighbourLists,
-};
+use kanagawa::kinematics::{Kinematics, KinematicsInput, KinematicsParams, NeighbourLists};
+use kanagawa::parallel::Execution;
 use kanagawa::sequence::{Dimension, Simulation, SimulationOptions};
 
 const R: f32 = 0.0125;

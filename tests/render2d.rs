@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 use glam::{Vec2, Vec3};
 use kanagawa::fields::{FrameField, ShapeInput, build_shapes};
-use kanagawa::kinematics::grid::Execution;
+use kanagawa::parallel::Execution;
 use kanagawa::params::{Params, Rgba};
 use kanagawa::render::cpu2d::render_2d_with;
 use kanagawa::render::{RgbaImage, View2D, render_2d};

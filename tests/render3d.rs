@@ -13,7 +13,7 @@ use std::sync::atomic::AtomicBool;
 
 use glam::Vec3;
 use kanagawa::fields::{FrameField, ShapeInput, ViewRay, build_shapes};
-use kanagawa::kinematics::grid::Execution;
+use kanagawa::parallel::Execution;
 use kanagawa::params::{Params, Rgba, builtin_preset};
 use kanagawa::render::{AirIndex, Camera, RgbaImage, render_3d, render_3d_with};
 use kanagawa::sequence::{Dimension, ParticleFrame, Simulation, SimulationOptions};

@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use glam::Vec3;
 use kanagawa::formats::{self, AttributeData, bgeo};
-use kanagawa::kinematics::Execution;
+use kanagawa::parallel::Execution;
 use kanagawa::scenes::{self, RunOutcome, SCENES, SceneSpec, simulate_to_dir};
 use kanagawa::sequence::{Dimension, Simulation, SimulationOptions};
 use kanagawa::solver::Solver;

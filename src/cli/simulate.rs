@@ -8,7 +8,7 @@ use anyhow::{Context, bail};
 use clap::Args;
 
 use super::progress;
-use crate::kinematics::Execution;
+use crate::parallel::Execution;
 use crate::scenes::{
     self, DEFAULT_PARTICLES, DEFAULT_SCENE, DEFAULT_SECONDS, RunOutcome, SCENES, cache_key,
     default_cache_dir,

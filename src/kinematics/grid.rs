@@ -7,28 +7,8 @@
 use glam::{IVec3, Vec3};
 use rayon::prelude::*;
 
+use crate::parallel::{Execution, map_indices};
 use crate::sequence::Dimension;
-
-/// How per-particle work is run: on all cores, or on one (the reference).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Execution {
-    #[default]
-    Parallel,
-    Sequential,
-}
-
-/// Maps a chunked per-particle computation in either execution mode; the
-/// result is identical in both since each element is computed the same way.
-pub(crate) fn map_indices<T: Send>(
-    n: usize,
-    execution: Execution,
-    f: impl Fn(usize) -> T + Sync + Send,
-) -> Vec<T> {
-    match execution {
-        Execution::Parallel => (0..n).into_par_iter().map(f).collect(),
-        Execution::Sequential => (0..n).map(f).collect(),
-    }
-}
 
 enum CellTable {
     Dense { dims: IVec3 },

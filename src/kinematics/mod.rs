@@ -10,8 +10,8 @@ pub mod kernel;
 
 use glam::Vec3;
 
-use grid::map_indices;
-pub use grid::{Execution, NeighbourLists, UniformGrid};
+use crate::parallel::{Execution, map_indices};
+pub use grid::{NeighbourLists, UniformGrid};
 use kernel::{CubicSpline, linear_weight};
 
 use crate::sequence::Dimension;

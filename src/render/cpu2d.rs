@@ -8,7 +8,7 @@ use rayon::prelude::*;
 
 use super::image::RgbaImage;
 use crate::fields::{FrameField, ISO, Sample};
-use crate::kinematics::grid::Execution;
+use crate::parallel::Execution;
 use crate::params::{Params, Rgba, StreakPlacement};
 
 /// The world rectangle an image shows (y up).

@@ -36,7 +36,7 @@ use super::grid3d::{BUBBLES, CellSample, DrawnLayers, FOAM, FieldGrid, LAYERS, M
 use super::image::RgbaImage;
 use super::pattern::{AirIndex, Pattern};
 use crate::fields::{FrameField, ISO, Kind};
-use crate::kinematics::grid::Execution;
+use crate::parallel::Execution;
 use crate::params::{Params, Rgba};
 
 /// Bubble surfaces composited per ray, nearest first.

@@ -25,7 +25,7 @@ pub use run::{
     simulate_to_dir,
 };
 
-use crate::kinematics::Execution;
+use crate::parallel::Execution;
 use crate::params::AirEmitter;
 use crate::sequence::Dimension;
 use crate::solver::{Aabb, Boundary, Emitter, Solver, SolverParams, Wall};

@@ -30,7 +30,7 @@ use serde::{Deserialize, Serialize};
 
 use super::SceneSpec;
 use crate::formats::bgeo;
-use crate::kinematics::Execution;
+use crate::parallel::Execution;
 use crate::solver::SOLVER_VERSION;
 
 pub const MANIFEST: &str = "kanagawa-simulation.json";

@@ -36,8 +36,8 @@ use glam::{IVec3, Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 
 use super::neighbours::CellGrid;
-use crate::kinematics::Execution;
 use crate::kinematics::kernel::CubicSpline;
+use crate::parallel::Execution;
 use crate::sequence::Dimension;
 
 /// An axis-aligned box.

@@ -28,7 +28,7 @@ use glam::Vec3;
 
 use super::neighbours::PairLists;
 use super::{SolverParams, fill, fixed_sum, update};
-use crate::kinematics::Execution;
+use crate::parallel::Execution;
 
 /// The pairs of one step and the fluid particle volume.
 pub(crate) struct Hood<'a> {

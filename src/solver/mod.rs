@@ -61,8 +61,8 @@ pub use dfsph::SolveStats;
 pub use emitter::{Emitter, EmitterKind};
 
 use crate::formats::{Attribute, Format, RawFrame};
-use crate::kinematics::Execution;
 use crate::kinematics::kernel::CubicSpline;
+use crate::parallel::Execution;
 use crate::sequence::Dimension;
 use dfsph::{Hood, Scratch};
 use emitter::EmitterState;

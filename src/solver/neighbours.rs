@@ -24,8 +24,8 @@
 use glam::{IVec3, Vec3};
 use rayon::prelude::*;
 
-use crate::kinematics::Execution;
 use crate::kinematics::kernel::CubicSpline;
+use crate::parallel::Execution;
 use crate::sequence::Dimension;
 
 /// A dense grid of cubic cells over a fixed box.

@@ -11,7 +11,7 @@ use super::body;
 use super::random::{self, Purpose};
 use super::{AirLedger, ParticleState, StateChanges, VisualFrame};
 use crate::kinematics::Kinematics;
-use crate::kinematics::grid::{Execution, map_indices};
+use crate::parallel::{Execution, map_indices};
 use crate::params::{AirEmitter, Params};
 use crate::sequence::{Dimension, ParticleFrame};
 

@@ -9,8 +9,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use super::VisualFrame;
 use super::machine::{StepInput, step};
 use crate::formats::ReadError;
-use crate::kinematics::grid::Execution;
 use crate::kinematics::{Kinematics, KinematicsInput};
+use crate::parallel::Execution;
 use crate::params::{AirEmitter, PARAMS, ParamGroup, Params};
 use crate::sequence::Simulation;
 

@@ -1,0 +1,28 @@
+//! How per-particle work runs — on all cores, or on one as the reference —
+//! shared by every stage (kinematics, the solver, the state machine and the
+//! renderers). Every parallel pass in kanagawa computes each element the
+//! same way as its sequential twin, so both give the same bytes (tested on
+//! 2 and 3 threads).
+
+use rayon::prelude::*;
+
+/// How per-particle work is run: on all cores, or on one (the reference).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Execution {
+    #[default]
+    Parallel,
+    Sequential,
+}
+
+/// Maps a per-element computation in either execution mode; the result is
+/// identical in both since each element is computed the same way.
+pub(crate) fn map_indices<T: Send>(
+    n: usize,
+    execution: Execution,
+    f: impl Fn(usize) -> T + Sync + Send,
+) -> Vec<T> {
+    match execution {
+        Execution::Parallel => (0..n).into_par_iter().map(f).collect(),
+        Execution::Sequential => (0..n).map(f).collect(),
+    }
+}
