@@ -20,5 +20,6 @@ pub mod scenes;
 pub mod sequence;
 pub mod session;
 pub mod solver;
+pub mod spatial;
 pub mod state;
 pub mod synthetic;

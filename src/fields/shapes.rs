@@ -12,9 +12,9 @@ use super::body::{BodyKernel, BodyPoint};
 use super::droplet::{HeadRadiusTable, SkeletonNode, contour_scale, skeleton, skeleton_nodes};
 use super::ring::{Asymmetry, Ring, RingProfile, air_radii};
 use super::streak::StreakSource;
-use crate::kinematics::grid::UniformGrid;
 use crate::params::{BubbleBlend, Params};
 use crate::sequence::{Dimension, ParticleFrame};
+use crate::spatial::grid::UniformGrid;
 use crate::state::{ParticleState, VisualFrame};
 
 /// Where the camera looks from, for the view-dependent crests of 3D scenes (Eq. 8).

@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 
-use crate::sequence::Dimension;
+use crate::spatial::Dimension;
 
 /// The cubic spline kernel with support radius `h`, normalised for the
 /// dimension, exactly as SPlisHSPlasH's `CubicKernel` / `CubicKernel2D`.

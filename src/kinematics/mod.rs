@@ -5,16 +5,15 @@
 //! velocity. Each pass runs in parallel (rayon) or sequentially; both give
 //! bit-identical results.
 
-pub mod grid;
 pub mod kernel;
 
 use glam::Vec3;
 
 use crate::parallel::{Execution, map_indices};
-pub use grid::{NeighbourLists, UniformGrid};
+pub use crate::spatial::grid::{NeighbourLists, UniformGrid};
 use kernel::{CubicSpline, linear_weight};
 
-use crate::sequence::Dimension;
+use crate::spatial::Dimension;
 
 /// Settings of the kinematics stage.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]

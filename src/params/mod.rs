@@ -2,13 +2,12 @@
 //! it invalidates), presets, and air emitters.
 
 pub mod builtin;
-pub mod emitter;
 pub mod preset;
 pub mod table;
 pub mod value;
 
+pub use crate::sequence::AirEmitter;
 pub use builtin::{BUILTIN_PRESETS, builtin_preset, resolve_preset};
-pub use emitter::AirEmitter;
 pub use preset::{Preset, PresetError, parse_assignment};
 pub use table::{BubbleBlend, PARAMS, Params, StreakPlacement, spec};
 pub use value::{Choice, ParamGroup, ParamKind, ParamSpec, ParamValue, Rgba};

@@ -8,9 +8,9 @@ use std::path::{Path, PathBuf};
 
 use glam::Vec3;
 
-use super::emitter::AirEmitter;
 use super::table::{PARAMS, Params, spec};
 use super::value::{ParamGroup, ParamKind, ParamValue, Rgba};
+use crate::sequence::AirEmitter;
 use crate::sequence::Dimension;
 
 /// A problem with a preset, naming the file (when there is one) and the key.

@@ -22,9 +22,9 @@
 
 use glam::Vec3;
 
-use crate::kinematics::grid::UniformGrid;
 use crate::params::Params;
 use crate::sequence::{Dimension, ParticleFrame};
+use crate::spatial::grid::UniformGrid;
 use crate::state::{ParticleState, VisualFrame};
 
 /// What the pattern needs to know around a surface point.

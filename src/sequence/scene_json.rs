@@ -13,7 +13,7 @@ pub struct SceneSettings {
     pub two_d: Option<bool>,
     pub rest_density: Option<f32>,
     /// `kanagawa.air_emitters` (empty when absent).
-    pub air_emitters: Vec<crate::params::AirEmitter>,
+    pub air_emitters: Vec<super::AirEmitter>,
 }
 
 /// Looks for `scene.json` in the frames' folder and its parent.
@@ -59,8 +59,8 @@ pub fn read_scene_settings(path: &Path) -> Result<SceneSettings, String> {
 }
 
 /// `[{center: [x, y, z], radius, rate, air, start, end?}, …]` (the serde
-/// form of [`AirEmitter`](crate::params::AirEmitter)).
-fn read_air_emitters(list: &serde_json::Value) -> Result<Vec<crate::params::AirEmitter>, String> {
+/// form of [`AirEmitter`](super::AirEmitter)).
+fn read_air_emitters(list: &serde_json::Value) -> Result<Vec<super::AirEmitter>, String> {
     let items = list
         .as_array()
         .ok_or("`kanagawa.air_emitters` must be a list")?;
@@ -68,7 +68,7 @@ fn read_air_emitters(list: &serde_json::Value) -> Result<Vec<crate::params::AirE
         .iter()
         .enumerate()
         .map(|(i, item)| {
-            let e: crate::params::AirEmitter = serde_json::from_value(item.clone())
+            let e: super::AirEmitter = serde_json::from_value(item.clone())
                 .map_err(|m| format!("air emitter {}: {m}", i + 1))?;
             e.validate()
                 .map_err(|m| format!("air emitter {}: {m}", i + 1))?;

@@ -13,7 +13,7 @@ use super::particle_frame::ParticleFrame;
 use super::scene_json::find_scene_settings;
 use super::{Dimension, Provenance};
 use crate::formats::{self, Format, RawFrame, ReadError, ReadErrorKind};
-use crate::kinematics::grid::nearest_neighbour_distances;
+use crate::spatial::grid::nearest_neighbour_distances;
 
 pub const DEFAULT_FPS: f32 = 25.0;
 pub const DEFAULT_REST_DENSITY: f32 = 1000.0;
@@ -84,7 +84,7 @@ pub struct SimulationInfo {
     pub warnings: Vec<String>,
     /// Air emitters the scene defines (`kanagawa simulate` writes them into
     /// its scene.json); presets without emitters use these.
-    pub air_emitters: Vec<crate::params::AirEmitter>,
+    pub air_emitters: Vec<super::AirEmitter>,
 }
 
 enum Source {

@@ -7,8 +7,8 @@
 use glam::{IVec3, Vec3};
 use rayon::prelude::*;
 
+use super::Dimension;
 use crate::parallel::{Execution, map_indices};
-use crate::sequence::Dimension;
 
 enum CellTable {
     Dense { dims: IVec3 },
