@@ -161,8 +161,17 @@ pub fn emitters_ui(ui: &mut egui::Ui, emitters: &mut Vec<AirEmitter>, centre_hin
             });
             ui.horizontal(|ui| {
                 ui.label("centre");
-                for c in [&mut e.center.x, &mut e.center.y, &mut e.center.z] {
-                    changed |= ui.add(egui::DragValue::new(c).speed(0.005)).changed();
+                // Each coordinate named by its own label (screen readers, kittest).
+                for (axis, c) in [
+                    ("x", &mut e.center.x),
+                    ("y", &mut e.center.y),
+                    ("z", &mut e.center.z),
+                ] {
+                    let name = ui.label(axis);
+                    changed |= ui
+                        .add(egui::DragValue::new(c).speed(0.005))
+                        .labelled_by(name.id)
+                        .changed();
                 }
             });
             changed |= ui
@@ -184,7 +193,7 @@ pub fn emitters_ui(ui: &mut egui::Ui, emitters: &mut Vec<AirEmitter>, centre_hin
                 )
                 .changed();
             ui.horizontal(|ui| {
-                ui.label("from");
+                let from = ui.label("from");
                 changed |= ui
                     .add(
                         egui::DragValue::new(&mut e.start)
@@ -192,8 +201,9 @@ pub fn emitters_ui(ui: &mut egui::Ui, emitters: &mut Vec<AirEmitter>, centre_hin
                             .range(0.0..=1.0e6)
                             .suffix(" s"),
                     )
+                    .labelled_by(from.id)
                     .changed();
-                ui.label("to");
+                let to = ui.label("to");
                 let mut end = if e.end >= f32::MAX { 1.0e6 } else { e.end };
                 if ui
                     .add(
@@ -202,6 +212,7 @@ pub fn emitters_ui(ui: &mut egui::Ui, emitters: &mut Vec<AirEmitter>, centre_hin
                             .range(0.0..=1.0e6)
                             .suffix(" s"),
                     )
+                    .labelled_by(to.id)
                     .changed()
                 {
                     e.end = if end >= 1.0e6 { f32::MAX } else { end };
