@@ -173,7 +173,12 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
         }
         body.skip_element(element)?;
     }
-    let (positions, attributes) = result.expect("vertex element was found");
+    let Some((positions, attributes)) = result else {
+        return Err(FormatError::malformed_at_line(
+            1,
+            "the PLY file has no vertex element",
+        ));
+    };
     Ok(RawFrame {
         format: Format::Ply,
         positions,

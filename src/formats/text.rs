@@ -163,10 +163,11 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
     }
 
     let index = |name: &str| names.iter().position(|n| n == name);
-    let (xi, yi) = (
-        index("x").expect("header has x"),
-        index("y").expect("header has y"),
-    );
+    // The header loop only accepts a line naming x and y; an error, not a
+    // panic, should that ever change.
+    let (Some(xi), Some(yi)) = (index("x"), index("y")) else {
+        return Err(FormatError::malformed_at_line(1, "no `x` and `y` columns"));
+    };
     let zi = index("z");
     let floats = |c: &ScalarColumn| -> Vec<f32> {
         match c {
