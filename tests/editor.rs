@@ -76,6 +76,16 @@ fn wait_loaded(harness: &mut Harness<'_, EditorApp>) {
     });
 }
 
+/// The editor on a fresh copy of the test sequence, loaded (the folder
+/// lives as long as the returned guard).
+fn loaded_editor() -> (tempfile::TempDir, Harness<'static, EditorApp>) {
+    let dir = tempfile::tempdir().unwrap();
+    write_sequence(dir.path());
+    let mut harness = harness(dir.path());
+    wait_loaded(&mut harness);
+    (dir, harness)
+}
+
 /// The image once the viewport shows what was last asked for.
 fn settled_image(harness: &mut Harness<'_, EditorApp>) -> kanagawa::render::RgbaImage {
     harness.step();
@@ -94,10 +104,7 @@ fn settle_ui(harness: &mut Harness<'_, EditorApp>) {
 
 #[test]
 fn moving_a_shape_slider_changes_the_rendered_viewport() {
-    let dir = tempfile::tempdir().unwrap();
-    write_sequence(dir.path());
-    let mut harness = harness(dir.path());
-    wait_loaded(&mut harness);
+    let (_dir, mut harness) = loaded_editor();
     // The falling block moves: show a frame where droplets have tails.
     harness.key_press(egui::Key::End);
     let before = settled_image(&mut harness);
@@ -141,10 +148,7 @@ fn moving_a_shape_slider_changes_the_rendered_viewport() {
 
 #[test]
 fn the_gpu_preview_shows_the_cpu_renderers_image() {
-    let dir = tempfile::tempdir().unwrap();
-    write_sequence(dir.path());
-    let mut harness = harness(dir.path());
-    wait_loaded(&mut harness);
+    let (_dir, mut harness) = loaded_editor();
     harness.key_press(egui::Key::End);
     // The harness's adapter is lavapipe, a software one: automatic means the CPU.
     let cpu = settled_image(&mut harness);
@@ -184,10 +188,7 @@ fn the_gpu_preview_shows_the_cpu_renderers_image() {
 
 #[test]
 fn scrubbing_shows_another_frame() {
-    let dir = tempfile::tempdir().unwrap();
-    write_sequence(dir.path());
-    let mut harness = harness(dir.path());
-    wait_loaded(&mut harness);
+    let (_dir, mut harness) = loaded_editor();
     assert_eq!(harness.state().current_frame(), 0);
     let first = settled_image(&mut harness);
     assert_eq!(harness.state().displayed_frame(), Some(0));
@@ -216,10 +217,7 @@ fn scrubbing_shows_another_frame() {
 
 #[test]
 fn saving_and_reloading_a_preset_round_trips_every_parameter() {
-    let dir = tempfile::tempdir().unwrap();
-    write_sequence(dir.path());
-    let mut harness = harness(dir.path());
-    wait_loaded(&mut harness);
+    let (dir, mut harness) = loaded_editor();
     {
         let app = harness.state_mut();
         let p = app.params_mut();
@@ -262,10 +260,7 @@ fn saving_and_reloading_a_preset_round_trips_every_parameter() {
 /// shows it, with no timer in between.
 #[test]
 fn a_finished_render_is_shown_on_the_frame_after_its_wake() {
-    let dir = tempfile::tempdir().unwrap();
-    write_sequence(dir.path());
-    let mut harness = harness(dir.path());
-    wait_loaded(&mut harness);
+    let (_dir, mut harness) = loaded_editor();
     settled_image(&mut harness);
     // Nothing else left to wake for: every frame's state and water measured.
     run_until(&mut harness, "the water measures", |app| {
@@ -323,10 +318,7 @@ fn a_folder_opens_with_the_air_emitters_of_its_scene_json() {
 /// defaults: its error, naming the file, is shown in the editor.
 #[test]
 fn a_broken_preset_file_shows_its_error() {
-    let dir = tempfile::tempdir().unwrap();
-    write_sequence(dir.path());
-    let mut harness = harness(dir.path());
-    wait_loaded(&mut harness);
+    let (dir, mut harness) = loaded_editor();
     let path = dir.path().join("broken.toml");
     std::fs::write(&path, "[shape]\ndroplet_size = \"big\"\n").unwrap();
     harness

@@ -306,6 +306,29 @@ fn the_crest_lip_is_raised_behind_the_motion() {
     );
 }
 
+/// The current 2D frame (k = 0) and its 8-frame history (k = 1..=8, `dt`
+/// apart) of particles at `positions(k)` frames back.
+fn frames_of_motion(
+    positions: &dyn Fn(usize) -> Vec<Vec3>,
+    velocities: &[Vec3],
+    dt: f32,
+) -> (ParticleFrame, Vec<Arc<ParticleFrame>>) {
+    let history = (1..=8)
+        .map(|k| {
+            Arc::new(frame(
+                &positions(k),
+                velocities,
+                -(k as f32) * dt,
+                Dimension::Two,
+            ))
+        })
+        .collect();
+    (
+        frame(&positions(0), velocities, 0.0, Dimension::Two),
+        history,
+    )
+}
+
 /// How a moving water body is drawn: the paper's summed droplets with
 /// tails everywhere, or body members (membership 1) as one smooth surface.
 #[derive(Clone, Copy, PartialEq)]
@@ -336,17 +359,7 @@ fn moving_block(look: BodyLook, speed: f32) -> (f64, f64, f32) {
         p
     };
     let velocities = vec![step / dt; block.len() + 1];
-    let history: Vec<Arc<ParticleFrame>> = (1..=8)
-        .map(|k| {
-            Arc::new(frame(
-                &positions(k),
-                &velocities,
-                -(k as f32) * dt,
-                Dimension::Two,
-            ))
-        })
-        .collect();
-    let now = frame(&positions(0), &velocities, 0.0, Dimension::Two);
+    let (now, history) = frames_of_motion(&positions, &velocities, dt);
     let mut vis = visual(
         &vec![ParticleState::Droplet; block.len() + 1],
         &vec![0.0; block.len() + 1],
@@ -432,17 +445,7 @@ fn droplet_over_a_body(height: f32, clearance: f32, falling: bool) -> (f32, bool
     };
     let mut velocities = vec![Vec3::ZERO; block.len() + 1];
     *velocities.last_mut().unwrap() = step / dt;
-    let history: Vec<Arc<ParticleFrame>> = (1..=8)
-        .map(|k| {
-            Arc::new(frame(
-                &positions(k),
-                &velocities,
-                -(k as f32) * dt,
-                Dimension::Two,
-            ))
-        })
-        .collect();
-    let now = frame(&positions(0), &velocities, 0.0, Dimension::Two);
+    let (now, history) = frames_of_motion(&positions, &velocities, dt);
     let n = block.len() + 1;
     let mut vis = visual(&vec![ParticleState::Droplet; n], &vec![0.0; n]);
     vis.body = vec![1.0; n];
