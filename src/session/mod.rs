@@ -52,6 +52,12 @@ pub(crate) struct Shared {
 pub type Waker = Arc<dyn Fn() + Send + Sync>;
 
 impl Shared {
+    /// Records a worker's error (shown by the editor) and wakes the UI.
+    pub(crate) fn fail(&self, message: String) {
+        *self.error.lock().unwrap_or_else(|e| e.into_inner()) = Some(message);
+        self.wake();
+    }
+
     /// Tells the UI there is something new to poll.
     pub(crate) fn wake(&self) {
         let waker = self.waker.lock().unwrap_or_else(|e| e.into_inner()).clone();

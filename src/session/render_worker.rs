@@ -124,9 +124,7 @@ pub(crate) fn run(
                 let field = match frame_field(&sim, shown, &visual, &request.params, None) {
                     Ok(f) => f,
                     Err(e) => {
-                        *shared.error.lock().unwrap_or_else(|e| e.into_inner()) =
-                            Some(e.to_string());
-                        shared.wake();
+                        shared.fail(e.to_string());
                         continue;
                     }
                 };
@@ -141,8 +139,7 @@ pub(crate) fn run(
                         ) {
                             Ok(image) => Some(image),
                             Err(e) => {
-                                *shared.error.lock().unwrap_or_else(|e| e.into_inner()) =
-                                    Some(format!("GPU preview failed, drawing on the CPU: {e}"));
+                                shared.fail(format!("GPU preview failed, drawing on the CPU: {e}"));
                                 None
                             }
                         }
@@ -186,9 +183,7 @@ pub(crate) fn run(
                 ) {
                     Ok(image) => (image, OverlayData::default()),
                     Err(e) => {
-                        *shared.error.lock().unwrap_or_else(|e| e.into_inner()) =
-                            Some(e.to_string());
-                        shared.wake();
+                        shared.fail(e.to_string());
                         continue;
                     }
                 }

@@ -84,8 +84,7 @@ pub(crate) fn run(
                 }
                 Ok(None) => {}
                 Err(e) => {
-                    *shared.error.lock().unwrap_or_else(|e| e.into_inner()) = Some(e.to_string());
-                    shared.wake();
+                    shared.fail(e.to_string());
                     // Wait for new parameters (or shutdown) instead of spinning.
                     match commands.recv() {
                         Ok(StateCommand::SetParams(new, new_emitters)) => {
@@ -121,9 +120,8 @@ pub(crate) fn run(
                     shared.wake();
                 }
                 Err(e) => {
-                    *shared.error.lock().unwrap_or_else(|e| e.into_inner()) = Some(e.to_string());
                     shared.measured.store(sim.len(), Ordering::Relaxed);
-                    shared.wake();
+                    shared.fail(e.to_string());
                 }
             }
         }
