@@ -10,8 +10,18 @@
 //! global lattice (spacing R, twice the field grid's), cell by cell
 //! of the frame's index, built the first time a point of the cell is asked
 //! for, and interpolates them trilinearly; the field follows from them as
-//! from the gathered sums ([`BodyKernel::value_at`]). Faces shared by two
-//! cells hold the same points, so the interpolated field is continuous.
+//! from the gathered sums ([`BodyKernel::value_at`]). Each lattice point
+//! has one owner, the cell whose lower corner range holds it, and is
+//! computed once (a cell's block reads the points on its far faces from
+//! its neighbours: 8 points computed per cell instead of 27), so faces
+//! shared by two cells hold the same values and the interpolated field is
+//! continuous.
+//!
+//! The 3D field grid asks the lattice for two more things per cell
+//! ([`BodyLattice::cell_bound`], [`BodyLattice::cell_values`]): a bound
+//! that lets it skip the cells of a body's halo (members reach them, the
+//! surface does not) without sampling them, and the values at its brick's
+//! points in one pass.
 //!
 //! The spacing is [`super::grid3d::BODY_LATTICE_SPACING`] grid spacings.
 //! On a jittered block of members the interpolated surface lies within
@@ -41,7 +51,11 @@ pub struct BodyLattice<'a> {
     spacing: f32,
     /// Per index cell: NONE (no member reaches it) or its block's slot.
     cells: Vec<u32>,
-    /// Per block, (n+1)³ points of (offset x̄ − q, Σw).
+    /// Per cell with members, the n³ lattice points it owns, as
+    /// (offset x̄ − q, Σw).
+    owned: Vec<OnceLock<Box<[Vec4]>>>,
+    /// Per cell with members, the (n+1)³ points its interpolation reads
+    /// (its own and its upper neighbours' on its far faces).
     blocks: Vec<OnceLock<Box<[Vec4]>>>,
 }
 
@@ -78,6 +92,7 @@ impl<'a> BodyLattice<'a> {
             n,
             spacing: cell / n as f32,
             cells,
+            owned: (0..slots).map(|_| OnceLock::new()).collect(),
             blocks: (0..slots).map(|_| OnceLock::new()).collect(),
         })
     }
@@ -116,27 +131,134 @@ impl<'a> BodyLattice<'a> {
         self.kernel.value_at(s.w, s.truncate().length())
     }
 
-    /// A cell's points, by scattering each listed member over the points
-    /// its kernel reaches (a quarter of the cell's points for a member
-    /// listed there, on average); every point sums its members in list
-    /// order, as a gather would. The sums are (Σ w (x − corner), Σ w): the
-    /// moment relative to the cell's corner keeps f32 precision far from
-    /// the origin.
+    /// An upper bound of [`value`](Self::value) over index cell `c`: the
+    /// interpolated sums are convex combinations of the cell's points, so
+    /// their weight is at most the largest point's and their offset at
+    /// least as long as the distance from zero to the box around the
+    /// points' offsets; the value grows with the weight and falls with the
+    /// offset's length.
+    pub fn cell_bound(&self, c: IVec3) -> f32 {
+        let Some(block) = self.cell_block(c) else {
+            return 0.0;
+        };
+        let (mut lo, mut hi) = (Vec4::splat(f32::INFINITY), Vec4::splat(f32::NEG_INFINITY));
+        for p in block {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        let nearest = Vec3::ZERO.clamp(lo.truncate(), hi.truncate());
+        self.kernel.value_at(hi.w, nearest.length())
+    }
+
+    /// The values at the (k+1)³ points of index cell `c` divided into
+    /// k = `intervals` per edge (x fastest), as [`value`](Self::value)
+    /// interpolates them, in one pass over the cell's block.
+    pub fn cell_values(&self, c: IVec3, intervals: usize) -> Vec<f32> {
+        let m = intervals + 1;
+        let Some(block) = self.cell_block(c) else {
+            return vec![0.0; m * m * m];
+        };
+        let n = self.n;
+        let nm = n + 1;
+        let scale = n as f32 / intervals as f32;
+        // Per output index: the block interval and the fraction in it.
+        let split: Vec<(usize, f32)> = (0..m)
+            .map(|i| {
+                let local = i as f32 * scale;
+                let cell = (local as usize).min(n - 1);
+                (cell, local - cell as f32)
+            })
+            .collect();
+        let at = |i: usize, j: usize, k: usize| block[(k * nm + j) * nm + i];
+        let mut out = Vec::with_capacity(m * m * m);
+        for &(k, tz) in &split {
+            for &(j, ty) in &split {
+                for &(i, tx) in &split {
+                    let x00 = at(i, j, k).lerp(at(i + 1, j, k), tx);
+                    let x10 = at(i, j + 1, k).lerp(at(i + 1, j + 1, k), tx);
+                    let x01 = at(i, j, k + 1).lerp(at(i + 1, j, k + 1), tx);
+                    let x11 = at(i, j + 1, k + 1).lerp(at(i + 1, j + 1, k + 1), tx);
+                    let s = x00.lerp(x10, ty).lerp(x01.lerp(x11, ty), tz);
+                    out.push(self.kernel.value_at(s.w, s.truncate().length()));
+                }
+            }
+        }
+        out
+    }
+
+    /// The block of index cell `c` (`None`: no member reaches it).
+    fn cell_block(&self, c: IVec3) -> Option<&[Vec4]> {
+        if c.cmplt(IVec3::ZERO).any() || c.cmpge(self.dims).any() {
+            return None;
+        }
+        let flat = ((c.z * self.dims.y + c.y) * self.dims.x + c.x) as usize;
+        let slot = self.cells[flat];
+        (slot != NONE).then(|| self.block(slot as usize, c))
+    }
+
+    /// The (n+1)³ points of cell `c`'s block, assembled from the points
+    /// it owns and those its neighbours own on its far faces.
     fn block(&self, slot: usize, c: IVec3) -> &[Vec4] {
         self.blocks[slot].get_or_init(|| {
-            let members = &self.field.shapes.body;
             let n = self.n;
             let m = n + 1;
+            let mut block = Vec::with_capacity(m * m * m);
+            // Per index along an axis: the owning cell's step and its local index.
+            let split = |i: usize| ((i / n) as i32, i % n);
+            for k in 0..m {
+                let (dk, lk) = split(k);
+                for j in 0..m {
+                    let (dj, lj) = split(j);
+                    for i in 0..m {
+                        let (di, li) = split(i);
+                        let owner = c + IVec3::new(di, dj, dk);
+                        let point = match self.owned_points_of(owner) {
+                            Some(points) => points[(lk * n + lj) * n + li],
+                            // No member reaches the owner: none reaches its points.
+                            None => Vec4::ZERO,
+                        };
+                        block.push(point);
+                    }
+                }
+            }
+            block.into_boxed_slice()
+        })
+    }
+
+    /// The points cell `c` owns (`None`: outside the lattice, or no member
+    /// reaches the cell).
+    fn owned_points_of(&self, c: IVec3) -> Option<&[Vec4]> {
+        if c.cmplt(IVec3::ZERO).any() || c.cmpge(self.dims).any() {
+            return None;
+        }
+        let flat = ((c.z * self.dims.y + c.y) * self.dims.x + c.x) as usize;
+        let slot = self.cells[flat];
+        (slot != NONE).then(|| self.owned_points(slot as usize, c))
+    }
+
+    /// The n³ points a cell owns (its lower corner and the points up to,
+    /// not on, its far faces: each lattice point has one owner), by
+    /// scattering each member listed in the cell over the owned points its
+    /// kernel reaches; every point sums its members in list order, as a
+    /// gather would. The sums are (Σ w (x − corner), Σ w): the moment
+    /// relative to the cell's corner keeps f32 precision far from the
+    /// origin; each point then stores (offset x̄ − q, Σw), which does not
+    /// depend on where it is measured from.
+    fn owned_points(&self, slot: usize, c: IVec3) -> &[Vec4] {
+        self.owned[slot].get_or_init(|| {
+            let members = &self.field.shapes.body;
+            let n = self.n;
             let h = self.spacing;
             let corner = self.origin + (c * n as i32).as_vec3() * h;
-            let mut sums = vec![Vec4::ZERO; m * m * m];
+            let mut sums = vec![Vec4::ZERO; n * n * n];
             let reach = self.kernel.reach();
             let reach2 = reach * reach;
-            // Lattice points within `r` of `x` along one axis (local coordinates).
+            let last = (n - 1) as f32;
+            // Owned points within `r` of `x` along one axis (local coordinates).
             let span = |x: f32, r: f32| {
-                let lo = ((x - r) / h).floor().max(0.0) as usize;
-                let hi = ((x + r) / h).ceil().min(n as f32);
-                (hi >= 0.0).then_some((lo, hi as usize))
+                let lo = ((x - r) / h).ceil().max(0.0);
+                let hi = ((x + r) / h).floor().min(last);
+                (hi >= lo).then_some((lo as usize, hi as usize))
             };
             for &entry in ShapeIndex::body_entries(self.field.index.cell(c)) {
                 let b = &members[index::unpack(entry).1];
@@ -163,7 +285,7 @@ impl<'a> BodyLattice<'a> {
                             continue;
                         };
                         let d2_yz = dz * dz + dy * dy;
-                        let row = &mut sums[(k * m + j) * m..][..m];
+                        let row = &mut sums[(k * n + j) * n..][..n];
                         for (i, sum) in row.iter_mut().enumerate().take(i1 + 1).skip(i0) {
                             let dx = x.x - i as f32 * h;
                             let w = b.weight * self.kernel.weight_at(d2_yz + dx * dx);
@@ -172,11 +294,10 @@ impl<'a> BodyLattice<'a> {
                     }
                 }
             }
-            // (offset x̄ − q, Σw) at every point.
-            for k in 0..m {
-                for j in 0..m {
-                    for i in 0..m {
-                        let sum = &mut sums[(k * m + j) * m + i];
+            for k in 0..n {
+                for j in 0..n {
+                    for i in 0..n {
+                        let sum = &mut sums[(k * n + j) * n + i];
                         let q = Vec3::new(i as f32, j as f32, k as f32) * h;
                         *sum = if sum.w > 0.0 {
                             (sum.truncate() / sum.w - q).extend(sum.w)
@@ -265,6 +386,41 @@ mod tests {
         assert!(at(0.9) < 0.08, "{}", at(0.9));
         assert!(at(0.99) < 0.15, "{}", at(0.99));
         assert!(at(1.0) < 0.3, "{}", at(1.0));
+    }
+
+    #[test]
+    fn a_cell_is_bounded_and_sampled_as_its_points_are() {
+        let field = block_field();
+        let lattice = BodyLattice::new(&field, 1.0).expect("a body");
+        let cell = field.index.cell_size();
+        let dims = field.index.dims();
+        let (mut bounded_out, mut checked) = (0, 0);
+        for z in 0..dims.z {
+            for y in 0..dims.y {
+                for x in 0..dims.x {
+                    let c = IVec3::new(x, y, z);
+                    let corner = field.index.origin() + c.as_vec3() * cell;
+                    let bound = lattice.cell_bound(c);
+                    let k = 4;
+                    let values = lattice.cell_values(c, k);
+                    let mut highest = 0.0f32;
+                    for (n, v) in values.iter().enumerate() {
+                        let (i, j, l) = (n % (k + 1), n / (k + 1) % (k + 1), n / (k + 1) / (k + 1));
+                        let p = corner + Vec3::new(i as f32, j as f32, l as f32) * cell / k as f32;
+                        // Points on the far faces belong to the next cell.
+                        let p = p.min(corner + Vec3::splat(cell * 0.99999));
+                        assert!((lattice.value(p) - v).abs() < 1e-4, "{c} {n}");
+                        highest = highest.max(*v);
+                        checked += 1;
+                    }
+                    assert!(highest <= bound + 1e-6, "{c}: {highest} > {bound}");
+                    bounded_out += usize::from(bound < ISO - 0.1);
+                }
+            }
+        }
+        assert!(checked > 1000);
+        // The bound is useful: some cells the members reach are ruled out.
+        assert!(bounded_out > 10, "{bounded_out}");
     }
 
     #[test]

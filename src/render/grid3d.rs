@@ -19,6 +19,13 @@
 //! not bricked at all: rays sample the exact field there, every s/2, which
 //! keeps tails down to about R/4 across. Halving s costs about 8× in brick
 //! building, which dominates large frames.
+//!
+//! Cells that list only body members (a body's inside and the halo its
+//! members' kernels reach, 4 R beyond its outer row) hold the body surface
+//! alone: their bricks are interpolated from the body lattice in one pass,
+//! and where the lattice bounds the surface below the iso-value by more
+//! than [`MARGIN`] the brick holds no samples at all (a ray skips the
+//! cell). On dambreak3d the halo was about half the bricks rays built.
 
 use std::sync::OnceLock;
 
@@ -109,6 +116,10 @@ pub struct FieldGrid<'a> {
     /// Per cell: EMPTY, EXACT or the slot of its brick.
     cells: Vec<u32>,
     bricks: Vec<OnceLock<Brick>>,
+    /// Per brick: its cell lists only body members, so its water is the
+    /// body surface alone (sampled from the body lattice in one pass, and
+    /// left empty where the lattice bounds it below the iso-value).
+    body_only: Vec<bool>,
     drawn: [bool; LAYERS],
     /// The body surface's sums on the same lattice (`None`: no body).
     body: Option<BodyLattice<'a>>,
@@ -129,12 +140,15 @@ impl<'a> FieldGrid<'a> {
         let n = intervals_per_cell(cell, spacing);
         let dims = index.dims();
         let mut slots = 0u32;
+        let mut body_only = Vec::new();
         let cells = index
             .cell_lists()
             .map(|list| {
-                let (mut drawn, mut tail) = (false, false);
+                let (mut drawn, mut tail, mut only_members) = (false, false, true);
                 for &entry in list {
-                    match index::unpack(entry).0 {
+                    let kind = index::unpack(entry).0;
+                    only_members &= kind == Kind::Body;
+                    match kind {
                         // Concave fields alone stay below the iso-value.
                         Kind::Disc | Kind::Body => drawn |= layers.water,
                         Kind::Droplet => {
@@ -151,11 +165,16 @@ impl<'a> FieldGrid<'a> {
                 } else if tail {
                     EXACT
                 } else {
+                    body_only.push(only_members);
                     slots += 1;
                     slots - 1
                 }
             })
             .collect();
+        let body = BodyLattice::new(field, BODY_LATTICE_SPACING * cell / n as f32);
+        if body.is_none() {
+            body_only.iter_mut().for_each(|b| *b = false);
+        }
         Self {
             field,
             origin: index.origin(),
@@ -166,8 +185,9 @@ impl<'a> FieldGrid<'a> {
             spacing: cell / n as f32,
             cells,
             bricks: (0..slots).map(|_| OnceLock::new()).collect(),
+            body_only,
             drawn: [layers.water, layers.foam, layers.bubbles],
-            body: BodyLattice::new(field, BODY_LATTICE_SPACING * cell / n as f32),
+            body,
         }
     }
 
@@ -256,6 +276,11 @@ impl<'a> FieldGrid<'a> {
                 });
                 if settled {
                     exit()
+                } else if brick.values.is_empty() {
+                    // Bounded below the iso-value without samples, yet the
+                    // ray is inside (it came in within rounding of the
+                    // surface): the field decides.
+                    CellSample::Exact(self.exact(p))
                 } else {
                     let CellSample::Skip { exit } = exit() else {
                         unreachable!()
@@ -273,20 +298,51 @@ impl<'a> FieldGrid<'a> {
     fn brick(&self, slot: usize, c: IVec3) -> &Brick {
         self.bricks[slot].get_or_init(|| {
             let m = self.n + 1;
-            let base = c * self.n as i32;
-            let mut values = Vec::with_capacity(m * m * m);
-            let (mut min, mut max) = ([f32::INFINITY; LAYERS], [f32::NEG_INFINITY; LAYERS]);
-            for k in 0..m {
-                for j in 0..m {
-                    for i in 0..m {
-                        let lattice = base + IVec3::new(i as i32, j as i32, k as i32);
-                        let v = self.exact(self.origin + lattice.as_vec3() * self.spacing);
-                        for l in 0..LAYERS {
-                            min[l] = min[l].min(v[l]);
-                            max[l] = max[l].max(v[l]);
-                        }
-                        values.push(v);
+            let values: Vec<[f32; LAYERS]> = match &self.body {
+                Some(body) if self.body_only[slot] => {
+                    let bound = body.cell_bound(c);
+                    if bound < ISO - MARGIN {
+                        // Halo of a body (its members reach the cell, its
+                        // surface does not): no samples needed.
+                        return Brick {
+                            values: Box::new([]),
+                            min: [0.0; LAYERS],
+                            max: [bound, 0.0, 0.0],
+                            slope: [0.0; LAYERS],
+                        };
                     }
+                    body.cell_values(c, self.n)
+                        .into_iter()
+                        .map(|v| [v, 0.0, 0.0])
+                        .collect()
+                }
+                _ => {
+                    // The body surface's values in one pass over its lattice.
+                    let body = self.body.as_ref().map(|b| b.cell_values(c, self.n));
+                    let base = c * self.n as i32;
+                    let mut values = Vec::with_capacity(m * m * m);
+                    for k in 0..m {
+                        for j in 0..m {
+                            for i in 0..m {
+                                let lattice = base + IVec3::new(i as i32, j as i32, k as i32);
+                                let p = self.origin + lattice.as_vec3() * self.spacing;
+                                values.push(match &body {
+                                    Some(b) => {
+                                        self.field.surface_values_with_body(p, b[values.len()])
+                                    }
+                                    None => self.field.surface_values(p),
+                                });
+                            }
+                        }
+                    }
+                    values
+                }
+            };
+            let (mut min, mut max) = ([f32::INFINITY; LAYERS], [f32::NEG_INFINITY; LAYERS]);
+            for v in &values {
+                for l in 0..LAYERS {
+                    min[l] = min[l].min(v[l]);
+                    max[l] = max[l].max(v[l]);
                 }
             }
             // Along each axis, the largest step between neighbouring samples.
