@@ -10,15 +10,18 @@
 //! lazily inside it). The paper's Table 2 (RTX 4070 GPU): ~82K 1.72 s,
 //! ~190K 3.53 s per frame.
 //!
-//! Measured on the 2-core development machine (median ms of two `--quick`
-//! runs, wave-3d look; "discs": the same frame with the body surface off;
-//! "9e617af": the renderer before the body surface, run right before):
+//! Measured on the 2-core development machine (median ms, mean of two full
+//! runs, wave-3d look; "9e617af": the renderer before the body surface,
+//! run alternately with it in the same session):
 //!
-//! | case                         | particles | 640×360 | 1280×720 | discs | 9e617af      |
-//! |------------------------------|-----------|---------|----------|-------|--------------|
-//! | dambreak3d frame 15          | 10032     | 357     | 944      | 796   | 328 / 805    |
-//! | dambreak3d frame 30          | 10032     | 550     | 1297     | 1039  | 410 / 1134   |
-//! | synthetic block              | 190000    | 744     | 1772     |       | 692 / 1530   |
+//! | case                         | particles | 640×360 | 1280×720 | 9e617af      |
+//! |------------------------------|-----------|---------|----------|--------------|
+//! | dambreak3d frame 15          | 10032     | 301     | 816      | 296 / 813    |
+//! | dambreak3d frame 30          | 10032     | 403     | 1084     | 454 / 1146   |
+//! | synthetic block              | 190000    | 734     | 1709     | 644 / 1635   |
+//!
+//! (ratios 0.89–1.14: the body surface's cost is paid back by skipping the
+//! halo of a body and sampling body-only cells from its lattice.)
 //!
 //! Fields + air index: 15–23 ms (dam break), 180 ms (block). Timings vary by
 //! ±30% between runs on that machine: compare rows of one run.
