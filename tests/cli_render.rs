@@ -177,3 +177,71 @@ fn render_draws_3d_simulations_from_a_camera() {
         assert!(message.contains(needle), "{extra:?}: {message}");
     }
 }
+
+#[test]
+fn the_cli_and_the_editor_export_the_same_frames() {
+    use glam::Vec2;
+    use kanagawa::export::ExportSettings;
+    use kanagawa::params::builtin_preset;
+    use kanagawa::pipeline::{ExportRequest, Framing};
+    use kanagawa::render::View2D;
+    use kanagawa::sequence::{FrameRange, Simulation, SimulationOptions};
+    use kanagawa::session::ExportJob;
+    use std::sync::Arc;
+
+    let data = require_data!();
+    let input = data.join("splishsplash/dambreak2d");
+    let out = tempfile::tempdir().unwrap();
+    let (cli_dir, editor_dir) = (out.path().join("cli"), out.path().join("editor"));
+    let cli = kanagawa()
+        .arg("export")
+        .arg(&input)
+        .args([
+            "--preset", "wave-2d", "--frames", "30..32", "--size", "160x90",
+        ])
+        .args(["--view", "-3.6,-0.03,3.6,4.02", "--out"])
+        .arg(&cli_dir)
+        .output()
+        .unwrap();
+    assert!(
+        cli.status.success(),
+        "{}",
+        String::from_utf8_lossy(&cli.stderr)
+    );
+
+    let sim = Arc::new(Simulation::open(&input, SimulationOptions::default()).unwrap());
+    let preset = builtin_preset("wave-2d").unwrap();
+    let mut settings = ExportSettings::new(&editor_dir).unwrap();
+    settings.fps = sim.fps();
+    let request = ExportRequest {
+        settings,
+        frames: FrameRange::parse("30..32", &sim.info().frame_numbers).unwrap(),
+        width: 160,
+        height: 90,
+        params: preset.params(sim.dimension()),
+        emitters: sim.info().air_emitters.clone(),
+        framing: Framing::Plane(View2D {
+            min: Vec2::new(-3.6, -0.03),
+            max: Vec2::new(3.6, 4.02),
+        }),
+    };
+    let report = ExportJob::start(sim, request, || {}).wait().unwrap();
+    assert_eq!(report.frames, 3);
+    let files = |dir: &std::path::Path| {
+        let mut names: Vec<_> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
+        names.sort();
+        names
+    };
+    let (a, b) = (files(&cli_dir), files(&editor_dir));
+    assert_eq!(a.len(), 3, "{a:?}");
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x.file_name(), y.file_name());
+        assert!(
+            std::fs::read(x).unwrap() == std::fs::read(y).unwrap(),
+            "{x:?} differs"
+        );
+    }
+}

@@ -12,8 +12,8 @@ use kanagawa::measure::{
     flat_look_overrides, lambert_look_overrides, measure_artifacts, shading_roughness,
 };
 use kanagawa::params::{ParamValue, builtin_preset};
-use kanagawa::pipeline::{frame_field, particle_bounds, render_frame_3d};
-use kanagawa::render::{Camera, View2D, render_2d};
+use kanagawa::pipeline::{Framing, RenderTarget, frame_field, particle_bounds, render_frame};
+use kanagawa::render::{View2D, render_2d};
 use kanagawa::sequence::{Simulation, SimulationOptions};
 use kanagawa::state::VisualTimeline;
 
@@ -114,9 +114,11 @@ fn the_body_surface_halves_the_roughness_of_a_3d_body() {
             .compute_until(index, &AtomicBool::new(false), |_, _| {})
             .unwrap();
         let visual = timeline.get(index).unwrap();
-        let (lo, hi) = particle_bounds(&sim, [index]).unwrap();
-        let camera = Camera::from_params(&params, lo, hi, 480, 270);
-        let image = render_frame_3d(&sim, index, &visual, &params, &camera, 480, 270).unwrap();
+        let (min, max) = particle_bounds(&sim, [index]).unwrap();
+        let target = RenderTarget::cpu(Framing::Space { min, max });
+        let image = render_frame(&sim, index, &visual, &params, &target, (480, 270))
+            .unwrap()
+            .image;
         shading_roughness(&image).unwrap()
     };
     let (paper, smooth) = (roughness(0.0), roughness(4.0));

@@ -603,11 +603,14 @@ fn a_dambreak3d_frame_renders_with_crests() {
         .compute_until(index, &AtomicBool::new(false), |_, _| {})
         .unwrap();
     assert!(visual.counts()[ParticleState::Concave.index()] > 0);
-    let (lo, hi) = kanagawa::pipeline::particle_bounds(&sim, [index]).unwrap();
+    let (min, max) = kanagawa::pipeline::particle_bounds(&sim, [index]).unwrap();
     let (w, h) = (160, 90);
-    let camera = Camera::from_params(&params, lo, hi, w, h);
-    let image =
-        kanagawa::pipeline::render_frame_3d(&sim, index, &visual, &params, &camera, w, h).unwrap();
+    let camera = Camera::from_params(&params, min, max, w, h);
+    let target =
+        kanagawa::pipeline::RenderTarget::cpu(kanagawa::pipeline::Framing::Space { min, max });
+    let image = kanagawa::pipeline::render_frame(&sim, index, &visual, &params, &target, (w, h))
+        .unwrap()
+        .image;
     let background = image.pixel(0, 0);
     let drawn = image
         .pixels

@@ -6,9 +6,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use clap::Args;
 
 use super::progress;
-use super::render::{FrameRenderer, parse_size};
+use super::render::{FramingArgs, job_framing, parse_size};
 use super::stylize::StylizeArgs;
-use crate::export::{ExportFormat, ExportSettings, Exporter, Mp4Encoder};
+use crate::export::{ExportFormat, ExportSettings, Mp4Encoder};
+use crate::pipeline::{ExportRequest, ExportStage, export_sequence};
 
 #[derive(Args, Debug)]
 pub struct ExportArgs {
@@ -17,15 +18,8 @@ pub struct ExportArgs {
     /// `FILE.mp4` (H.264), `FILE.gif` (animated), or a folder (PNG sequence `frame_0001.png`, … with alpha).
     #[arg(long, value_name = "FILE|DIR")]
     pub out: PathBuf,
-    /// Frame size in pixels (an odd MP4 size is padded by one pixel to even).
-    #[arg(long, value_name = "WxH", default_value = "1280x720")]
-    pub size: String,
-    /// 2D: the world rectangle to show, `x0,y0,x1,y1` (default: the particles' bounding box with a margin).
-    #[arg(long, value_name = "x0,y0,x1,y1", allow_hyphen_values = true)]
-    pub view: Option<String>,
-    /// 3D: camera `yaw,pitch[,distance]` (overrides camera_yaw, camera_pitch, camera_distance).
-    #[arg(long, value_name = "yaw,pitch[,distance]", allow_hyphen_values = true)]
-    pub camera: Option<String>,
+    #[command(flatten)]
+    pub framing: FramingArgs,
     /// Playback rate of the video when it should differ from the simulation's frame rate (`--fps`), e.g. for slow motion.
     #[arg(long, value_name = "FPS")]
     pub video_fps: Option<f32>,
@@ -62,34 +56,56 @@ fn install_signal_handlers() {
 }
 
 pub fn run(args: ExportArgs) -> anyhow::Result<()> {
-    let (width, height) = parse_size(&args.size)?;
+    let (width, height) = parse_size(&args.framing.size)?;
     let mut settings = ExportSettings::new(&args.out)?;
-    let job = args.stylize.open()?;
+    let mut job = args.stylize.open()?;
     settings.fps = args.video_fps.unwrap_or(job.sim.fps());
     settings.overwrite = args.overwrite;
     settings.encoder = args.encoder;
     let format = settings.format;
     let fps = settings.fps;
-    // Opens the output (and checks it may be written) before any work.
-    let exporter = Exporter::new(settings, width, height)?;
-    install_signal_handlers();
-    let renderer = FrameRenderer::new(
-        job,
+    let framing = job_framing(
+        &mut job,
         width,
         height,
-        args.view.as_deref(),
-        args.camera.as_deref(),
+        args.framing.view.as_deref(),
+        args.framing.camera.as_deref(),
     )?;
-    let first = *renderer.job.indices.start();
-    let count = renderer.job.indices.clone().count();
-    let bar = progress::bar(count, format!("exporting {}", format.name()));
-    let report = exporter.run(
-        count,
-        |k| renderer.render(first + k),
-        |done, _| bar.set_position(done as u64),
+    let request = ExportRequest {
+        settings,
+        frames: job.frames,
+        width,
+        height,
+        params: job.params(),
+        emitters: job.emitters(),
+        framing,
+    };
+    install_signal_handlers();
+    // One bar per stage: the visual state from the sequence's first frame, then the frames.
+    let mut bar: Option<(ExportStage, indicatif::ProgressBar)> = None;
+    let report = export_sequence(
+        &job.sim,
+        &request,
+        |p| {
+            if bar.as_ref().is_none_or(|(stage, _)| *stage != p.stage) {
+                if let Some((_, old)) = bar.take() {
+                    old.finish_and_clear();
+                }
+                let label = match p.stage {
+                    ExportStage::State => "visual state".to_string(),
+                    ExportStage::Frames => format!("exporting {}", format.name()),
+                };
+                bar = Some((p.stage, progress::bar(p.total, label)));
+            }
+            if let Some((_, b)) = &bar {
+                b.set_position(p.done as u64);
+            }
+        },
         &CANCEL,
     );
-    bar.finish_and_clear();
+    if let Some((_, b)) = bar {
+        b.finish_and_clear();
+    }
     let report = report?;
     let what = match format {
         ExportFormat::PngSequence => format!("{} PNG image(s)", report.frames),

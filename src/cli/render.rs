@@ -9,16 +9,15 @@ use glam::Vec2;
 use super::progress;
 use super::stylize::{Job, StylizeArgs};
 use crate::params::{ParamValue, Params, spec};
-use crate::pipeline::{frame_field, particle_bounds, render_frame_3d};
-use crate::render::{Camera, RgbaImage, View2D, render_2d};
+use crate::pipeline::{Framing, RenderTarget, particle_bounds, render_frame};
+use crate::render::{RgbaImage, View2D};
 use crate::sequence::{Dimension, bounding_box};
-use crate::state::VisualTimeline;
+use crate::state::{TimelineError, VisualTimeline};
 
-#[derive(Args, Debug)]
-pub struct RenderArgs {
-    #[command(flatten)]
-    pub stylize: StylizeArgs,
-    /// Image size in pixels.
+/// How the images of `render` and `export` are framed: size, 2D view, 3D camera.
+#[derive(Args, Debug, Clone)]
+pub struct FramingArgs {
+    /// Image size in pixels (an odd MP4 size is padded by one pixel to even).
     #[arg(long, value_name = "WxH", default_value = "1280x720")]
     pub size: String,
     /// 2D: the world rectangle to show, `x0,y0,x1,y1` (default: the particles' bounding box with a margin).
@@ -28,6 +27,14 @@ pub struct RenderArgs {
     /// `yaw,pitch[,distance]` (overrides camera_yaw, camera_pitch, camera_distance).
     #[arg(long, value_name = "yaw,pitch[,distance]", allow_hyphen_values = true)]
     pub camera: Option<String>,
+}
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    pub stylize: StylizeArgs,
+    #[command(flatten)]
+    pub framing: FramingArgs,
     /// Folder for the images (`frame_<number>.png`); created if missing.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -97,20 +104,64 @@ pub fn parse_camera(text: &str) -> anyhow::Result<Vec<(&'static str, ParamValue)
     Ok(out)
 }
 
-/// How the frames of a job are seen: a 2D view rectangle or a 3D camera.
-enum Target {
-    Plane(View2D),
-    Space(Camera),
+/// The framing of a job's frames: the 2D view (`--view`, or one fitting
+/// every frame's particles) or the box the 3D camera frames (every frame's
+/// particles). `--camera` is checked and written into the job's preset.
+pub(super) fn job_framing(
+    job: &mut Job,
+    width: u32,
+    height: u32,
+    view: Option<&str>,
+    camera: Option<&str>,
+) -> anyhow::Result<Framing> {
+    let three = job.sim.dimension() == Dimension::Three;
+    if three && view.is_some() {
+        bail!(
+            "--view is for 2D simulations; place the 3D camera with --camera yaw,pitch[,distance] or --set camera_*"
+        );
+    }
+    if !three && camera.is_some() {
+        bail!("--camera is for 3D simulations; frame a 2D one with --view x0,y0,x1,y1");
+    }
+    if let Some(text) = camera {
+        for (key, value) in parse_camera(text)? {
+            job.preset.values.insert(key, value);
+        }
+    }
+    Ok(if three {
+        let (min, max) = particle_bounds(&job.sim, job.frames.indices())?;
+        Framing::Space { min, max }
+    } else {
+        Framing::Plane(match view {
+            Some(text) => parse_view(text)?,
+            None => {
+                let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
+                for i in job.frames.indices() {
+                    let (a, b) = bounding_box(&job.sim.frame(i)?.positions);
+                    lo = lo.min(a.truncate());
+                    hi = hi.max(b.truncate());
+                }
+                let r = job.sim.radius();
+                View2D::fit(
+                    lo - Vec2::splat(2.0 * r),
+                    hi + Vec2::splat(2.0 * r),
+                    0.03,
+                    width,
+                    height,
+                )
+            }
+        })
+    })
 }
 
 /// What rendering the frames of a job needs, computed once: the visual
-/// state up to the last frame (with a progress bar) and one view or camera
-/// for the whole range, framing every frame's particles.
+/// state up to the last frame (with a progress bar) and one framing for
+/// the whole range.
 pub(super) struct FrameRenderer {
     pub job: Job,
     params: Params,
     timeline: VisualTimeline,
-    target: Target,
+    framing: Framing,
     width: u32,
     height: u32,
 }
@@ -124,52 +175,14 @@ impl FrameRenderer {
         view: Option<&str>,
         camera: Option<&str>,
     ) -> anyhow::Result<Self> {
-        let three = job.sim.dimension() == Dimension::Three;
-        if three && view.is_some() {
-            bail!(
-                "--view is for 2D simulations; place the 3D camera with --camera yaw,pitch[,distance] or --set camera_*"
-            );
-        }
-        if !three && camera.is_some() {
-            bail!("--camera is for 3D simulations; frame a 2D one with --view x0,y0,x1,y1");
-        }
-        if let Some(text) = camera {
-            for (key, value) in parse_camera(text)? {
-                job.preset.values.insert(key, value);
-            }
-        }
+        let framing = job_framing(&mut job, width, height, view, camera)?;
         let params = job.params();
         let timeline = job.visual_state()?;
-        let target = if three {
-            let (lo, hi) = particle_bounds(&job.sim, job.indices.clone())?;
-            Target::Space(Camera::from_params(&params, lo, hi, width, height))
-        } else {
-            Target::Plane(match view {
-                Some(text) => parse_view(text)?,
-                None => {
-                    let (mut lo, mut hi) =
-                        (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
-                    for i in job.indices.clone() {
-                        let (a, b) = bounding_box(&job.sim.frame(i)?.positions);
-                        lo = lo.min(a.truncate());
-                        hi = hi.max(b.truncate());
-                    }
-                    let r = job.sim.radius();
-                    View2D::fit(
-                        lo - Vec2::splat(2.0 * r),
-                        hi + Vec2::splat(2.0 * r),
-                        0.03,
-                        width,
-                        height,
-                    )
-                }
-            })
-        };
         Ok(Self {
             job,
             params,
             timeline,
-            target,
+            framing,
             width,
             height,
         })
@@ -177,38 +190,32 @@ impl FrameRenderer {
 
     /// The 2D view rectangle (`None` for a 3D camera).
     pub fn view_2d(&self) -> Option<View2D> {
-        match &self.target {
-            Target::Plane(view) => Some(*view),
-            Target::Space(_) => None,
+        match self.framing {
+            Framing::Plane(view) => Some(view),
+            Framing::Space { .. } => None,
         }
     }
 
-    /// Renders frame `index` of the simulation.
+    /// Renders frame `index` of the simulation on the CPU.
     pub fn render(&self, index: usize) -> anyhow::Result<RgbaImage> {
         let visual = self
             .timeline
             .get(index)
-            .expect("state computed up to the last frame");
-        Ok(match &self.target {
-            Target::Plane(view) => {
-                let field = frame_field(&self.job.sim, index, &visual, &self.params, None)?;
-                render_2d(&field, &self.params, self.width, self.height, *view)
-            }
-            Target::Space(camera) => render_frame_3d(
-                &self.job.sim,
-                index,
-                &visual,
-                &self.params,
-                camera,
-                self.width,
-                self.height,
-            )?,
-        })
+            .ok_or(TimelineError::Missing { index })?;
+        let frame = render_frame(
+            &self.job.sim,
+            index,
+            &visual,
+            &self.params,
+            &RenderTarget::cpu(self.framing),
+            (self.width, self.height),
+        )?;
+        Ok(frame.image)
     }
 }
 
 pub fn run(args: RenderArgs) -> anyhow::Result<()> {
-    let (width, height) = parse_size(&args.size)?;
+    let (width, height) = parse_size(&args.framing.size)?;
     let job = args.stylize.open()?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
@@ -216,8 +223,8 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
     let name = |i: usize| args.out.join(format!("frame_{:04}.png", numbers[i]));
     if !args.overwrite {
         let existing: Vec<PathBuf> = job
-            .indices
-            .clone()
+            .frames
+            .indices()
             .map(name)
             .filter(|p| p.exists())
             .collect();
@@ -233,10 +240,10 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
         job,
         width,
         height,
-        args.view.as_deref(),
-        args.camera.as_deref(),
+        args.framing.view.as_deref(),
+        args.framing.camera.as_deref(),
     )?;
-    let indices = renderer.job.indices.clone();
+    let indices = renderer.job.frames.indices();
     let bar = progress::bar(indices.clone().count(), "rendering");
     for i in indices.clone() {
         let image = renderer.render(i)?;

@@ -8,12 +8,12 @@ use serde::Serialize;
 use super::progress;
 use super::render::{FrameRenderer, parse_size};
 use super::stylize::{Job, StylizeArgs};
-use crate::fields::measure_spacing;
 use crate::measure::{
     flat_look_overrides, lambert_look_overrides, measure_artifacts, shading_roughness,
 };
-use crate::pipeline::frame_field;
+use crate::pipeline::frame_stats;
 use crate::sequence::Dimension;
+use crate::state::TimelineError;
 
 #[derive(Args, Debug)]
 pub struct StatsArgs {
@@ -77,7 +77,7 @@ impl LookMeter {
         let flat = Job {
             sim: job.sim.clone(),
             preset,
-            indices: job.indices.clone(),
+            frames: job.frames,
         };
         let renderer = FrameRenderer::new(flat, width, height, view, None)?;
         let view = renderer.view_2d();
@@ -106,8 +106,9 @@ impl LookMeter {
     }
 }
 
+/// A frame's row of the table (and object of the JSON).
 #[derive(Debug, Serialize)]
-pub struct FrameStats {
+pub struct StatsRow {
     pub frame: i64,
     pub droplet: usize,
     pub concave: usize,
@@ -124,7 +125,6 @@ pub fn run(args: StatsArgs) -> anyhow::Result<()> {
     let job = args.stylize.open()?;
     let params = job.params();
     let timeline = job.visual_state()?;
-    let spacing = measure_spacing(job.sim.dimension()) * job.sim.radius();
     let meter = if args.artifacts {
         Some(LookMeter::new(
             &job,
@@ -134,22 +134,20 @@ pub fn run(args: StatsArgs) -> anyhow::Result<()> {
     } else {
         None
     };
-    let bar = progress::bar(job.indices.clone().count(), "measuring");
+    let bar = progress::bar(job.frames.len(), "measuring");
     let mut frames = Vec::new();
-    for i in job.indices.clone() {
-        let visual = timeline
-            .get(i)
-            .expect("state computed up to the last frame");
-        let field = frame_field(&job.sim, i, &visual, &params, None)?;
-        let [droplet, concave, bubble, foam] = visual.counts();
-        frames.push(FrameStats {
+    for i in job.frames.indices() {
+        let visual = timeline.get(i).ok_or(TimelineError::Missing { index: i })?;
+        let stats = frame_stats(&job.sim, i, &visual, &params)?;
+        let [droplet, concave, bubble, foam] = stats.counts;
+        frames.push(StatsRow {
             frame: job.sim.info().frame_numbers[i],
             droplet,
             concave,
             bubble,
             foam,
-            air: visual.total_air(),
-            water: field.water_measure(spacing),
+            air: stats.air,
+            water: stats.water.unwrap_or_default(),
             look: meter.as_ref().map(|m| m.measure(i)).transpose()?,
         });
         bar.inc(1);
@@ -204,7 +202,7 @@ pub fn run(args: StatsArgs) -> anyhow::Result<()> {
 
 /// One line over all frames: pinholes mean / max and hair mean (2D), or
 /// the mean roughness (3D).
-fn look_summary(frames: &[FrameStats]) -> Option<String> {
+fn look_summary(frames: &[StatsRow]) -> Option<String> {
     let looks: Vec<&LookStats> = frames.iter().filter_map(|f| f.look.as_ref()).collect();
     if looks.is_empty() {
         return None;

@@ -4,12 +4,11 @@
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use anyhow::{Context, bail};
 use clap::Args;
 
 use super::{InputOptions, input_path, progress};
 use crate::params::{Preset, resolve_preset};
-use crate::sequence::Simulation;
+use crate::sequence::{FrameRange, Simulation};
 use crate::state::VisualTimeline;
 
 #[derive(Args, Debug, Clone)]
@@ -34,28 +33,7 @@ pub struct StylizeArgs {
 pub struct Job {
     pub sim: Arc<Simulation>,
     pub preset: Preset,
-    pub indices: std::ops::RangeInclusive<usize>,
-}
-
-/// Parses `A..B`, `A..`, `..B` or `A` into an inclusive range of numbers.
-pub fn parse_range(text: &str) -> anyhow::Result<(Option<i64>, Option<i64>)> {
-    let parse = |s: &str| -> anyhow::Result<Option<i64>> {
-        let s = s.trim();
-        if s.is_empty() {
-            Ok(None)
-        } else {
-            s.parse::<i64>()
-                .map(Some)
-                .with_context(|| format!("`{s}` is not a frame number"))
-        }
-    };
-    match text.split_once("..") {
-        Some((a, b)) => Ok((parse(a)?, parse(b.trim_start_matches('='))?)),
-        None => {
-            let n = parse(text)?;
-            Ok((n, n))
-        }
-    }
+    pub frames: FrameRange,
 }
 
 impl StylizeArgs {
@@ -84,31 +62,15 @@ impl StylizeArgs {
             );
         }
         let numbers = &sim.info().frame_numbers;
-        let (first, last) = match &self.frames {
-            Some(text) => {
-                let (a, b) = parse_range(text)?;
-                let a = a.unwrap_or(numbers[0]);
-                let b = b.unwrap_or(numbers[numbers.len() - 1]);
-                if a > b {
-                    bail!("--frames {text}: the first frame is after the last");
-                }
-                let first = numbers.iter().position(|&n| n >= a);
-                let last = numbers.iter().rposition(|&n| n <= b);
-                match (first, last) {
-                    (Some(f), Some(l)) if f <= l => (f, l),
-                    _ => bail!(
-                        "--frames {text}: the sequence has frames {}–{} only",
-                        numbers[0],
-                        numbers[numbers.len() - 1]
-                    ),
-                }
-            }
-            None => (0, numbers.len() - 1),
+        let frames = match &self.frames {
+            Some(text) => FrameRange::parse(text, numbers)
+                .map_err(|e| anyhow::anyhow!("--frames {text}: {e}"))?,
+            None => FrameRange::all(numbers.len()),
         };
         Ok(Job {
             sim,
             preset,
-            indices: first..=last,
+            frames,
         })
     }
 }
@@ -130,7 +92,7 @@ impl Job {
     /// Computes the visual state up to the last frame of the range.
     pub fn visual_state(&self) -> anyhow::Result<VisualTimeline> {
         let mut timeline = VisualTimeline::new(self.sim.clone(), &self.params(), &self.emitters());
-        let last = *self.indices.end();
+        let last = self.frames.last;
         let bar = progress::bar(last + 1, "visual state");
         let never = AtomicBool::new(false);
         timeline.compute_until(last, &never, |done, _| bar.set_position(done as u64))?;

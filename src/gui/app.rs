@@ -20,8 +20,7 @@ use crate::render::RgbaImage;
 use crate::scenes;
 use crate::sequence::Dimension;
 use crate::session::{
-    GpuPreview, Overlay, OverlayData, RenderRequest, RenderResult, RenderTarget, Renderer2D,
-    Session,
+    Framing, GpuPreview, Overlay, OverlayData, RenderRequest, RenderResult, Renderer2D, Session,
 };
 
 /// A preset by where it lives.
@@ -84,7 +83,7 @@ pub struct EditorOptions {
 struct RenderKey {
     frame: usize,
     params: Params,
-    target: RenderTarget,
+    target: Framing,
     width: u32,
     height: u32,
     overlay: Overlay,
@@ -961,13 +960,13 @@ impl EditorApp {
 
     /// The export target: the viewport's framing (2D, widened to the
     /// export's aspect) or the 3D camera.
-    fn export_target(&self) -> Option<RenderTarget> {
+    fn export_target(&self) -> Option<Framing> {
         match (self.dimension, &self.view, self.space_bounds) {
-            (Dimension::Three, _, Some((min, max))) => Some(RenderTarget::Space { min, max }),
+            (Dimension::Three, _, Some((min, max))) => Some(Framing::Space { min, max }),
             (Dimension::Two, Some(view), _) => {
                 let seen = view.world_rect(self.viewport_size);
                 let e = &self.saved.export;
-                Some(RenderTarget::Plane(crate::render::View2D::fit(
+                Some(Framing::Plane(crate::render::View2D::fit(
                     seen.min, seen.max, 0.0, e.width, e.height,
                 )))
             }
@@ -1052,8 +1051,8 @@ impl EditorApp {
             return;
         }
         let target = match (self.dimension, &self.view, self.space_bounds) {
-            (Dimension::Three, _, Some((min, max))) => RenderTarget::Space { min, max },
-            (Dimension::Two, Some(view), _) => RenderTarget::Plane(view.world_rect(rect.size())),
+            (Dimension::Three, _, Some((min, max))) => Framing::Space { min, max },
+            (Dimension::Two, Some(view), _) => Framing::Plane(view.world_rect(rect.size())),
             _ => return,
         };
         let scale = self.saved.preview_scale.clamp(0.1, 1.0) * pixels_per_point;

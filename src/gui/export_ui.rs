@@ -5,7 +5,8 @@
 use std::path::PathBuf;
 
 use crate::export::{ExportFormat, ExportSettings, Mp4Encoder};
-use crate::session::{ExportJob, ExportRequest, RenderTarget};
+use crate::sequence::FrameRange;
+use crate::session::{ExportJob, ExportRequest, Framing};
 
 /// The dialog's settings (remembered between runs) and its running job.
 #[derive(serde::Serialize, serde::Deserialize)]
@@ -87,7 +88,7 @@ impl ExportDialog {
         overwrite: bool,
         params: &crate::params::Params,
         emitters: &[crate::params::AirEmitter],
-        target: RenderTarget,
+        target: Framing,
     ) -> Result<ExportRequest, String> {
         let path = PathBuf::from(self.path.trim());
         let mut settings = ExportSettings::new(&path).map_err(|e| e.to_string())?;
@@ -98,26 +99,16 @@ impl ExportDialog {
         } else {
             Mp4Encoder::Ffmpeg
         };
-        let first = numbers
-            .iter()
-            .position(|&n| n >= self.first)
-            .ok_or("the first frame is past the end")?;
-        let last = numbers
-            .iter()
-            .rposition(|&n| n <= self.last)
-            .ok_or("the last frame is before the start")?;
-        if first > last {
-            return Err("the first frame is after the last".into());
-        }
+        let frames = FrameRange::by_numbers(numbers, Some(self.first), Some(self.last))
+            .map_err(|e| e.to_string())?;
         Ok(ExportRequest {
             settings,
-            first,
-            last,
+            frames,
             width: self.width,
             height: self.height,
             params: params.clone(),
             emitters: emitters.to_vec(),
-            target,
+            framing: target,
         })
     }
 

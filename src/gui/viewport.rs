@@ -7,7 +7,7 @@ use glam::Vec2 as WVec2;
 
 use super::inspect::state_colour;
 use crate::render::View2D;
-use crate::session::{OverlayData, RenderTarget};
+use crate::session::{Framing, OverlayData};
 
 /// The 2D camera: a centre in world units and a zoom.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -98,7 +98,7 @@ pub fn viewport_ui(
     ui: &mut egui::Ui,
     view: &mut PlaneView,
     texture: Option<&egui::TextureHandle>,
-    shown: Option<RenderTarget>,
+    shown: Option<Framing>,
     overlay: &OverlayData,
     radius: f32,
     background: Color32,
@@ -128,7 +128,7 @@ pub fn viewport_ui(
 
     // The image where its world rectangle is now (it follows pan and zoom
     // until the next render arrives).
-    if let (Some(texture), Some(RenderTarget::Plane(world))) = (texture, shown) {
+    if let (Some(texture), Some(Framing::Plane(world))) = (texture, shown) {
         let a = view.screen_of(rect, WVec2::new(world.min.x, world.max.y));
         let b = view.screen_of(rect, WVec2::new(world.max.x, world.min.y));
         painter.image(

@@ -1,5 +1,18 @@
-//! The stages wired together: a simulation, its visual-state timeline, and
-//! a frame's fields ready to render or measure.
+//! The stages wired together, one entry point each: a frame's fields
+//! ([`frame_field`]), its image ([`render_frame`], for a 2D view or a 3D
+//! camera, on the CPU or the GPU), its numbers ([`frame_stats`]) and a
+//! frame range exported ([`export_sequence`]). The CLI, the editor's
+//! session and export all go through these.
+
+mod export;
+mod frame;
+mod stats;
+mod target;
+
+pub use export::{ExportProgress, ExportRequest, ExportRunError, ExportStage, export_sequence};
+pub use frame::{RenderedFrame, render_frame};
+pub use stats::{FrameStats, frame_stats, water_measure};
+pub use target::{Device, Framing, Gpu2D, RenderTarget, Renderer2D};
 
 use std::sync::Arc;
 
@@ -8,7 +21,6 @@ use glam::Vec3;
 use crate::fields::{FrameField, ShapeInput, ViewRay, build_shapes};
 use crate::formats::ReadError;
 use crate::params::Params;
-use crate::render::{AirIndex, Camera, RgbaImage, render_3d};
 use crate::sequence::{ParticleFrame, Simulation, bounding_box};
 use crate::state::VisualFrame;
 
@@ -62,22 +74,4 @@ pub fn particle_bounds(
     }
     let r = Vec3::splat(2.0 * sim.radius());
     Ok((lo - r, hi + r))
-}
-
-/// Frame `index` of a 3D simulation rendered by the CPU ray caster: its
-/// fields built for this camera (the crests of Eq. 8 face the eye) and the
-/// particles' air indexed for the surface pattern.
-pub fn render_frame_3d(
-    sim: &Simulation,
-    index: usize,
-    visual: &VisualFrame,
-    params: &Params,
-    camera: &Camera,
-    width: u32,
-    height: u32,
-) -> Result<RgbaImage, ReadError> {
-    let field = frame_field(sim, index, visual, params, Some(ViewRay::Eye(camera.eye())))?;
-    let frame = sim.frame(index)?;
-    let air = AirIndex::new(&frame, visual, sim.radius(), params);
-    Ok(render_3d(&field, &air, params, camera, width, height))
 }

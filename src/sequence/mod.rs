@@ -4,6 +4,7 @@
 pub mod air_emitter;
 pub mod discover;
 pub mod frame_cache;
+pub mod frame_range;
 pub mod id_hash;
 pub mod particle_frame;
 pub mod scene_json;
@@ -12,6 +13,7 @@ pub mod simulation;
 pub use crate::spatial::Dimension;
 pub use air_emitter::AirEmitter;
 pub use discover::{Discovered, FrameFile, discover};
+pub use frame_range::{FrameRange, FrameRangeError};
 pub use particle_frame::{ParticleFrame, VelocitySource};
 pub use simulation::{
     AttributeSummary, Simulation, SimulationInfo, SimulationOptions, bounding_box,

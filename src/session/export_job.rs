@@ -1,32 +1,13 @@
-//! An export running in the background: its own visual state (for the
-//! parameters it started with), frames rendered one by one into the
-//! exporter, progress and cancel.
+//! An export running in the background ([`export_sequence`], the one
+//! export path, on its own thread): progress, cancel and the outcome.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, channel};
 
-use super::RenderTarget;
-use crate::export::{ExportReport, ExportSettings, export_frames};
-use crate::params::{AirEmitter, Params};
-use crate::pipeline::{frame_field, render_frame_3d};
-use crate::render::{Camera, render_2d};
+use crate::export::ExportReport;
+use crate::pipeline::{ExportRequest, export_sequence};
 use crate::sequence::Simulation;
-use crate::state::VisualTimeline;
-
-/// What to export.
-#[derive(Debug, Clone)]
-pub struct ExportRequest {
-    pub settings: ExportSettings,
-    /// Frame indices, inclusive.
-    pub first: usize,
-    pub last: usize,
-    pub width: u32,
-    pub height: u32,
-    pub params: Params,
-    pub emitters: Vec<AirEmitter>,
-    pub target: RenderTarget,
-}
 
 pub struct ExportJob {
     /// Steps done and in all: the visual state up to the last frame, then each frame.
@@ -42,8 +23,7 @@ impl ExportJob {
         request: ExportRequest,
         wake: impl Fn() + Send + 'static,
     ) -> Self {
-        let frames = request.last - request.first + 1;
-        let total = request.last + 1 + frames;
+        let total = request.steps();
         let done = Arc::new(AtomicUsize::new(0));
         let cancel = Arc::new(AtomicBool::new(false));
         let (tx, rx) = channel();
@@ -52,7 +32,16 @@ impl ExportJob {
             std::thread::Builder::new()
                 .name("kanagawa-export".into())
                 .spawn(move || {
-                    let result = run(&sim, &request, &done, &cancel, &wake);
+                    let result = export_sequence(
+                        &sim,
+                        &request,
+                        |p| {
+                            done.store(p.overall(&request), Ordering::Relaxed);
+                            wake();
+                        },
+                        &cancel,
+                    )
+                    .map_err(|e| e.to_string());
                     let _ = tx.send(result);
                     wake();
                 })
@@ -81,71 +70,4 @@ impl ExportJob {
             .recv()
             .unwrap_or_else(|_| Err("the export thread stopped".into()))
     }
-}
-
-fn run(
-    sim: &Arc<Simulation>,
-    request: &ExportRequest,
-    done: &AtomicUsize,
-    cancel: &AtomicBool,
-    wake: &impl Fn(),
-) -> Result<ExportReport, String> {
-    let mut timeline = VisualTimeline::new(sim.clone(), &request.params, &request.emitters);
-    timeline
-        .compute_until(request.last, cancel, |k, _| {
-            done.store(k, Ordering::Relaxed);
-            wake();
-        })
-        .map_err(|e| e.to_string())?;
-    let base = request.last + 1;
-    let frames = request.last - request.first + 1;
-    let camera = match request.target {
-        RenderTarget::Space { min, max } => Some(Camera::from_params(
-            &request.params,
-            min,
-            max,
-            request.width,
-            request.height,
-        )),
-        RenderTarget::Plane(_) => None,
-    };
-    export_frames(
-        request.settings.clone(),
-        (request.width, request.height),
-        frames,
-        |k| -> Result<_, crate::formats::ReadError> {
-            let index = request.first + k;
-            let visual = timeline
-                .get(index)
-                .expect("state computed up to the last frame");
-            match (request.target, &camera) {
-                (RenderTarget::Plane(view), _) => {
-                    let field = frame_field(sim, index, &visual, &request.params, None)?;
-                    Ok(render_2d(
-                        &field,
-                        &request.params,
-                        request.width,
-                        request.height,
-                        view,
-                    ))
-                }
-                (_, Some(camera)) => render_frame_3d(
-                    sim,
-                    index,
-                    &visual,
-                    &request.params,
-                    camera,
-                    request.width,
-                    request.height,
-                ),
-                _ => unreachable!("a 3D target has a camera"),
-            }
-        },
-        |k, _| {
-            done.store(base + k, Ordering::Relaxed);
-            wake();
-        },
-        cancel,
-    )
-    .map_err(|e| e.to_string())
 }

@@ -13,24 +13,13 @@ use std::sync::mpsc::{Receiver, Sender, channel};
 use std::sync::{Arc, Mutex, RwLock};
 use std::thread::JoinHandle;
 
-pub use export_job::{ExportJob, ExportRequest};
-pub use render_worker::{
-    GpuPreview, Overlay, OverlayData, RenderRequest, RenderResult, RenderTarget, Renderer2D,
-};
+pub use crate::pipeline::{ExportRequest, FrameStats, Framing, Renderer2D};
+pub use export_job::ExportJob;
+pub use render_worker::{GpuPreview, Overlay, OverlayData, RenderRequest, RenderResult};
 
 use crate::params::{AirEmitter, Params};
 use crate::sequence::Simulation;
 use crate::state::VisualFrame;
-
-/// What the timeline plot shows of a frame.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct FrameStats {
-    /// Particles per state (droplet, concave, bubble, foam).
-    pub counts: [usize; 4],
-    pub air: f64,
-    /// Water area (2D) or volume (3D); `None` until measured.
-    pub water: Option<f64>,
-}
 
 /// State shared between the workers and the UI.
 pub(crate) struct Shared {

@@ -10,39 +10,10 @@ use glam::Vec3;
 use super::Shared;
 use crate::fields::FrameField;
 use crate::params::Params;
-use crate::pipeline::{frame_field, render_frame_3d};
-use crate::render::{Camera, RgbaImage, View2D, render_2d};
+use crate::pipeline::{Device, Framing, Gpu2D, RenderTarget, Renderer2D, render_frame};
+use crate::render::{RgbaImage, View2D};
 use crate::sequence::Simulation;
 use crate::state::ParticleState;
-
-/// Which renderer draws a 2D frame in the preview. The CPU renderer is the
-/// reference (and what export uses); the GPU one is its wgpu twin, held to
-/// the same image by `tests/gpu2d.rs`. 3D frames are always drawn on the CPU.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-pub enum Renderer2D {
-    #[default]
-    Cpu,
-    Gpu,
-}
-
-impl Renderer2D {
-    pub fn label(self) -> &'static str {
-        match self {
-            Renderer2D::Cpu => "CPU",
-            Renderer2D::Gpu => "GPU",
-        }
-    }
-}
-
-/// What the image shows of the world.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum RenderTarget {
-    /// A 2D view rectangle.
-    Plane(View2D),
-    /// A 3D scene in this box, seen by the orbit camera of the look
-    /// parameters (`camera_yaw`, `camera_pitch`, `camera_distance`, ...).
-    Space { min: Vec3, max: Vec3 },
-}
 
 /// Inspection overlays drawn over the stylized frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -68,7 +39,7 @@ pub struct RenderRequest {
     pub id: u64,
     pub frame: usize,
     pub params: Params,
-    pub target: RenderTarget,
+    pub target: Framing,
     pub width: u32,
     pub height: u32,
     pub overlay: Overlay,
@@ -86,7 +57,7 @@ pub struct RenderResult {
     pub generation: u64,
     pub image: RgbaImage,
     pub overlay: OverlayData,
-    pub target: RenderTarget,
+    pub target: Framing,
     pub render_ms: f32,
     /// The renderer that drew the image (the CPU when the GPU was asked for
     /// but is missing or failed, or for 3D).
@@ -118,76 +89,35 @@ pub(crate) fn run(
             (shown, frames[shown].clone())
         };
         let started = std::time::Instant::now();
-        let mut renderer = Renderer2D::Cpu;
-        let (image, overlay) = match request.target {
-            RenderTarget::Plane(view) => {
-                let field = match frame_field(&sim, shown, &visual, &request.params, None) {
-                    Ok(f) => f,
-                    Err(e) => {
-                        shared.fail(e.to_string());
-                        continue;
-                    }
-                };
-                let gpu_image = match (&gpu, request.renderer) {
-                    (Some(gpu), Renderer2D::Gpu) => {
-                        match gpu.render(
-                            &field,
-                            &request.params,
-                            request.width,
-                            request.height,
-                            view,
-                        ) {
-                            Ok(image) => Some(image),
-                            Err(e) => {
-                                shared.fail(format!("GPU preview failed, drawing on the CPU: {e}"));
-                                None
-                            }
-                        }
-                    }
-                    _ => None,
-                };
-                renderer = if gpu_image.is_some() {
-                    Renderer2D::Gpu
-                } else {
-                    Renderer2D::Cpu
-                };
-                let mut image = gpu_image.unwrap_or_else(|| {
-                    render_2d(&field, &request.params, request.width, request.height, view)
-                });
+        let device = match (&gpu, request.renderer, request.target) {
+            (Some(gpu), Renderer2D::Gpu, Framing::Plane(_)) => Device::Gpu(gpu),
+            _ => Device::Cpu,
+        };
+        let target = RenderTarget {
+            framing: request.target,
+            device,
+        };
+        let size = (request.width, request.height);
+        let frame = match render_frame(&sim, shown, &visual, &request.params, &target, size) {
+            Ok(frame) => frame,
+            Err(e) => {
+                shared.fail(e.to_string());
+                continue;
+            }
+        };
+        if let Some(why) = &frame.gpu_fallback {
+            shared.fail(format!("GPU preview failed, drawing on the CPU: {why}"));
+        }
+        let renderer = frame.drawn_by;
+        let mut image = frame.image;
+        let overlay = match request.target {
+            Framing::Plane(view) => {
                 if request.overlay.streak {
-                    streak_heat(&field, &mut image, view);
+                    streak_heat(&frame.field, &mut image, view);
                 }
-                (
-                    image,
-                    overlay_data(
-                        &sim,
-                        shown,
-                        &visual,
-                        &field,
-                        &request.params,
-                        request.overlay,
-                    ),
-                )
+                overlay_data(&sim, shown, &visual, &frame.field, request.overlay)
             }
-            RenderTarget::Space { min, max } => {
-                let camera =
-                    Camera::from_params(&request.params, min, max, request.width, request.height);
-                match render_frame_3d(
-                    &sim,
-                    shown,
-                    &visual,
-                    &request.params,
-                    &camera,
-                    request.width,
-                    request.height,
-                ) {
-                    Ok(image) => (image, OverlayData::default()),
-                    Err(e) => {
-                        shared.fail(e.to_string());
-                        continue;
-                    }
-                }
-            }
+            Framing::Space { .. } => OverlayData::default(),
         };
         let result = RenderResult {
             request_id: request.id,
@@ -245,9 +175,11 @@ impl GpuPreview {
         #[cfg(not(feature = "gpu"))]
         Some("built without the `gpu` feature".into())
     }
+}
 
+impl Gpu2D for GpuPreview {
     #[cfg(feature = "gpu")]
-    fn render(
+    fn render_2d(
         &self,
         field: &FrameField,
         params: &Params,
@@ -278,7 +210,7 @@ impl GpuPreview {
     }
 
     #[cfg(not(feature = "gpu"))]
-    fn render(
+    fn render_2d(
         &self,
         _field: &FrameField,
         _params: &Params,
@@ -318,7 +250,6 @@ fn overlay_data(
     index: usize,
     visual: &crate::state::VisualFrame,
     field: &FrameField,
-    _params: &Params,
     overlay: Overlay,
 ) -> OverlayData {
     let mut data = OverlayData::default();

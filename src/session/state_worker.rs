@@ -7,9 +7,8 @@ use std::sync::atomic::Ordering;
 use std::sync::mpsc::{Receiver, TryRecvError};
 
 use super::{FrameStats, Shared, StateCommand};
-use crate::fields::measure_spacing;
 use crate::params::{AirEmitter, ParamGroup, Params};
-use crate::pipeline::frame_field;
+use crate::pipeline::water_measure;
 use crate::sequence::Simulation;
 use crate::state::VisualTimeline;
 
@@ -22,7 +21,6 @@ pub(crate) fn run(
 ) {
     let mut timeline = VisualTimeline::new(sim.clone(), &params, &emitters);
     let mut params = params;
-    let spacing = measure_spacing(sim.dimension()) * sim.radius();
     loop {
         if shared.shutdown.load(Ordering::Relaxed) {
             return;
@@ -70,11 +68,7 @@ pub(crate) fn run(
                         .stats
                         .lock()
                         .unwrap_or_else(|e| e.into_inner())
-                        .push(FrameStats {
-                            counts: frame.counts(),
-                            air: frame.total_air(),
-                            water: None,
-                        });
+                        .push(FrameStats::of_state(&frame));
                     shared
                         .frames
                         .write()
@@ -105,9 +99,8 @@ pub(crate) fn run(
             let Some(visual) = timeline.get(k) else {
                 continue;
             };
-            match frame_field(&sim, k, &visual, &params, None) {
-                Ok(field) => {
-                    let water = field.water_measure(spacing);
+            match water_measure(&sim, k, &visual, &params) {
+                Ok(water) => {
                     if let Some(s) = shared
                         .stats
                         .lock()

@@ -20,6 +20,10 @@ pub enum TimelineError {
     Read(#[from] ReadError),
     #[error("cancelled")]
     Cancelled,
+    /// Asked for a frame past the computed prefix (a caller's bug, reported
+    /// instead of a panic).
+    #[error("the visual state of frame index {index} has not been computed")]
+    Missing { index: usize },
 }
 
 pub struct VisualTimeline {

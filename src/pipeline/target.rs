@@ -1,0 +1,100 @@
+//! What a rendered image shows and who draws it: one description for the
+//! CLI, the editor's preview and export.
+
+use glam::Vec3;
+
+use crate::fields::FrameField;
+use crate::params::Params;
+use crate::render::{Camera, RgbaImage, View2D};
+
+/// What the image shows of the world.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Framing {
+    /// A 2D view rectangle.
+    Plane(View2D),
+    /// A 3D scene in this box, seen by the orbit camera of the look
+    /// parameters (`camera_yaw`, `camera_pitch`, `camera_distance`, ...).
+    Space { min: Vec3, max: Vec3 },
+}
+
+impl Framing {
+    /// The 3D camera for an image of this size (`None` for a 2D view).
+    pub fn camera(&self, params: &Params, width: u32, height: u32) -> Option<Camera> {
+        match *self {
+            Framing::Plane(_) => None,
+            Framing::Space { min, max } => {
+                Some(Camera::from_params(params, min, max, width, height))
+            }
+        }
+    }
+}
+
+/// A GPU twin of the CPU 2D renderer (the editor's preview holds one,
+/// built lazily on its device).
+pub trait Gpu2D: Sync {
+    /// The frame's image, or why the GPU cannot draw it.
+    fn render_2d(
+        &self,
+        field: &FrameField,
+        params: &Params,
+        width: u32,
+        height: u32,
+        view: View2D,
+    ) -> Result<RgbaImage, String>;
+}
+
+/// Who draws the image.
+#[derive(Clone, Copy, Default)]
+pub enum Device<'a> {
+    /// The CPU renderers: the reference, and what export uses.
+    #[default]
+    Cpu,
+    /// A GPU renderer for 2D frames (3D frames are drawn on the CPU); a
+    /// frame it cannot draw falls back to the CPU.
+    Gpu(&'a dyn Gpu2D),
+}
+
+impl std::fmt::Debug for Device<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Device::Cpu => "Cpu",
+            Device::Gpu(_) => "Gpu",
+        })
+    }
+}
+
+/// Where and how a frame is rendered.
+#[derive(Debug, Clone, Copy)]
+pub struct RenderTarget<'a> {
+    pub framing: Framing,
+    pub device: Device<'a>,
+}
+
+impl RenderTarget<'_> {
+    /// Drawn by the CPU.
+    pub fn cpu(framing: Framing) -> Self {
+        Self {
+            framing,
+            device: Device::Cpu,
+        }
+    }
+}
+
+/// Which renderer draws a 2D frame (3D frames are always drawn on the
+/// CPU). The CPU renderer is the reference (and what export uses); the GPU
+/// one is its wgpu twin, held to the same image by `tests/gpu2d.rs`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+pub enum Renderer2D {
+    #[default]
+    Cpu,
+    Gpu,
+}
+
+impl Renderer2D {
+    pub fn label(self) -> &'static str {
+        match self {
+            Renderer2D::Cpu => "CPU",
+            Renderer2D::Gpu => "GPU",
+        }
+    }
+}
