@@ -247,6 +247,9 @@ fn saving_and_reloading_a_preset_round_trips_every_parameter() {
     harness
         .state_mut()
         .apply_preset(kanagawa::gui::PresetRef::File(path.clone()));
+    run_until(&mut harness, "the preset file read", |app| {
+        !app.is_loading_preset()
+    });
     assert_eq!(
         harness.state().params(),
         &saved,
@@ -321,10 +324,16 @@ fn a_broken_preset_file_shows_its_error() {
     let (dir, mut harness) = loaded_editor();
     let path = dir.path().join("broken.toml");
     std::fs::write(&path, "[shape]\ndroplet_size = \"big\"\n").unwrap();
+    let before = harness.state().params().clone();
     harness
         .state_mut()
         .apply_preset(kanagawa::gui::PresetRef::File(path));
+    run_until(&mut harness, "the preset file read", |app| {
+        !app.is_loading_preset()
+    });
     settle_ui(&mut harness);
+    // Nothing is silently reset: the values stay as they were.
+    assert_eq!(harness.state().params(), &before);
     let errors = harness.state().errors();
     assert!(
         errors.iter().any(|e| e.contains("broken.toml")),

@@ -1,9 +1,8 @@
 //! The editor application: panels, shortcuts, and the flow of requests
 //! between the UI and the background session.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use egui::util::undoer::Undoer;
 use glam::Vec2 as WVec2;
 use serde::{Deserialize, Serialize};
 
@@ -11,7 +10,7 @@ use super::dialogs::{DialogPurpose, Dialogs};
 use super::export_ui::{ExportAction, ExportDialog};
 use super::inspect;
 use super::params_ui;
-use super::presets::{PresetState, save_preset, user_preset_dir, user_presets};
+use super::presets::{scan_user_presets, user_preset_dir};
 use super::source::{InputSource, Loader};
 use super::timeline::{Playback, PlaybackCommand, scrubber_ui};
 use super::viewport::{PlaneView, orbit_ui, viewport_ui};
@@ -20,17 +19,9 @@ use crate::render::RgbaImage;
 use crate::scenes;
 use crate::sequence::Dimension;
 use crate::session::{
-    Framing, GpuPreview, Overlay, OverlayData, RenderRequest, RenderResult, Renderer2D, Session,
+    Document, Framing, GpuPreview, Overlay, OverlayData, PresetLoad, PresetRef, RenderRequest,
+    RenderResult, Renderer2D, Session,
 };
-
-/// A preset by where it lives.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub enum PresetRef {
-    Builtin(String),
-    File(PathBuf),
-    /// The table's defaults.
-    Defaults,
-}
 
 /// What the editor remembers between runs (eframe persistence).
 #[derive(Serialize, Deserialize)]
@@ -90,24 +81,22 @@ struct RenderKey {
     renderer: Renderer2D,
 }
 
-#[derive(Clone, PartialEq)]
-struct EditState {
-    params: Params,
-    emitters: Vec<AirEmitter>,
-}
-
 pub struct EditorApp {
     saved: SavedState,
     loader: Option<Loader>,
     session: Option<Session>,
     source: InputSource,
-    dimension: Dimension,
-    scene_emitters: Vec<AirEmitter>,
-    params: Params,
-    emitters: Vec<AirEmitter>,
-    preset: PresetState,
-    preset_ref: PresetRef,
-    undoer: Undoer<EditState>,
+    ctx: egui::Context,
+    /// The values being edited, their preset, undo / redo (headless).
+    doc: Document,
+    /// The preset the next simulation opens with (the last one, or the one asked for).
+    wanted_preset: PresetRef,
+    /// A preset file being read, and unsaved values of the last run to take after it.
+    preset_load: Option<PresetLoad>,
+    pending_values: Option<String>,
+    /// The user's preset files, listed in the background.
+    user_presets: Vec<PathBuf>,
+    user_presets_scan: Option<std::sync::mpsc::Receiver<Vec<PathBuf>>>,
     playback: Playback,
     view: Option<PlaneView>,
     scene_bounds: Option<(WVec2, WVec2)>,
@@ -164,7 +153,6 @@ impl EditorApp {
             saved.values = None;
         }
         let loader = Some(Loader::start(saved.input.clone(), &cc.egui_ctx));
-        let params = Params::defaults(Dimension::Two);
         let (gpu, gpu_adapter) = match &cc.wgpu_render_state {
             Some(rs) => {
                 let info = rs.adapter.get_info();
@@ -182,15 +170,15 @@ impl EditorApp {
         };
         Self {
             source: saved.input.clone(),
+            ctx: cc.egui_ctx.clone(),
             loader,
             session: None,
-            dimension: Dimension::Two,
-            scene_emitters: Vec::new(),
-            preset: PresetState::new("defaults", None, &params, &[]),
-            preset_ref: saved.preset.clone(),
-            params,
-            emitters: Vec::new(),
-            undoer: Undoer::default(),
+            doc: Document::new(Dimension::Two, Vec::new()),
+            wanted_preset: saved.preset.clone(),
+            preset_load: None,
+            pending_values: None,
+            user_presets: Vec::new(),
+            user_presets_scan: Some(scan_user_presets(&cc.egui_ctx)),
             playback: saved.playback.clone(),
             view: None,
             scene_bounds: None,
@@ -221,10 +209,18 @@ impl EditorApp {
         self.session.as_ref()
     }
     pub fn params(&self) -> &Params {
-        &self.params
+        &self.doc.params
     }
     pub fn params_mut(&mut self) -> &mut Params {
-        &mut self.params
+        &mut self.doc.params
+    }
+    /// The document: values, preset, undo / redo.
+    pub fn document(&self) -> &Document {
+        &self.doc
+    }
+    /// True while a preset file is being read.
+    pub fn is_loading_preset(&self) -> bool {
+        self.preset_load.is_some()
     }
     pub fn current_frame(&self) -> usize {
         self.playback.frame
@@ -251,13 +247,13 @@ impl EditorApp {
         &self.errors
     }
     pub fn is_dirty(&self) -> bool {
-        self.preset.is_dirty(&self.params, &self.emitters)
+        self.doc.is_dirty()
     }
     pub fn preset_name(&self) -> &str {
-        &self.preset.name
+        self.doc.preset_name()
     }
     pub fn emitters(&self) -> &[AirEmitter] {
-        &self.emitters
+        &self.doc.emitters
     }
     /// Opens the export dialog with a target, range and size (as the user would fill it in).
     pub fn open_export(&mut self, path: &std::path::Path, frames: (i64, i64), size: (u32, u32)) {
@@ -285,65 +281,57 @@ impl EditorApp {
         self.loader = Some(Loader::start(source, ctx));
     }
 
-    /// The preset `reference` names; a file that cannot be read or parsed
-    /// gives the defaults and its error in the editor's error list (never
-    /// a silent reset).
-    fn resolve_preset(
-        &mut self,
-        reference: &PresetRef,
-        dimension: Dimension,
-    ) -> (String, Option<PathBuf>, Params, Vec<AirEmitter>) {
-        let preset = match reference {
-            PresetRef::Builtin(name) => builtin_preset(name),
-            PresetRef::File(path) => match Preset::load(path) {
-                Ok(p) => Some(p),
-                Err(e) => {
-                    self.errors.push(format!("{e}; using the default settings"));
-                    None
-                }
-            },
-            PresetRef::Defaults => None,
-        };
-        match preset {
-            Some(p) => {
-                let path = match reference {
-                    PresetRef::File(path) => Some(path.clone()),
-                    _ => None,
-                };
-                (
-                    p.name.clone(),
-                    path,
-                    p.params(dimension),
-                    p.emitters.clone(),
-                )
+    /// Applies a preset: a shipped one (or the defaults) at once, a file
+    /// once it has been read in the background. A file that cannot be read
+    /// or parsed leaves the values as they are and shows its error.
+    pub fn apply_preset(&mut self, reference: PresetRef) {
+        if reference.is_at_hand() {
+            match reference.load() {
+                Ok(preset) => self.take_preset(reference, preset.as_ref()),
+                Err(e) => self.errors.push(e.to_string()),
             }
-            None => (
-                "defaults".into(),
-                None,
-                Params::defaults(dimension),
-                Vec::new(),
-            ),
+        } else {
+            self.preset_load = Some(PresetLoad::start(reference, self.waker()));
         }
     }
 
-    /// Applies a preset (keeps the scene's air emitters when it has none).
-    pub fn apply_preset(&mut self, reference: PresetRef) {
-        let (name, path, params, emitters) = self.resolve_preset(&reference, self.dimension);
-        let emitters = if emitters.is_empty() {
-            self.scene_emitters.clone()
-        } else {
-            emitters
-        };
-        self.preset = PresetState::new(name, path, &params, &emitters);
-        self.preset_ref = reference;
-        self.params = params;
-        self.emitters = emitters;
+    fn take_preset(&mut self, reference: PresetRef, preset: Option<&Preset>) {
+        self.doc.apply(reference.clone(), preset);
+        self.wanted_preset = reference;
+        // Unsaved values of the last run come back over their preset.
+        if let Some(values) = self.pending_values.take()
+            && let Ok(p) = Preset::parse(&values)
+        {
+            self.doc.restore_values(&p);
+        }
         self.push_params();
+    }
+
+    /// A preset file read in the background has arrived.
+    fn poll_preset(&mut self) {
+        let Some(load) = &self.preset_load else {
+            return;
+        };
+        let Some(result) = load.poll() else { return };
+        let reference = load.reference.clone();
+        self.preset_load = None;
+        match result {
+            Ok(preset) => self.take_preset(reference, preset.as_ref()),
+            Err(e) => {
+                self.pending_values = None;
+                self.errors.push(e.to_string());
+            }
+        }
+    }
+
+    fn waker(&self) -> impl Fn() + Send + 'static {
+        let ctx = self.ctx.clone();
+        move || ctx.request_repaint()
     }
 
     fn push_params(&mut self) {
         if let Some(s) = &self.session {
-            s.set_params(&self.params, &self.emitters);
+            s.set_params(&self.doc.params, &self.doc.emitters);
         }
     }
 
@@ -354,10 +342,10 @@ impl EditorApp {
         match result {
             Ok(loaded) => {
                 let same_source = loaded.source == self.saved.input;
-                self.dimension = loaded.sim.dimension();
-                self.scene_emitters = loaded.scene_emitters.clone();
+                self.doc = Document::new(loaded.sim.dimension(), loaded.scene_emitters.clone());
                 // The preset: the one asked for, or the scene's namesake.
-                let reference = if !same_source && matches!(self.preset_ref, PresetRef::Defaults) {
+                let reference = if !same_source && matches!(self.wanted_preset, PresetRef::Defaults)
+                {
                     match &loaded.source {
                         InputSource::Scene { name, .. } if builtin_preset(name).is_some() => {
                             PresetRef::Builtin(name.clone())
@@ -365,17 +353,14 @@ impl EditorApp {
                         _ => PresetRef::Defaults,
                     }
                 } else {
-                    self.preset_ref.clone()
+                    self.wanted_preset.clone()
                 };
-                self.apply_preset(reference);
                 // Unsaved values of the last run come back with the same input.
-                if same_source
-                    && let Some(values) = self.saved.values.take()
-                    && let Ok(p) = Preset::parse(&values)
-                {
-                    self.params = p.params(self.dimension);
-                    self.emitters = p.emitters.clone();
-                }
+                self.pending_values = if same_source {
+                    self.saved.values.take()
+                } else {
+                    None
+                };
                 let frames = loaded.sim.len();
                 if !same_source || std::mem::take(&mut self.fresh_start) {
                     self.playback.frame = loaded.source.opening_frame(loaded.sim.fps(), frames);
@@ -404,12 +389,18 @@ impl EditorApp {
                 self.view = None;
                 self.source = loaded.source.clone();
                 self.saved.input = loaded.source;
-                let session =
-                    Session::with_gpu(loaded.sim, &self.params, &self.emitters, self.gpu.clone());
+                let session = Session::with_gpu(
+                    loaded.sim,
+                    &self.doc.params,
+                    &self.doc.emitters,
+                    self.gpu.clone(),
+                );
                 let wake = ctx.clone();
                 session.set_waker(move || wake.request_repaint());
                 self.session = Some(session);
-                self.undoer = Undoer::default();
+                // Pushes the preset's values to the session (a file's once read).
+                self.apply_preset(reference);
+                self.doc.clear_history();
                 self.texture = None;
                 self.shown = None;
                 self.last_key = None;
@@ -427,10 +418,7 @@ impl EditorApp {
             DialogPurpose::OpenSimulationFile | DialogPurpose::OpenSimulationFolder => {
                 self.open(InputSource::Path(path), ctx)
             }
-            DialogPurpose::OpenPreset => match Preset::load(&path) {
-                Ok(_) => self.apply_preset(PresetRef::File(path)),
-                Err(e) => self.errors.push(e.to_string()),
-            },
+            DialogPurpose::OpenPreset => self.apply_preset(PresetRef::File(path)),
             DialogPurpose::SavePresetAs => self.save_to(path),
             DialogPurpose::ExportTarget => self.saved.export.path = path.display().to_string(),
         }
@@ -438,20 +426,10 @@ impl EditorApp {
 
     /// Saves the current values as a preset file (Save As without the dialog).
     pub fn save_to(&mut self, path: PathBuf) {
-        let path = if path.extension().is_none() {
-            path.with_extension("toml")
-        } else {
-            path
-        };
-        let name = path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "preset".into());
-        match save_preset(&path, &name, &self.params, self.dimension, &self.emitters) {
-            Ok(()) => {
-                self.preset =
-                    PresetState::new(name, Some(path.clone()), &self.params, &self.emitters);
-                self.preset_ref = PresetRef::File(path);
+        match self.doc.save_to(&path) {
+            Ok(path) => {
+                self.wanted_preset = PresetRef::File(path);
+                self.user_presets_scan = Some(scan_user_presets(&self.ctx));
             }
             Err(e) => self.errors.push(format!("could not save the preset: {e}")),
         }
@@ -459,7 +437,7 @@ impl EditorApp {
 
     /// Save: into the preset's own file, or ask for one.
     pub fn save(&mut self, ctx: &egui::Context) {
-        match self.preset.path.clone() {
+        match self.doc.preset_path().map(Path::to_path_buf) {
             Some(path) => self.save_to(path),
             None => self
                 .dialogs
@@ -468,25 +446,13 @@ impl EditorApp {
     }
 
     fn undo(&mut self) {
-        let current = EditState {
-            params: self.params.clone(),
-            emitters: self.emitters.clone(),
-        };
-        if let Some(state) = self.undoer.undo(&current) {
-            self.params = state.params.clone();
-            self.emitters = state.emitters.clone();
+        if self.doc.undo() {
             self.push_params();
         }
     }
 
     fn redo(&mut self) {
-        let current = EditState {
-            params: self.params.clone(),
-            emitters: self.emitters.clone(),
-        };
-        if let Some(state) = self.undoer.redo(&current) {
-            self.params = state.params.clone();
-            self.emitters = state.emitters.clone();
+        if self.doc.redo() {
             self.push_params();
         }
     }
@@ -570,7 +536,7 @@ impl EditorApp {
                             particles: self.scene_choice.1,
                             seed: 1,
                         };
-                        self.preset_ref = PresetRef::Defaults;
+                        self.wanted_preset = PresetRef::Defaults;
                         self.open(source, &ctx);
                         ui.close();
                     }
@@ -592,13 +558,9 @@ impl EditorApp {
                 }
             });
             ui.menu_button("Edit", |ui| {
-                let current = EditState {
-                    params: self.params.clone(),
-                    emitters: self.emitters.clone(),
-                };
                 if ui
                     .add_enabled(
-                        self.undoer.has_undo(&current),
+                        self.doc.can_undo(),
                         egui::Button::new("Undo").shortcut_text("Ctrl+Z"),
                     )
                     .clicked()
@@ -608,7 +570,7 @@ impl EditorApp {
                 }
                 if ui
                     .add_enabled(
-                        self.undoer.has_redo(&current),
+                        self.doc.can_redo(),
                         egui::Button::new("Redo").shortcut_text("Ctrl+Shift+Z"),
                     )
                     .clicked()
@@ -695,9 +657,9 @@ impl EditorApp {
         ui.horizontal(|ui| {
             ui.heading("Preset");
             let name = if dirty {
-                format!("{} •", self.preset.name)
+                format!("{} •", self.doc.preset_name())
             } else {
-                self.preset.name.clone()
+                self.doc.preset_name().to_string()
             };
             ui.label(egui::RichText::new(name).strong())
                 .on_hover_text(if dirty { "unsaved changes" } else { "saved" });
@@ -706,14 +668,14 @@ impl EditorApp {
         ui.horizontal(|ui| {
             let label = ui.label("load");
             egui::ComboBox::from_id_salt("preset-list")
-                .selected_text(self.preset.name.clone())
+                .selected_text(self.doc.preset_name().to_string())
                 .width(200.0)
                 .show_ui(ui, |ui| {
                     ui.label(egui::RichText::new("shipped").weak());
                     for (name, _) in BUILTIN_PRESETS {
                         if ui
                             .selectable_label(
-                                self.preset_ref == PresetRef::Builtin((*name).into()),
+                                *self.doc.preset_ref() == PresetRef::Builtin((*name).into()),
                                 *name,
                             )
                             .clicked()
@@ -722,12 +684,12 @@ impl EditorApp {
                         }
                     }
                     if ui
-                        .selectable_label(self.preset_ref == PresetRef::Defaults, "defaults")
+                        .selectable_label(*self.doc.preset_ref() == PresetRef::Defaults, "defaults")
                         .clicked()
                     {
                         choice = Some(PresetRef::Defaults);
                     }
-                    let mine = user_presets();
+                    let mine = self.user_presets.clone();
                     if !mine.is_empty() {
                         ui.label(egui::RichText::new("yours").weak());
                     }
@@ -738,7 +700,7 @@ impl EditorApp {
                             .unwrap_or_default();
                         if ui
                             .selectable_label(
-                                self.preset_ref == PresetRef::File(path.clone()),
+                                *self.doc.preset_ref() == PresetRef::File(path.clone()),
                                 name,
                             )
                             .clicked()
@@ -766,8 +728,7 @@ impl EditorApp {
                     .open(DialogPurpose::SavePresetAs, Some(user_preset_dir()), &ctx);
             }
             if ui.add_enabled(dirty, egui::Button::new("Revert")).clicked() {
-                self.params = self.preset.saved_params.clone();
-                self.emitters = self.preset.saved_emitters.clone();
+                self.doc.revert();
                 self.push_params();
             }
         });
@@ -789,10 +750,10 @@ impl EditorApp {
                         .default_open(true)
                         .show(ui, |ui| {
                             changed |=
-                                params_ui::group_ui(ui, group, &mut self.params, &self.filter);
+                                params_ui::group_ui(ui, group, &mut self.doc.params, &self.filter);
                             if group == ParamGroup::State && self.filter.is_empty() {
                                 egui::CollapsingHeader::new("air emitters")
-                                    .default_open(!self.emitters.is_empty())
+                                    .default_open(!self.doc.emitters.is_empty())
                                     .show(ui, |ui| {
                                         let hint = self.scene_bounds.map_or(
                                             glam::Vec3::ZERO,
@@ -804,8 +765,11 @@ impl EditorApp {
                                                 )
                                             },
                                         );
-                                        changed |=
-                                            params_ui::emitters_ui(ui, &mut self.emitters, hint);
+                                        changed |= params_ui::emitters_ui(
+                                            ui,
+                                            &mut self.doc.emitters,
+                                            hint,
+                                        );
                                     });
                             }
                         });
@@ -961,7 +925,7 @@ impl EditorApp {
     /// The export target: the viewport's framing (2D, widened to the
     /// export's aspect) or the 3D camera.
     fn export_target(&self) -> Option<Framing> {
-        match (self.dimension, &self.view, self.space_bounds) {
+        match (self.doc.dimension(), &self.view, self.space_bounds) {
             (Dimension::Three, _, Some((min, max))) => Some(Framing::Space { min, max }),
             (Dimension::Two, Some(view), _) => {
                 let seen = view.world_rect(self.viewport_size);
@@ -1007,8 +971,8 @@ impl EditorApp {
                 match self.saved.export.request(
                     &numbers,
                     overwrite,
-                    &self.params,
-                    &self.emitters,
+                    &self.doc.params,
+                    &self.doc.emitters,
                     target,
                 ) {
                     Ok(request) => {
@@ -1050,7 +1014,7 @@ impl EditorApp {
         if self.session.is_none() {
             return;
         }
-        let target = match (self.dimension, &self.view, self.space_bounds) {
+        let target = match (self.doc.dimension(), &self.view, self.space_bounds) {
             (Dimension::Three, _, Some((min, max))) => Framing::Space { min, max },
             (Dimension::Two, Some(view), _) => Framing::Plane(view.world_rect(rect.size())),
             _ => return,
@@ -1064,7 +1028,7 @@ impl EditorApp {
         };
         let key = RenderKey {
             frame: self.playback.frame,
-            params: self.params.clone(),
+            params: self.doc.params.clone(),
             target,
             width,
             height,
@@ -1102,6 +1066,13 @@ impl eframe::App for EditorApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
         self.poll_loader(&ctx);
+        self.poll_preset();
+        if let Some(scan) = &self.user_presets_scan
+            && let Ok(list) = scan.try_recv()
+        {
+            self.user_presets = list;
+            self.user_presets_scan = None;
+        }
         self.poll_dialogs(&ctx);
         self.poll_render(&ctx);
         let dropped: Vec<PathBuf> = ctx.input(|i| {
@@ -1135,7 +1106,7 @@ impl eframe::App for EditorApp {
                 {
                     let stats = session.stats();
                     if let Some(k) =
-                        inspect::plot_ui(ui, &stats, self.playback.frame, self.dimension)
+                        inspect::plot_ui(ui, &stats, self.playback.frame, self.doc.dimension())
                     {
                         self.playback.apply(PlaybackCommand::Seek(k), frames);
                     }
@@ -1185,7 +1156,7 @@ impl eframe::App for EditorApp {
                 }
             });
         let background = {
-            let c = self.params.background.0;
+            let c = self.doc.params.background.0;
             egui::Color32::from_rgb(c[0], c[1], c[2])
         };
         let mut viewport_rect = None;
@@ -1199,10 +1170,10 @@ impl eframe::App for EditorApp {
                 .session
                 .as_ref()
                 .map_or(0.01, |s| s.simulation().radius());
-            if self.dimension == Dimension::Three && self.space_bounds.is_some() {
+            if self.doc.dimension() == Dimension::Three && self.space_bounds.is_some() {
                 let (rect, orbit, dolly, reset) = orbit_ui(ui, self.texture.as_ref(), background);
                 if orbit != egui::Vec2::ZERO || dolly != 1.0 || reset {
-                    let p = &mut self.params;
+                    let p = &mut self.doc.params;
                     if reset {
                         let d = Params::defaults(Dimension::Three);
                         (p.camera_yaw, p.camera_pitch, p.camera_distance) =
@@ -1250,36 +1221,25 @@ impl eframe::App for EditorApp {
             self.viewport_size = rect.size();
         }
         self.export_ui(&ctx);
-        let current = EditState {
-            params: self.params.clone(),
-            emitters: self.emitters.clone(),
-        };
-        self.undoer.feed_state(now, &current);
+        self.doc.feed(now);
         // The session's workers, the loader, dialogs and exports wake the UI
         // when they have a result; only playback needs a clock.
         let busy = self.loader.is_some() || self.saved.export.is_running() || self.playback.playing;
+        // (a preset file being read wakes the UI itself)
         if busy {
             ctx.request_repaint_after(std::time::Duration::from_millis(30));
         }
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
-        self.saved.preset = self.preset_ref.clone();
+        self.saved.preset = self.wanted_preset.clone();
         self.saved.playback = self.playback.clone();
         self.saved.overlay = (
             self.overlay.particles,
             self.overlay.skeletons,
             self.overlay.streak,
         );
-        self.saved.values = Some(
-            Preset::from_params(
-                self.preset.name.clone(),
-                &self.params,
-                Some(self.dimension),
-                self.emitters.clone(),
-            )
-            .to_toml(),
-        );
+        self.saved.values = Some(self.doc.to_preset(self.doc.preset_name()).to_toml());
         eframe::set_value(storage, eframe::APP_KEY, &self.saved);
     }
 }

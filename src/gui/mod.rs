@@ -12,7 +12,8 @@ mod source;
 mod timeline;
 mod viewport;
 
-pub use app::{EditorApp, EditorOptions, PresetRef};
+pub use crate::session::PresetRef;
+pub use app::{EditorApp, EditorOptions};
 pub use source::InputSource;
 
 /// Opens the editor window on an input (default: the embedded scene).

@@ -1,40 +1,8 @@
-//! Presets in the editor: the shipped ones and the user's own (in the
-//! user's config folder), opening and saving, and what is unsaved.
+//! The user's own presets, in the user's config folder (listed in the
+//! background: the UI thread never reads the disk).
 
-use std::path::{Path, PathBuf};
-
-use crate::params::{AirEmitter, Params, Preset};
-use crate::render::image::write_atomically;
-use crate::sequence::Dimension;
-
-/// Which preset the editor holds and what it was when loaded or saved.
-#[derive(Debug, Clone)]
-pub struct PresetState {
-    pub name: String,
-    /// The user's file, for Save; `None` for a shipped preset (Save asks for a file).
-    pub path: Option<PathBuf>,
-    pub saved_params: Params,
-    pub saved_emitters: Vec<AirEmitter>,
-}
-
-impl PresetState {
-    pub fn new(
-        name: impl Into<String>,
-        path: Option<PathBuf>,
-        params: &Params,
-        emitters: &[AirEmitter],
-    ) -> Self {
-        Self {
-            name: name.into(),
-            path,
-            saved_params: params.clone(),
-            saved_emitters: emitters.to_vec(),
-        }
-    }
-    pub fn is_dirty(&self, params: &Params, emitters: &[AirEmitter]) -> bool {
-        &self.saved_params != params || self.saved_emitters != emitters
-    }
-}
+use std::path::PathBuf;
+use std::sync::mpsc::{Receiver, channel};
 
 /// `$XDG_CONFIG_HOME/kanagawa/presets` (or `~/.config/kanagawa/presets`).
 pub fn user_preset_dir() -> PathBuf {
@@ -59,18 +27,17 @@ pub fn user_presets() -> Vec<PathBuf> {
     out
 }
 
-/// Writes a preset holding every parameter (through a temporary file).
-pub fn save_preset(
-    path: &Path,
-    name: &str,
-    params: &Params,
-    dimension: Dimension,
-    emitters: &[AirEmitter],
-) -> Result<(), String> {
-    let preset = Preset::from_params(name, params, Some(dimension), emitters.to_vec());
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    }
-    write_atomically(path, preset.to_toml().as_bytes())
-        .map_err(|e| format!("{}: {e}", path.display()))
+/// Lists [`user_presets`] on a background thread; the UI is woken when the
+/// list is ready.
+pub fn scan_user_presets(ctx: &egui::Context) -> Receiver<Vec<PathBuf>> {
+    let (tx, rx) = channel();
+    let ctx = ctx.clone();
+    std::thread::Builder::new()
+        .name("kanagawa-presets".into())
+        .spawn(move || {
+            let _ = tx.send(user_presets());
+            ctx.request_repaint();
+        })
+        .expect("spawn the preset listing thread");
+    rx
 }

@@ -4,6 +4,7 @@
 //! requests and polls results, so it never waits on computation; a waker
 //! ([`Session::set_waker`]) tells it when there is something new to poll.
 
+pub mod document;
 pub mod export_job;
 mod render_worker;
 mod state_worker;
@@ -14,6 +15,7 @@ use std::sync::{Arc, Mutex, RwLock};
 use std::thread::JoinHandle;
 
 pub use crate::pipeline::{ExportRequest, FrameStats, Framing, Renderer2D};
+pub use document::{Document, PresetLoad, PresetRef};
 pub use export_job::ExportJob;
 pub use render_worker::{GpuPreview, Overlay, OverlayData, RenderRequest, RenderResult};
 
