@@ -345,6 +345,27 @@ fn a_broken_preset_file_shows_its_error() {
     );
 }
 
+/// A scene.json beside the frames that cannot be used is not silently
+/// ignored: the editor shows why, naming the file.
+#[test]
+fn a_broken_scene_file_shows_its_error() {
+    let dir = tempfile::tempdir().unwrap();
+    write_sequence(dir.path());
+    std::fs::write(dir.path().join("scene.json"), "{ \"Configuration\": [1, 2").unwrap();
+    let mut harness = harness(dir.path());
+    wait_loaded(&mut harness);
+    settle_ui(&mut harness);
+    let errors = harness.state().errors();
+    assert!(
+        errors.iter().any(|e| e.contains("scene.json")),
+        "the error names the file: {errors:?}"
+    );
+    assert!(
+        harness.query_by_label_contains("scene.json").is_some(),
+        "the error is shown in the window"
+    );
+}
+
 #[test]
 fn exporting_a_ten_frame_range_writes_a_video_of_ten_frames() {
     let dir = tempfile::tempdir().unwrap();

@@ -5,10 +5,16 @@
 mod app;
 mod dialogs;
 mod export_ui;
+mod frame;
 mod inspect;
+mod loading;
+mod menu;
 mod params_ui;
+mod preset_panel;
 mod presets;
+mod preview;
 mod source;
+mod status;
 mod timeline;
 mod viewport;
 

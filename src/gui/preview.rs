@@ -1,0 +1,151 @@
+//! The viewport's renders (request, poll) and the export dialog's job.
+
+use std::path::PathBuf;
+
+use super::dialogs::DialogPurpose;
+use super::export_ui::ExportAction;
+use crate::sequence::Dimension;
+use crate::session::{Framing, RenderRequest};
+
+use super::app::{EditorApp, RenderKey};
+
+impl EditorApp {
+    /// The export target: the viewport's framing (2D, widened to the
+    /// export's aspect) or the 3D camera.
+    pub(super) fn export_target(&self) -> Option<Framing> {
+        match (self.doc.dimension(), &self.view, self.space_bounds) {
+            (Dimension::Three, _, Some((min, max))) => Some(Framing::Space { min, max }),
+            (Dimension::Two, Some(view), _) => {
+                let seen = view.world_rect(self.viewport_size);
+                let e = &self.saved.export;
+                Some(Framing::Plane(crate::render::View2D::fit(
+                    seen.min, seen.max, 0.0, e.width, e.height,
+                )))
+            }
+            _ => None,
+        }
+    }
+
+    pub(super) fn export_ui(&mut self, ctx: &egui::Context) {
+        let numbers = self
+            .session
+            .as_ref()
+            .map(|s| s.simulation().info().frame_numbers.clone())
+            .unwrap_or_default();
+        if let Some(job) = &self.saved.export.job
+            && let Some(result) = job.poll()
+        {
+            self.saved.export.job = None;
+            self.saved.export.message = Some(match result {
+                Ok(r) => format!(
+                    "wrote {} frames to {} ({} kB)",
+                    r.frames,
+                    r.path.display(),
+                    r.bytes / 1000
+                ),
+                Err(e) => e,
+            });
+        }
+        match self.saved.export.ui(ctx, &numbers) {
+            ExportAction::None => {}
+            ExportAction::Browse => {
+                let start = Some(PathBuf::from(self.saved.export.path.clone()));
+                self.dialogs.open(DialogPurpose::ExportTarget, start, ctx);
+            }
+            ExportAction::Start { overwrite } => {
+                let (Some(session), Some(target)) = (&self.session, self.export_target()) else {
+                    return;
+                };
+                match self.saved.export.request(
+                    &numbers,
+                    overwrite,
+                    &self.doc.params,
+                    &self.doc.emitters,
+                    target,
+                ) {
+                    Ok(request) => {
+                        let wake = ctx.clone();
+                        self.saved.export.job = Some(crate::session::ExportJob::start(
+                            session.simulation().clone(),
+                            request,
+                            move || wake.request_repaint(),
+                        ));
+                    }
+                    Err(e) => self.saved.export.message = Some(e),
+                }
+            }
+        }
+    }
+
+    pub(super) fn poll_render(&mut self, ctx: &egui::Context) {
+        let Some(session) = &self.session else { return };
+        let Some(result) = session.poll_render() else {
+            return;
+        };
+        let image = egui::ColorImage::from_rgba_unmultiplied(
+            [result.image.width as usize, result.image.height as usize],
+            &result.image.pixels,
+        );
+        match &mut self.texture {
+            Some(t) => t.set(image, egui::TextureOptions::LINEAR),
+            None => {
+                self.texture =
+                    Some(ctx.load_texture("viewport", image, egui::TextureOptions::LINEAR))
+            }
+        }
+        self.displayed = Some(result.image.clone());
+        self.displayed_count += 1;
+        self.shown = Some(result);
+    }
+
+    pub(super) fn request_render(&mut self, rect: egui::Rect, pixels_per_point: f32) {
+        if self.session.is_none() {
+            return;
+        }
+        let target = match (self.doc.dimension(), &self.view, self.space_bounds) {
+            (Dimension::Three, _, Some((min, max))) => Framing::Space { min, max },
+            (Dimension::Two, Some(view), _) => Framing::Plane(view.world_rect(rect.size())),
+            _ => return,
+        };
+        let scale = self.saved.preview_scale.clamp(0.1, 1.0) * pixels_per_point;
+        let width = ((rect.width() * scale).round() as u32).clamp(16, 4096);
+        let height = ((rect.height() * scale).round() as u32).clamp(16, 4096);
+        let renderer = self.preview_renderer();
+        let Some(session) = &mut self.session else {
+            return;
+        };
+        let key = RenderKey {
+            frame: self.playback.frame,
+            params: self.doc.params.clone(),
+            target,
+            width,
+            height,
+            overlay: self.overlay,
+            renderer,
+        };
+        let ready = session.ready_frames();
+        // A frame shown in place of one still being computed is asked for
+        // again once more of the state is ready.
+        let stale = self.shown.as_ref().is_some_and(|s| {
+            s.shown_frame != s.requested_frame || s.generation != session.generation()
+        });
+        let fresh_frames = ready != self.last_ready_when_sent;
+        if self.last_key.as_ref() != Some(&key)
+            || (stale && fresh_frames)
+            || (self.shown.is_none() && fresh_frames)
+        {
+            self.last_request = session.request_render(RenderRequest {
+                id: 0,
+                frame: key.frame,
+                params: key.params.clone(),
+                target: key.target,
+                width,
+                height,
+                overlay: key.overlay,
+                renderer: key.renderer,
+            });
+            self.last_key = Some(key);
+            self.last_ready_when_sent = ready;
+        }
+    }
+}
