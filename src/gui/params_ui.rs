@@ -22,6 +22,26 @@ fn tooltip(spec: &ParamSpec) -> String {
     )
 }
 
+/// A parameter's slider, clamped to its range, with its unit and tooltip;
+/// true when the user moved it.
+fn slider_ui<N: egui::emath::Numeric>(
+    ui: &mut egui::Ui,
+    spec: &ParamSpec,
+    tip: &str,
+    value: &mut N,
+    range: std::ops::RangeInclusive<N>,
+    logarithmic: bool,
+) -> bool {
+    let mut slider = egui::Slider::new(value, range)
+        .text(spec.label)
+        .logarithmic(logarithmic)
+        .clamping(egui::SliderClamping::Always);
+    if !spec.unit.is_empty() {
+        slider = slider.suffix(format!(" {}", spec.unit));
+    }
+    ui.add(slider).on_hover_text(tip).changed()
+}
+
 /// One control; returns the new value when the user changed it.
 fn control_ui(ui: &mut egui::Ui, spec: &ParamSpec, value: ParamValue) -> Option<ParamValue> {
     let tip = tooltip(spec);
@@ -34,30 +54,10 @@ fn control_ui(ui: &mut egui::Ui, spec: &ParamSpec, value: ParamValue) -> Option<
                 ..
             },
             ParamValue::Float(mut v),
-        ) => {
-            let mut slider = egui::Slider::new(&mut v, min..=max)
-                .text(spec.label)
-                .logarithmic(logarithmic)
-                .clamping(egui::SliderClamping::Always);
-            if !spec.unit.is_empty() {
-                slider = slider.suffix(format!(" {}", spec.unit));
-            }
-            ui.add(slider)
-                .on_hover_text(tip)
-                .changed()
-                .then_some(ParamValue::Float(v))
-        }
+        ) => slider_ui(ui, spec, &tip, &mut v, min..=max, logarithmic)
+            .then_some(ParamValue::Float(v)),
         (ParamKind::Int { min, max, .. }, ParamValue::Int(mut v)) => {
-            let mut slider = egui::Slider::new(&mut v, min..=max)
-                .text(spec.label)
-                .clamping(egui::SliderClamping::Always);
-            if !spec.unit.is_empty() {
-                slider = slider.suffix(format!(" {}", spec.unit));
-            }
-            ui.add(slider)
-                .on_hover_text(tip)
-                .changed()
-                .then_some(ParamValue::Int(v))
+            slider_ui(ui, spec, &tip, &mut v, min..=max, false).then_some(ParamValue::Int(v))
         }
         (ParamKind::Bool { .. }, ParamValue::Bool(mut v)) => ui
             .checkbox(&mut v, spec.label)
