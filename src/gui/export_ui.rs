@@ -65,6 +65,17 @@ pub enum ExportAction {
     },
 }
 
+/// Why the dialog's settings make no export.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportRequestError {
+    /// The output path (its format, or where it is).
+    #[error(transparent)]
+    Output(#[from] crate::export::ExportError),
+    /// The frame range.
+    #[error(transparent)]
+    Frames(#[from] crate::sequence::FrameRangeError),
+}
+
 impl ExportDialog {
     pub fn is_running(&self) -> bool {
         self.job.is_some()
@@ -89,9 +100,9 @@ impl ExportDialog {
         params: &crate::params::Params,
         emitters: &[crate::params::AirEmitter],
         target: Framing,
-    ) -> Result<ExportRequest, String> {
+    ) -> Result<ExportRequest, ExportRequestError> {
         let path = PathBuf::from(self.path.trim());
-        let mut settings = ExportSettings::new(&path).map_err(|e| e.to_string())?;
+        let mut settings = ExportSettings::new(&path)?;
         settings.fps = self.fps;
         settings.overwrite = overwrite;
         settings.encoder = if self.builtin_encoder {
@@ -99,8 +110,7 @@ impl ExportDialog {
         } else {
             Mp4Encoder::Ffmpeg
         };
-        let frames = FrameRange::by_numbers(numbers, Some(self.first), Some(self.last))
-            .map_err(|e| e.to_string())?;
+        let frames = FrameRange::by_numbers(numbers, Some(self.first), Some(self.last))?;
         Ok(ExportRequest {
             settings,
             frames,

@@ -43,7 +43,7 @@ impl EditorApp {
                     r.path.display(),
                     r.bytes / 1000
                 ),
-                Err(e) => e,
+                Err(e) => e.to_string(),
             });
         }
         match self.saved.export.ui(ctx, &numbers) {
@@ -71,7 +71,7 @@ impl EditorApp {
                             move || wake.request_repaint(),
                         ));
                     }
-                    Err(e) => self.saved.export.message = Some(e),
+                    Err(e) => self.saved.export.message = Some(e.to_string()),
                 }
             }
         }

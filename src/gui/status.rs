@@ -133,7 +133,7 @@ impl EditorApp {
                     );
                 }
                 if let Some(e) = session.error() {
-                    ui.colored_label(egui::Color32::LIGHT_RED, e);
+                    ui.colored_label(egui::Color32::LIGHT_RED, e.to_string());
                 }
             }
             let mut dismiss = false;

@@ -68,6 +68,9 @@ pub enum ExportRunError {
     /// Opening, rendering into or finishing the output failed, or was cancelled.
     #[error(transparent)]
     Export(#[from] ExportError),
+    /// The thread running the export ended without a result.
+    #[error("the export thread stopped")]
+    Stopped,
 }
 
 /// Exports `request.frames` of `sim`: opens the output first (so a path

@@ -9,7 +9,7 @@ use crate::sequence::Simulation;
 use crate::state::VisualFrame;
 
 use super::frame_field;
-use super::target::{Device, Framing, RenderTarget, Renderer2D};
+use super::target::{Device, Framing, GpuFailure, RenderTarget, Renderer2D};
 
 /// A rendered frame with what was made on the way.
 pub struct RenderedFrame {
@@ -19,7 +19,7 @@ pub struct RenderedFrame {
     pub field: FrameField,
     pub drawn_by: Renderer2D,
     /// Why the GPU was asked for and the CPU drew the frame.
-    pub gpu_fallback: Option<String>,
+    pub gpu_fallback: Option<GpuFailure>,
 }
 
 /// Frame `index` of `sim` rendered from its visual state: a 2D view by the

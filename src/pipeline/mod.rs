@@ -12,7 +12,7 @@ mod target;
 pub use export::{ExportProgress, ExportRequest, ExportRunError, ExportStage, export_sequence};
 pub use frame::{RenderedFrame, render_frame};
 pub use stats::{FrameStats, frame_stats, water_measure};
-pub use target::{Device, Framing, Gpu2D, RenderTarget, Renderer2D};
+pub use target::{Device, Framing, Gpu2D, GpuFailure, RenderTarget, Renderer2D};
 
 use std::sync::Arc;
 

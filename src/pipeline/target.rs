@@ -29,6 +29,18 @@ impl Framing {
     }
 }
 
+/// Why a GPU renderer did not draw a frame.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum GpuFailure {
+    /// This build has no GPU renderers.
+    #[error("built without the `gpu` feature")]
+    NotBuilt,
+    /// The renderer could not be built on the device, or failed on this
+    /// frame (the GPU error's message).
+    #[error("{0}")]
+    Gpu(String),
+}
+
 /// A GPU twin of the CPU 2D renderer (the editor's preview holds one,
 /// built lazily on its device).
 pub trait Gpu2D: Sync {
@@ -40,7 +52,7 @@ pub trait Gpu2D: Sync {
         width: u32,
         height: u32,
         view: View2D,
-    ) -> Result<RgbaImage, String>;
+    ) -> Result<RgbaImage, GpuFailure>;
 }
 
 /// Who draws the image.

@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, channel};
 
 use crate::export::ExportReport;
-use crate::pipeline::{ExportRequest, export_sequence};
+use crate::pipeline::{ExportRequest, ExportRunError, export_sequence};
 use crate::sequence::Simulation;
 
 pub struct ExportJob {
@@ -14,7 +14,7 @@ pub struct ExportJob {
     pub done: Arc<AtomicUsize>,
     pub total: usize,
     pub cancel: Arc<AtomicBool>,
-    result: Receiver<Result<ExportReport, String>>,
+    result: Receiver<Result<ExportReport, ExportRunError>>,
 }
 
 impl ExportJob {
@@ -40,8 +40,7 @@ impl ExportJob {
                             wake();
                         },
                         &cancel,
-                    )
-                    .map_err(|e| e.to_string());
+                    );
                     let _ = tx.send(result);
                     wake();
                 })
@@ -56,7 +55,7 @@ impl ExportJob {
     }
 
     /// The outcome, once the export is over.
-    pub fn poll(&self) -> Option<Result<ExportReport, String>> {
+    pub fn poll(&self) -> Option<Result<ExportReport, ExportRunError>> {
         self.result.try_recv().ok()
     }
 
@@ -65,9 +64,7 @@ impl ExportJob {
     }
 
     /// Blocks until the export is over (tools and tests).
-    pub fn wait(self) -> Result<ExportReport, String> {
-        self.result
-            .recv()
-            .unwrap_or_else(|_| Err("the export thread stopped".into()))
+    pub fn wait(self) -> Result<ExportReport, ExportRunError> {
+        self.result.recv().unwrap_or(Err(ExportRunError::Stopped))
     }
 }

@@ -32,10 +32,24 @@ pub(crate) struct Shared {
     pub generation: AtomicU64,
     /// Frames whose water measure is done.
     pub measured: AtomicUsize,
-    pub error: Mutex<Option<String>>,
+    pub error: Mutex<Option<Arc<SessionError>>>,
     pub shutdown: AtomicBool,
     /// Called by the workers whenever a result is ready to poll.
     pub waker: Mutex<Option<Waker>>,
+}
+
+/// What went wrong in the session's background work.
+#[derive(Debug, thiserror::Error)]
+pub enum SessionError {
+    /// A frame could not be read (rendering or measuring it).
+    #[error(transparent)]
+    Read(#[from] crate::formats::ReadError),
+    /// The visual state could not be computed.
+    #[error(transparent)]
+    State(#[from] crate::state::TimelineError),
+    /// The GPU preview was asked for and the CPU drew the frame.
+    #[error("GPU preview failed, drawing on the CPU: {0}")]
+    GpuFallback(crate::pipeline::GpuFailure),
 }
 
 /// What the workers call when they have a result (the editor asks egui to
@@ -44,8 +58,8 @@ pub type Waker = Arc<dyn Fn() + Send + Sync>;
 
 impl Shared {
     /// Records a worker's error (shown by the editor) and wakes the UI.
-    pub(crate) fn fail(&self, message: String) {
-        *self.error.lock().unwrap_or_else(|e| e.into_inner()) = Some(message);
+    pub(crate) fn fail(&self, error: SessionError) {
+        *self.error.lock().unwrap_or_else(|e| e.into_inner()) = Some(Arc::new(error));
         self.wake();
     }
 
@@ -190,7 +204,7 @@ impl Session {
     }
 
     /// An error of the background work (e.g. a frame that cannot be read).
-    pub fn error(&self) -> Option<String> {
+    pub fn error(&self) -> Option<Arc<SessionError>> {
         self.shared
             .error
             .lock()

@@ -7,10 +7,10 @@ use std::sync::mpsc::{Receiver, Sender};
 
 use glam::Vec3;
 
-use super::Shared;
+use super::{SessionError, Shared};
 use crate::fields::FrameField;
 use crate::params::Params;
-use crate::pipeline::{Device, Framing, Gpu2D, RenderTarget, Renderer2D, render_frame};
+use crate::pipeline::{Device, Framing, Gpu2D, GpuFailure, RenderTarget, Renderer2D, render_frame};
 use crate::render::{RgbaImage, View2D};
 use crate::sequence::Simulation;
 use crate::state::ParticleState;
@@ -101,12 +101,12 @@ pub(crate) fn run(
         let frame = match render_frame(&sim, shown, &visual, &request.params, &target, size) {
             Ok(frame) => frame,
             Err(e) => {
-                shared.fail(e.to_string());
+                shared.fail(SessionError::Read(e));
                 continue;
             }
         };
         if let Some(why) = &frame.gpu_fallback {
-            shared.fail(format!("GPU preview failed, drawing on the CPU: {why}"));
+            shared.fail(SessionError::GpuFallback(why.clone()));
         }
         let renderer = frame.drawn_by;
         let mut image = frame.image;
@@ -186,7 +186,7 @@ impl Gpu2D for GpuPreview {
         width: u32,
         height: u32,
         view: View2D,
-    ) -> Result<RgbaImage, String> {
+    ) -> Result<RgbaImage, GpuFailure> {
         let mut slot = self.slot.lock().unwrap_or_else(|e| e.into_inner());
         let built = match &*slot {
             GpuSlot::Device(device, queue) => Some(crate::render::GpuRenderer2D::from_device(
@@ -203,8 +203,8 @@ impl Gpu2D for GpuPreview {
         match &mut *slot {
             GpuSlot::Ready(renderer) => renderer
                 .render(field, params, width, height, view)
-                .map_err(|e| e.to_string()),
-            GpuSlot::Failed(why) => Err(why.clone()),
+                .map_err(|e| GpuFailure::Gpu(e.to_string())),
+            GpuSlot::Failed(why) => Err(GpuFailure::Gpu(why.clone())),
             GpuSlot::Device(..) => unreachable!("replaced above"),
         }
     }
@@ -217,8 +217,8 @@ impl Gpu2D for GpuPreview {
         _width: u32,
         _height: u32,
         _view: View2D,
-    ) -> Result<RgbaImage, String> {
-        Err("built without the `gpu` feature".into())
+    ) -> Result<RgbaImage, GpuFailure> {
+        Err(GpuFailure::NotBuilt)
     }
 }
 

@@ -78,7 +78,7 @@ pub(crate) fn run(
                 }
                 Ok(None) => {}
                 Err(e) => {
-                    shared.fail(e.to_string());
+                    shared.fail(e.into());
                     // Wait for new parameters (or shutdown) instead of spinning.
                     match commands.recv() {
                         Ok(StateCommand::SetParams(new, new_emitters)) => {
@@ -114,7 +114,7 @@ pub(crate) fn run(
                 }
                 Err(e) => {
                     shared.measured.store(sim.len(), Ordering::Relaxed);
-                    shared.fail(e.to_string());
+                    shared.fail(e.into());
                 }
             }
         }
