@@ -151,16 +151,24 @@ impl Mp4Encoder {
     }
 }
 
+/// Text that names no MP4 encoder.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown encoder `{text}` (expected auto, builtin or ffmpeg)")]
+pub struct ParseEncoderError {
+    /// The text as given.
+    pub text: String,
+}
+
 impl FromStr for Mp4Encoder {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = ParseEncoderError;
+    fn from_str(s: &str) -> Result<Self, ParseEncoderError> {
         match s.to_ascii_lowercase().as_str() {
             "auto" => Ok(Self::Auto),
             "builtin" | "built-in" | "openh264" => Ok(Self::BuiltIn),
             "ffmpeg" => Ok(Self::Ffmpeg),
-            _ => Err(format!(
-                "unknown encoder `{s}` (expected auto, builtin or ffmpeg)"
-            )),
+            _ => Err(ParseEncoderError {
+                text: s.to_string(),
+            }),
         }
     }
 }

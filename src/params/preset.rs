@@ -93,7 +93,7 @@ impl Preset {
                     preset.dimension = Some(
                         string(value, "dimension")?
                             .parse()
-                            .map_err(|e: String| PresetError::new(format!("`dimension`: {e}")))?,
+                            .map_err(|e| PresetError::new(format!("`dimension`: {e}")))?,
                     )
                 }
                 "emitters" => {

@@ -9,7 +9,7 @@ pub mod particle_frame;
 pub mod scene_json;
 pub mod simulation;
 
-pub use crate::spatial::Dimension;
+pub use crate::spatial::{Dimension, ParseDimensionError};
 pub use air_emitter::AirEmitter;
 pub use discover::{Discovered, FrameFile, discover};
 pub use particle_frame::{ParticleFrame, VelocitySource};

@@ -32,13 +32,23 @@ impl Dimension {
     }
 }
 
+/// Text that is not a dimension (`2`, `2d`, `3` or `3d`).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("dimension must be 2d or 3d, not `{text}`")]
+pub struct ParseDimensionError {
+    /// The text as given.
+    pub text: String,
+}
+
 impl std::str::FromStr for Dimension {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = ParseDimensionError;
+    fn from_str(s: &str) -> Result<Self, ParseDimensionError> {
         match s.to_ascii_lowercase().as_str() {
             "2" | "2d" => Ok(Dimension::Two),
             "3" | "3d" => Ok(Dimension::Three),
-            _ => Err(format!("dimension must be 2d or 3d, not `{s}`")),
+            _ => Err(ParseDimensionError {
+                text: s.to_string(),
+            }),
         }
     }
 }
