@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use super::preset::{Preset, PresetError};
+use super::preset::{Preset, PresetError, PresetErrorKind};
 
 /// (name, TOML text) of every shipped preset.
 pub const BUILTIN_PRESETS: &[(&str, &str)] = &[
@@ -44,16 +44,16 @@ pub fn resolve_preset(name_or_path: &str) -> Result<Preset, PresetError> {
     if path.is_file() {
         return Preset::load(path);
     }
-    builtin_preset(name_or_path).ok_or_else(|| PresetError {
-        path: None,
-        message: format!(
-            "no preset file `{name_or_path}` and no shipped preset of that name (shipped: {})",
-            BUILTIN_PRESETS
+    builtin_preset(name_or_path).ok_or_else(|| {
+        PresetErrorKind::NotFound {
+            name: name_or_path.to_string(),
+            shipped: BUILTIN_PRESETS
                 .iter()
                 .map(|(n, _)| *n)
                 .collect::<Vec<_>>()
-                .join(", ")
-        ),
+                .join(", "),
+        }
+        .into()
     })
 }
 
@@ -71,7 +71,7 @@ mod tests {
         assert!(
             resolve_preset("no-such-preset")
                 .unwrap_err()
-                .message
+                .to_string()
                 .contains("wave-2d")
         );
     }

@@ -2,12 +2,14 @@
 //! it invalidates), presets, and air emitters.
 
 pub mod builtin;
+pub mod error;
 pub mod preset;
 pub mod table;
 pub mod value;
 
 pub use crate::sequence::AirEmitter;
 pub use builtin::{BUILTIN_PRESETS, builtin_preset, resolve_preset};
-pub use preset::{Preset, PresetError, parse_assignment};
+pub use error::ParamError;
+pub use preset::{Preset, PresetError, PresetErrorKind, parse_assignment};
 pub use table::{BubbleBlend, PARAMS, Params, StreakPlacement, spec};
 pub use value::{Choice, ParamGroup, ParamKind, ParamSpec, ParamValue, Rgba};

@@ -8,26 +8,78 @@ use std::path::{Path, PathBuf};
 
 use glam::Vec3;
 
+use super::error::ParamError;
 use super::table::{PARAMS, Params, spec};
 use super::value::{ParamGroup, ParamKind, ParamValue, Rgba};
 use crate::sequence::AirEmitter;
-use crate::sequence::Dimension;
+use crate::sequence::{Dimension, ParseDimensionError};
 
-/// A problem with a preset, naming the file (when there is one) and the key.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{}{message}", path.as_ref().map(|p| format!("{}: ", p.display())).unwrap_or_default())]
+/// A problem with a preset, naming the file (when there is one) and, in
+/// its [`kind`](PresetErrorKind), the key.
+#[derive(Debug, thiserror::Error)]
+#[error("{}{kind}", path.as_ref().map(|p| format!("{}: ", p.display())).unwrap_or_default())]
 pub struct PresetError {
     pub path: Option<PathBuf>,
-    pub message: String,
+    pub kind: PresetErrorKind,
 }
 
-impl PresetError {
-    fn new(message: impl Into<String>) -> Self {
-        Self {
-            path: None,
-            message: message.into(),
-        }
+impl From<PresetErrorKind> for PresetError {
+    fn from(kind: PresetErrorKind) -> Self {
+        Self { path: None, kind }
     }
+}
+
+/// What is wrong with a preset, naming the key or section. A variant that
+/// wraps another error shows it in its own message, so it does not also
+/// report it as `source()` (the command line prints the whole chain).
+#[derive(Debug, thiserror::Error)]
+pub enum PresetErrorKind {
+    #[error("cannot read: {error}")]
+    Read { error: std::io::Error },
+    #[error("not valid TOML: {error}")]
+    Toml { error: toml::de::Error },
+    #[error("`{key}` must be a string")]
+    NotAString { key: &'static str },
+    #[error("`dimension`: {error}")]
+    Dimension { error: ParseDimensionError },
+    #[error("`emitters` must be a list of [[emitters]] tables")]
+    EmittersNotAList,
+    /// Emitter `number` (1, 2, … in the file's order) is not accepted.
+    #[error("emitter {number}: {error}")]
+    Emitter {
+        number: usize,
+        error: Box<ParamError>,
+    },
+    #[error(
+        "unknown key `{key}` (known: name, description, dimension, [state], [shape], [look], [[emitters]])"
+    )]
+    UnknownKey { key: String },
+    #[error("`{section}` must be a table [{section}]")]
+    SectionNotATable { section: String },
+    /// `known` lists the keys of the section.
+    #[error("[{section}]: unknown parameter `{key}` (known here: {known})")]
+    UnknownParameter {
+        section: String,
+        key: String,
+        known: String,
+    },
+    #[error("`{key}` belongs in [{belongs}], not [{section}]")]
+    WrongSection {
+        key: String,
+        section: String,
+        belongs: &'static str,
+    },
+    /// The value of `key` is not accepted; `allowed` is its range.
+    #[error("[{section}] `{key}`: {error} (allowed: {allowed})")]
+    Value {
+        section: String,
+        key: String,
+        error: Box<ParamError>,
+        allowed: String,
+    },
+    /// `shipped` lists the shipped presets.
+    #[error("no preset file `{name}` and no shipped preset of that name (shipped: {shipped})")]
+    NotFound { name: String, shipped: String },
 }
 
 /// A named set of parameter values and air emitters.
@@ -77,7 +129,7 @@ impl Preset {
     /// Parses preset text.
     pub fn parse(text: &str) -> Result<Self, PresetError> {
         let table: toml::Table =
-            toml::from_str(text).map_err(|e| PresetError::new(format!("not valid TOML: {e}")))?;
+            toml::from_str(text).map_err(|error| PresetErrorKind::Toml { error })?;
         let mut preset = Preset {
             name: String::new(),
             description: String::new(),
@@ -93,28 +145,33 @@ impl Preset {
                     preset.dimension = Some(
                         string(value, "dimension")?
                             .parse()
-                            .map_err(|e| PresetError::new(format!("`dimension`: {e}")))?,
+                            .map_err(|error| PresetErrorKind::Dimension { error })?,
                     )
                 }
                 "emitters" => {
-                    let list = value.as_array().ok_or_else(|| {
-                        PresetError::new("`emitters` must be a list of [[emitters]] tables")
-                    })?;
+                    let list = value.as_array().ok_or(PresetErrorKind::EmittersNotAList)?;
                     for (i, item) in list.iter().enumerate() {
-                        preset
-                            .emitters
-                            .push(parse_emitter(item).map_err(|e| {
-                                PresetError::new(format!("emitter {}: {e}", i + 1))
-                            })?);
+                        preset.emitters.push(parse_emitter(item).map_err(|error| {
+                            PresetErrorKind::Emitter {
+                                number: i + 1,
+                                error: Box::new(error),
+                            }
+                        })?);
                     }
                 }
                 section => {
-                    let group = ParamGroup::ALL.into_iter().find(|g| g.key() == section).ok_or_else(|| {
-                        PresetError::new(format!("unknown key `{section}` (known: name, description, dimension, [state], [shape], [look], [[emitters]])"))
-                    })?;
-                    let entries = value.as_table().ok_or_else(|| {
-                        PresetError::new(format!("`{section}` must be a table [{section}]"))
-                    })?;
+                    let group = ParamGroup::ALL
+                        .into_iter()
+                        .find(|g| g.key() == section)
+                        .ok_or_else(|| PresetErrorKind::UnknownKey {
+                            key: section.to_string(),
+                        })?;
+                    let entries =
+                        value
+                            .as_table()
+                            .ok_or_else(|| PresetErrorKind::SectionNotATable {
+                                section: section.to_string(),
+                            })?;
                     for (key, value) in entries {
                         let spec = spec(key).ok_or_else(|| {
                             let known: Vec<&str> = PARAMS
@@ -122,24 +179,27 @@ impl Preset {
                                 .filter(|s| s.group == group)
                                 .map(|s| s.key)
                                 .collect();
-                            PresetError::new(format!(
-                                "[{section}]: unknown parameter `{key}` (known here: {})",
-                                known.join(", ")
-                            ))
+                            PresetErrorKind::UnknownParameter {
+                                section: section.to_string(),
+                                key: key.clone(),
+                                known: known.join(", "),
+                            }
                         })?;
                         if spec.group != group {
-                            return Err(PresetError::new(format!(
-                                "`{key}` belongs in [{}], not [{section}]",
-                                spec.group.key()
-                            )));
+                            return Err(PresetErrorKind::WrongSection {
+                                key: key.clone(),
+                                section: section.to_string(),
+                                belongs: spec.group.key(),
+                            }
+                            .into());
                         }
                         let parsed = toml_to_value(value, &spec.kind)
                             .and_then(|v| spec.kind.check(v))
-                            .map_err(|e| {
-                                PresetError::new(format!(
-                                    "[{section}] `{key}`: {e} (allowed: {})",
-                                    spec.kind.range_text()
-                                ))
+                            .map_err(|error| PresetErrorKind::Value {
+                                section: section.to_string(),
+                                key: key.clone(),
+                                error: Box::new(error),
+                                allowed: spec.kind.range_text(),
                             })?;
                         let parsed = match (spec.kind, parsed) {
                             (ParamKind::Float { .. }, ParamValue::Int(i)) => {
@@ -157,9 +217,9 @@ impl Preset {
 
     /// Reads a preset file.
     pub fn load(path: &Path) -> Result<Self, PresetError> {
-        let text = std::fs::read_to_string(path).map_err(|e| PresetError {
+        let text = std::fs::read_to_string(path).map_err(|error| PresetError {
             path: Some(path.to_path_buf()),
-            message: format!("cannot read: {e}"),
+            kind: PresetErrorKind::Read { error },
         })?;
         let mut preset = Self::parse(&text).map_err(|e| PresetError {
             path: Some(path.to_path_buf()),
@@ -224,29 +284,36 @@ impl Preset {
 /// Parses `key=value` as the command line gives it (`--set`), with the
 /// value's syntax that of the preset files (`2.5`, `true`, `#2b5c9e`,
 /// `opposing`, `[0, -9.81, 0]`; strings need no quotes).
-pub fn parse_assignment(text: &str) -> Result<(&'static str, ParamValue), String> {
-    let (key, value) = text.split_once('=').ok_or("expected KEY=VALUE")?;
+pub fn parse_assignment(text: &str) -> Result<(&'static str, ParamValue), ParamError> {
+    let (key, value) = text.split_once('=').ok_or(ParamError::NotAnAssignment)?;
     let key = key.trim();
-    let spec =
-        spec(key).ok_or_else(|| format!("unknown parameter `{key}` (see `kanagawa params`)"))?;
+    let spec = spec(key).ok_or_else(|| ParamError::UnknownKey {
+        key: key.to_string(),
+        hint: " (see `kanagawa params`)",
+    })?;
     let value = value.trim();
     let toml_value: toml::Value = match spec.kind {
         ParamKind::Color { .. } | ParamKind::Choice { .. } => {
             toml::Value::String(value.trim_matches('"').to_string())
         }
         _ => toml::from_str::<toml::Table>(&format!("v = {value}"))
-            .map_err(|_| {
-                format!(
-                    "`{value}` is not a value for `{key}` (allowed: {})",
-                    spec.kind.range_text()
-                )
+            .map_err(|_| ParamError::NotAValue {
+                key: key.to_string(),
+                text: value.to_string(),
+                allowed: spec.kind.range_text(),
             })?
             .remove("v")
-            .ok_or("no value")?,
+            .ok_or_else(|| ParamError::NoValue {
+                key: key.to_string(),
+            })?,
     };
     let parsed = toml_to_value(&toml_value, &spec.kind)
         .and_then(|v| spec.kind.check(v))
-        .map_err(|e| format!("`{key}`: {e} (allowed: {})", spec.kind.range_text()))?;
+        .map_err(|e| ParamError::Assignment {
+            key: key.to_string(),
+            error: Box::new(e),
+            allowed: spec.kind.range_text(),
+        })?;
     let parsed = match (spec.kind, parsed) {
         (ParamKind::Float { .. }, ParamValue::Int(i)) => ParamValue::Float(i as f32),
         (_, v) => v,
@@ -280,11 +347,11 @@ fn value_to_toml(value: &ParamValue, kind: &ParamKind) -> String {
     }
 }
 
-fn string(value: &toml::Value, key: &str) -> Result<String, PresetError> {
+fn string(value: &toml::Value, key: &'static str) -> Result<String, PresetErrorKind> {
     value
         .as_str()
         .map(str::to_string)
-        .ok_or_else(|| PresetError::new(format!("`{key}` must be a string")))
+        .ok_or(PresetErrorKind::NotAString { key })
 }
 
 fn number(value: &toml::Value) -> Option<f64> {
@@ -293,48 +360,57 @@ fn number(value: &toml::Value) -> Option<f64> {
         .or_else(|| value.as_integer().map(|i| i as f64))
 }
 
-fn toml_to_value(value: &toml::Value, kind: &ParamKind) -> Result<ParamValue, String> {
+fn wrong_type(expected: impl Into<String>, got: &toml::Value) -> ParamError {
+    ParamError::WrongType {
+        expected: expected.into(),
+        got: got.to_string(),
+    }
+}
+
+fn toml_to_value(value: &toml::Value, kind: &ParamKind) -> Result<ParamValue, ParamError> {
     match kind {
         ParamKind::Float { .. } => number(value)
             .map(|v| ParamValue::Float(v as f32))
-            .ok_or_else(|| format!("expected a number, got {value}")),
+            .ok_or_else(|| wrong_type("a number", value)),
         ParamKind::Int { .. } => value
             .as_integer()
             .map(ParamValue::Int)
-            .ok_or_else(|| format!("expected a whole number, got {value}")),
+            .ok_or_else(|| wrong_type("a whole number", value)),
         ParamKind::Bool { .. } => value
             .as_bool()
             .map(ParamValue::Bool)
-            .ok_or_else(|| format!("expected true or false, got {value}")),
+            .ok_or_else(|| wrong_type("true or false", value)),
         ParamKind::Color { .. } => value
             .as_str()
             .and_then(Rgba::parse_hex)
             .map(ParamValue::Color)
-            .ok_or_else(|| format!("expected a colour like \"#2b5c9e\", got {value}")),
+            .ok_or_else(|| wrong_type("a colour like \"#2b5c9e\"", value)),
         ParamKind::Choice { options, .. } => value
             .as_str()
             .and_then(|s| options.iter().position(|o| *o == s))
             .map(ParamValue::Choice)
-            .ok_or_else(|| format!("expected one of {}, got {value}", kind.range_text())),
+            .ok_or_else(|| wrong_type(format!("one of {}", kind.range_text()), value)),
         ParamKind::Vec3 { .. } => vec3(value).map(|v| ParamValue::Vec3(v.to_array())),
     }
 }
 
-fn vec3(value: &toml::Value) -> Result<Vec3, String> {
+fn vec3(value: &toml::Value) -> Result<Vec3, ParamError> {
     let items = value
         .as_array()
         .filter(|a| a.len() == 3 || a.len() == 2)
-        .ok_or_else(|| format!("expected [x, y, z], got {value}"))?;
+        .ok_or_else(|| wrong_type("[x, y, z]", value))?;
     let mut v = [0.0f32; 3];
     for (i, item) in items.iter().enumerate() {
-        v[i] = number(item).ok_or_else(|| format!("expected numbers in [x, y, z], got {item}"))?
-            as f32;
+        v[i] = number(item).ok_or_else(|| wrong_type("numbers in [x, y, z]", item))? as f32;
     }
     Ok(Vec3::from_array(v))
 }
 
-fn parse_emitter(value: &toml::Value) -> Result<AirEmitter, String> {
-    let e: AirEmitter = value.clone().try_into().map_err(|e| e.to_string())?;
+fn parse_emitter(value: &toml::Value) -> Result<AirEmitter, ParamError> {
+    let e: AirEmitter = value
+        .clone()
+        .try_into()
+        .map_err(ParamError::EmitterSyntax)?;
     e.validate()?;
     Ok(e)
 }
@@ -368,9 +444,15 @@ mod tests {
         assert!(
             parse_assignment("kappa_star=99")
                 .unwrap_err()
+                .to_string()
                 .contains("0 to 20")
         );
-        assert!(parse_assignment("nope=1").unwrap_err().contains("unknown"));
+        assert!(
+            parse_assignment("nope=1")
+                .unwrap_err()
+                .to_string()
+                .contains("unknown")
+        );
     }
 
     #[test]
@@ -389,23 +471,24 @@ mod tests {
     fn errors_name_the_key_and_the_range() {
         let e = Preset::parse("[shape]\ntail_mid_tangent = 7.0\n").unwrap_err();
         assert!(
-            e.message.contains("tail_mid_tangent") && e.message.contains("0 to 2"),
+            e.to_string().contains("tail_mid_tangent") && e.to_string().contains("0 to 2"),
             "{e}"
         );
         let e = Preset::parse("[shape]\ntail_mid_tangnt = 0.5\n").unwrap_err();
         assert!(
-            e.message.contains("unknown parameter `tail_mid_tangnt`"),
+            e.to_string()
+                .contains("unknown parameter `tail_mid_tangnt`"),
             "{e}"
         );
         let e = Preset::parse("[look]\nkappa_star = 1.0\n").unwrap_err();
-        assert!(e.message.contains("belongs in [state]"), "{e}");
+        assert!(e.to_string().contains("belongs in [state]"), "{e}");
         let e = Preset::parse("[look]\nwater_fill = \"blue\"\n").unwrap_err();
-        assert!(e.message.contains("water_fill"), "{e}");
+        assert!(e.to_string().contains("water_fill"), "{e}");
         let e = Preset::parse("colour = 1\n").unwrap_err();
-        assert!(e.message.contains("unknown key `colour`"), "{e}");
+        assert!(e.to_string().contains("unknown key `colour`"), "{e}");
         let e = Preset::parse("[[emitters]]\ncenter = [0, 0]\nradus = 1\n").unwrap_err();
         assert!(
-            e.message.contains("emitter 1") && e.message.contains("radus"),
+            e.to_string().contains("emitter 1") && e.to_string().contains("radus"),
             "an unknown key is an error: {e}"
         );
         let p = Preset::parse("[[emitters]]\ncenter = [1, 2]\nrate = 3\n").unwrap();
@@ -414,7 +497,7 @@ mod tests {
         assert_eq!(p.emitters[0].end, f32::MAX);
         let e = Preset::parse("[[emitters]]\ncenter = [0, 0, 0]\nradius = -1\n").unwrap_err();
         assert!(
-            e.message.contains("emitter 1") && e.message.contains("radius"),
+            e.to_string().contains("emitter 1") && e.to_string().contains("radius"),
             "{e}"
         );
     }

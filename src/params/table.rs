@@ -2,6 +2,7 @@
 //! here once — key, group, label, unit, range, default and description —
 //! and the command line, presets and the editor's controls all read it.
 
+use super::error::ParamError;
 use super::value::{Choice, ParamGroup, ParamKind, ParamSpec, ParamValue, Rgba};
 use crate::sequence::Dimension;
 
@@ -371,12 +372,15 @@ impl Params {
     }
 
     /// Sets a parameter by key, checking its type and range.
-    pub fn set(&mut self, key: &str, value: ParamValue) -> Result<(), String> {
-        let spec = spec(key).ok_or_else(|| format!("unknown parameter `{key}`"))?;
-        let value = spec
-            .kind
-            .check(value)
-            .map_err(|e| format!("`{key}`: {e}"))?;
+    pub fn set(&mut self, key: &str, value: ParamValue) -> Result<(), ParamError> {
+        let spec = spec(key).ok_or_else(|| ParamError::UnknownKey {
+            key: key.to_string(),
+            hint: "",
+        })?;
+        let value = spec.kind.check(value).map_err(|e| ParamError::Value {
+            key: key.to_string(),
+            error: Box::new(e),
+        })?;
         // Whole numbers given for a float parameter arrive as Int.
         let value = match (spec.kind, value) {
             (ParamKind::Float { .. }, ParamValue::Int(v)) => ParamValue::Float(v as f32),
@@ -385,7 +389,10 @@ impl Params {
         if self.set_unchecked(key, value) {
             Ok(())
         } else {
-            Err(format!("`{key}`: wrong kind of value {value}"))
+            Err(ParamError::WrongKind {
+                key: key.to_string(),
+                value,
+            })
         }
     }
 
@@ -449,7 +456,10 @@ mod tests {
         assert_eq!(p.kappa_star, 2.5);
         p.set("kappa_star", ParamValue::Int(3)).unwrap();
         assert_eq!(p.kappa_star, 3.0);
-        let e = p.set("kappa_star", ParamValue::Float(25.0)).unwrap_err();
+        let e = p
+            .set("kappa_star", ParamValue::Float(25.0))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("kappa_star") && e.contains("0 to 20"), "{e}");
         assert!(p.set("kappa_star", ParamValue::Bool(true)).is_err());
         assert!(p.set("no_such_thing", ParamValue::Float(1.0)).is_err());

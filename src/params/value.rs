@@ -2,6 +2,7 @@
 
 use std::fmt;
 
+use super::error::ParamError;
 use crate::sequence::Dimension;
 
 /// Which pipeline stage a parameter invalidates (DESIGN.md §1).
@@ -187,8 +188,11 @@ impl ParamKind {
     }
 
     /// Checks a value's type and range.
-    pub fn check(&self, value: ParamValue) -> Result<ParamValue, String> {
-        let out_of_range = || format!("{value} is out of range (allowed: {})", self.range_text());
+    pub fn check(&self, value: ParamValue) -> Result<ParamValue, ParamError> {
+        let out_of_range = || ParamError::OutOfRange {
+            value,
+            allowed: self.range_text(),
+        };
         match (*self, value) {
             (ParamKind::Float { min, max, .. }, ParamValue::Float(v)) => {
                 if v.is_finite() && v >= min && v <= max {
@@ -223,7 +227,10 @@ impl ParamKind {
                     Err(out_of_range())
                 }
             }
-            _ => Err(format!("expected {}, got {value}", self.range_text())),
+            _ => Err(ParamError::WrongType {
+                expected: self.range_text(),
+                got: value.to_string(),
+            }),
         }
     }
 }

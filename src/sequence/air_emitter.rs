@@ -69,6 +69,22 @@ fn xyz<'de, D: Deserializer<'de>>(d: D) -> Result<Vec3, D::Error> {
     }
 }
 
+/// An air emitter value out of range, naming the field (the readers add
+/// the file and the emitter's number).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum AirEmitterError {
+    #[error("`center` must be three finite numbers")]
+    Center,
+    #[error("`radius` must be positive (got {radius})")]
+    Radius { radius: f32 },
+    #[error("`rate` must be 0 to 10000 bubbles per second (got {rate})")]
+    Rate { rate: f32 },
+    #[error("`air` must be above 0 and at most 4 (got {air})")]
+    Air { air: f32 },
+    #[error("`start` ({start}) must not be after `end` ({end})")]
+    StartAfterEnd { start: f32, end: f32 },
+}
+
 impl Default for AirEmitter {
     fn default() -> Self {
         Self {
@@ -89,31 +105,27 @@ impl AirEmitter {
     pub fn active_at(&self, time: f32) -> bool {
         time >= self.start && time < self.end
     }
-    /// Checks the emitter's values; the message names the bad field.
-    pub fn validate(&self) -> Result<(), String> {
+    /// Checks the emitter's values; the error names the bad field.
+    pub fn validate(&self) -> Result<(), AirEmitterError> {
         if !self.center.is_finite() {
-            return Err("`center` must be three finite numbers".into());
+            return Err(AirEmitterError::Center);
         }
         if !(self.radius > 0.0 && self.radius.is_finite()) {
-            return Err(format!("`radius` must be positive (got {})", self.radius));
+            return Err(AirEmitterError::Radius {
+                radius: self.radius,
+            });
         }
         if !(self.rate >= 0.0 && self.rate <= 10_000.0) {
-            return Err(format!(
-                "`rate` must be 0 to 10000 bubbles per second (got {})",
-                self.rate
-            ));
+            return Err(AirEmitterError::Rate { rate: self.rate });
         }
         if !(self.air > 0.0 && self.air <= 4.0) {
-            return Err(format!(
-                "`air` must be above 0 and at most 4 (got {})",
-                self.air
-            ));
+            return Err(AirEmitterError::Air { air: self.air });
         }
         if self.start.is_nan() || self.end.is_nan() || self.end < self.start {
-            return Err(format!(
-                "`start` ({}) must not be after `end` ({})",
-                self.start, self.end
-            ));
+            return Err(AirEmitterError::StartAfterEnd {
+                start: self.start,
+                end: self.end,
+            });
         }
         Ok(())
     }

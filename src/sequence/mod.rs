@@ -10,7 +10,7 @@ pub mod scene_json;
 pub mod simulation;
 
 pub use crate::spatial::{Dimension, ParseDimensionError};
-pub use air_emitter::AirEmitter;
+pub use air_emitter::{AirEmitter, AirEmitterError};
 pub use discover::{Discovered, FrameFile, discover};
 pub use particle_frame::{ParticleFrame, VelocitySource};
 pub use simulation::{
