@@ -5,6 +5,44 @@
 
 use std::path::{Path, PathBuf};
 
+use super::AirEmitterError;
+
+/// A `scene.json` that cannot be used, naming the file and the key. A
+/// variant that wraps another error shows it in its own message, so it does
+/// not also report it as `source()` (the command line prints the chain).
+#[derive(Debug, thiserror::Error)]
+pub enum SceneFileError {
+    #[error("{}: {error}", path.display())]
+    Io {
+        path: PathBuf,
+        error: std::io::Error,
+    },
+    #[error("{}: not valid JSON: {error}", path.display())]
+    Json {
+        path: PathBuf,
+        error: serde_json::Error,
+    },
+    #[error("{}: no `Configuration` section", path.display())]
+    NoConfiguration { path: PathBuf },
+    #[error("{}: `kanagawa.air_emitters` must be a list", path.display())]
+    AirEmittersNotAList { path: PathBuf },
+    /// Air emitter `number` (1, 2, … in the list) does not have the
+    /// emitter's form (a missing `center`, an unknown key).
+    #[error("{}: air emitter {number}: {error}", path.display())]
+    AirEmitterSyntax {
+        path: PathBuf,
+        number: usize,
+        error: serde_json::Error,
+    },
+    /// Air emitter `number` has a value out of range.
+    #[error("{}: air emitter {number}: {error}", path.display())]
+    AirEmitter {
+        path: PathBuf,
+        number: usize,
+        error: AirEmitterError,
+    },
+}
+
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct SceneSettings {
     pub path: PathBuf,
@@ -17,7 +55,7 @@ pub struct SceneSettings {
 }
 
 /// Looks for `scene.json` in the frames' folder and its parent.
-pub fn find_scene_settings(frames_dir: &Path) -> Option<Result<SceneSettings, String>> {
+pub fn find_scene_settings(frames_dir: &Path) -> Option<Result<SceneSettings, SceneFileError>> {
     let candidates = [
         frames_dir.join("scene.json"),
         frames_dir.parent()?.join("scene.json"),
@@ -26,17 +64,25 @@ pub fn find_scene_settings(frames_dir: &Path) -> Option<Result<SceneSettings, St
     Some(read_scene_settings(&path))
 }
 
-pub fn read_scene_settings(path: &Path) -> Result<SceneSettings, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let json: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| format!("{}: not valid JSON: {e}", path.display()))?;
+pub fn read_scene_settings(path: &Path) -> Result<SceneSettings, SceneFileError> {
+    let text = std::fs::read_to_string(path).map_err(|error| SceneFileError::Io {
+        path: path.to_path_buf(),
+        error,
+    })?;
+    let json: serde_json::Value =
+        serde_json::from_str(&text).map_err(|error| SceneFileError::Json {
+            path: path.to_path_buf(),
+            error,
+        })?;
     let config = json
         .get("Configuration")
-        .ok_or_else(|| format!("{}: no `Configuration` section", path.display()))?;
+        .ok_or_else(|| SceneFileError::NoConfiguration {
+            path: path.to_path_buf(),
+        })?;
     let number = |v: Option<&serde_json::Value>| v.and_then(|v| v.as_f64()).map(|x| x as f32);
     let air_emitters = match json.get("kanagawa").and_then(|k| k.get("air_emitters")) {
         None => Vec::new(),
-        Some(list) => read_air_emitters(list).map_err(|e| format!("{}: {e}", path.display()))?,
+        Some(list) => read_air_emitters(path, list)?,
     };
     Ok(SceneSettings {
         path: path.to_path_buf(),
@@ -60,18 +106,31 @@ pub fn read_scene_settings(path: &Path) -> Result<SceneSettings, String> {
 
 /// `[{center: [x, y, z], radius, rate, air, start, end?}, …]` (the serde
 /// form of [`AirEmitter`](super::AirEmitter)).
-fn read_air_emitters(list: &serde_json::Value) -> Result<Vec<super::AirEmitter>, String> {
+fn read_air_emitters(
+    path: &Path,
+    list: &serde_json::Value,
+) -> Result<Vec<super::AirEmitter>, SceneFileError> {
     let items = list
         .as_array()
-        .ok_or("`kanagawa.air_emitters` must be a list")?;
+        .ok_or_else(|| SceneFileError::AirEmittersNotAList {
+            path: path.to_path_buf(),
+        })?;
     items
         .iter()
         .enumerate()
         .map(|(i, item)| {
-            let e: super::AirEmitter = serde_json::from_value(item.clone())
-                .map_err(|m| format!("air emitter {}: {m}", i + 1))?;
-            e.validate()
-                .map_err(|m| format!("air emitter {}: {m}", i + 1))?;
+            let e: super::AirEmitter = serde_json::from_value(item.clone()).map_err(|error| {
+                SceneFileError::AirEmitterSyntax {
+                    path: path.to_path_buf(),
+                    number: i + 1,
+                    error,
+                }
+            })?;
+            e.validate().map_err(|error| SceneFileError::AirEmitter {
+                path: path.to_path_buf(),
+                number: i + 1,
+                error,
+            })?;
             Ok(e)
         })
         .collect()
@@ -102,13 +161,18 @@ mod tests {
             r#"{"Configuration": {}, "kanagawa": {"air_emitters": [{"radius": 1}]}}"#,
         )
         .unwrap();
-        assert!(read_scene_settings(&path).unwrap_err().contains("center"));
+        assert!(
+            read_scene_settings(&path)
+                .unwrap_err()
+                .to_string()
+                .contains("center")
+        );
         std::fs::write(
             &path,
             r#"{"Configuration": {}, "kanagawa": {"air_emitters": [{"center": [0, 0, 0], "radius": 1, "rte": 3}]}}"#,
         )
         .unwrap();
-        let e = read_scene_settings(&path).unwrap_err();
+        let e = read_scene_settings(&path).unwrap_err().to_string();
         assert!(
             e.contains("air emitter 1") && e.contains("rte"),
             "an unknown key is an error: {e}"
