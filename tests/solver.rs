@@ -73,6 +73,7 @@ fn every_scene_builds_near_its_particle_count() {
     assert!(
         scenes::scene("nope", None, 1)
             .unwrap_err()
+            .to_string()
             .contains("wave-2d")
     );
 }

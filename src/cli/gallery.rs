@@ -100,7 +100,7 @@ pub fn run(args: GalleryArgs) -> anyhow::Result<()> {
                 .max(scene.default_particles.min(1000))
                 .min(10_000),
         };
-        let spec = scenes::scene(scene.name, Some(particles), 1).map_err(anyhow::Error::msg)?;
+        let spec = scenes::scene(scene.name, Some(particles), 1)?;
         let bar = progress::bar(spec.frames(), format!("simulating {}", scene.name));
         let own = scenes::simulate_cached(
             &spec,

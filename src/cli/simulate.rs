@@ -73,7 +73,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             Some(args.seconds.unwrap_or(DEFAULT_SECONDS)),
         ),
     };
-    let mut spec = scenes::scene(name, particles, args.seed).map_err(anyhow::Error::msg)?;
+    let mut spec = scenes::scene(name, particles, args.seed)?;
     if let Some(s) = seconds {
         if !(s > 0.0 && s <= 3600.0) {
             bail!("--seconds must be above 0 and at most 3600 (got {s})");

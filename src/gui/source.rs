@@ -148,7 +148,7 @@ fn load(
                     name,
                     particles,
                     seed,
-                } => scenes::scene(name, Some(*particles), *seed)?,
+                } => scenes::scene(name, Some(*particles), *seed).map_err(|e| e.to_string())?,
                 _ => scenes::default_scene(),
             };
             *message.lock().unwrap_or_else(|e| e.into_inner()) =

@@ -27,9 +27,30 @@ pub use run::{
 
 use crate::parallel::Execution;
 use crate::params::AirEmitter;
-use crate::sequence::Dimension;
-use crate::solver::{Aabb, Boundary, Emitter, Solver, SolverParams, Wall};
+use crate::sequence::{AirEmitterError, Dimension};
+use crate::solver::{Aabb, Boundary, Emitter, Solver, SolverError, SolverParams, Wall};
 use crate::synthetic::XorShift;
+
+/// A built-in scene that does not exist, or a scene the solver cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SceneError {
+    /// `known` lists the built-in scenes.
+    #[error("no built-in scene `{name}` (known: {known})")]
+    UnknownScene { name: String, known: String },
+    #[error("--particles must be 10 to 5000000 (got {particles})")]
+    Particles { particles: usize },
+    #[error("seconds must be 0 to 3600 (got {seconds})")]
+    Seconds { seconds: f32 },
+    #[error("the export frame rate must be positive")]
+    Fps,
+    /// An air emitter out of range (its message is shown after
+    /// `air emitter: `, so it is not also reported as `source()`).
+    #[error("air emitter: {error}")]
+    AirEmitter { error: AirEmitterError },
+    /// Solver settings, an emitter or the initial state.
+    #[error(transparent)]
+    Solver(#[from] SolverError),
+}
 
 /// Export frame rate of every built-in scene (SPlisHSPlasH's default).
 pub const EXPORT_FPS: f32 = 25.0;
@@ -307,16 +328,16 @@ impl SceneSpec {
     }
 
     /// A solver at t = 0 for this scene.
-    pub fn solver(&self, execution: Execution) -> Result<Solver, String> {
+    pub fn solver(&self, execution: Execution) -> Result<Solver, SceneError> {
         self.solver_with(self.solver_params(execution))
     }
 
     /// A solver at t = 0 for this scene with these settings (from
     /// [`solver_params`](Self::solver_params), changed).
-    pub fn solver_with(&self, params: SolverParams) -> Result<Solver, String> {
+    pub fn solver_with(&self, params: SolverParams) -> Result<Solver, SceneError> {
         let boundary = Boundary::new(self.domain, self.walls.clone(), self.radius, self.dimension);
         let (x, v) = self.initial_state();
-        Solver::new(
+        Ok(Solver::new(
             params,
             boundary,
             x,
@@ -324,7 +345,7 @@ impl SceneSpec {
             self.emitters.clone(),
             self.particles,
             self.seed,
-        )
+        )?)
     }
 
     /// The same scene simulated for `seconds` instead.
@@ -333,35 +354,39 @@ impl SceneSpec {
         self
     }
 
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), SceneError> {
         if !(self.seconds >= 0.0 && self.seconds <= 3600.0) {
-            return Err(format!("seconds must be 0 to 3600 (got {})", self.seconds));
+            return Err(SceneError::Seconds {
+                seconds: self.seconds,
+            });
         }
         if self.fps.is_nan() || self.fps <= 0.0 {
-            return Err("the export frame rate must be positive".into());
+            return Err(SceneError::Fps);
         }
         for e in &self.emitters {
             e.validate()?;
         }
         for e in &self.air_emitters {
-            e.validate().map_err(|m| format!("air emitter: {m}"))?;
+            e.validate()
+                .map_err(|error| SceneError::AirEmitter { error })?;
         }
-        self.solver_params(Execution::Sequential).validate()
+        Ok(self.solver_params(Execution::Sequential).validate()?)
     }
 }
 
 /// The built-in scene `name` with about `particles` particles (its default
 /// when `None`) and `seed`.
-pub fn scene(name: &str, particles: Option<usize>, seed: u64) -> Result<SceneSpec, String> {
+pub fn scene(name: &str, particles: Option<usize>, seed: u64) -> Result<SceneSpec, SceneError> {
     let info = SCENES.iter().find(|s| s.name == name).ok_or_else(|| {
         let names: Vec<&str> = SCENES.iter().map(|s| s.name).collect();
-        format!("no built-in scene `{name}` (known: {})", names.join(", "))
+        SceneError::UnknownScene {
+            name: name.to_string(),
+            known: names.join(", "),
+        }
     })?;
     let particles = particles.unwrap_or(info.default_particles);
     if !(10..=5_000_000).contains(&particles) {
-        return Err(format!(
-            "--particles must be 10 to 5000000 (got {particles})"
-        ));
+        return Err(SceneError::Particles { particles });
     }
     Ok(info.build(particles, seed))
 }

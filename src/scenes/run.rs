@@ -44,8 +44,9 @@ pub enum SimulateError {
         path: PathBuf,
         source: std::io::Error,
     },
-    #[error("{0}")]
-    Invalid(String),
+    /// The scene cannot be simulated (its settings, emitters or solver).
+    #[error(transparent)]
+    Scene(#[from] super::SceneError),
     #[error(
         "{0} already holds particle frames that `kanagawa simulate` did not write (no {MANIFEST}); choose another folder"
     )]
@@ -286,7 +287,7 @@ pub fn simulate_to_dir(
             wall_seconds: started.elapsed().as_secs_f64(),
         });
     }
-    spec.validate().map_err(SimulateError::Invalid)?;
+    spec.validate()?;
     let frames_dir = prepare_dir(dir)?;
     let manifest_path = dir.join(MANIFEST);
     let write_manifest = |complete: bool| {
@@ -298,7 +299,7 @@ pub fn simulate_to_dir(
     let scene = serde_json::to_string_pretty(&scene_json(spec)).expect("scene.json serialises");
     write_atomic(&dir.join("scene.json"), scene.as_bytes())?;
 
-    let mut solver = spec.solver(execution).map_err(SimulateError::Invalid)?;
+    let mut solver = spec.solver(execution)?;
     let mut particles = 0;
     for k in 1..=frames {
         let t = spec.frame_time(k);

@@ -20,6 +20,7 @@
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
+use super::SolverError;
 use crate::sequence::Dimension;
 use crate::synthetic::XorShift;
 
@@ -72,33 +73,25 @@ impl Emitter {
         }
     }
 
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), SolverError> {
         if !(self.position.is_finite() && self.direction.is_finite())
             || self.direction.length() < 1e-6
         {
-            return Err("emitter position and direction must be finite, direction non-zero".into());
+            return Err(SolverError::EmitterPlacement);
         }
         if !(self.speed > 0.0 && self.speed.is_finite()) {
-            return Err(format!(
-                "emitter speed must be positive (got {})",
-                self.speed
-            ));
+            return Err(SolverError::EmitterSpeed { speed: self.speed });
         }
         if !(self.width > 0.0 && self.width.is_finite()) {
-            return Err(format!(
-                "emitter width must be positive (got {})",
-                self.width
-            ));
+            return Err(SolverError::EmitterWidth { width: self.width });
         }
         if let EmitterKind::Drops { rate, spread } = self.kind
             && !(rate > 0.0 && rate.is_finite() && spread >= 0.0)
         {
-            return Err(format!(
-                "drop rate must be positive and spread non-negative (got {rate}, {spread})"
-            ));
+            return Err(SolverError::DropRate { rate, spread });
         }
         if self.end.is_nan() || self.start.is_nan() || self.end < self.start {
-            return Err("emitter start must not be after its end".into());
+            return Err(SolverError::EmitterStartAfterEnd);
         }
         Ok(())
     }

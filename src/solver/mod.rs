@@ -68,6 +68,37 @@ use dfsph::{Hood, Scratch};
 use emitter::EmitterState;
 use neighbours::{CellGrid, PairLists};
 
+/// Settings, emitters or an initial state the solver cannot start from.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum SolverError {
+    #[error("particle radius must be positive (got {radius})")]
+    Radius { radius: f32 },
+    #[error("rest density must be positive and gravity finite")]
+    DensityOrGravity,
+    #[error("viscosity must not be negative")]
+    Viscosity,
+    #[error("time step settings are inconsistent")]
+    TimeStep,
+    #[error("solver iteration limits are inconsistent")]
+    Iterations,
+    #[error("one velocity per particle is needed")]
+    VelocityCount,
+    #[error("the boundary was sampled for another radius or dimension")]
+    BoundaryMismatch,
+    #[error("initial positions and velocities must be finite")]
+    NonFiniteState,
+    #[error("emitter position and direction must be finite, direction non-zero")]
+    EmitterPlacement,
+    #[error("emitter speed must be positive (got {speed})")]
+    EmitterSpeed { speed: f32 },
+    #[error("emitter width must be positive (got {width})")]
+    EmitterWidth { width: f32 },
+    #[error("drop rate must be positive and spread non-negative (got {rate}, {spread})")]
+    DropRate { rate: f32, spread: f32 },
+    #[error("emitter start must not be after its end")]
+    EmitterStartAfterEnd,
+}
+
 /// Below this many particles a step runs on one thread by default (see
 /// [`SolverParams::parallel_min`]).
 pub const PARALLEL_MIN: usize = 6000;
@@ -145,27 +176,26 @@ impl SolverParams {
         }
     }
 
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), SolverError> {
         if !(self.radius > 0.0 && self.radius.is_finite()) {
-            return Err(format!(
-                "particle radius must be positive (got {})",
-                self.radius
-            ));
+            return Err(SolverError::Radius {
+                radius: self.radius,
+            });
         }
         if self.rest_density.is_nan() || self.rest_density <= 0.0 || !self.gravity.is_finite() {
-            return Err("rest density must be positive and gravity finite".into());
+            return Err(SolverError::DensityOrGravity);
         }
         if self.viscosity.is_nan() || self.viscosity < 0.0 {
-            return Err("viscosity must not be negative".into());
+            return Err(SolverError::Viscosity);
         }
         if !(self.cfl_factor > 0.0
             && self.max_time_step >= self.min_time_step
             && self.min_time_step > 0.0)
         {
-            return Err("time step settings are inconsistent".into());
+            return Err(SolverError::TimeStep);
         }
         if self.max_iterations == 0 || self.min_iterations > self.max_iterations {
-            return Err("solver iteration limits are inconsistent".into());
+            return Err(SolverError::Iterations);
         }
         Ok(())
     }
@@ -317,15 +347,15 @@ impl Solver {
         emitters: Vec<Emitter>,
         max_particles: usize,
         seed: u64,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, SolverError> {
         params.validate()?;
         if positions.len() != velocities.len() {
-            return Err("one velocity per particle is needed".into());
+            return Err(SolverError::VelocityCount);
         }
         if (boundary.radius - params.radius).abs() > 1e-6 * params.radius
             || boundary.dimension != params.dimension
         {
-            return Err("the boundary was sampled for another radius or dimension".into());
+            return Err(SolverError::BoundaryMismatch);
         }
         for e in &emitters {
             e.validate()?;
@@ -348,7 +378,7 @@ impl Solver {
         }
         for (p, u) in x.iter_mut().zip(v.iter_mut()) {
             if !p.is_finite() || !u.is_finite() {
-                return Err("initial positions and velocities must be finite".into());
+                return Err(SolverError::NonFiniteState);
             }
             boundary.clamp(p, u);
         }
