@@ -10,8 +10,8 @@ pub mod particle_frame;
 pub mod scene_json;
 pub mod simulation;
 
-pub use crate::spatial::Dimension;
-pub use air_emitter::AirEmitter;
+pub use crate::spatial::{Dimension, ParseDimensionError};
+pub use air_emitter::{AirEmitter, AirEmitterError};
 pub use discover::{Discovered, FrameFile, discover};
 pub use frame_range::{FrameRange, FrameRangeError};
 pub use particle_frame::{ParticleFrame, VelocitySource};
