@@ -147,7 +147,7 @@ impl EditorApp {
                 self.shown = None;
                 self.last_key = None;
             }
-            Err(message) => self.errors.push(message),
+            Err(e) => self.errors.push(e.to_string()),
         }
     }
 

@@ -75,6 +75,20 @@ pub struct Loaded {
     pub scene_emitters: Vec<AirEmitter>,
 }
 
+/// Why a simulation could not be opened.
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    /// The built-in scene asked for does not exist or its settings are wrong.
+    #[error(transparent)]
+    Scene(#[from] scenes::SceneError),
+    /// Simulating the scene failed or was cancelled.
+    #[error(transparent)]
+    Simulate(#[from] scenes::run::SimulateError),
+    /// The files could not be read.
+    #[error(transparent)]
+    Read(#[from] crate::formats::ReadError),
+}
+
 /// A simulation being opened (or simulated) in the background.
 pub struct Loader {
     pub cancel: Arc<AtomicBool>,
@@ -82,7 +96,7 @@ pub struct Loader {
     pub done: Arc<AtomicUsize>,
     pub total: Arc<AtomicUsize>,
     pub message: Arc<Mutex<String>>,
-    result: Receiver<Result<Loaded, String>>,
+    result: Receiver<Result<Loaded, LoadError>>,
 }
 
 impl Loader {
@@ -120,7 +134,7 @@ impl Loader {
     }
 
     /// The result, once the job is over.
-    pub fn poll(&self) -> Option<Result<Loaded, String>> {
+    pub fn poll(&self) -> Option<Result<Loaded, LoadError>> {
         self.result.try_recv().ok()
     }
 
@@ -139,7 +153,7 @@ fn load(
     total: &AtomicUsize,
     message: &Mutex<String>,
     ctx: &egui::Context,
-) -> Result<Loaded, String> {
+) -> Result<Loaded, LoadError> {
     let (path, scene_emitters) = match source {
         InputSource::Path(p) => (p.clone(), Vec::new()),
         InputSource::Default | InputSource::Scene { .. } => {
@@ -148,7 +162,7 @@ fn load(
                     name,
                     particles,
                     seed,
-                } => scenes::scene(name, Some(*particles), *seed).map_err(|e| e.to_string())?,
+                } => scenes::scene(name, Some(*particles), *seed)?,
                 _ => scenes::default_scene(),
             };
             *message.lock().unwrap_or_else(|e| e.into_inner()) =
@@ -162,14 +176,13 @@ fn load(
                     ctx.request_repaint();
                 },
                 cancel,
-            )
-            .map_err(|e| e.to_string())?;
+            )?;
             (dir, spec.air_emitters.clone())
         }
     };
     total.store(0, Ordering::Relaxed);
     *message.lock().unwrap_or_else(|e| e.into_inner()) = format!("opening {}", path.display());
-    let sim = Simulation::open(&path, SimulationOptions::default()).map_err(|e| e.to_string())?;
+    let sim = Simulation::open(&path, SimulationOptions::default())?;
     // A folder's scene.json may define air emitters: the same ones
     // `kanagawa render DIR` uses.
     let scene_emitters = if scene_emitters.is_empty() {
