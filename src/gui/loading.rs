@@ -108,23 +108,15 @@ impl EditorApp {
                     self.playback.frame = loaded.source.opening_frame(loaded.sim.fps(), frames);
                 }
                 self.playback.frame = self.playback.frame.min(frames.saturating_sub(1));
-                // The first, middle and last frames bound the motion well enough to frame it.
-                let n = loaded.sim.len();
-                let bounds =
-                    crate::pipeline::particle_bounds(&loaded.sim, [0, n / 2, n.saturating_sub(1)])
-                        .ok();
                 let r = loaded.sim.radius();
-                self.scene_bounds = bounds.map(|(lo, hi)| {
+                self.scene_bounds = loaded.bounds.map(|(lo, hi)| {
                     (
                         lo.truncate() - WVec2::splat(4.0 * r),
                         hi.truncate() + WVec2::splat(4.0 * r),
                     )
                 });
                 self.space_bounds = if loaded.sim.dimension() == Dimension::Three {
-                    // The first, middle and last frames bound the motion well enough to frame it.
-                    let n = loaded.sim.len();
-                    crate::pipeline::particle_bounds(&loaded.sim, [0, n / 2, n.saturating_sub(1)])
-                        .ok()
+                    loaded.bounds
                 } else {
                     None
                 };

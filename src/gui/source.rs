@@ -73,6 +73,10 @@ pub struct Loaded {
     pub source: InputSource,
     pub sim: Arc<Simulation>,
     pub scene_emitters: Vec<AirEmitter>,
+    /// The box around the particles of the first, middle and last frames
+    /// (they bound the motion well enough to frame it), read here so the
+    /// UI thread never reads a frame; `None` when one cannot be read.
+    pub bounds: Option<(glam::Vec3, glam::Vec3)>,
 }
 
 /// Why a simulation could not be opened.
@@ -190,9 +194,12 @@ fn load(
     } else {
         scene_emitters
     };
+    let n = sim.len();
+    let bounds = crate::pipeline::particle_bounds(&sim, [0, n / 2, n.saturating_sub(1)]).ok();
     Ok(Loaded {
         source: source.clone(),
         sim: Arc::new(sim),
         scene_emitters,
+        bounds,
     })
 }
