@@ -97,6 +97,9 @@ pub fn summarise(
         ),
         format!("dimension from {:?}", info.dimension_from),
     ];
+    if let Some(path) = &info.settings_file {
+        details.push(format!("note: settings from {}", path.display()));
+    }
     details.extend(info.warnings.iter().map(|w| format!("note: {w}")));
     Ok(InputSummary {
         path: path.to_string(),

@@ -48,6 +48,9 @@ impl StylizeArgs {
             &input_path(&self.input),
             self.input_options.simulation_options(),
         )?);
+        if let Some(path) = &sim.info().settings_file {
+            eprintln!("note: settings from {}", path.display());
+        }
         for warning in &sim.info().warnings {
             eprintln!("note: {warning}");
         }

@@ -2,7 +2,7 @@
 //! with its frame rate, dimension, particle radius and rest density, read
 //! lazily through a bounded cache.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 use glam::Vec3;
@@ -81,7 +81,10 @@ pub struct SimulationInfo {
     pub attributes: Vec<AttributeSummary>,
     /// False when the first frame had no ids (particles matched by index).
     pub ids_from_file: bool,
+    /// What the reader set aside or guessed (shown to the user).
     pub warnings: Vec<String>,
+    /// The scene.json the settings were read from, if any.
+    pub settings_file: Option<PathBuf>,
     /// Air emitters the scene defines (`kanagawa simulate` writes them into
     /// its scene.json); presets without emitters use these.
     pub air_emitters: Vec<super::AirEmitter>,
@@ -369,9 +372,6 @@ fn settle_info(
     scene: Option<&super::scene_json::SceneSettings>,
 ) -> Result<SimulationInfo, ReadErrorKind> {
     let mut warnings = Vec::new();
-    if let Some(s) = scene {
-        warnings.push(format!("settings from {}", s.path.display()));
-    }
     let pick = |given: Option<f32>, from_scene: Option<f32>| match (given, from_scene) {
         (Some(v), _) => Some((v, Provenance::Given)),
         (None, Some(v)) => Some((v, Provenance::SceneFile)),
@@ -463,6 +463,7 @@ fn settle_info(
         attributes,
         ids_from_file,
         warnings,
+        settings_file: scene.map(|s| s.path.clone()),
         air_emitters: scene.map(|s| s.air_emitters.clone()).unwrap_or_default(),
     })
 }
