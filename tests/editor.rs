@@ -346,7 +346,7 @@ fn a_broken_preset_file_shows_its_error() {
 }
 
 /// A scene.json beside the frames that cannot be used is not silently
-/// ignored: the editor shows why, naming the file.
+/// ignored: the editor's info panel says why, naming the file.
 #[test]
 fn a_broken_scene_file_shows_its_error() {
     let dir = tempfile::tempdir().unwrap();
@@ -355,14 +355,20 @@ fn a_broken_scene_file_shows_its_error() {
     let mut harness = harness(dir.path());
     wait_loaded(&mut harness);
     settle_ui(&mut harness);
-    let errors = harness.state().errors();
+    let notes = &harness
+        .state()
+        .session()
+        .unwrap()
+        .simulation()
+        .info()
+        .warnings;
     assert!(
-        errors.iter().any(|e| e.contains("scene.json")),
-        "the error names the file: {errors:?}"
+        notes.iter().any(|n| n.contains("scene.json")),
+        "the reader's note names the file: {notes:?}"
     );
     assert!(
         harness.query_by_label_contains("scene.json").is_some(),
-        "the error is shown in the window"
+        "the note is shown in the window"
     );
 }
 

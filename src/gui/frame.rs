@@ -91,6 +91,11 @@ impl eframe::App for EditorApp {
                         info.dimension.name(),
                         info.radius
                     ));
+                    // What the reader set aside or guessed (a scene.json it
+                    // could not use, frames without ids, the folder it used).
+                    for note in &info.warnings {
+                        ui.label(egui::RichText::new(format!("note: {note}")).weak());
+                    }
                     if let Some(stats) = session.stats().get(self.playback.frame) {
                         ui.separator();
                         for state in crate::state::ParticleState::ALL {

@@ -100,9 +100,6 @@ impl EditorApp {
                 } else {
                     None
                 };
-                // What the reader set aside (a scene.json it could not use, ...) is shown.
-                self.errors
-                    .extend(loaded.sim.info().warnings.iter().cloned());
                 let frames = loaded.sim.len();
                 if !same_source || std::mem::take(&mut self.fresh_start) {
                     self.playback.frame = loaded.source.opening_frame(loaded.sim.fps(), frames);
