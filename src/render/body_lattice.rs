@@ -106,15 +106,9 @@ impl<'a> BodyLattice<'a> {
         }
         // Truncation is floor for non-negative values.
         let c = f.as_ivec3();
-        if c.cmpge(self.dims).any() {
+        let Some(block) = self.cell_block(c) else {
             return 0.0;
-        }
-        let flat = ((c.z * self.dims.y + c.y) * self.dims.x + c.x) as usize;
-        let slot = self.cells[flat];
-        if slot == NONE {
-            return 0.0;
-        }
-        let block = self.block(slot as usize, c);
+        };
         let n = self.n;
         let m = n + 1;
         let local = ((f - c.as_vec3()) * n as f32).clamp(Vec3::ZERO, Vec3::splat(n as f32));
@@ -186,14 +180,21 @@ impl<'a> BodyLattice<'a> {
         out
     }
 
-    /// The block of index cell `c` (`None`: no member reaches it).
-    fn cell_block(&self, c: IVec3) -> Option<&[Vec4]> {
+    /// The slot of index cell `c` (`None`: outside the lattice, or no
+    /// member reaches the cell).
+    #[inline]
+    fn slot(&self, c: IVec3) -> Option<usize> {
         if c.cmplt(IVec3::ZERO).any() || c.cmpge(self.dims).any() {
             return None;
         }
         let flat = ((c.z * self.dims.y + c.y) * self.dims.x + c.x) as usize;
         let slot = self.cells[flat];
-        (slot != NONE).then(|| self.block(slot as usize, c))
+        (slot != NONE).then_some(slot as usize)
+    }
+
+    /// The block of index cell `c` (`None`: no member reaches it).
+    fn cell_block(&self, c: IVec3) -> Option<&[Vec4]> {
+        self.slot(c).map(|slot| self.block(slot, c))
     }
 
     /// The (n+1)³ points of cell `c`'s block, assembled from the points
@@ -228,12 +229,7 @@ impl<'a> BodyLattice<'a> {
     /// The points cell `c` owns (`None`: outside the lattice, or no member
     /// reaches the cell).
     fn owned_points_of(&self, c: IVec3) -> Option<&[Vec4]> {
-        if c.cmplt(IVec3::ZERO).any() || c.cmpge(self.dims).any() {
-            return None;
-        }
-        let flat = ((c.z * self.dims.y + c.y) * self.dims.x + c.x) as usize;
-        let slot = self.cells[flat];
-        (slot != NONE).then(|| self.owned_points(slot as usize, c))
+        self.slot(c).map(|slot| self.owned_points(slot, c))
     }
 
     /// The n³ points a cell owns (its lower corner and the points up to,
