@@ -5,7 +5,7 @@ use glam::Vec3;
 
 use crate::fields::FrameField;
 use crate::params::Params;
-use crate::render::{Camera, RgbaImage, View2D};
+use crate::render::{RgbaImage, View2D};
 
 /// What the image shows of the world.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -15,18 +15,6 @@ pub enum Framing {
     /// A 3D scene in this box, seen by the orbit camera of the look
     /// parameters (`camera_yaw`, `camera_pitch`, `camera_distance`, ...).
     Space { min: Vec3, max: Vec3 },
-}
-
-impl Framing {
-    /// The 3D camera for an image of this size (`None` for a 2D view).
-    pub fn camera(&self, params: &Params, width: u32, height: u32) -> Option<Camera> {
-        match *self {
-            Framing::Plane(_) => None,
-            Framing::Space { min, max } => {
-                Some(Camera::from_params(params, min, max, width, height))
-            }
-        }
-    }
 }
 
 /// Why a GPU renderer did not draw a frame.

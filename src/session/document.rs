@@ -172,8 +172,6 @@ pub struct Document {
     pub params: Params,
     pub emitters: Vec<AirEmitter>,
     preset_name: String,
-    /// The user's file, for Save; `None` for a shipped preset or the defaults.
-    preset_path: Option<PathBuf>,
     preset_ref: PresetRef,
     saved_params: Params,
     saved_emitters: Vec<AirEmitter>,
@@ -192,7 +190,6 @@ impl Document {
             saved_params: params.clone(),
             params,
             preset_name: "defaults".into(),
-            preset_path: None,
             preset_ref: PresetRef::Defaults,
             history: History::default(),
         }
@@ -216,10 +213,6 @@ impl Document {
                 Params::defaults(self.dimension),
                 Vec::new(),
             ),
-        };
-        self.preset_path = match &reference {
-            PresetRef::File(path) => Some(path.clone()),
-            _ => None,
         };
         self.emitters = if emitters.is_empty() {
             self.scene_emitters.clone()
@@ -257,8 +250,12 @@ impl Document {
     pub fn preset_name(&self) -> &str {
         &self.preset_name
     }
+    /// The user's file, for Save; `None` for a shipped preset or the defaults.
     pub fn preset_path(&self) -> Option<&Path> {
-        self.preset_path.as_deref()
+        match &self.preset_ref {
+            PresetRef::File(path) => Some(path),
+            _ => None,
+        }
     }
     pub fn preset_ref(&self) -> &PresetRef {
         &self.preset_ref
@@ -294,7 +291,6 @@ impl Document {
         write_atomically(&path, self.to_preset(name.clone()).to_toml().as_bytes())
             .map_err(|e| std::io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
         self.preset_name = name;
-        self.preset_path = Some(path.clone());
         self.preset_ref = PresetRef::File(path.clone());
         self.saved_params = self.params.clone();
         self.saved_emitters = self.emitters.clone();

@@ -89,8 +89,9 @@ pub(crate) fn run(
             (shown, frames[shown].clone())
         };
         let started = std::time::Instant::now();
-        let device = match (&gpu, request.renderer, request.target) {
-            (Some(gpu), Renderer2D::Gpu, Framing::Plane(_)) => Device::Gpu(gpu),
+        // (render_frame draws 3D frames on the CPU whatever the device.)
+        let device = match (&gpu, request.renderer) {
+            (Some(gpu), Renderer2D::Gpu) => Device::Gpu(gpu),
             _ => Device::Cpu,
         };
         let target = RenderTarget {
