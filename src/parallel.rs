@@ -26,3 +26,34 @@ pub(crate) fn map_indices<T: Send>(
         Execution::Sequential => (0..n).map(f).collect(),
     }
 }
+
+/// A way to stop long work early (the editor's preview stops an outdated
+/// render when a newer request arrives). Checked between stages and per row
+/// of the CPU 3D ray caster; work that sees it set returns no result, never
+/// a partial one.
+#[derive(Clone, Copy, Default)]
+pub struct Cancel<'a>(Option<&'a (dyn Fn() -> bool + Sync)>);
+
+impl<'a> Cancel<'a> {
+    /// Never cancelled (the CLI, export, tests).
+    pub const NEVER: Cancel<'static> = Cancel(None);
+
+    /// Cancelled once `cancelled` returns true.
+    pub fn when(cancelled: &'a (dyn Fn() -> bool + Sync)) -> Self {
+        Self(Some(cancelled))
+    }
+
+    pub fn is_cancelled(&self) -> bool {
+        self.0.is_some_and(|f| f())
+    }
+}
+
+impl std::fmt::Debug for Cancel<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.is_some() {
+            "Cancel"
+        } else {
+            "Cancel::NEVER"
+        })
+    }
+}

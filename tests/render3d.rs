@@ -13,9 +13,14 @@ use std::sync::atomic::AtomicBool;
 
 use glam::Vec3;
 use kanagawa::fields::{FrameField, ShapeInput, ViewRay, build_shapes};
-use kanagawa::parallel::Execution;
+use kanagawa::parallel::{Cancel, Execution};
 use kanagawa::params::{Params, Rgba, builtin_preset};
-use kanagawa::render::{AirIndex, Camera, RgbaImage, render_3d, render_3d_with};
+use kanagawa::pipeline::{
+    FieldCache, FieldReuse, Framing, RenderOptions, RenderTarget, render_frame, render_frame_with,
+};
+use kanagawa::render::{
+    AirIndex, Camera, RgbaImage, render_3d, render_3d_cancellable, render_3d_with,
+};
 use kanagawa::sequence::{Dimension, ParticleFrame, Simulation, SimulationOptions};
 use kanagawa::state::{ParticleState, VisualFrame, VisualTimeline};
 
@@ -59,6 +64,12 @@ impl Scene {
         size: (u32, u32),
         execution: Execution,
     ) -> RgbaImage {
+        let (field, air) = self.fields(params, camera);
+        render_3d_with(&field, &air, params, camera, size.0, size.1, execution)
+    }
+
+    /// The fields for `camera`'s eye and the air index.
+    fn fields(&self, params: &Params, camera: &Camera) -> (FrameField, AirIndex) {
         let shapes = build_shapes(ShapeInput {
             frame: &self.now,
             visual: &self.visual,
@@ -70,7 +81,7 @@ impl Scene {
         });
         let field = FrameField::new(shapes, R, Dimension::Three);
         let air = AirIndex::new(&self.now, &self.visual, R, params);
-        render_3d_with(&field, &air, params, camera, size.0, size.1, execution)
+        (field, air)
     }
 }
 
@@ -504,6 +515,94 @@ fn rendering_is_deterministic_and_independent_of_threads() {
         });
         assert_eq!(d, e, "{threads} threads, antialiased");
     }
+}
+
+/// A cancelled render gives no image, whether cancelled before it starts
+/// or while its rows are traced; uncancelled, the same bytes as
+/// `render_3d_with`.
+#[test]
+fn a_cancelled_render_gives_no_image_and_an_uncancelled_one_the_same_bytes() {
+    let (scene, params, camera) = (small_scene(), small_params(), small_camera());
+    let (field, air) = scene.fields(&params, &camera);
+    let (w, h) = (160, 120);
+    for execution in [Execution::Sequential, Execution::Parallel] {
+        let reference = render_3d_with(&field, &air, &params, &camera, w, h, execution);
+        let render =
+            |cancel| render_3d_cancellable(&field, &air, &params, &camera, w, h, execution, cancel);
+        assert_eq!(render(Cancel::NEVER).as_ref(), Some(&reference));
+        let unset = AtomicBool::new(false);
+        let flag = || unset.load(std::sync::atomic::Ordering::Relaxed);
+        assert_eq!(render(Cancel::when(&flag)).as_ref(), Some(&reference));
+        assert!(render(Cancel::when(&|| true)).is_none(), "{execution:?}");
+        // Set after 20 checks: part of the rows are traced, none is shown.
+        let checks = std::sync::atomic::AtomicUsize::new(0);
+        let midway = || checks.fetch_add(1, std::sync::atomic::Ordering::Relaxed) >= 20;
+        assert!(render(Cancel::when(&midway)).is_none(), "{execution:?}");
+        assert!(checks.into_inner() > 20);
+    }
+}
+
+/// The preview's path through `render_frame_with`: a coarse image of a
+/// moved camera may keep the fields of the last one; the full image builds
+/// them for its eye and is `render_frame`'s; a cancelled render is nothing.
+#[test]
+fn render_frame_with_keeps_fields_only_where_asked_and_cancels() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = small_scene();
+    let ids: Vec<i64> = (0..scene.now.len() as i64).collect();
+    let velocities = vec![Vec3::ZERO; scene.now.len()];
+    kanagawa::formats::bgeo::write(
+        std::fs::File::create(dir.path().join("ParticleData_Fluid_1.bgeo")).unwrap(),
+        &common::raw_frame(&scene.now.positions, &velocities, &ids),
+    )
+    .unwrap();
+    let sim = Arc::new(Simulation::open(dir.path(), SimulationOptions::default()).unwrap());
+    let params = small_params();
+    let visual = VisualTimeline::new(sim.clone(), &params, &[])
+        .compute_until(0, &AtomicBool::new(false), |_, _| {})
+        .unwrap();
+    let (min, max) = kanagawa::pipeline::particle_bounds(&sim, [0]).unwrap();
+    let target = RenderTarget::cpu(Framing::Space { min, max });
+    let size = (64, 48);
+    let reference = |p: &Params| render_frame(&sim, 0, &visual, p, &target, size).unwrap();
+    let mut cache = FieldCache::new();
+    let mut render = |p: &Params, any_eye: bool, state: u64| {
+        let options = RenderOptions {
+            reuse: Some(FieldReuse {
+                cache: &mut cache,
+                state,
+                any_eye,
+            }),
+            ..Default::default()
+        };
+        render_frame_with(&sim, 0, &visual, p, &target, size, options)
+            .unwrap()
+            .expect("not cancelled")
+    };
+    let first = render(&params, false, 0);
+    assert_eq!(first.image, reference(&params).image);
+    let mut moved = params.clone();
+    moved.camera_yaw += 30.0;
+    let coarse = render(&moved, true, 0);
+    assert!(Arc::ptr_eq(&first.field, &coarse.field), "fields kept");
+    let full = render(&moved, false, 0);
+    assert!(!Arc::ptr_eq(&first.field, &full.field), "fields rebuilt");
+    assert_eq!(full.image, reference(&moved).image);
+    // Another visual state, or another look: built again.
+    let other = render(&moved, true, 1);
+    assert!(!Arc::ptr_eq(&full.field, &other.field));
+    let mut look = moved.clone();
+    look.concave_size *= 1.5;
+    assert!(!Arc::ptr_eq(&other.field, &render(&look, true, 1).field));
+    let cancelled = RenderOptions {
+        cancel: Cancel::when(&|| true),
+        ..Default::default()
+    };
+    assert!(
+        render_frame_with(&sim, 0, &visual, &params, &target, size, cancelled)
+            .unwrap()
+            .is_none()
+    );
 }
 
 fn golden_path() -> PathBuf {

@@ -1,10 +1,15 @@
 //! One frame from its visual state to an image: the single entry point the
 //! CLI, the editor's preview and export render through.
 
+use std::sync::Arc;
+
+use glam::Vec3;
+
 use crate::fields::{FrameField, ViewRay};
 use crate::formats::ReadError;
+use crate::parallel::{Cancel, Execution};
 use crate::params::Params;
-use crate::render::{AirIndex, Camera, RgbaImage, render_2d, render_3d};
+use crate::render::{AirIndex, Camera, RgbaImage, render_2d, render_3d_cancellable};
 use crate::sequence::Simulation;
 use crate::state::VisualFrame;
 
@@ -15,11 +20,75 @@ use super::target::{Device, Framing, GpuFailure, RenderTarget, Renderer2D};
 pub struct RenderedFrame {
     pub image: RgbaImage,
     /// The fields the image was drawn from (3D: built for the camera, whose
-    /// eye the carved crests of Eq. 8 face), for overlays and measurements.
-    pub field: FrameField,
+    /// eye the carved crests of Eq. 8 face, or for an earlier camera when
+    /// [`FieldReuse::any_eye`] allowed it), for overlays and measurements.
+    pub field: Arc<FrameField>,
     pub drawn_by: Renderer2D,
     /// Why the GPU was asked for and the CPU drew the frame.
     pub gpu_fallback: Option<GpuFailure>,
+}
+
+/// How [`render_frame_with`] renders beyond what [`render_frame`] does.
+#[derive(Default)]
+pub struct RenderOptions<'a> {
+    /// Stops the render early (checked between stages and per row of the
+    /// 3D ray caster); a cancelled render gives `Ok(None)`.
+    pub cancel: Cancel<'a>,
+    /// 3D: keep the fields and the air index between renders of one frame.
+    pub reuse: Option<FieldReuse<'a>>,
+}
+
+/// The fields of the last 3D frame rendered, kept for the next render of
+/// the same frame, visual state and look ([`RenderOptions::reuse`]).
+#[derive(Default)]
+pub struct FieldCache {
+    entry: Option<CachedField>,
+}
+
+struct CachedField {
+    index: usize,
+    state: u64,
+    /// The parameters with the camera's set to fixed values: the fields
+    /// depend on the camera only through its eye.
+    params: Params,
+    eye: Vec3,
+    field: Arc<FrameField>,
+    air: Arc<AirIndex>,
+}
+
+impl FieldCache {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Forgets the kept fields.
+    pub fn clear(&mut self) {
+        self.entry = None;
+    }
+}
+
+/// A [`FieldCache`] for one render.
+pub struct FieldReuse<'a> {
+    pub cache: &'a mut FieldCache,
+    /// The version of the visual state `visual` belongs to (the session's
+    /// generation): kept fields of another version are built again.
+    pub state: u64,
+    /// The kept fields may have been built for another eye: their carved
+    /// crests face the earlier camera. Good enough for a coarse image while
+    /// the camera moves (the fields take longer than the coarse image); the
+    /// full image is asked for without it.
+    pub any_eye: bool,
+}
+
+/// `params` with the camera's parameters at fixed values.
+fn without_camera(params: &Params) -> Params {
+    let mut p = params.clone();
+    p.camera_yaw = 0.0;
+    p.camera_pitch = 0.0;
+    p.camera_distance = 1.0;
+    p.camera_fov = 40.0;
+    p.camera_target = [0.5; 3];
+    p
 }
 
 /// Frame `index` of `sim` rendered from its visual state: a 2D view by the
@@ -31,11 +100,41 @@ pub fn render_frame(
     visual: &VisualFrame,
     params: &Params,
     target: &RenderTarget,
-    (width, height): (u32, u32),
+    size: (u32, u32),
 ) -> Result<RenderedFrame, ReadError> {
+    let frame = render_frame_with(
+        sim,
+        index,
+        visual,
+        params,
+        target,
+        size,
+        RenderOptions::default(),
+    )?;
+    Ok(frame.expect("never cancelled"))
+}
+
+/// [`render_frame`], cancellable and reusing fields as `options` say:
+/// `Ok(None)` when cancelled. Without options, the same image.
+pub fn render_frame_with(
+    sim: &Simulation,
+    index: usize,
+    visual: &VisualFrame,
+    params: &Params,
+    target: &RenderTarget,
+    (width, height): (u32, u32),
+    options: RenderOptions<'_>,
+) -> Result<Option<RenderedFrame>, ReadError> {
+    let cancel = options.cancel;
+    if cancel.is_cancelled() {
+        return Ok(None);
+    }
     match target.framing {
         Framing::Plane(view) => {
             let field = frame_field(sim, index, visual, params, None)?;
+            if cancel.is_cancelled() {
+                return Ok(None);
+            }
             let (gpu_image, gpu_fallback) = match target.device {
                 Device::Cpu => (None, None),
                 Device::Gpu(gpu) => match gpu.render_2d(&field, params, width, height, view) {
@@ -49,25 +148,67 @@ pub fn render_frame(
                 Renderer2D::Cpu
             };
             let image = gpu_image.unwrap_or_else(|| render_2d(&field, params, width, height, view));
-            Ok(RenderedFrame {
+            if cancel.is_cancelled() {
+                return Ok(None);
+            }
+            Ok(Some(RenderedFrame {
                 image,
-                field,
+                field: Arc::new(field),
                 drawn_by,
                 gpu_fallback,
-            })
+            }))
         }
         Framing::Space { min, max } => {
             let camera = Camera::from_params(params, min, max, width, height);
-            let field = frame_field(sim, index, visual, params, Some(ViewRay::Eye(camera.eye())))?;
-            let frame = sim.frame(index)?;
-            let air = AirIndex::new(&frame, visual, sim.radius(), params);
-            let image = render_3d(&field, &air, params, &camera, width, height);
-            Ok(RenderedFrame {
+            let eye = camera.eye();
+            let look = without_camera(params);
+            let kept = options.reuse.as_ref().and_then(|r| {
+                r.cache.entry.as_ref().filter(|c| {
+                    c.index == index
+                        && c.state == r.state
+                        && c.params == look
+                        && (r.any_eye || c.eye == eye)
+                })
+            });
+            let (field, air) = match kept {
+                Some(c) => (c.field.clone(), c.air.clone()),
+                None => {
+                    let field = frame_field(sim, index, visual, params, Some(ViewRay::Eye(eye)))?;
+                    if cancel.is_cancelled() {
+                        return Ok(None);
+                    }
+                    let frame = sim.frame(index)?;
+                    let air = AirIndex::new(&frame, visual, sim.radius(), params);
+                    let (field, air) = (Arc::new(field), Arc::new(air));
+                    if let Some(r) = options.reuse {
+                        r.cache.entry = Some(CachedField {
+                            index,
+                            state: r.state,
+                            params: look,
+                            eye,
+                            field: field.clone(),
+                            air: air.clone(),
+                        });
+                    }
+                    (field, air)
+                }
+            };
+            let image = render_3d_cancellable(
+                &field,
+                &air,
+                params,
+                &camera,
+                width,
+                height,
+                Execution::Parallel,
+                cancel,
+            );
+            Ok(image.map(|image| RenderedFrame {
                 image,
                 field,
                 drawn_by: Renderer2D::Cpu,
                 gpu_fallback: None,
-            })
+            }))
         }
     }
 }

@@ -10,7 +10,9 @@ mod stats;
 mod target;
 
 pub use export::{ExportProgress, ExportRequest, ExportRunError, ExportStage, export_sequence};
-pub use frame::{RenderedFrame, render_frame};
+pub use frame::{
+    FieldCache, FieldReuse, RenderOptions, RenderedFrame, render_frame, render_frame_with,
+};
 pub use stats::{FrameStats, frame_stats, water_measure};
 pub use target::{Device, Framing, Gpu2D, GpuFailure, RenderTarget, Renderer2D};
 

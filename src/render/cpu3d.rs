@@ -27,6 +27,8 @@
 //! Every sample is computed on its own, so the image does not depend on
 //! threads: [`Execution::Sequential`] gives the same bytes.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -36,7 +38,7 @@ use super::grid3d::{BUBBLES, CellSample, DrawnLayers, FOAM, FieldGrid, LAYERS, M
 use super::image::RgbaImage;
 use super::pattern::{AirIndex, Pattern};
 use crate::fields::{FrameField, ISO, Kind};
-use crate::parallel::Execution;
+use crate::parallel::{Cancel, Execution};
 use crate::params::{Params, Rgba};
 
 /// Bubble surfaces composited per ray, nearest first.
@@ -541,6 +543,36 @@ pub fn render_3d_with(
     height: u32,
     execution: Execution,
 ) -> RgbaImage {
+    render_3d_cancellable(
+        field,
+        air,
+        params,
+        camera,
+        width,
+        height,
+        execution,
+        Cancel::NEVER,
+    )
+    .expect("never cancelled")
+}
+
+/// [`render_3d_with`] that stops early once `cancel` is set (checked per
+/// row of samples and between the passes): `None` then, never a partial
+/// image. Uncancelled, the same image as [`render_3d_with`].
+#[allow(clippy::too_many_arguments)]
+pub fn render_3d_cancellable(
+    field: &FrameField,
+    air: &AirIndex,
+    params: &Params,
+    camera: &Camera,
+    width: u32,
+    height: u32,
+    execution: Execution,
+    cancel: Cancel<'_>,
+) -> Option<RgbaImage> {
+    if cancel.is_cancelled() {
+        return None;
+    }
     let radius = field.radius;
     let style = Style::new(params, radius);
     let eye = camera.eye();
@@ -572,7 +604,13 @@ pub fn render_3d_with(
     };
     let mut samples = vec![SampleOut::default(); sw * sh];
     let inv_aa = 1.0 / aa as f32;
+    // Set by a row that saw the cancel (its samples are left unset).
+    let skipped = AtomicBool::new(false);
     let trace_row = |(y, row): (usize, &mut [SampleOut])| {
+        if cancel.is_cancelled() {
+            skipped.store(true, Ordering::Relaxed);
+            return;
+        }
         for (x, out) in row.iter_mut().enumerate() {
             let ray = camera.ray(
                 (x as f32 + 0.5) * inv_aa - 0.5,
@@ -593,6 +631,9 @@ pub fn render_3d_with(
             .chunks_mut(sw.max(1))
             .enumerate()
             .for_each(trace_row),
+    }
+    if skipped.load(Ordering::Relaxed) || cancel.is_cancelled() {
+        return None;
     }
     if params.silhouettes {
         let lines = Outline {
@@ -642,5 +683,5 @@ pub fn render_3d_with(
             .enumerate()
             .for_each(encode_row),
     }
-    image
+    Some(image)
 }
