@@ -13,7 +13,7 @@ use glam::Vec3;
 use kanagawa::formats::bgeo;
 use kanagawa::gui::{EditorApp, EditorOptions, InputSource};
 use kanagawa::params::ParamValue;
-use kanagawa::session::Renderer2D;
+use kanagawa::session::{Detail, Renderer2D};
 
 const R: f32 = 0.01;
 
@@ -39,10 +39,33 @@ fn write_sequence(dir: &Path) {
     }
 }
 
+/// A 3-frame 3D sequence: a block of water settling in place.
+fn write_sequence_3d(dir: &Path) {
+    let block = common::lattice(Vec3::splat(R), 14, 6, 10, R);
+    for k in 0..3 {
+        let positions: Vec<Vec3> = block
+            .iter()
+            .map(|p| *p - Vec3::new(0.0, 0.001 * k as f32 * p.y, 0.0))
+            .collect();
+        let velocities = vec![Vec3::ZERO; positions.len()];
+        let ids: Vec<i64> = (0..positions.len() as i64).collect();
+        let frame = common::raw_frame(&positions, &velocities, &ids);
+        bgeo::write(
+            std::fs::File::create(dir.join(format!("ParticleData_Fluid_{}.bgeo", k + 1))).unwrap(),
+            &frame,
+        )
+        .unwrap();
+    }
+}
+
 fn harness(dir: &Path) -> Harness<'static, EditorApp> {
+    harness_with(dir, "fountain-2d")
+}
+
+fn harness_with(dir: &Path, preset: &str) -> Harness<'static, EditorApp> {
     let options = EditorOptions {
         input: Some(InputSource::Path(dir.to_path_buf())),
-        preset: Some("fountain-2d".into()),
+        preset: Some(preset.into()),
         ignore_saved: true,
     };
     Harness::builder()
@@ -257,6 +280,56 @@ fn saving_and_reloading_a_preset_round_trips_every_parameter() {
     );
     let preset = kanagawa::params::Preset::load(&path).unwrap();
     assert_eq!(preset.values.len(), kanagawa::params::PARAMS.len());
+}
+
+/// Dragging the 3D viewport orbits the camera: while the pointer is down
+/// the viewport shows coarse images (a quarter of the resolution) of the
+/// moved camera, and once it is released the full image of the new view.
+#[test]
+fn dragging_the_3d_viewport_shows_a_coarse_image_then_the_full_one() {
+    let dir = tempfile::tempdir().unwrap();
+    write_sequence_3d(dir.path());
+    let mut harness = harness_with(dir.path(), "wave-3d");
+    wait_loaded(&mut harness);
+    let before = settled_image(&mut harness);
+    assert_eq!(harness.state().displayed_detail(), Some(Detail::Full));
+    let yaw = harness.state().params().camera_yaw;
+    let centre = harness.state().viewport_rect().unwrap().center();
+    harness.hover_at(centre);
+    harness.drag_at(centre);
+    harness.step();
+    for i in 1..=5 {
+        harness.hover_at(centre + egui::vec2(12.0 * i as f32, 0.0));
+        harness.step();
+    }
+    assert_ne!(harness.state().params().camera_yaw, yaw, "the drag orbits");
+    // The pointer is still down: the images that arrive are coarse.
+    let shown = harness.state().displayed_count;
+    run_until(&mut harness, "a coarse image of the moved camera", |app| {
+        app.displayed_count > shown && app.displayed_detail() == Some(Detail::Coarse)
+    });
+    let coarse = harness.state().displayed.clone().unwrap();
+    assert_eq!(
+        (coarse.width, coarse.height),
+        Detail::Coarse.size(before.width, before.height)
+    );
+    harness.drop_at(centre + egui::vec2(60.0, 0.0));
+    let after = settled_image(&mut harness);
+    assert_eq!(harness.state().displayed_detail(), Some(Detail::Full));
+    assert_eq!((after.width, after.height), (before.width, before.height));
+    assert_ne!(before.pixels, after.pixels, "the viewport did not change");
+    // The full image of the new view stays: nothing more is asked for.
+    let (count, request) = (harness.state().displayed_count, after.pixels.len());
+    for _ in 0..5 {
+        harness.step();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert_eq!(harness.state().displayed_count, count);
+    assert_eq!(
+        harness.state().displayed.as_ref().unwrap().pixels.len(),
+        request
+    );
+    assert!(harness.state().render_settled());
 }
 
 /// The render worker wakes the UI when its image is ready: the next frame

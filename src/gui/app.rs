@@ -17,8 +17,8 @@ use crate::render::RgbaImage;
 use crate::scenes;
 use crate::sequence::Dimension;
 use crate::session::{
-    Document, Framing, GpuPreview, Overlay, PresetLoad, PresetRef, RenderResult, Renderer2D,
-    Session,
+    Detail, Document, Framing, GpuPreview, Overlay, PresetLoad, PresetRef, RenderResult,
+    Renderer2D, Session,
 };
 
 /// What the editor remembers between runs (eframe persistence).
@@ -67,7 +67,8 @@ pub struct EditorOptions {
     pub ignore_saved: bool,
 }
 
-/// The key of a render: a new one is requested when it changes.
+/// The key of a render: a new one is requested when it changes (coarse
+/// while the input is active, then full: see [`EditorApp::request_render`]).
 #[derive(Debug, Clone, PartialEq)]
 pub(super) struct RenderKey {
     pub(super) frame: usize,
@@ -78,6 +79,9 @@ pub(super) struct RenderKey {
     pub(super) overlay: Overlay,
     pub(super) renderer: Renderer2D,
 }
+
+/// Seconds without input after which the full image is asked for.
+pub(super) const SETTLE_S: f64 = 0.18;
 
 pub struct EditorApp {
     pub(super) saved: SavedState,
@@ -104,6 +108,11 @@ pub struct EditorApp {
     pub(super) texture: Option<egui::TextureHandle>,
     pub(super) shown: Option<RenderResult>,
     pub(super) last_key: Option<RenderKey>,
+    /// The detail [`EditorApp::last_key`] was last asked for at.
+    pub(super) last_detail: Detail,
+    /// When the input last changed the render (a drag, a new value): the
+    /// full image is asked for once it has rested for [`SETTLE_S`].
+    pub(super) input_at: Option<f64>,
     pub(super) last_request: u64,
     pub(super) last_ready_when_sent: usize,
     pub(super) dialogs: Dialogs,
@@ -112,6 +121,8 @@ pub struct EditorApp {
     pub(super) scene_choice: (String, usize),
     pub(super) last_time: Option<f64>,
     pub(super) viewport_size: egui::Vec2,
+    /// Where the viewport was laid out last (for tools and tests).
+    pub(super) viewport_rect: Option<egui::Rect>,
     /// The GPU 2D renderer on eframe's device, and that adapter's name and kind.
     pub(super) gpu: Option<GpuPreview>,
     pub(super) gpu_adapter: Option<(String, bool)>,
@@ -185,6 +196,8 @@ impl EditorApp {
             texture: None,
             shown: None,
             last_key: None,
+            last_detail: Detail::Full,
+            input_at: None,
             last_request: 0,
             last_ready_when_sent: 0,
             dialogs: Dialogs::default(),
@@ -193,6 +206,7 @@ impl EditorApp {
             scene_choice: (scenes::DEFAULT_SCENE.into(), scenes::DEFAULT_PARTICLES),
             last_time: None,
             viewport_size: egui::Vec2::new(800.0, 600.0),
+            viewport_rect: None,
             gpu,
             gpu_adapter,
             displayed: None,
@@ -223,12 +237,23 @@ impl EditorApp {
     pub fn current_frame(&self) -> usize {
         self.playback.frame
     }
-    /// True when the image on screen answers the latest request and shows
-    /// the frame asked for (nothing is being rendered or waited for).
+    /// True when the image on screen answers the latest request in full
+    /// detail and shows the frame asked for (nothing is being rendered or
+    /// waited for).
     pub fn render_settled(&self) -> bool {
         self.shown.as_ref().is_some_and(|s| {
-            s.request_id == self.last_request && s.shown_frame == s.requested_frame
+            s.request_id == self.last_request
+                && s.shown_frame == s.requested_frame
+                && s.detail == Detail::Full
         })
+    }
+    /// The viewport's rectangle on screen, once laid out.
+    pub fn viewport_rect(&self) -> Option<egui::Rect> {
+        self.viewport_rect
+    }
+    /// The detail of the displayed image: coarse while the input is active.
+    pub fn displayed_detail(&self) -> Option<Detail> {
+        self.shown.as_ref().map(|s| s.detail)
     }
     /// The renderer that drew the displayed image.
     pub fn displayed_renderer(&self) -> Option<Renderer2D> {

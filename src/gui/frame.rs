@@ -173,8 +173,10 @@ impl eframe::App for EditorApp {
             }
         });
         if let Some(rect) = viewport_rect {
-            self.request_render(rect, ctx.pixels_per_point());
+            let dragging = ctx.dragged_id().is_some() || ctx.input(|i| i.pointer.any_down());
+            self.request_render(&ctx, rect, now, dragging);
             self.viewport_size = rect.size();
+            self.viewport_rect = Some(rect);
         }
         self.export_ui(&ctx);
         self.doc.feed(now);

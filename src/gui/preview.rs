@@ -1,13 +1,16 @@
-//! The viewport's renders (request, poll) and the export dialog's job.
+//! The viewport's renders (request, poll) and the export dialog's job. The
+//! viewport is progressive: coarse images (a quarter of the resolution,
+//! scaled up with linear filtering) while the input is active, the full
+//! image once it rests.
 
 use std::path::PathBuf;
 
 use super::dialogs::DialogPurpose;
 use super::export_ui::ExportAction;
 use crate::sequence::Dimension;
-use crate::session::{Framing, RenderRequest};
+use crate::session::{Detail, Framing, RenderRequest};
 
-use super::app::{EditorApp, RenderKey};
+use super::app::{EditorApp, RenderKey, SETTLE_S};
 
 impl EditorApp {
     /// The export target: the viewport's framing (2D, widened to the
@@ -98,7 +101,18 @@ impl EditorApp {
         self.shown = Some(result);
     }
 
-    pub(super) fn request_render(&mut self, rect: egui::Rect, pixels_per_point: f32) {
+    /// Asks for the viewport's image when its key changed: coarse while
+    /// the input is active (`dragging`: a widget or the viewport is dragged
+    /// or the pointer is down; or the render's values changed within
+    /// [`SETTLE_S`]), then the full image of the same key once it rested.
+    /// The full image already asked for is not asked for again.
+    pub(super) fn request_render(
+        &mut self,
+        ctx: &egui::Context,
+        rect: egui::Rect,
+        now: f64,
+        dragging: bool,
+    ) {
         if self.session.is_none() {
             return;
         }
@@ -107,7 +121,7 @@ impl EditorApp {
             (Dimension::Two, Some(view), _) => Framing::Plane(view.world_rect(rect.size())),
             _ => return,
         };
-        let scale = self.saved.preview_scale.clamp(0.1, 1.0) * pixels_per_point;
+        let scale = self.saved.preview_scale.clamp(0.1, 1.0) * ctx.pixels_per_point();
         let width = ((rect.width() * scale).round() as u32).clamp(16, 4096);
         let height = ((rect.height() * scale).round() as u32).clamp(16, 4096);
         let renderer = self.preview_renderer();
@@ -123,6 +137,23 @@ impl EditorApp {
             overlay: self.overlay,
             renderer,
         };
+        // Input: a drag, or a change of anything but the frame (playback
+        // alone shows full images).
+        let edited = self.last_key.as_ref().is_some_and(|k| {
+            RenderKey {
+                frame: key.frame,
+                ..k.clone()
+            } != key
+        });
+        if dragging || edited {
+            self.input_at = Some(now);
+        }
+        let resting_for = self.input_at.map_or(f64::INFINITY, |t| now - t);
+        let detail = if resting_for < SETTLE_S {
+            Detail::Coarse
+        } else {
+            Detail::Full
+        };
         let ready = session.ready_frames();
         // A frame shown in place of one still being computed is asked for
         // again once more of the state is ready.
@@ -130,7 +161,9 @@ impl EditorApp {
             s.shown_frame != s.requested_frame || s.generation != session.generation()
         });
         let fresh_frames = ready != self.last_ready_when_sent;
+        let refine = detail == Detail::Full && self.last_detail == Detail::Coarse;
         if self.last_key.as_ref() != Some(&key)
+            || refine
             || (stale && fresh_frames)
             || (self.shown.is_none() && fresh_frames)
         {
@@ -141,11 +174,18 @@ impl EditorApp {
                 target: key.target,
                 width,
                 height,
+                detail,
                 overlay: key.overlay,
                 renderer: key.renderer,
             });
             self.last_key = Some(key);
+            self.last_detail = detail;
             self.last_ready_when_sent = ready;
+        }
+        if self.last_detail == Detail::Coarse {
+            // Wake up to ask for the full image once the input rests.
+            let left = (SETTLE_S - resting_for).max(0.0) + 0.01;
+            ctx.request_repaint_after(std::time::Duration::from_secs_f64(left));
         }
     }
 }

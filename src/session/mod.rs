@@ -17,7 +17,7 @@ use std::thread::JoinHandle;
 pub use crate::pipeline::{ExportRequest, FrameStats, Framing, Renderer2D};
 pub use document::{Document, PresetLoad, PresetRef};
 pub use export_job::ExportJob;
-pub use render_worker::{GpuPreview, Overlay, OverlayData, RenderRequest, RenderResult};
+pub use render_worker::{Detail, GpuPreview, Overlay, OverlayData, RenderRequest, RenderResult};
 
 use crate::params::{AirEmitter, Params};
 use crate::sequence::Simulation;
@@ -34,6 +34,9 @@ pub(crate) struct Shared {
     pub measured: AtomicUsize,
     pub error: Mutex<Option<Arc<SessionError>>>,
     pub shutdown: AtomicBool,
+    /// The id of the newest render request: the render worker stops a
+    /// render of an older one mid-way.
+    pub latest_request: AtomicU64,
     /// Called by the workers whenever a result is ready to poll.
     pub waker: Mutex<Option<Waker>>,
 }
@@ -120,6 +123,7 @@ impl Session {
             measured: AtomicUsize::new(0),
             error: Mutex::new(None),
             shutdown: AtomicBool::new(false),
+            latest_request: AtomicU64::new(0),
             waker: Mutex::new(None),
         });
         let (state_tx, state_rx) = channel();
@@ -220,11 +224,13 @@ impl Session {
     }
 
     /// Asks for a frame to be rendered; returns the request's id. Older
-    /// requests still waiting are dropped in favour of the newest.
+    /// requests still waiting are dropped in favour of the newest, and the
+    /// render of an older one under way is stopped (it sends no image).
     pub fn request_render(&mut self, mut request: RenderRequest) -> u64 {
         request.id = self.next_request;
         self.next_request += 1;
         let id = request.id;
+        self.shared.latest_request.store(id, Ordering::Relaxed);
         let _ = self.render_tx.send(request);
         id
     }

@@ -1,5 +1,7 @@
 //! The background thread that renders the requested frame: always the
-//! newest request, from the nearest frame whose visual state is ready.
+//! newest request, from the nearest frame whose visual state is ready. A
+//! newer request stops the render of an older one mid-way, and a coarse
+//! request of a 3D frame reuses the fields built for an earlier camera.
 
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
@@ -9,8 +11,12 @@ use glam::Vec3;
 
 use super::{SessionError, Shared};
 use crate::fields::FrameField;
+use crate::parallel::Cancel;
 use crate::params::Params;
-use crate::pipeline::{Device, Framing, Gpu2D, GpuFailure, RenderTarget, Renderer2D, render_frame};
+use crate::pipeline::{
+    Device, FieldCache, FieldReuse, Framing, Gpu2D, GpuFailure, RenderOptions, RenderTarget,
+    Renderer2D, render_frame_with,
+};
 use crate::render::{RgbaImage, View2D};
 use crate::sequence::Simulation;
 use crate::state::ParticleState;
@@ -33,6 +39,31 @@ pub struct OverlayData {
     pub skeletons: Vec<Vec<Vec3>>,
 }
 
+/// The resolution of a preview image: coarse while the user drags the
+/// camera or a slider (shown scaled up at once), full once the input stops.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Detail {
+    /// A quarter of the width and of the height (a sixteenth of the
+    /// pixels); in 3D drawn from the fields of the last camera when they
+    /// are kept (their carved crests face that camera).
+    Coarse,
+    #[default]
+    Full,
+}
+
+impl Detail {
+    /// The image size for a viewport of `width` × `height` pixels.
+    pub fn size(self, width: u32, height: u32) -> (u32, u32) {
+        match self {
+            Detail::Full => (width, height),
+            Detail::Coarse => (
+                ((width as f32 / 4.0).round() as u32).max(1),
+                ((height as f32 / 4.0).round() as u32).max(1),
+            ),
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq)]
 pub struct RenderRequest {
     /// Set by [`super::Session::request_render`].
@@ -40,8 +71,10 @@ pub struct RenderRequest {
     pub frame: usize,
     pub params: Params,
     pub target: Framing,
+    /// The viewport's size in pixels; the image is [`Detail::size`] of it.
     pub width: u32,
     pub height: u32,
+    pub detail: Detail,
     pub overlay: Overlay,
     /// Asked for; [`RenderResult::renderer`] says which one drew it.
     pub renderer: Renderer2D,
@@ -58,6 +91,8 @@ pub struct RenderResult {
     pub image: RgbaImage,
     pub overlay: OverlayData,
     pub target: Framing,
+    /// The detail asked for (the image's size tells the pixels).
+    pub detail: Detail,
     pub render_ms: f32,
     /// The renderer that drew the image (the CPU when the GPU was asked for
     /// but is missing or failed, or for 3D).
@@ -71,6 +106,8 @@ pub(crate) fn run(
     results: Sender<RenderResult>,
     gpu: Option<GpuPreview>,
 ) {
+    // The fields of the last 3D frame, for the coarse images of a camera move.
+    let mut fields = FieldCache::new();
     while let Ok(mut request) = requests.recv() {
         // Only the newest request matters.
         while let Ok(newer) = requests.try_recv() {
@@ -98,9 +135,32 @@ pub(crate) fn run(
             framing: request.target,
             device,
         };
-        let size = (request.width, request.height);
-        let frame = match render_frame(&sim, shown, &visual, &request.params, &target, size) {
-            Ok(frame) => frame,
+        let size = request.detail.size(request.width, request.height);
+        // A newer request (or closing) stops this render: it sends nothing.
+        let id = request.id;
+        let outdated = || {
+            shared.latest_request.load(Ordering::Relaxed) != id
+                || shared.shutdown.load(Ordering::Relaxed)
+        };
+        let options = RenderOptions {
+            cancel: Cancel::when(&outdated),
+            reuse: Some(FieldReuse {
+                cache: &mut fields,
+                state: generation,
+                any_eye: request.detail == Detail::Coarse,
+            }),
+        };
+        let frame = match render_frame_with(
+            &sim,
+            shown,
+            &visual,
+            &request.params,
+            &target,
+            size,
+            options,
+        ) {
+            Ok(Some(frame)) => frame,
+            Ok(None) => continue, // cancelled: the newer request is waiting
             Err(e) => {
                 shared.fail(SessionError::Read(e));
                 continue;
@@ -128,6 +188,7 @@ pub(crate) fn run(
             image,
             overlay,
             target: request.target,
+            detail: request.detail,
             render_ms: started.elapsed().as_secs_f32() * 1e3,
             renderer,
         };
