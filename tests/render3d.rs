@@ -19,7 +19,7 @@ use kanagawa::pipeline::{
     FieldCache, FieldReuse, Framing, RenderOptions, RenderTarget, render_frame, render_frame_with,
 };
 use kanagawa::render::{
-    AirIndex, Camera, RgbaImage, render_3d, render_3d_cancellable, render_3d_with,
+    AirIndex, Camera, RgbaImage, render_3d, render_3d_cancellable, render_3d_kept, render_3d_with,
 };
 use kanagawa::sequence::{Dimension, ParticleFrame, Simulation, SimulationOptions};
 use kanagawa::state::{ParticleState, VisualFrame, VisualTimeline};
@@ -539,6 +539,34 @@ fn a_cancelled_render_gives_no_image_and_an_uncancelled_one_the_same_bytes() {
         let midway = || checks.fetch_add(1, std::sync::atomic::Ordering::Relaxed) >= 20;
         assert!(render(Cancel::when(&midway)).is_none(), "{execution:?}");
         assert!(checks.into_inner() > 20);
+    }
+}
+
+/// A brick grid kept between renders gives the images of a fresh one, for
+/// the camera whose render filled it and for another.
+#[test]
+fn a_kept_grid_gives_the_images_of_a_fresh_grid() {
+    let (scene, params) = (small_scene(), small_params());
+    let (field, air) = scene.fields(&params, &small_camera());
+    let field = Arc::new(field);
+    let mut turned = small_camera();
+    turned.yaw_deg += 40.0;
+    turned.pitch_deg -= 15.0;
+    let mut kept = None;
+    for camera in [small_camera(), turned, small_camera()] {
+        let fresh = render_3d_with(&field, &air, &params, &camera, 96, 72, Execution::Parallel);
+        let from_kept = render_3d_kept(
+            &field,
+            &air,
+            &params,
+            &camera,
+            96,
+            72,
+            Execution::Parallel,
+            Cancel::NEVER,
+            &mut kept,
+        );
+        assert_eq!(from_kept, Some(fresh));
     }
 }
 

@@ -9,7 +9,9 @@ use crate::fields::{FrameField, ViewRay};
 use crate::formats::ReadError;
 use crate::parallel::{Cancel, Execution};
 use crate::params::Params;
-use crate::render::{AirIndex, Camera, RgbaImage, render_2d, render_3d_cancellable};
+use crate::render::{
+    AirIndex, Camera, KeptGrid, RgbaImage, render_2d, render_3d_cancellable, render_3d_kept,
+};
 use crate::sequence::Simulation;
 use crate::state::VisualFrame;
 
@@ -38,8 +40,9 @@ pub struct RenderOptions<'a> {
     pub reuse: Option<FieldReuse<'a>>,
 }
 
-/// The fields of the last 3D frame rendered, kept for the next render of
-/// the same frame, visual state and look ([`RenderOptions::reuse`]).
+/// The fields of the last 3D frame rendered, its air index and brick grid
+/// (with the bricks sampled so far), kept for the next render of the same
+/// frame, visual state and look ([`RenderOptions::reuse`]).
 #[derive(Default)]
 pub struct FieldCache {
     entry: Option<CachedField>,
@@ -54,6 +57,8 @@ struct CachedField {
     eye: Vec3,
     field: Arc<FrameField>,
     air: Arc<AirIndex>,
+    /// The brick grid over `field`, with the bricks sampled so far.
+    grid: Option<KeptGrid>,
 }
 
 impl FieldCache {
@@ -161,47 +166,65 @@ pub fn render_frame_with(
         Framing::Space { min, max } => {
             let camera = Camera::from_params(params, min, max, width, height);
             let eye = camera.eye();
-            let look = without_camera(params);
-            let kept = options.reuse.as_ref().and_then(|r| {
-                r.cache.entry.as_ref().filter(|c| {
-                    c.index == index
-                        && c.state == r.state
-                        && c.params == look
-                        && (r.any_eye || c.eye == eye)
-                })
-            });
-            let (field, air) = match kept {
-                Some(c) => (c.field.clone(), c.air.clone()),
-                None => {
-                    let field = frame_field(sim, index, visual, params, Some(ViewRay::Eye(eye)))?;
-                    if cancel.is_cancelled() {
-                        return Ok(None);
-                    }
-                    let frame = sim.frame(index)?;
-                    let air = AirIndex::new(&frame, visual, sim.radius(), params);
-                    let (field, air) = (Arc::new(field), Arc::new(air));
-                    if let Some(r) = options.reuse {
-                        r.cache.entry = Some(CachedField {
-                            index,
-                            state: r.state,
-                            params: look,
-                            eye,
-                            field: field.clone(),
-                            air: air.clone(),
-                        });
-                    }
-                    (field, air)
+            let Some(reuse) = options.reuse else {
+                let field = frame_field(sim, index, visual, params, Some(ViewRay::Eye(eye)))?;
+                if cancel.is_cancelled() {
+                    return Ok(None);
                 }
+                let air = AirIndex::new(&*sim.frame(index)?, visual, sim.radius(), params);
+                let image = render_3d_cancellable(
+                    &field,
+                    &air,
+                    params,
+                    &camera,
+                    width,
+                    height,
+                    Execution::Parallel,
+                    cancel,
+                );
+                return Ok(image.map(|image| RenderedFrame {
+                    image,
+                    field: Arc::new(field),
+                    drawn_by: Renderer2D::Cpu,
+                    gpu_fallback: None,
+                }));
             };
-            let image = render_3d_cancellable(
+            let look = without_camera(params);
+            let fits = |c: &CachedField| {
+                c.index == index
+                    && c.state == reuse.state
+                    && c.params == look
+                    && (reuse.any_eye || c.eye == eye)
+            };
+            if !reuse.cache.entry.as_ref().is_some_and(fits) {
+                reuse.cache.entry = None; // (its memory is free before the new one is built)
+                let field = frame_field(sim, index, visual, params, Some(ViewRay::Eye(eye)))?;
+                if cancel.is_cancelled() {
+                    return Ok(None);
+                }
+                let air = AirIndex::new(&*sim.frame(index)?, visual, sim.radius(), params);
+                reuse.cache.entry = Some(CachedField {
+                    index,
+                    state: reuse.state,
+                    params: look,
+                    eye,
+                    field: Arc::new(field),
+                    air: Arc::new(air),
+                    grid: None,
+                });
+            }
+            let kept = reuse.cache.entry.as_mut().expect("filled above");
+            let field = kept.field.clone();
+            let image = render_3d_kept(
                 &field,
-                &air,
+                &kept.air,
                 params,
                 &camera,
                 width,
                 height,
                 Execution::Parallel,
                 cancel,
+                &mut kept.grid,
             );
             Ok(image.map(|image| RenderedFrame {
                 image,

@@ -27,21 +27,21 @@
 //! On a jittered block of members the interpolated surface lies within
 //! 0.06 R of the gathered one at the 90th percentile, 0.11 R at the 99th
 //! (the test below); hits are shaded with the exact gradient
-//! ([`FrameField::evaluate_surfaces`]).
+//! ([`crate::fields::FrameField::evaluate_surfaces`]).
 
 use std::sync::OnceLock;
 
 use glam::{IVec3, Vec3, Vec4};
 
-use super::grid3d::intervals_per_cell;
+use super::grid3d::{FieldRef, intervals_per_cell};
 use crate::fields::body::BodyKernel;
-use crate::fields::{FrameField, ShapeIndex, index};
+use crate::fields::{ShapeIndex, index};
 
 const NONE: u32 = u32::MAX;
 
 /// The lattice of one frame's body sums.
 pub struct BodyLattice<'a> {
-    field: &'a FrameField,
+    field: FieldRef<'a>,
     kernel: BodyKernel,
     origin: Vec3,
     inv_cell: f32,
@@ -62,7 +62,8 @@ pub struct BodyLattice<'a> {
 impl<'a> BodyLattice<'a> {
     /// The lattice of `field`'s body surface with about `spacing` between
     /// points; `None` when the frame draws no body surface.
-    pub fn new(field: &'a FrameField, spacing: f32) -> Option<Self> {
+    pub fn new(field: impl Into<FieldRef<'a>>, spacing: f32) -> Option<Self> {
+        let field = field.into();
         let kernel = field.shapes.body_kernel?;
         if field.shapes.body.is_empty() {
             return None;
@@ -83,10 +84,11 @@ impl<'a> BodyLattice<'a> {
                 }
             })
             .collect();
+        let origin = index.origin();
         Some(Self {
             field,
             kernel,
-            origin: index.origin(),
+            origin,
             inv_cell: 1.0 / cell,
             dims,
             n,
@@ -312,7 +314,7 @@ impl<'a> BodyLattice<'a> {
 mod tests {
     use super::*;
     use crate::fields::body::BodyPoint;
-    use crate::fields::{FrameShapes, ISO};
+    use crate::fields::{FrameField, FrameShapes, ISO};
     use crate::sequence::Dimension;
 
     /// A jittered block of members, R = 1.

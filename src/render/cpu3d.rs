@@ -27,6 +27,7 @@
 //! Every sample is computed on its own, so the image does not depend on
 //! threads: [`Execution::Sequential`] gives the same bytes.
 
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use glam::Vec3;
@@ -34,7 +35,9 @@ use rayon::prelude::*;
 
 use super::camera::{Camera, Ray};
 use super::cpu2d::to_srgb8;
-use super::grid3d::{BUBBLES, CellSample, DrawnLayers, FOAM, FieldGrid, LAYERS, MARGIN, WATER};
+use super::grid3d::{
+    BUBBLES, CellSample, DrawnLayers, FOAM, FieldGrid, FieldRef, LAYERS, MARGIN, WATER,
+};
 use super::image::RgbaImage;
 use super::pattern::{AirIndex, Pattern};
 use crate::fields::{FrameField, ISO, Kind};
@@ -66,7 +69,7 @@ struct Trace {
 
 /// Everything a ray needs, shared by all rays of an image.
 struct Tracer<'a> {
-    grid: FieldGrid<'a>,
+    grid: &'a FieldGrid<'a>,
     field: &'a FrameField,
     drawn: [bool; LAYERS],
     start_inside: [bool; LAYERS],
@@ -573,26 +576,102 @@ pub fn render_3d_cancellable(
     if cancel.is_cancelled() {
         return None;
     }
-    let radius = field.radius;
-    let style = Style::new(params, radius);
-    let eye = camera.eye();
-    let at_eye = field.evaluate(eye);
-    let under_water = at_eye.water.value >= ISO;
+    let grid = FieldGrid::new(
+        field,
+        params.grid_spacing * field.radius,
+        drawn_layers(field, camera.eye()),
+    );
+    render_on(
+        &grid, field, air, params, camera, width, height, execution, cancel,
+    )
+}
+
+/// The layers drawn from `eye`: water, foam where there is some, bubbles
+/// only from under water.
+fn drawn_layers(field: &FrameField, eye: Vec3) -> DrawnLayers {
     let has = |kind: Kind| match kind {
         Kind::Foam => !field.shapes.foam.is_empty(),
         Kind::Bubble => !field.shapes.bubbles.is_empty(),
         _ => true,
     };
-    let drawn = DrawnLayers {
+    DrawnLayers {
         water: true,
         foam: has(Kind::Foam),
-        bubbles: under_water && has(Kind::Bubble),
-    };
+        bubbles: field.evaluate(eye).water.value >= ISO && has(Kind::Bubble),
+    }
+}
+
+/// A brick grid kept between renders of one frame's fields (the editor's
+/// preview while the camera moves): the bricks one render sampled are there
+/// for the next, whose rays mostly cross the same ones.
+pub struct KeptGrid {
+    field: Arc<FrameField>,
+    spacing: f32,
+    drawn: DrawnLayers,
+    grid: FieldGrid<'static>,
+}
+
+/// [`render_3d_cancellable`] drawing from the grid in `kept` when it was
+/// built for these fields, spacing and layers, else from a new grid left
+/// in `kept`. The same image as [`render_3d_cancellable`] (a brick is the
+/// same whichever render sampled it).
+#[allow(clippy::too_many_arguments)]
+pub fn render_3d_kept(
+    field: &Arc<FrameField>,
+    air: &AirIndex,
+    params: &Params,
+    camera: &Camera,
+    width: u32,
+    height: u32,
+    execution: Execution,
+    cancel: Cancel<'_>,
+    kept: &mut Option<KeptGrid>,
+) -> Option<RgbaImage> {
+    if cancel.is_cancelled() {
+        return None;
+    }
+    let spacing = params.grid_spacing * field.radius;
+    let drawn = drawn_layers(field, camera.eye());
+    let fits =
+        |k: &KeptGrid| Arc::ptr_eq(&k.field, field) && k.spacing == spacing && k.drawn == drawn;
+    if !kept.as_ref().is_some_and(fits) {
+        *kept = Some(KeptGrid {
+            field: field.clone(),
+            spacing,
+            drawn,
+            grid: FieldGrid::new(FieldRef::Shared(field.clone()), spacing, drawn),
+        });
+    }
+    let grid = &kept.as_ref().expect("kept above").grid;
+    render_on(
+        grid, field, air, params, camera, width, height, execution, cancel,
+    )
+}
+
+/// The render from `grid`, built over `field` for this camera's layers.
+#[allow(clippy::too_many_arguments)]
+fn render_on(
+    grid: &FieldGrid<'_>,
+    field: &FrameField,
+    air: &AirIndex,
+    params: &Params,
+    camera: &Camera,
+    width: u32,
+    height: u32,
+    execution: Execution,
+    cancel: Cancel<'_>,
+) -> Option<RgbaImage> {
+    let radius = field.radius;
+    let style = Style::new(params, radius);
+    let eye = camera.eye();
+    let at_eye = field.evaluate(eye);
+    let under_water = at_eye.water.value >= ISO;
+    let drawn = drawn_layers(field, eye);
     let aa = params.antialias.clamp(1, 4);
     let (sw, sh) = (width as usize * aa as usize, height as usize * aa as usize);
     let pixel_angle = 2.0 * (0.5 * camera.fov_y_deg.to_radians()).tan() / sh.max(1) as f32;
     let tracer = Tracer {
-        grid: FieldGrid::new(field, params.grid_spacing * radius, drawn),
+        grid,
         field,
         drawn: [drawn.water, drawn.foam, drawn.bubbles],
         start_inside: [

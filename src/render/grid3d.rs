@@ -103,9 +103,34 @@ struct Brick {
     slope: [f32; LAYERS],
 }
 
+/// The fields a grid reads: borrowed for one render, or shared so that the
+/// grid and the bricks it built can be kept between renders
+/// ([`crate::render::cpu3d::KeptGrid`]).
+#[derive(Clone)]
+pub enum FieldRef<'a> {
+    Borrowed(&'a FrameField),
+    Shared(std::sync::Arc<FrameField>),
+}
+
+impl std::ops::Deref for FieldRef<'_> {
+    type Target = FrameField;
+    fn deref(&self) -> &FrameField {
+        match self {
+            FieldRef::Borrowed(f) => f,
+            FieldRef::Shared(f) => f,
+        }
+    }
+}
+
+impl<'a> From<&'a FrameField> for FieldRef<'a> {
+    fn from(field: &'a FrameField) -> Self {
+        FieldRef::Borrowed(field)
+    }
+}
+
 /// The sparse brick grid of one frame's fields.
 pub struct FieldGrid<'a> {
-    field: &'a FrameField,
+    field: FieldRef<'a>,
     origin: Vec3,
     cell: f32,
     inv_cell: f32,
@@ -134,7 +159,8 @@ pub fn intervals_per_cell(cell: f32, spacing: f32) -> usize {
 impl<'a> FieldGrid<'a> {
     /// A grid over `field` with about `spacing` between samples (clamped to
     /// at least 1 and at most 16 intervals per index cell).
-    pub fn new(field: &'a FrameField, spacing: f32, layers: DrawnLayers) -> Self {
+    pub fn new(field: impl Into<FieldRef<'a>>, spacing: f32, layers: DrawnLayers) -> Self {
+        let field = field.into();
         let index = &field.index;
         let cell = index.cell_size();
         let n = intervals_per_cell(cell, spacing);
@@ -171,13 +197,14 @@ impl<'a> FieldGrid<'a> {
                 }
             })
             .collect();
-        let body = BodyLattice::new(field, BODY_LATTICE_SPACING * cell / n as f32);
+        let body = BodyLattice::new(field.clone(), BODY_LATTICE_SPACING * cell / n as f32);
         if body.is_none() {
             body_only.iter_mut().for_each(|b| *b = false);
         }
+        let origin = index.origin();
         Self {
             field,
-            origin: index.origin(),
+            origin,
             cell,
             inv_cell: 1.0 / cell,
             dims,

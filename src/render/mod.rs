@@ -16,7 +16,7 @@ pub mod pattern;
 
 pub use camera::Camera;
 pub use cpu2d::{View2D, render_2d};
-pub use cpu3d::{render_3d, render_3d_cancellable, render_3d_with};
+pub use cpu3d::{KeptGrid, render_3d, render_3d_cancellable, render_3d_kept, render_3d_with};
 #[cfg(feature = "gpu")]
 pub use gpu2d::{GpuError, GpuRenderer2D};
 pub use image::RgbaImage;
