@@ -105,7 +105,8 @@ impl EditorApp {
     /// the input is active (`dragging`: a widget or the viewport is dragged
     /// or the pointer is down; or the render's values changed within
     /// [`SETTLE_S`]), then the full image of the same key once it rested.
-    /// The full image already asked for is not asked for again.
+    /// The full image already asked for is not asked for again; playback
+    /// asks for the next frame once the last one is shown.
     pub(super) fn request_render(
         &mut self,
         ctx: &egui::Context,
@@ -162,6 +163,19 @@ impl EditorApp {
         });
         let fresh_frames = ready != self.last_ready_when_sent;
         let refine = detail == Detail::Full && self.last_detail == Detail::Coarse;
+        // Playback asks for its next frame once the last one is shown (a
+        // newer request would stop a render that takes longer than a frame,
+        // and none would ever be shown).
+        // (A request the worker drops for want of ready frames is sent
+        // again when more are ready.)
+        let waiting = self
+            .shown
+            .as_ref()
+            .is_some_and(|s| s.request_id != self.last_request);
+        let paced = self.playback.playing && !edited && !dragging && waiting && !fresh_frames;
+        if paced {
+            return;
+        }
         if self.last_key.as_ref() != Some(&key)
             || refine
             || (stale && fresh_frames)
