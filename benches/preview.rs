@@ -1,0 +1,172 @@
+//! The editor's progressive 3D preview on the CPU: how soon the first image
+//! after a camera move appears, for the built-in wave-3d at 190K particles
+//! (its last frame of 0.12 s simulated) in a 904×655 viewport. Prints a
+//! table. `cargo bench --bench preview` (`-- --quick` for fewer runs).
+//!
+//! Needs the simulation in the cache; make it once with
+//! `kanagawa simulate wave-3d --particles 190000 --seconds 0.12`.
+//!
+//! Each case renders through `render_frame_with`, as the preview worker
+//! does, from a field cache filled by the image of the camera before the
+//! move (yaw −25°, its full image), for a camera moved by a drag (yaw −25°
+//! + 8° per run):
+//!
+//! - "coarse, fields kept": the coarse image (226×164) of the moved camera
+//!   from the fields built for the earlier eye, and the brick grid the full
+//!   image before the move sampled: what the viewport shows first while the
+//!   camera is dragged (and the next coarse image of the drag, 2° on);
+//! - "coarse, fields rebuilt": the same with the fields and the air index
+//!   built for the new eye (what a coarse image would cost without reuse);
+//! - "full": the 904×655 image of the moved camera, fields rebuilt (what
+//!   the viewport shows once the drag rests).
+//!
+//! Measured on the 2-core development machine (median ms of 5 runs, two
+//! runs of the bench, nothing else of ours running):
+//!
+//! | case                                   | run 1  | run 2  |
+//! |----------------------------------------|--------|--------|
+//! | coarse 226×164, fields kept            | 78     | 77     |
+//! |   next coarse of the drag (2° on)      | 61     | 57     |
+//! | coarse 226×164, fields rebuilt         | 417    | 398    |
+//! | full 904×655, fields rebuilt           | 1018   | 1018   |
+//!
+//! (Before the progressive preview the first image after a move was the
+//! full one. Without the kept brick grid, "fields kept" took 335 ms: the
+//! bricks a render samples are mostly the same at any resolution.)
+
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+
+use kanagawa::params::builtin_preset;
+use kanagawa::pipeline::{
+    FieldCache, FieldReuse, Framing, RenderOptions, RenderTarget, particle_bounds,
+    render_frame_with,
+};
+use kanagawa::scenes::{cache_key, default_cache_dir, scene};
+use kanagawa::sequence::{Dimension, Simulation, SimulationOptions};
+use kanagawa::session::Detail;
+use kanagawa::state::VisualTimeline;
+
+const VIEWPORT: (u32, u32) = (904, 655);
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+fn main() {
+    let quick = std::env::args().any(|a| a == "--quick");
+    let runs = if quick { 3 } else { 5 };
+    let spec = scene("wave-3d", Some(190_000), 1)
+        .expect("built-in scene")
+        .with_seconds(0.12);
+    let dir = default_cache_dir().join(cache_key(&spec));
+    if !dir.is_dir() {
+        eprintln!(
+            "note: {} is missing; make it with `kanagawa simulate wave-3d --particles 190000 --seconds 0.12`",
+            dir.display()
+        );
+        return;
+    }
+    let sim = Arc::new(Simulation::open(&dir, SimulationOptions::default()).expect("wave-3d"));
+    let preset = builtin_preset("wave-3d").expect("shipped preset");
+    let params = preset.params(Dimension::Three);
+    let index = sim.len() - 1;
+    let mut timeline = VisualTimeline::new(sim.clone(), &params, &preset.emitters);
+    let never = AtomicBool::new(false);
+    timeline
+        .compute_until(index, &never, |_, _| {})
+        .expect("state");
+    let visual = timeline.get(index).expect("state");
+    let (min, max) = particle_bounds(&sim, 0..sim.len()).expect("bounds");
+    let target = RenderTarget {
+        framing: Framing::Space { min, max },
+        device: Default::default(),
+    };
+    let particles = sim.frame(index).expect("frame").len();
+    let coarse = Detail::Coarse.size(VIEWPORT.0, VIEWPORT.1);
+
+    // The image before the move fills the cache (and warms up).
+    let mut cache = FieldCache::new();
+    let render = |cache: &mut FieldCache, yaw: f32, size: (u32, u32), any_eye: bool| {
+        let mut p = params.clone();
+        p.camera_yaw = yaw;
+        let t = Instant::now();
+        let frame = render_frame_with(
+            &sim,
+            index,
+            &visual,
+            &p,
+            &target,
+            size,
+            RenderOptions {
+                reuse: Some(FieldReuse {
+                    cache,
+                    state: 0,
+                    any_eye,
+                }),
+                ..Default::default()
+            },
+        )
+        .expect("render")
+        .expect("not cancelled");
+        std::hint::black_box(frame.image);
+        t.elapsed()
+    };
+    let before = params.camera_yaw;
+    let first = render(&mut cache, before, VIEWPORT, false);
+
+    let mut rows: Vec<(String, Vec<Duration>)> = Vec::new();
+    let mut kept = Vec::new();
+    let mut dragged = Vec::new();
+    let mut rebuilt = Vec::new();
+    let mut full = Vec::new();
+    for k in 1..=runs {
+        let yaw = before + 8.0 * k as f32;
+        // Coarse from the fields (and bricks) of the full image before the move.
+        let mut moved = FieldCache::new();
+        render(&mut moved, before, VIEWPORT, false);
+        kept.push(render(&mut moved, yaw, coarse, true));
+        dragged.push(render(&mut moved, yaw + 2.0, coarse, true));
+        let mut empty = FieldCache::new();
+        rebuilt.push(render(&mut empty, yaw, coarse, false));
+        full.push(render(&mut moved, yaw, VIEWPORT, false));
+    }
+    rows.push((
+        format!("coarse {}×{}, fields kept", coarse.0, coarse.1),
+        kept,
+    ));
+    rows.push(("  next coarse of the drag (2° on)".into(), dragged));
+    rows.push((
+        format!("coarse {}×{}, fields rebuilt", coarse.0, coarse.1),
+        rebuilt,
+    ));
+    rows.push((
+        format!("full {}×{}, fields rebuilt", VIEWPORT.0, VIEWPORT.1),
+        full,
+    ));
+
+    println!(
+        "\nwave-3d, {} particles (frame {} of {}), {} threads; first full image {:.0} ms",
+        particles,
+        index + 1,
+        sim.len(),
+        rayon::current_num_threads(),
+        ms(first)
+    );
+    println!(
+        "{:<40} {:>10} {:>10} {:>10}",
+        "case", "median ms", "min ms", "max ms"
+    );
+    println!("{}", "-".repeat(74));
+    for (case, mut samples) in rows {
+        samples.sort();
+        println!(
+            "{:<40} {:>10.1} {:>10.1} {:>10.1}",
+            case,
+            ms(samples[samples.len() / 2]),
+            ms(samples[0]),
+            ms(samples[samples.len() - 1])
+        );
+    }
+}
