@@ -35,7 +35,7 @@ use glam::Vec3;
 use kanagawa::fields::{FrameField, ShapeInput, ViewRay, build_shapes};
 use kanagawa::params::builtin_preset;
 use kanagawa::pipeline::{frame_field, particle_bounds};
-use kanagawa::render::{AirIndex, Camera, render_3d};
+use kanagawa::render::{AirIndex, Camera, GpuRenderer3D, render_3d};
 use kanagawa::sequence::{Dimension, ParticleFrame, Simulation, SimulationOptions};
 use kanagawa::state::{ParticleState, VisualFrame, VisualTimeline};
 use kanagawa::synthetic::liquid_block;
@@ -64,6 +64,136 @@ struct Row {
     min: Duration,
 }
 
+/// The GPU renderer the GPU rows use (`None` with `--no-gpu`, or when no
+/// adapter opens: a note says so).
+fn gpu_renderer() -> Option<GpuRenderer3D> {
+    if std::env::args().any(|a| a == "--no-gpu") {
+        return None;
+    }
+    match GpuRenderer3D::new() {
+        Ok(r) => {
+            if let Some(info) = r.adapter_info() {
+                eprintln!(
+                    "GPU rows on {} ({:?}, {:?}){}",
+                    info.name,
+                    info.device_type,
+                    info.backend,
+                    if info.device_type == wgpu::DeviceType::Cpu {
+                        ": a software adapter, a correctness path, not a speed claim"
+                    } else {
+                        ""
+                    }
+                );
+            }
+            Some(r)
+        }
+        Err(e) => {
+            eprintln!("note: no GPU adapter ({e}); no GPU rows");
+            None
+        }
+    }
+}
+
+/// splashsurf (`pysplashsurf`, through `python3` or `KANAGAWA_PYTHON`)
+/// reconstructing a mesh of `positions` at the CPU renderer's sample
+/// spacing, with its usual smoothing length 2 R; `None`, with a note, when
+/// it is not installed.
+fn splashsurf_row(
+    positions: &[Vec3],
+    radius: f32,
+    params: &kanagawa::params::Params,
+) -> Option<Row> {
+    let python = std::env::var("KANAGAWA_PYTHON").unwrap_or_else(|_| "python3".into());
+    let script =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("benches/scripts/splashsurf_frame.py");
+    let path = std::env::temp_dir().join(format!("kanagawa-bench-{}.f32", std::process::id()));
+    let bytes: Vec<u8> = positions
+        .iter()
+        .flat_map(|p| p.to_array())
+        .flat_map(f32::to_le_bytes)
+        .collect();
+    std::fs::write(&path, bytes).ok()?;
+    let cube = params.grid_spacing * radius;
+    let out = std::process::Command::new(&python)
+        .arg(&script)
+        .arg(&path)
+        .arg(radius.to_string())
+        .arg(cube.to_string())
+        .arg("3")
+        .output();
+    let _ = std::fs::remove_file(&path);
+    let out = match out {
+        Ok(out) if out.status.success() => out,
+        Ok(out) => {
+            eprintln!(
+                "note: no splashsurf row ({python} {}): {}",
+                script.display(),
+                String::from_utf8_lossy(&out.stderr)
+                    .lines()
+                    .last()
+                    .unwrap_or("")
+            );
+            return None;
+        }
+        Err(e) => {
+            eprintln!("note: no splashsurf row ({python}: {e})");
+            return None;
+        }
+    };
+    let text = String::from_utf8_lossy(&out.stdout);
+    let fields: Vec<&str> = text.split_whitespace().collect();
+    let seconds = |i: usize| fields.get(i)?.parse::<f64>().ok();
+    let (median, min) = (seconds(0)?, seconds(1)?);
+    Some(Row {
+        case: format!(
+            "  splashsurf mesh, cube {:.2} R ({} triangles)",
+            params.grid_spacing,
+            fields.get(3).unwrap_or(&"?")
+        ),
+        particles: positions.len(),
+        median: Duration::from_secs_f64(median),
+        min: Duration::from_secs_f64(min),
+    })
+}
+
+/// The CPU row and, with a GPU, the GPU row (read-back included) of one
+/// render case.
+#[allow(clippy::too_many_arguments)]
+fn render_rows(
+    rows: &mut Vec<Row>,
+    gpu: Option<&GpuRenderer3D>,
+    case: &str,
+    (field, air): (&FrameField, &AirIndex),
+    params: &kanagawa::params::Params,
+    camera: &Camera,
+    (w, h): (u32, u32),
+    runs: usize,
+) {
+    let (median, min) = time(runs, || {
+        std::hint::black_box(render_3d(field, air, params, camera, w, h));
+    });
+    rows.push(Row {
+        case: format!("{case} render {w}×{h} CPU"),
+        particles: air.len(),
+        median,
+        min,
+    });
+    if let Some(gpu) = gpu {
+        let (median, min) = time(runs, || {
+            std::hint::black_box(
+                gpu.render(field, air, params, camera, w, h)
+                    .expect("GPU render"),
+            );
+        });
+        rows.push(Row {
+            case: format!("{case} render {w}×{h} GPU"),
+            particles: air.len(),
+            median,
+            min,
+        });
+    }
+}
+
 const SIZES: [(u32, u32); 2] = [(640, 360), (1280, 720)];
 
 fn main() {
@@ -71,6 +201,8 @@ fn main() {
     let runs = |n: usize| if quick { n.div_ceil(3).max(2) } else { n };
     let mut rows = Vec::new();
     let preset = builtin_preset("wave-3d").expect("shipped preset");
+    let gpu = gpu_renderer();
+    let gpu = gpu.as_ref();
 
     // The dam break of the shared data.
     let data =
@@ -113,15 +245,16 @@ fn main() {
                     });
                 }
                 let (field, air) = build();
-                let (median, min) = time(runs(5), || {
-                    std::hint::black_box(render_3d(&field, &air, &params, &camera, w, h));
-                });
-                rows.push(Row {
-                    case: format!("dambreak3d f{number} render {w}×{h}"),
-                    particles: frame.len(),
-                    median,
-                    min,
-                });
+                render_rows(
+                    &mut rows,
+                    gpu,
+                    &format!("dambreak3d f{number}"),
+                    (&field, &air),
+                    &params,
+                    &camera,
+                    (w, h),
+                    runs(5),
+                );
                 if (w, h) == SIZES[1] {
                     // The same frame drawn as the paper's summed discs (no
                     // body surface): what the body surface costs.
@@ -197,20 +330,85 @@ fn main() {
             });
         }
         let (field, air) = build();
-        let (median, min) = time(runs(3), || {
-            std::hint::black_box(render_3d(&field, &air, &params, &camera, w, h));
-        });
-        rows.push(Row {
-            case: format!("block 190K render {w}×{h}"),
-            particles: n,
-            median,
-            min,
-        });
+        render_rows(
+            &mut rows,
+            gpu,
+            "block 190K",
+            (&field, &air),
+            &params,
+            &camera,
+            (w, h),
+            runs(3),
+        );
         if let Ok(dir) = std::env::var("KANAGAWA_BENCH_IMAGES") {
             render_3d(&field, &air, &params, &camera, w, h)
                 .save_png(&std::path::Path::new(&dir).join(format!("block190k_{w}x{h}.png")))
                 .expect("write image");
         }
+    }
+
+    // The built-in wave-3d scene at the paper's 190K particles, a few
+    // frames simulated (cached under ~/.cache/kanagawa/simulations), its
+    // last frame: the whole frame (fields, air index, ray cast) on the CPU,
+    // the GPU render, and splashsurf reconstructing the same particles.
+    let spec = kanagawa::scenes::scene("wave-3d", Some(190_000), 1)
+        .expect("built-in scene")
+        .with_seconds(0.12);
+    let never = AtomicBool::new(false);
+    match kanagawa::scenes::simulate_cached(
+        &spec,
+        &kanagawa::scenes::default_cache_dir(),
+        |_| {},
+        &never,
+    ) {
+        Ok(dir) => {
+            let sim = Arc::new(Simulation::open(&dir, SimulationOptions::default()).expect("wave"));
+            let params = preset.params(Dimension::Three);
+            let mut timeline = VisualTimeline::new(sim.clone(), &params, &preset.emitters);
+            let last = sim.len() - 1;
+            let visual = timeline
+                .compute_until(last, &never, |_, _| {})
+                .expect("state");
+            let frame = sim.frame(last).expect("frame");
+            let (lo, hi) = particle_bounds(&sim, 0..sim.len()).expect("bounds");
+            for (w, h) in SIZES {
+                let camera = Camera::from_params(&params, lo, hi, w, h);
+                let view = Some(ViewRay::Eye(camera.eye()));
+                let build = || {
+                    (
+                        frame_field(&sim, last, &visual, &params, view).expect("field"),
+                        AirIndex::new(&frame, &visual, sim.radius(), &params),
+                    )
+                };
+                let (field, air) = build();
+                render_rows(
+                    &mut rows,
+                    gpu,
+                    "wave-3d 190K",
+                    (&field, &air),
+                    &params,
+                    &camera,
+                    (w, h),
+                    runs(3),
+                );
+                if (w, h) == SIZES[1] {
+                    let (median, min) = time(runs(3), || {
+                        let (field, air) = build();
+                        std::hint::black_box(render_3d(&field, &air, &params, &camera, w, h));
+                    });
+                    rows.push(Row {
+                        case: format!("wave-3d 190K whole frame {w}×{h} CPU"),
+                        particles: frame.len(),
+                        median,
+                        min,
+                    });
+                    if let Some(row) = splashsurf_row(&frame.positions, sim.radius(), &params) {
+                        rows.push(row);
+                    }
+                }
+            }
+        }
+        Err(e) => eprintln!("note: could not simulate wave-3d at 190K: {e}"),
     }
 
     println!(

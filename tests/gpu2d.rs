@@ -19,6 +19,7 @@ use kanagawa::params::{BubbleBlend, Params, StreakPlacement, builtin_preset};
 use kanagawa::pipeline::frame_field;
 use kanagawa::render::gpu2d::{AdapterPreference, GpuError, GpuRenderer2D};
 use kanagawa::render::{RgbaImage, View2D, gpu_data, render_2d};
+use kanagawa::render::{gpu2d, gpu3d};
 use kanagawa::sequence::{Dimension, ParticleFrame, Simulation, SimulationOptions, bounding_box};
 use kanagawa::state::{ParticleState, VisualTimeline};
 
@@ -120,26 +121,35 @@ fn small_field() -> (FrameField, Params) {
 
 #[test]
 fn every_shader_parses_and_validates_with_naga() {
+    // Each renderer's module is the shared fields followed by its own file.
+    let modules = [
+        ("render2d (fields.wgsl + render2d.wgsl)", gpu2d::SHADER),
+        ("render3d (fields.wgsl + render3d.wgsl)", gpu3d::SHADER),
+    ];
+    for (name, source) in modules {
+        let module = naga::front::wgsl::parse_str(source)
+            .unwrap_or_else(|e| panic!("{}", e.emit_to_string_with_path(source, name)));
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::default(),
+        )
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{}", e.emit_to_string_with_path(source, name)));
+    }
+    // Every file in shaders/ is part of one of them.
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("shaders");
-    let mut count = 0;
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_none_or(|e| e != "wgsl") {
             continue;
         }
         let source = std::fs::read_to_string(&path).unwrap();
-        let name = path.display().to_string();
-        let module = naga::front::wgsl::parse_str(&source)
-            .unwrap_or_else(|e| panic!("{}", e.emit_to_string_with_path(&source, &name)));
-        naga::valid::Validator::new(
-            naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::default(),
-        )
-        .validate(&module)
-        .unwrap_or_else(|e| panic!("{}", e.emit_to_string_with_path(&source, &name)));
-        count += 1;
+        assert!(
+            modules.iter().any(|(_, m)| m.contains(&source)),
+            "{} is in no renderer's module",
+            path.display()
+        );
     }
-    assert!(count >= 1, "no shaders in {}", dir.display());
 }
 
 /// The members of a WGSL struct, (name, offset), and its size.
@@ -159,7 +169,7 @@ fn wgsl_struct(module: &naga::Module, name: &str) -> (Vec<(String, u32)>, u32) {
             }
             _ => None,
         })
-        .unwrap_or_else(|| panic!("no struct {name} in render2d.wgsl"))
+        .unwrap_or_else(|| panic!("no struct {name} in the shader"))
 }
 
 /// Asserts that a Rust struct has the WGSL struct's size and, field by
@@ -208,7 +218,7 @@ fn gpu_structs_have_the_shader_layout() {
             body_support,
             body_radius,
             body_enabled,
-            _pad,
+            premultiply,
             background,
             water_fill,
             water_line,
@@ -245,6 +255,91 @@ fn gpu_structs_have_the_shader_layout() {
         StreakSource,
         [center, air, axis, inv_radius, stretch, _pad0, _pad1, _pad2]
     );
+}
+
+#[test]
+fn gpu_3d_structs_have_the_shader_layout() {
+    let module = naga::front::wgsl::parse_str(gpu3d::SHADER).unwrap();
+    assert_layout!(
+        &module,
+        View3D,
+        [
+            eye,
+            pixel_angle,
+            right,
+            tan_half,
+            up,
+            aspect,
+            backward,
+            inv_aa,
+            width,
+            height,
+            samples_x,
+            samples_y,
+            aa,
+            drawn,
+            start_inside,
+            under_water,
+            grid_min,
+            cell,
+            grid_max,
+            spacing,
+            grid_inv_cell,
+            cell_class_base,
+            lattice_slot_base,
+            lattice_cells_base,
+            lattice_n,
+            lattice_slots,
+            lattice_bound_base,
+            lattice_spacing,
+            body_lattice,
+            air_base,
+            air_starts_base,
+            air_state_base,
+            air_count,
+            _pad0,
+            _pad1,
+            _pad2,
+            air_origin,
+            air_inv_cell,
+            air_dims,
+            air_reach,
+            pattern_up,
+            pattern_ce,
+            pattern_e1,
+            pattern_tolerance,
+            pattern_e2,
+            crest_falloff,
+            band_axis,
+            band_frequency,
+            pattern_weights,
+            hard_cutoff,
+            pattern_water,
+            pattern,
+            crest_colour,
+            ambient,
+            wall_a,
+            specular,
+            wall_b,
+            shininess,
+            light,
+            toon_bands,
+            water,
+            bubble_opacity,
+            foam,
+            half_width,
+            bubble,
+            depth_jump,
+            background,
+            water_line,
+            foam_line,
+            silhouettes,
+            _pad3,
+            _pad4,
+            _pad5,
+        ]
+    );
+    assert_layout!(&module, SampleOut, [colour, depth, surface]);
 }
 
 #[test]

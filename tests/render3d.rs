@@ -7,72 +7,19 @@
 
 mod common;
 
+use common::scene3d::{R, Scene, slab, small_camera, small_params, small_scene};
+
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 use glam::Vec3;
-use kanagawa::fields::{FrameField, ShapeInput, ViewRay, build_shapes};
+use kanagawa::fields::ViewRay;
 use kanagawa::parallel::Execution;
 use kanagawa::params::{Params, Rgba, builtin_preset};
-use kanagawa::render::{AirIndex, Camera, RgbaImage, render_3d, render_3d_with};
-use kanagawa::sequence::{Dimension, ParticleFrame, Simulation, SimulationOptions};
-use kanagawa::state::{ParticleState, VisualFrame, VisualTimeline};
-
-const R: f32 = 0.01;
-
-fn frame(positions: &[Vec3], velocities: &[Vec3], time: f32) -> ParticleFrame {
-    let ids: Vec<i64> = (0..positions.len() as i64).collect();
-    ParticleFrame::from_raw(
-        &common::raw_frame(positions, velocities, &ids),
-        0,
-        time,
-        Dimension::Three,
-    )
-    .unwrap()
-}
-
-fn visual(states: &[ParticleState], air: &[f32]) -> VisualFrame {
-    VisualFrame::settled(states.to_vec(), air.to_vec())
-}
-
-/// A scene: particles, their states and air, and earlier frames.
-struct Scene {
-    now: ParticleFrame,
-    history: Vec<Arc<ParticleFrame>>,
-    visual: VisualFrame,
-}
-
-impl Scene {
-    fn still(positions: &[Vec3], states: &[ParticleState], air: &[f32]) -> Self {
-        Self {
-            now: frame(positions, &vec![Vec3::ZERO; positions.len()], 0.0),
-            history: vec![],
-            visual: visual(states, air),
-        }
-    }
-
-    fn render(
-        &self,
-        params: &Params,
-        camera: &Camera,
-        size: (u32, u32),
-        execution: Execution,
-    ) -> RgbaImage {
-        let shapes = build_shapes(ShapeInput {
-            frame: &self.now,
-            visual: &self.visual,
-            history: &self.history,
-            params,
-            radius: R,
-            dimension: Dimension::Three,
-            view: Some(ViewRay::Eye(camera.eye())),
-        });
-        let field = FrameField::new(shapes, R, Dimension::Three);
-        let air = AirIndex::new(&self.now, &self.visual, R, params);
-        render_3d_with(&field, &air, params, camera, size.0, size.1, execution)
-    }
-}
+use kanagawa::render::{AirIndex, Camera, RgbaImage, render_3d};
+use kanagawa::sequence::{Dimension, Simulation, SimulationOptions};
+use kanagawa::state::{ParticleState, VisualTimeline};
 
 /// Saves an image for a person to look at when KANAGAWA_TEST_IMAGES names a folder.
 fn keep(name: &str, image: &RgbaImage) {
@@ -144,11 +91,6 @@ fn a_resting_particle_projects_to_the_disc_of_its_sphere() {
 }
 
 /// A slab of `nx × ny × nz` resting particles on a lattice of spacing 2R.
-fn slab(nx: usize, ny: usize, nz: usize) -> Vec<Vec3> {
-    let origin = -Vec3::new(nx as f32 - 1.0, ny as f32 - 1.0, nz as f32 - 1.0) * R;
-    common::lattice(origin, nx, ny, nz, R)
-}
-
 #[test]
 fn a_flat_slab_seen_from_above_is_evenly_lit_and_its_top_is_crest_or_elsewhere() {
     let positions = slab(24, 3, 24);
@@ -419,67 +361,6 @@ fn bubbles_show_only_from_under_water() {
             .count()
             > 500
     );
-}
-
-/// A small frame with every effect: a water block with a concave crest,
-/// a wall with bubble air behind it, a flying droplet with a tail, foam.
-fn small_scene() -> Scene {
-    let mut positions = slab(14, 5, 8);
-    let n_block = positions.len();
-    positions.push(Vec3::new(0.06, 0.12, 0.0)); // flying droplet
-    positions.push(Vec3::new(-0.04, 0.07, 0.03)); // foam on the surface
-    let mut velocities = vec![Vec3::ZERO; positions.len()];
-    velocities[n_block] = Vec3::new(1.0, 1.2, 0.3);
-    let mut states = vec![ParticleState::Droplet; positions.len()];
-    let mut air = vec![0.0; positions.len()];
-    let (top, x_max) = positions[..n_block]
-        .iter()
-        .fold((f32::MIN, f32::MIN), |(t, x), p| (t.max(p.y), x.max(p.x)));
-    for i in 0..n_block {
-        let p = positions[i];
-        if p.y >= top - 1e-6 && p.x.abs() < 0.02 && p.z.abs() < 0.05 {
-            states[i] = ParticleState::Concave;
-            air[i] = 0.9;
-            velocities[i] = Vec3::X;
-        } else if (p.x - (x_max - 2.0 * R)).abs() < 1e-6 {
-            states[i] = ParticleState::Bubble;
-            air[i] = 0.8;
-        }
-    }
-    states[n_block + 1] = ParticleState::Foam;
-    air[n_block + 1] = 0.5;
-    let now = frame(&positions, &velocities, 0.0);
-    let history: Vec<Arc<ParticleFrame>> = (1..=6)
-        .map(|k| {
-            let mut p = positions.clone();
-            p[n_block] -= velocities[n_block] * 0.02 * k as f32
-                + Vec3::new(0.0, -0.002 * (k * k) as f32, 0.0);
-            Arc::new(frame(&p, &velocities, -0.02 * k as f32))
-        })
-        .collect();
-    Scene {
-        now,
-        history,
-        visual: visual(&states, &air),
-    }
-}
-
-fn small_params() -> Params {
-    let mut p = builtin_preset("wave-3d").unwrap().params(Dimension::Three);
-    p.droplet_tails = true;
-    p.wall_bands = 12.0;
-    p.wall_band_axis = [0.0, 1.0, 0.0];
-    p
-}
-
-fn small_camera() -> Camera {
-    Camera {
-        target: Vec3::new(0.0, 0.03, 0.0),
-        yaw_deg: 50.0,
-        pitch_deg: 25.0,
-        distance: 0.5,
-        fov_y_deg: 40.0,
-    }
 }
 
 fn render_small(execution: Execution) -> RgbaImage {

@@ -22,9 +22,10 @@ pub struct RenderedFrame {
     pub gpu_fallback: Option<GpuFailure>,
 }
 
-/// Frame `index` of `sim` rendered from its visual state: a 2D view by the
-/// CPU renderer or its GPU twin, a 3D camera by the CPU ray caster (with the
-/// particles' air indexed for the surface pattern).
+/// Frame `index` of `sim` rendered from its visual state: a 2D view or a 3D
+/// camera (with the particles' air indexed for the surface pattern), by the
+/// CPU renderers or their GPU twins (falling back to the CPU, with the
+/// reason, where the GPU cannot draw the frame).
 pub fn render_frame(
     sim: &Simulation,
     index: usize,
@@ -61,12 +62,27 @@ pub fn render_frame(
             let field = frame_field(sim, index, visual, params, Some(ViewRay::Eye(camera.eye())))?;
             let frame = sim.frame(index)?;
             let air = AirIndex::new(&frame, visual, sim.radius(), params);
-            let image = render_3d(&field, &air, params, &camera, width, height);
+            let (gpu_image, gpu_fallback) = match target.device {
+                Device::Cpu => (None, None),
+                Device::Gpu(gpu) => {
+                    match gpu.render_3d(&field, &air, params, &camera, width, height) {
+                        Ok(image) => (Some(image), None),
+                        Err(why) => (None, Some(why)),
+                    }
+                }
+            };
+            let drawn_by = if gpu_image.is_some() {
+                Renderer2D::Gpu
+            } else {
+                Renderer2D::Cpu
+            };
+            let image = gpu_image
+                .unwrap_or_else(|| render_3d(&field, &air, params, &camera, width, height));
             Ok(RenderedFrame {
                 image,
                 field,
-                drawn_by: Renderer2D::Cpu,
-                gpu_fallback: None,
+                drawn_by,
+                gpu_fallback,
             })
         }
     }

@@ -5,7 +5,7 @@ use glam::Vec3;
 
 use crate::fields::FrameField;
 use crate::params::Params;
-use crate::render::{RgbaImage, View2D};
+use crate::render::{AirIndex, Camera, RgbaImage, View2D};
 
 /// What the image shows of the world.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -29,10 +29,10 @@ pub enum GpuFailure {
     Gpu(String),
 }
 
-/// A GPU twin of the CPU 2D renderer (the editor's preview holds one,
+/// The GPU twins of the CPU renderers (the editor's preview holds them,
 /// built lazily on its device).
 pub trait Gpu2D: Sync {
-    /// The frame's image, or why the GPU cannot draw it.
+    /// A 2D frame's image, or why the GPU cannot draw it.
     fn render_2d(
         &self,
         field: &FrameField,
@@ -40,6 +40,17 @@ pub trait Gpu2D: Sync {
         width: u32,
         height: u32,
         view: View2D,
+    ) -> Result<RgbaImage, GpuFailure>;
+
+    /// A 3D frame's image as `camera` sees it, or why the GPU cannot draw it.
+    fn render_3d(
+        &self,
+        field: &FrameField,
+        air: &AirIndex,
+        params: &Params,
+        camera: &Camera,
+        width: u32,
+        height: u32,
     ) -> Result<RgbaImage, GpuFailure>;
 }
 
@@ -49,8 +60,7 @@ pub enum Device<'a> {
     /// The CPU renderers: the reference, and what export uses.
     #[default]
     Cpu,
-    /// A GPU renderer for 2D frames (3D frames are drawn on the CPU); a
-    /// frame it cannot draw falls back to the CPU.
+    /// The GPU renderers; a frame they cannot draw falls back to the CPU.
     Gpu(&'a dyn Gpu2D),
 }
 
@@ -80,9 +90,9 @@ impl RenderTarget<'_> {
     }
 }
 
-/// Which renderer draws a 2D frame (3D frames are always drawn on the
-/// CPU). The CPU renderer is the reference (and what export uses); the GPU
-/// one is its wgpu twin, held to the same image by `tests/gpu2d.rs`.
+/// Which renderer draws a frame. The CPU renderers are the reference (and
+/// what export uses); the GPU ones are their wgpu twins, held to the same
+/// images by `tests/gpu2d.rs` and `tests/gpu3d.rs`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum Renderer2D {
     #[default]

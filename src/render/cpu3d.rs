@@ -256,20 +256,20 @@ impl Tracer<'_> {
     }
 }
 
-/// The image's settings, in linear light.
-struct Style {
-    background: [f32; 4],
-    water: [f32; 3],
-    foam: [f32; 3],
-    bubble: [f32; 3],
-    lines: [[f32; 4]; 2],
-    light: Vec3,
-    ambient: f32,
-    specular: f32,
-    shininess: f32,
-    toon_bands: u32,
-    bubble_opacity: f32,
-    pattern: Option<Pattern>,
+/// The image's settings, in linear light (shared with the GPU twin).
+pub(crate) struct Style {
+    pub(crate) background: [f32; 4],
+    pub(crate) water: [f32; 3],
+    pub(crate) foam: [f32; 3],
+    pub(crate) bubble: [f32; 3],
+    pub(crate) lines: [[f32; 4]; 2],
+    pub(crate) light: Vec3,
+    pub(crate) ambient: f32,
+    pub(crate) specular: f32,
+    pub(crate) shininess: f32,
+    pub(crate) toon_bands: u32,
+    pub(crate) bubble_opacity: f32,
+    pub(crate) pattern: Option<Pattern>,
 }
 
 fn rgb(c: Rgba) -> [f32; 3] {
@@ -278,7 +278,7 @@ fn rgb(c: Rgba) -> [f32; 3] {
 }
 
 impl Style {
-    fn new(p: &Params, radius: f32) -> Self {
+    pub(crate) fn new(p: &Params, radius: f32) -> Self {
         let light = Vec3::from_array(p.light_direction)
             .try_normalize()
             .unwrap_or(Vec3::Y);
@@ -510,6 +510,70 @@ fn outline(
     }
 }
 
+/// What an image's rays start from, shared by the CPU ray caster and its GPU
+/// twin: the samples, whether the eye is under water and which layers are
+/// drawn and on which side of them the eye is.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Setup {
+    /// Rays per pixel edge.
+    pub aa: u32,
+    /// Samples per row and column (`aa` × the image's).
+    pub samples: (usize, usize),
+    /// World size of one sample's footprint per unit of ray length.
+    pub pixel_angle: f32,
+    pub drawn: DrawnLayers,
+    pub start_inside: [bool; LAYERS],
+    pub under_water: bool,
+    /// Distance between the field grid's samples.
+    pub grid_spacing: f32,
+    /// Half the silhouette width, in samples.
+    pub half_width: f32,
+    /// Smallest depth jump outlined, in scene units.
+    pub depth_jump: f32,
+}
+
+impl Setup {
+    pub(crate) fn new(
+        field: &FrameField,
+        params: &Params,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+    ) -> Self {
+        let at_eye = field.evaluate(camera.eye());
+        let under_water = at_eye.water.value >= ISO;
+        let has = |kind: Kind| match kind {
+            Kind::Foam => !field.shapes.foam.is_empty(),
+            Kind::Bubble => !field.shapes.bubbles.is_empty(),
+            _ => true,
+        };
+        let drawn = DrawnLayers {
+            water: true,
+            foam: has(Kind::Foam),
+            bubbles: under_water && has(Kind::Bubble),
+        };
+        let aa = params.antialias.clamp(1, 4);
+        let samples = (width as usize * aa as usize, height as usize * aa as usize);
+        let pixel_angle =
+            2.0 * (0.5 * camera.fov_y_deg.to_radians()).tan() / samples.1.max(1) as f32;
+        Self {
+            aa,
+            samples,
+            pixel_angle,
+            drawn,
+            start_inside: [
+                under_water,
+                drawn.foam && at_eye.foam.value >= ISO,
+                drawn.bubbles && at_eye.bubbles.value >= ISO,
+            ],
+            under_water,
+            grid_spacing: params.grid_spacing * field.radius,
+            half_width: 0.5 * params.contour_width * aa as f32,
+            depth_jump: params.silhouette_depth * field.radius,
+        }
+    }
+}
+
 /// Renders a 3D frame's fields as seen by `camera`. `air` holds the
 /// particles' states and air for the surface pattern ([`AirIndex::new`]).
 pub fn render_3d(
@@ -541,33 +605,22 @@ pub fn render_3d_with(
     height: u32,
     execution: Execution,
 ) -> RgbaImage {
-    let radius = field.radius;
-    let style = Style::new(params, radius);
-    let eye = camera.eye();
-    let at_eye = field.evaluate(eye);
-    let under_water = at_eye.water.value >= ISO;
-    let has = |kind: Kind| match kind {
-        Kind::Foam => !field.shapes.foam.is_empty(),
-        Kind::Bubble => !field.shapes.bubbles.is_empty(),
-        _ => true,
-    };
-    let drawn = DrawnLayers {
-        water: true,
-        foam: has(Kind::Foam),
-        bubbles: under_water && has(Kind::Bubble),
-    };
-    let aa = params.antialias.clamp(1, 4);
-    let (sw, sh) = (width as usize * aa as usize, height as usize * aa as usize);
-    let pixel_angle = 2.0 * (0.5 * camera.fov_y_deg.to_radians()).tan() / sh.max(1) as f32;
+    let setup = Setup::new(field, params, camera, width, height);
+    let Setup {
+        aa,
+        samples: (sw, sh),
+        pixel_angle,
+        drawn,
+        start_inside,
+        under_water,
+        ..
+    } = setup;
+    let style = Style::new(params, field.radius);
     let tracer = Tracer {
-        grid: FieldGrid::new(field, params.grid_spacing * radius, drawn),
+        grid: FieldGrid::new(field, setup.grid_spacing, drawn),
         field,
         drawn: [drawn.water, drawn.foam, drawn.bubbles],
-        start_inside: [
-            under_water,
-            drawn.foam && at_eye.foam.value >= ISO,
-            drawn.bubbles && at_eye.bubbles.value >= ISO,
-        ],
+        start_inside,
         pixel_angle,
     };
     let mut samples = vec![SampleOut::default(); sw * sh];
@@ -596,8 +649,8 @@ pub fn render_3d_with(
     }
     if params.silhouettes {
         let lines = Outline {
-            half_width: 0.5 * params.contour_width * aa as f32,
-            depth_jump: params.silhouette_depth * radius,
+            half_width: setup.half_width,
+            depth_jump: setup.depth_jump,
             pixel_angle,
             lines: style.lines,
         };

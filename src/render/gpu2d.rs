@@ -34,8 +34,11 @@
 //!   only when a frame needs more; the bind group is rebuilt only then.
 //!   A buffer beyond the device's storage-binding or buffer-size limit is
 //!   [`GpuError::BufferTooLarge`], never a wgpu panic.
-//! - **Read-back.** The pixels (one RGBA8 `u32` each, rows top to bottom)
-//!   are copied to a mappable buffer and returned as an [`RgbaImage`].
+//! - **Read-back, or not.** The pixels (one RGBA8 `u32` each, rows top to
+//!   bottom) are copied to a mappable buffer and returned as an
+//!   [`RgbaImage`] ([`GpuRenderer2D::render`]: export, tests), or copied
+//!   into a texture that stays on the device
+//!   ([`GpuRenderer2D::render_to_texture`]: the editor's viewport).
 //! - **Devices.** [`GpuRenderer2D::new`] picks an adapter honouring
 //!   `WGPU_BACKEND` (and `WGPU_ADAPTER_NAME`, `WGPU_POWER_PREF`);
 //!   [`GpuRenderer2D::from_device`] takes an existing device and queue (the
@@ -54,11 +57,14 @@ use crate::fields::shapes::BubbleShape;
 use crate::fields::{FrameField, blob::Blob, ring::Ring, streak::StreakSource};
 use crate::params::{BubbleBlend, Params, Rgba, StreakPlacement};
 
-/// The WGSL source of the 2D renderer.
-pub const SHADER: &str = include_str!(concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/shaders/render2d.wgsl"
-));
+/// The WGSL source of the 2D renderer: the shared fields, then the 2D pass.
+pub const SHADER: &str = concat!(
+    include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/shaders/fields.wgsl")),
+    include_str!(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/shaders/render2d.wgsl"
+    ))
+);
 
 /// Pixels per workgroup side (`@workgroup_size(8, 8, 1)` in the shader).
 const WORKGROUP: u32 = 8;
@@ -110,6 +116,36 @@ pub enum AdapterPreference {
     /// A software adapter (lavapipe, `DeviceType::Cpu`) when there is one:
     /// what tests want, for the same result on every machine.
     Cpu,
+}
+
+/// Opens an adapter chosen by `preference` (honouring `WGPU_BACKEND`,
+/// `WGPU_ADAPTER_NAME` and `WGPU_POWER_PREF`) and a device with its limits.
+pub fn open_device(
+    preference: AdapterPreference,
+    label: &str,
+) -> Result<(wgpu::Device, wgpu::Queue, wgpu::AdapterInfo), GpuError> {
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let adapter = pollster::block_on(async {
+        if preference == AdapterPreference::Cpu {
+            let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
+            let adapters = instance.enumerate_adapters(backends).await;
+            if let Some(a) = adapters
+                .into_iter()
+                .find(|a| a.get_info().device_type == wgpu::DeviceType::Cpu)
+            {
+                return Ok(a);
+            }
+        }
+        wgpu::util::initialize_adapter_from_env_or_default(&instance, None).await
+    })
+    .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        label: Some(label),
+        required_limits: adapter.limits(),
+        ..Default::default()
+    }))?;
+    Ok((device, queue, adapter.get_info()))
 }
 
 /// A frame's primitives and index, packed for the shader.
@@ -304,7 +340,7 @@ pub fn pack_frame<'a>(
         body_support: shapes.body_kernel.map_or(0.0, |k| k.support),
         body_radius: shapes.body_kernel.map_or(0.0, |k| k.radius),
         body_enabled: shapes.body_kernel.is_some() as u32,
-        _pad: 0,
+        premultiply: 0,
         background: linear(params.background),
         water_fill: linear(params.water_fill),
         water_line: linear(params.water_line),
@@ -375,30 +411,9 @@ impl GpuRenderer2D {
 
     /// Like [`new`](Self::new), choosing the adapter by `preference`.
     pub fn with_preference(preference: AdapterPreference) -> Result<Self, GpuError> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let adapter = pollster::block_on(async {
-            if preference == AdapterPreference::Cpu {
-                let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
-                let adapters = instance.enumerate_adapters(backends).await;
-                if let Some(a) = adapters
-                    .into_iter()
-                    .find(|a| a.get_info().device_type == wgpu::DeviceType::Cpu)
-                {
-                    return Ok(a);
-                }
-            }
-            wgpu::util::initialize_adapter_from_env_or_default(&instance, None).await
-        })
-        .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
-        let (device, queue) =
-            pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-                label: Some("kanagawa gpu2d"),
-                required_limits: adapter.limits(),
-                ..Default::default()
-            }))?;
+        let (device, queue, info) = open_device(preference, "kanagawa gpu2d")?;
         let mut renderer = Self::from_device(device, queue)?;
-        renderer.adapter = Some(adapter.get_info());
+        renderer.adapter = Some(info);
         Ok(renderer)
     }
 
@@ -499,59 +514,10 @@ impl GpuRenderer2D {
         if width == 0 || height == 0 {
             return Ok(RgbaImage::new(width, height));
         }
-        let limits = self.device.limits();
-        let groups = (width.div_ceil(WORKGROUP), height.div_ceil(WORKGROUP));
-        if groups.0 > limits.max_compute_workgroups_per_dimension
-            || groups.1 > limits.max_compute_workgroups_per_dimension
-        {
-            return Err(GpuError::ImageTooLarge { width, height });
-        }
-        let data = pack_frame(field, params, width, height, view)?;
-        let pixel_bytes = width as u64 * height as u64 * 4;
-        let contents: [&[u8]; 8] = [
-            bytemuck::cast_slice(data.starts),
-            bytemuck::cast_slice(data.entries),
-            bytemuck::cast_slice(&data.points),
-            bytemuck::cast_slice(&data.chunks),
-            bytemuck::cast_slice(&data.rings),
-            bytemuck::cast_slice(&data.blobs),
-            bytemuck::cast_slice(&data.streaks),
-            &[],
-        ];
-        let mut sizes: [u64; 8] = contents.map(|c| c.len() as u64);
-        sizes[7] = pixel_bytes;
-        let limit = limits
-            .max_storage_buffer_binding_size
-            .min(limits.max_buffer_size);
-        for ((what, _), &bytes) in STORAGE.iter().zip(&sizes) {
-            if bytes > limit {
-                return Err(GpuError::BufferTooLarge { what, bytes, limit });
-            }
-        }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        self.prepare(&sizes, limit);
+        let mut encoder = self.record(field, params, (width, height), view, false)?;
+        let pixel_bytes = width as u64 * height as u64 * 4;
         let resources = self.resources.as_ref().expect("prepared");
-        self.queue
-            .write_buffer(&resources.uniforms, 0, bytemuck::bytes_of(&data.uniforms));
-        for (slot, bytes) in resources.storage.iter().zip(contents) {
-            if !bytes.is_empty() {
-                self.queue.write_buffer(&slot.buffer, 0, bytes);
-            }
-        }
-        let mut encoder = self
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("render2d"),
-            });
-        {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("render2d"),
-                timestamp_writes: None,
-            });
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &resources.bind_group, &[]);
-            pass.dispatch_workgroups(groups.0, groups.1, 1);
-        }
         encoder.copy_buffer_to_buffer(
             &resources.storage[7].buffer,
             0,
@@ -584,6 +550,104 @@ impl GpuRenderer2D {
         }
         resources.readback.buffer.unmap();
         Ok(image)
+    }
+
+    /// Like [`render`](Self::render), leaving the image in a texture on
+    /// the device (no read-back), its colours premultiplied by alpha as
+    /// egui expects: what a viewport on the same device draws.
+    pub fn render_to_texture(
+        &mut self,
+        field: &FrameField,
+        params: &Params,
+        width: u32,
+        height: u32,
+        view: View2D,
+    ) -> Result<super::gpu3d::GpuImage, GpuError> {
+        let (width, height) = (width.max(1), height.max(1));
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let mut encoder = self.record(field, params, (width, height), view, true)?;
+        let resources = self.resources.as_ref().expect("prepared");
+        let texture = super::gpu3d::pixels_texture(
+            &self.device,
+            &mut encoder,
+            &resources.storage[7].buffer,
+            width,
+            height,
+        );
+        self.queue.submit([encoder.finish()]);
+        if let Some(error) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Device(error.to_string()));
+        }
+        Ok(super::gpu3d::GpuImage {
+            texture,
+            width,
+            height,
+        })
+    }
+
+    /// Uploads a frame and records its pass (pixels premultiplied when asked).
+    fn record(
+        &mut self,
+        field: &FrameField,
+        params: &Params,
+        (width, height): (u32, u32),
+        view: View2D,
+        premultiply: bool,
+    ) -> Result<wgpu::CommandEncoder, GpuError> {
+        let limits = self.device.limits();
+        let groups = (width.div_ceil(WORKGROUP), height.div_ceil(WORKGROUP));
+        if groups.0 > limits.max_compute_workgroups_per_dimension
+            || groups.1 > limits.max_compute_workgroups_per_dimension
+        {
+            return Err(GpuError::ImageTooLarge { width, height });
+        }
+        let mut data = pack_frame(field, params, width, height, view)?;
+        data.uniforms.premultiply = premultiply as u32;
+        let pixel_bytes = width as u64 * height as u64 * 4;
+        let contents: [&[u8]; 8] = [
+            bytemuck::cast_slice(data.starts),
+            bytemuck::cast_slice(data.entries),
+            bytemuck::cast_slice(&data.points),
+            bytemuck::cast_slice(&data.chunks),
+            bytemuck::cast_slice(&data.rings),
+            bytemuck::cast_slice(&data.blobs),
+            bytemuck::cast_slice(&data.streaks),
+            &[],
+        ];
+        let mut sizes: [u64; 8] = contents.map(|c| c.len() as u64);
+        sizes[7] = pixel_bytes;
+        let limit = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size);
+        for ((what, _), &bytes) in STORAGE.iter().zip(&sizes) {
+            if bytes > limit {
+                return Err(GpuError::BufferTooLarge { what, bytes, limit });
+            }
+        }
+        self.prepare(&sizes, limit);
+        let resources = self.resources.as_ref().expect("prepared");
+        self.queue
+            .write_buffer(&resources.uniforms, 0, bytemuck::bytes_of(&data.uniforms));
+        for (slot, bytes) in resources.storage.iter().zip(contents) {
+            if !bytes.is_empty() {
+                self.queue.write_buffer(&slot.buffer, 0, bytes);
+            }
+        }
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("render2d"),
+            });
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("render2d"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &resources.bind_group, &[]);
+            pass.dispatch_workgroups(groups.0, groups.1, 1);
+        }
+        Ok(encoder)
     }
 
     /// Makes every buffer at least as large as `sizes` needs (and the

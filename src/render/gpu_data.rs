@@ -1,6 +1,6 @@
 //! The structs the GPU renderers share with their WGSL shaders, byte for
 //! byte: `#[repr(C)]`, [`bytemuck::Pod`], fields named and ordered as in
-//! `shaders/render2d.wgsl`, padded by hand to WGSL's alignment rules (a
+//! `shaders/fields.wgsl`, `render2d.wgsl` and `render3d.wgsl`, padded by hand to WGSL's alignment rules (a
 //! `vec3<f32>` is aligned to 16 bytes, so a scalar follows each one).
 //! The sizes are asserted here; `tests/gpu2d.rs` checks every field's
 //! offset against the layout naga computes from the shader.
@@ -48,7 +48,9 @@ pub struct FrameUniforms {
     pub body_radius: f32,
     /// 1 when the frame has a body surface.
     pub body_enabled: u32,
-    pub _pad: u32,
+    /// 1: the output pixels are premultiplied by their alpha (a viewport
+    /// texture), 0: straight alpha (images read back).
+    pub premultiply: u32,
     /// Linear-light colours with straight alpha.
     pub background: [f32; 4],
     pub water_fill: [f32; 4],
@@ -134,6 +136,103 @@ pub struct StreakSource {
     pub _pad2: u32,
 }
 
+/// Per-image constants of `render3d.wgsl` (a uniform buffer): the camera,
+/// the grid, the offsets of the tables packed after the index's cell
+/// starts, the body lattice, the air index, the pattern and the style
+/// (linear-light colours). Field by field as `View3D` in the shader.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct View3D {
+    pub eye: [f32; 3],
+    /// World size of one sample's footprint per unit of ray length.
+    pub pixel_angle: f32,
+    pub right: [f32; 3],
+    /// tan(fov_y / 2).
+    pub tan_half: f32,
+    pub up: [f32; 3],
+    pub aspect: f32,
+    pub backward: [f32; 3],
+    pub inv_aa: f32,
+    pub width: u32,
+    pub height: u32,
+    pub samples_x: u32,
+    pub samples_y: u32,
+    pub aa: u32,
+    /// Bit l: layer l (water, foam, bubbles) is drawn.
+    pub drawn: u32,
+    /// Bit l: the eye is inside layer l.
+    pub start_inside: u32,
+    pub under_water: u32,
+    pub grid_min: [f32; 3],
+    pub cell: f32,
+    pub grid_max: [f32; 3],
+    pub spacing: f32,
+    pub grid_inv_cell: f32,
+    pub cell_class_base: u32,
+    pub lattice_slot_base: u32,
+    pub lattice_cells_base: u32,
+    pub lattice_n: u32,
+    pub lattice_slots: u32,
+    pub lattice_bound_base: u32,
+    pub lattice_spacing: f32,
+    pub body_lattice: u32,
+    pub air_base: u32,
+    pub air_starts_base: u32,
+    pub air_state_base: u32,
+    pub air_count: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
+    pub air_origin: [f32; 3],
+    pub air_inv_cell: f32,
+    pub air_dims: [u32; 3],
+    pub air_reach: f32,
+    pub pattern_up: [f32; 3],
+    pub pattern_ce: f32,
+    pub pattern_e1: [f32; 3],
+    pub pattern_tolerance: f32,
+    pub pattern_e2: [f32; 3],
+    pub crest_falloff: f32,
+    pub band_axis: [f32; 3],
+    pub band_frequency: f32,
+    pub pattern_weights: [f32; 3],
+    pub hard_cutoff: u32,
+    pub pattern_water: [f32; 3],
+    pub pattern: u32,
+    pub crest_colour: [f32; 3],
+    pub ambient: f32,
+    pub wall_a: [f32; 3],
+    pub specular: f32,
+    pub wall_b: [f32; 3],
+    pub shininess: f32,
+    pub light: [f32; 3],
+    pub toon_bands: u32,
+    pub water: [f32; 3],
+    pub bubble_opacity: f32,
+    pub foam: [f32; 3],
+    /// Half the silhouette width, in samples.
+    pub half_width: f32,
+    pub bubble: [f32; 3],
+    pub depth_jump: f32,
+    pub background: [f32; 4],
+    pub water_line: [f32; 4],
+    pub foam_line: [f32; 4],
+    pub silhouettes: u32,
+    pub _pad3: u32,
+    pub _pad4: u32,
+    pub _pad5: u32,
+}
+
+/// One ray's result before the silhouettes (`SampleOut` in `render3d.wgsl`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct SampleOut {
+    /// Premultiplied linear RGBA / 4 as four 16-bit fractions (`pack2x16unorm`).
+    pub colour: [u32; 2],
+    pub depth: f32,
+    pub surface: u32,
+}
+
 // WGSL sizes: each a whole number of 16-byte rows (a struct holding a
 // vec3 or vec4 is 16-byte aligned, its size rounded up to that).
 const _: () = assert!(size_of::<FrameUniforms>() == 1264);
@@ -142,3 +241,5 @@ const _: () = assert!(size_of::<Chunk>() == 48);
 const _: () = assert!(size_of::<Ring>() == 64);
 const _: () = assert!(size_of::<Blob>() == 48);
 const _: () = assert!(size_of::<StreakSource>() == 48);
+const _: () = assert!(size_of::<View3D>() == 496);
+const _: () = assert!(size_of::<SampleOut>() == 16);

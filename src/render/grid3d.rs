@@ -93,6 +93,47 @@ pub const MARGIN: f32 = 0.1;
 /// 1.4× to 1.1–1.3× of the summed discs' render).
 pub const BODY_LATTICE_SPACING: f32 = 2.0;
 
+/// How rays treat an index cell, from what its list holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CellKind {
+    /// No primitive of a drawn layer: every drawn field is zero in it.
+    Empty,
+    /// Crossed by a droplet's tail: sampled on the exact field.
+    Exact,
+    /// Sampled on a brick; `body_only` when the list holds only body
+    /// members (the cell holds the body surface alone).
+    Bricked { body_only: bool },
+}
+
+/// The kind of the index cell listing `list`, for the layers drawn.
+pub fn cell_kind(list: &[u32], layers: DrawnLayers) -> CellKind {
+    let (mut drawn, mut tail, mut only_members) = (false, false, true);
+    for &entry in list {
+        let kind = index::unpack(entry).0;
+        only_members &= kind == Kind::Body;
+        match kind {
+            // Concave fields alone stay below the iso-value.
+            Kind::Disc | Kind::Body => drawn |= layers.water,
+            Kind::Droplet => {
+                drawn |= layers.water;
+                tail |= layers.water;
+            }
+            Kind::Foam => drawn |= layers.foam,
+            Kind::Bubble => drawn |= layers.bubbles,
+            Kind::Concave | Kind::Streak => {}
+        }
+    }
+    if !drawn {
+        CellKind::Empty
+    } else if tail {
+        CellKind::Exact
+    } else {
+        CellKind::Bricked {
+            body_only: only_members,
+        }
+    }
+}
+
 /// The samples of one cell with their range per layer.
 struct Brick {
     values: Box<[[f32; LAYERS]]>,
@@ -140,38 +181,21 @@ impl<'a> FieldGrid<'a> {
         let n = intervals_per_cell(cell, spacing);
         let dims = index.dims();
         let mut slots = 0u32;
-        let mut body_only = Vec::new();
+        let mut body_only_flags = Vec::new();
         let cells = index
             .cell_lists()
-            .map(|list| {
-                let (mut drawn, mut tail, mut only_members) = (false, false, true);
-                for &entry in list {
-                    let kind = index::unpack(entry).0;
-                    only_members &= kind == Kind::Body;
-                    match kind {
-                        // Concave fields alone stay below the iso-value.
-                        Kind::Disc | Kind::Body => drawn |= layers.water,
-                        Kind::Droplet => {
-                            drawn |= layers.water;
-                            tail |= layers.water;
-                        }
-                        Kind::Foam => drawn |= layers.foam,
-                        Kind::Bubble => drawn |= layers.bubbles,
-                        Kind::Concave | Kind::Streak => {}
-                    }
-                }
-                if !drawn {
-                    EMPTY
-                } else if tail {
-                    EXACT
-                } else {
-                    body_only.push(only_members);
+            .map(|list| match cell_kind(list, layers) {
+                CellKind::Empty => EMPTY,
+                CellKind::Exact => EXACT,
+                CellKind::Bricked { body_only } => {
+                    body_only_flags.push(body_only);
                     slots += 1;
                     slots - 1
                 }
             })
             .collect();
         let body = BodyLattice::new(field, BODY_LATTICE_SPACING * cell / n as f32);
+        let mut body_only = body_only_flags;
         if body.is_none() {
             body_only.iter_mut().for_each(|b| *b = false);
         }

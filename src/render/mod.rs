@@ -1,6 +1,6 @@
 //! Turning a frame's fields into pictures: the CPU 2D renderer, the CPU 3D
 //! ray caster with its camera, field grid and surface pattern, the GPU 2D
-//! renderer (feature `gpu`, the CPU renderer's twin), and images.
+//! and 3D renderers (feature `gpu`, the CPU renderers' twins), and images.
 
 pub mod body_lattice;
 pub mod camera;
@@ -8,6 +8,8 @@ pub mod cpu2d;
 pub mod cpu3d;
 #[cfg(feature = "gpu")]
 pub mod gpu2d;
+#[cfg(feature = "gpu")]
+pub mod gpu3d;
 #[cfg(feature = "gpu")]
 pub mod gpu_data;
 pub mod grid3d;
@@ -19,5 +21,7 @@ pub use cpu2d::{View2D, render_2d};
 pub use cpu3d::{render_3d, render_3d_with};
 #[cfg(feature = "gpu")]
 pub use gpu2d::{GpuError, GpuRenderer2D};
+#[cfg(feature = "gpu")]
+pub use gpu3d::GpuRenderer3D;
 pub use image::RgbaImage;
 pub use pattern::AirIndex;

@@ -79,6 +79,18 @@ pub fn up_axis(p: &Params) -> Vec3 {
     }
 }
 
+/// The horizontal axes (x, z) of the nearest-state distance for the up
+/// axis `up`: x is the world's x made perpendicular to `up`.
+pub fn horizontal_axes(up: Vec3) -> (Vec3, Vec3) {
+    let x = Vec3::X - up * up.x;
+    let e1 = if x.length_squared() > 1e-6 {
+        x.normalize()
+    } else {
+        Vec3::Z
+    };
+    (e1, up.cross(e1))
+}
+
 impl AirIndex {
     /// Indexes a frame's particles with their visual state.
     pub fn new(frame: &ParticleFrame, visual: &VisualFrame, radius: f32, params: &Params) -> Self {
@@ -121,21 +133,23 @@ impl AirIndex {
         self.positions.is_empty()
     }
 
+    /// The particles' positions, states and air (parallel slices).
+    pub fn particles(&self) -> (&[Vec3], &[ParticleState], &[f32]) {
+        (&self.positions, &self.state, &self.air)
+    }
+
+    /// The kernel support r_k, the up axis w and the nearest-state weights.
+    pub fn settings(&self) -> (f32, Vec3, [f32; 3]) {
+        (self.reach, self.up, self.weights)
+    }
+
     /// V_air,h, N_s and the distance to the nearest air at `h`.
     pub fn sample(&self, h: Vec3) -> AirSample {
         let Some(grid) = &self.grid else {
             return AirSample::NONE;
         };
         let up = self.up;
-        let e1 = {
-            let x = Vec3::X - up * up.x;
-            if x.length_squared() > 1e-6 {
-                x.normalize()
-            } else {
-                Vec3::Z
-            }
-        };
-        let e2 = up.cross(e1);
+        let (e1, e2) = horizontal_axes(up);
         let r2 = self.reach * self.reach;
         let inv_r2 = 1.0 / r2;
         let [wx, wv, wz] = self.weights;

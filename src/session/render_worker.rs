@@ -11,7 +11,7 @@ use super::{SessionError, Shared};
 use crate::fields::FrameField;
 use crate::params::Params;
 use crate::pipeline::{Device, Framing, Gpu2D, GpuFailure, RenderTarget, Renderer2D, render_frame};
-use crate::render::{RgbaImage, View2D};
+use crate::render::{AirIndex, Camera, RgbaImage, View2D};
 use crate::sequence::Simulation;
 use crate::state::ParticleState;
 
@@ -89,7 +89,6 @@ pub(crate) fn run(
             (shown, frames[shown].clone())
         };
         let started = std::time::Instant::now();
-        // (render_frame draws 3D frames on the CPU whatever the device.)
         let device = match (&gpu, request.renderer) {
             (Some(gpu), Renderer2D::Gpu) => Device::Gpu(gpu),
             _ => Device::Cpu,
@@ -150,12 +149,19 @@ pub struct GpuPreview {
 #[cfg(feature = "gpu")]
 enum GpuSlot {
     Device(wgpu::Device, wgpu::Queue),
-    Ready(Box<crate::render::GpuRenderer2D>),
+    Ready(Box<GpuRenderers>),
     Failed(String),
 }
 
+/// The 2D and 3D GPU renderers on the preview's device.
+#[cfg(feature = "gpu")]
+struct GpuRenderers {
+    plane: crate::render::GpuRenderer2D,
+    space: crate::render::GpuRenderer3D,
+}
+
 impl GpuPreview {
-    /// A preview on this device (e.g. eframe's); the renderer is built on
+    /// A preview on this device (e.g. eframe's); the renderers are built on
     /// the render thread the first time a GPU frame is asked for.
     #[cfg(feature = "gpu")]
     pub fn new(device: wgpu::Device, queue: wgpu::Queue) -> Self {
@@ -176,6 +182,38 @@ impl GpuPreview {
         #[cfg(not(feature = "gpu"))]
         Some("built without the `gpu` feature".into())
     }
+
+    /// Runs `draw` with the renderers, building them on the first call.
+    #[cfg(feature = "gpu")]
+    fn with_renderers(
+        &self,
+        draw: impl FnOnce(&mut GpuRenderers) -> Result<RgbaImage, crate::render::GpuError>,
+    ) -> Result<RgbaImage, GpuFailure> {
+        let mut slot = self.slot.lock().unwrap_or_else(|e| e.into_inner());
+        let built = match &*slot {
+            GpuSlot::Device(device, queue) => Some(
+                crate::render::GpuRenderer2D::from_device(device.clone(), queue.clone()).and_then(
+                    |plane| {
+                        crate::render::GpuRenderer3D::from_device(device.clone(), queue.clone())
+                            .map(|space| GpuRenderers { plane, space })
+                    },
+                ),
+            ),
+            _ => None,
+        };
+        match built {
+            Some(Ok(renderers)) => *slot = GpuSlot::Ready(Box::new(renderers)),
+            Some(Err(e)) => *slot = GpuSlot::Failed(e.to_string()),
+            None => {}
+        }
+        match &mut *slot {
+            GpuSlot::Ready(renderers) => {
+                draw(renderers).map_err(|e| GpuFailure::Gpu(e.to_string()))
+            }
+            GpuSlot::Failed(why) => Err(GpuFailure::Gpu(why.clone())),
+            GpuSlot::Device(..) => unreachable!("replaced above"),
+        }
+    }
 }
 
 impl Gpu2D for GpuPreview {
@@ -188,26 +226,20 @@ impl Gpu2D for GpuPreview {
         height: u32,
         view: View2D,
     ) -> Result<RgbaImage, GpuFailure> {
-        let mut slot = self.slot.lock().unwrap_or_else(|e| e.into_inner());
-        let built = match &*slot {
-            GpuSlot::Device(device, queue) => Some(crate::render::GpuRenderer2D::from_device(
-                device.clone(),
-                queue.clone(),
-            )),
-            _ => None,
-        };
-        match built {
-            Some(Ok(renderer)) => *slot = GpuSlot::Ready(Box::new(renderer)),
-            Some(Err(e)) => *slot = GpuSlot::Failed(e.to_string()),
-            None => {}
-        }
-        match &mut *slot {
-            GpuSlot::Ready(renderer) => renderer
-                .render(field, params, width, height, view)
-                .map_err(|e| GpuFailure::Gpu(e.to_string())),
-            GpuSlot::Failed(why) => Err(GpuFailure::Gpu(why.clone())),
-            GpuSlot::Device(..) => unreachable!("replaced above"),
-        }
+        self.with_renderers(|r| r.plane.render(field, params, width, height, view))
+    }
+
+    #[cfg(feature = "gpu")]
+    fn render_3d(
+        &self,
+        field: &FrameField,
+        air: &AirIndex,
+        params: &Params,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+    ) -> Result<RgbaImage, GpuFailure> {
+        self.with_renderers(|r| r.space.render(field, air, params, camera, width, height))
     }
 
     #[cfg(not(feature = "gpu"))]
@@ -218,6 +250,19 @@ impl Gpu2D for GpuPreview {
         _width: u32,
         _height: u32,
         _view: View2D,
+    ) -> Result<RgbaImage, GpuFailure> {
+        Err(GpuFailure::NotBuilt)
+    }
+
+    #[cfg(not(feature = "gpu"))]
+    fn render_3d(
+        &self,
+        _field: &FrameField,
+        _air: &AirIndex,
+        _params: &Params,
+        _camera: &Camera,
+        _width: u32,
+        _height: u32,
     ) -> Result<RgbaImage, GpuFailure> {
         Err(GpuFailure::NotBuilt)
     }

@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod images;
+pub mod scene3d;
 pub mod scenes;
 
 use std::path::PathBuf;

@@ -1,0 +1,848 @@
+//! The GPU 3D renderer (DESIGN.md §7): wgpu compute passes,
+//! `shaders/render3d.wgsl` after the shared `shaders/fields.wgsl`, the twin
+//! of the CPU ray caster [`render_3d`](super::render_3d). The CPU path is
+//! the reference; `tests/gpu3d.rs` renders the same frames on both and
+//! compares them (per channel within 4 levels on 99% of the pixels).
+//!
+//! # Design
+//!
+//! - **What is uploaded.** The frame's primitives and index as the 2D
+//!   renderer uploads them ([`gpu2d::pack_frame`]), and, packed into the
+//!   same buffers so one pass binds no more than WebGPU's 8 storage
+//!   buffers: after the index's cell starts, per cell its [`CellKind`] and
+//!   its body-lattice slot, the cells of the slots, and the air index (cell
+//!   starts, each particle's index and state); after the points, the air
+//!   index's particles (position, air) in cell order.
+//! - **Acceleration: the body lattice and the index cells, measured
+//!   against the CPU's bricks.** On the CPU most of a 3D frame is building
+//!   the bricks rays enter (on demand, behind the first surface never); a
+//!   GPU cannot build on demand, and building every brick of a 190K frame
+//!   (some 20K cells × 729 samples × 3 layers) costs more memory and work
+//!   than the rays it saves. What the bricks are mostly for — the body
+//!   surface, which gathers some 30 of the ~125 members listed per cell —
+//!   the lattice does at a fraction: it is built for every cell with
+//!   members, one invocation per point, and bounded per cell
+//!   ([`BodyLattice::cell_bound`](super::body_lattice::BodyLattice::cell_bound)
+//!   and its lower twin). A ray then jumps over empty cells and over cells
+//!   of members only whose bound keeps the water on the ray's side (a
+//!   body's halo, 4 R thick; its inside for rays under water), and
+//!   elsewhere asks the field itself every half grid spacing — the body
+//!   from the lattice, the other primitives exactly: the value the CPU's
+//!   refinement uses, so both find the same crossings, and refine them the
+//!   same way (bisection to a quarter of the pixel's footprint, a secant
+//!   step, the exact gradient for the normal).
+//! - **Passes.** `body_lattice`, `lattice_bounds`, `trace_samples` (one
+//!   invocation per sample: march, shade, store the premultiplied colour as
+//!   halves, the depth and the surface), `finish` (per pixel: silhouettes
+//!   from the samples' surface and depth jumps, the average of its
+//!   antialias² samples, the CPU's exact sRGB encoding).
+//! - **Output.** [`GpuRenderer3D::render`] reads the pixels back (export,
+//!   tests); [`GpuRenderer3D::render_to_texture`] leaves them in a texture
+//!   on the device, for a viewport that draws it as it is.
+//! - With no GPU, Mesa's lavapipe runs it on the CPU: a correctness path
+//!   there, not a fast one.
+
+use glam::Vec3;
+
+use super::camera::Camera;
+use super::cpu2d::View2D;
+use super::cpu3d::{Setup, Style};
+use super::gpu_data::{self, View3D};
+use super::gpu2d::{self, AdapterPreference, GpuError, open_device};
+use super::grid3d::{BODY_LATTICE_SPACING, CellKind, cell_kind, intervals_per_cell};
+use super::image::RgbaImage;
+use super::pattern::{AirIndex, horizontal_axes};
+use crate::fields::{FrameField, ShapeIndex};
+use crate::params::Params;
+
+/// The WGSL source of the 3D renderer: the shared fields, then the 3D passes.
+pub const SHADER: &str = concat!(
+    include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/shaders/fields.wgsl")),
+    include_str!(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/shaders/render3d.wgsl"
+    ))
+);
+
+/// Samples per workgroup side of the trace and finish passes.
+const WORKGROUP: u32 = 8;
+/// Invocations per workgroup of the lattice passes.
+const LINEAR_GROUP: u32 = 64;
+const NONE: u32 = u32::MAX;
+/// Smallest buffer (covers one element of every struct).
+const MIN_BUFFER: u64 = 256;
+
+/// The air index as the shader reads it: particles sorted by cell.
+struct AirGrid {
+    origin: Vec3,
+    inv_cell: f32,
+    dims: [u32; 3],
+    /// Per cell (x fastest) its first particle, then the count.
+    starts: Vec<u32>,
+    /// (position, air) in cell order.
+    points: Vec<gpu_data::Point>,
+    /// Per particle in cell order: index << 3 | state.
+    states: Vec<u32>,
+}
+
+impl AirGrid {
+    /// Cells at least the kernel support wide, so the 27 cells around a
+    /// point hold every particle within reach; at most about 4 cells a
+    /// particle (wider cells for sparse frames).
+    fn new(air: &AirIndex) -> Self {
+        let (positions, states, amounts) = air.particles();
+        let (reach, _, _) = air.settings();
+        if positions.is_empty() {
+            return Self {
+                origin: Vec3::ZERO,
+                inv_cell: 1.0,
+                dims: [1, 1, 1],
+                starts: vec![0, 0],
+                points: Vec::new(),
+                states: Vec::new(),
+            };
+        }
+        let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        for p in positions {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        let extent = (hi - lo).max(Vec3::splat(1e-6));
+        let budget = (4 * positions.len() + 64) as f32;
+        let mut cell = reach.max(1e-9);
+        let dims_for = |cell: f32| (extent / cell).floor().as_uvec3() + 1;
+        while {
+            let d = dims_for(cell);
+            (d.x as f32) * (d.y as f32) * (d.z as f32) > budget
+        } {
+            cell *= 1.5;
+        }
+        let d = dims_for(cell);
+        let inv_cell = 1.0 / cell;
+        let flat = |p: Vec3| {
+            let c = ((p - lo) * inv_cell).floor().as_uvec3().min(d - 1);
+            ((c.z * d.y + c.y) * d.x + c.x) as usize
+        };
+        let cells = (d.x * d.y * d.z) as usize;
+        let mut starts = vec![0u32; cells + 1];
+        for p in positions {
+            starts[flat(*p) + 1] += 1;
+        }
+        for i in 0..cells {
+            starts[i + 1] += starts[i];
+        }
+        let mut fill = starts.clone();
+        let mut points = vec![bytemuck::Zeroable::zeroed(); positions.len()];
+        let mut packed = vec![0u32; positions.len()];
+        for (i, p) in positions.iter().enumerate() {
+            let c = flat(*p);
+            let r = fill[c] as usize;
+            fill[c] += 1;
+            points[r] = gpu_data::Point {
+                center: p.to_array(),
+                reach: amounts[i],
+            };
+            packed[r] = ((i as u32) << 3) | states[i] as u32;
+        }
+        Self {
+            origin: lo,
+            inv_cell,
+            dims: d.to_array(),
+            starts,
+            points,
+            states: packed,
+        }
+    }
+}
+
+/// A 3D frame packed for the shader (no GPU needed).
+pub struct FrameData3D {
+    pub frame: gpu_data::FrameUniforms,
+    pub view: View3D,
+    /// The index's cell starts, then the tables `view` points into.
+    pub tables: Vec<u32>,
+    pub entries: Vec<u32>,
+    /// Skeleton nodes, discs, body members, then the air index's particles.
+    pub points: Vec<gpu_data::Point>,
+    pub chunks: Vec<gpu_data::Chunk>,
+    pub rings: Vec<gpu_data::Ring>,
+    pub blobs: Vec<gpu_data::Blob>,
+    /// vec4s of the body lattice: blocks, then one bound per slot.
+    pub lattice_len: usize,
+}
+
+/// Packs a 3D frame seen by `camera` for the shader.
+pub fn pack_frame_3d(
+    field: &FrameField,
+    air: &AirIndex,
+    params: &Params,
+    camera: &Camera,
+    width: u32,
+    height: u32,
+) -> Result<FrameData3D, GpuError> {
+    let setup = Setup::new(field, params, camera, width, height);
+    let style = Style::new(params, field.radius);
+    let flat = gpu2d::pack_frame(
+        field,
+        params,
+        width,
+        height,
+        View2D {
+            min: glam::Vec2::ZERO,
+            max: glam::Vec2::ONE,
+        },
+    )?;
+    let index = &field.index;
+    let cell = index.cell_size();
+    let n = intervals_per_cell(cell, setup.grid_spacing);
+    let spacing = cell / n as f32;
+    let has_lattice = field.shapes.body_kernel.is_some() && !field.shapes.body.is_empty();
+    let lattice_n = intervals_per_cell(cell, BODY_LATTICE_SPACING * cell / n as f32);
+    let lists: Vec<&[u32]> = index.cell_lists().collect();
+    let mut tables: Vec<u32> = flat.starts.to_vec();
+    let cell_class_base = tables.len() as u32;
+    tables.extend(lists.iter().map(|list| match cell_kind(list, setup.drawn) {
+        CellKind::Empty => 0,
+        CellKind::Exact => 1,
+        CellKind::Bricked { body_only } if body_only && has_lattice => 3,
+        CellKind::Bricked { .. } => 2,
+    }));
+    let lattice_slot_base = tables.len() as u32;
+    let mut lattice_cells = Vec::new();
+    for (flat_index, list) in lists.iter().enumerate() {
+        if has_lattice && !ShapeIndex::body_entries(list).is_empty() {
+            tables.push(lattice_cells.len() as u32);
+            lattice_cells.push(flat_index as u32);
+        } else {
+            tables.push(NONE);
+        }
+    }
+    let lattice_cells_base = tables.len() as u32;
+    let lattice_slots = lattice_cells.len();
+    tables.extend(&lattice_cells);
+    let m = lattice_n + 1;
+    let block = m * m * m;
+    let lattice_len = lattice_slots * block + lattice_slots;
+
+    let grid = AirGrid::new(air);
+    let air_starts_base = tables.len() as u32;
+    tables.extend(&grid.starts);
+    let air_state_base = tables.len() as u32;
+    tables.extend(&grid.states);
+    let mut points = flat.points;
+    let air_base = points.len() as u32;
+    points.extend(&grid.points);
+    let (air_reach, _, weights) = air.settings();
+
+    let (right, up, backward) = camera.axes();
+    let origin = index.origin();
+    let dims = index.dims();
+    let grid_max = origin + dims.as_vec3() * cell;
+    let pattern = style.pattern;
+    let (e1, e2) = horizontal_axes(pattern.map_or(Vec3::Y, |p| p.up));
+    let bit = |l: [bool; 3]| l[0] as u32 | (l[1] as u32) << 1 | (l[2] as u32) << 2;
+    let drawn = [setup.drawn.water, setup.drawn.foam, setup.drawn.bubbles];
+    let view = View3D {
+        eye: camera.eye().to_array(),
+        pixel_angle: setup.pixel_angle,
+        right: right.to_array(),
+        tan_half: (0.5 * camera.fov_y_deg.to_radians()).tan(),
+        up: up.to_array(),
+        aspect: width as f32 / height.max(1) as f32,
+        backward: backward.to_array(),
+        inv_aa: 1.0 / setup.aa as f32,
+        width,
+        height,
+        samples_x: setup.samples.0 as u32,
+        samples_y: setup.samples.1 as u32,
+        aa: setup.aa,
+        drawn: bit(drawn),
+        start_inside: bit(setup.start_inside),
+        under_water: setup.under_water as u32,
+        grid_min: origin.to_array(),
+        cell,
+        grid_max: grid_max.to_array(),
+        spacing,
+        grid_inv_cell: 1.0 / cell,
+        cell_class_base,
+        lattice_slot_base,
+        lattice_cells_base,
+        lattice_n: lattice_n as u32,
+        lattice_slots: lattice_slots as u32,
+        lattice_bound_base: (lattice_slots * block) as u32,
+        lattice_spacing: cell / lattice_n as f32,
+        body_lattice: has_lattice as u32,
+        air_base,
+        air_starts_base,
+        air_state_base,
+        air_count: grid.points.len() as u32,
+        _pad0: 0,
+        _pad1: 0,
+        _pad2: 0,
+        air_origin: grid.origin.to_array(),
+        air_inv_cell: grid.inv_cell,
+        air_dims: grid.dims,
+        air_reach,
+        pattern_up: pattern.map_or(Vec3::Y, |p| p.up).to_array(),
+        pattern_ce: pattern.map_or(0.0, |p| p.ce),
+        pattern_e1: e1.to_array(),
+        pattern_tolerance: pattern.map_or(0.0, |p| p.tolerance),
+        pattern_e2: e2.to_array(),
+        crest_falloff: pattern.map_or(1.0, |p| p.crest_falloff),
+        band_axis: pattern.map_or(Vec3::Z, |p| p.band_axis).to_array(),
+        band_frequency: pattern.map_or(0.0, |p| p.band_frequency),
+        pattern_weights: weights,
+        hard_cutoff: pattern.is_some_and(|p| p.hard_cutoff) as u32,
+        pattern_water: pattern.map_or(style.water, |p| p.water),
+        pattern: pattern.is_some() as u32,
+        crest_colour: pattern.map_or(style.water, |p| p.crest),
+        ambient: style.ambient,
+        wall_a: pattern.map_or(style.water, |p| p.wall_a),
+        specular: style.specular,
+        wall_b: pattern.map_or(style.water, |p| p.wall_b),
+        shininess: style.shininess,
+        light: style.light.to_array(),
+        toon_bands: style.toon_bands,
+        water: style.water,
+        bubble_opacity: style.bubble_opacity,
+        foam: style.foam,
+        half_width: if params.silhouettes {
+            setup.half_width
+        } else {
+            0.0
+        },
+        bubble: style.bubble,
+        depth_jump: setup.depth_jump,
+        background: style.background,
+        water_line: style.lines[0],
+        foam_line: style.lines[1],
+        silhouettes: params.silhouettes as u32,
+        _pad3: 0,
+        _pad4: 0,
+        _pad5: 0,
+    };
+    Ok(FrameData3D {
+        frame: flat.uniforms,
+        view,
+        tables,
+        entries: flat.entries.to_vec(),
+        points,
+        chunks: flat.chunks,
+        rings: flat.rings,
+        blobs: flat.blobs,
+        lattice_len,
+    })
+}
+
+/// The GPU 3D renderer: a device and its four compute pipelines. Create it
+/// once; [`render`](Self::render) each frame.
+pub struct GpuRenderer3D {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    lattice: wgpu::ComputePipeline,
+    bounds: wgpu::ComputePipeline,
+    trace: wgpu::ComputePipeline,
+    finish: wgpu::ComputePipeline,
+    adapter: Option<wgpu::AdapterInfo>,
+}
+
+/// The pixels of a rendered image, still on the device.
+pub struct GpuImage {
+    /// `Rgba8Unorm` holding sRGB-encoded values premultiplied by alpha (as
+    /// egui's renderer expects of a native texture); `TEXTURE_BINDING |
+    /// COPY_SRC`.
+    pub texture: wgpu::Texture,
+    pub width: u32,
+    pub height: u32,
+}
+
+impl GpuRenderer3D {
+    /// Opens the default adapter (honouring `WGPU_BACKEND`,
+    /// `WGPU_ADAPTER_NAME` and `WGPU_POWER_PREF`) and builds the pipelines.
+    pub fn new() -> Result<Self, GpuError> {
+        Self::with_preference(AdapterPreference::Default)
+    }
+
+    /// Like [`new`](Self::new), choosing the adapter by `preference`.
+    pub fn with_preference(preference: AdapterPreference) -> Result<Self, GpuError> {
+        let (device, queue, info) = open_device(preference, "kanagawa gpu3d")?;
+        let mut renderer = Self::from_device(device, queue)?;
+        renderer.adapter = Some(info);
+        Ok(renderer)
+    }
+
+    /// Builds the renderer on an existing device (for example eframe's).
+    pub fn from_device(device: wgpu::Device, queue: wgpu::Queue) -> Result<Self, GpuError> {
+        let limits = device.limits();
+        if limits.max_storage_buffers_per_shader_stage < 8
+            || limits.max_compute_invocations_per_workgroup < LINEAR_GROUP
+            || limits.max_compute_workgroup_size_x < LINEAR_GROUP
+            || limits.max_compute_workgroup_size_y < WORKGROUP
+        {
+            return Err(GpuError::Unsupported(format!(
+                "the device's limits are too low for the 3D compute renderer \
+                 ({} storage buffers per stage, {} invocations per workgroup; it needs 8 and {})",
+                limits.max_storage_buffers_per_shader_stage,
+                limits.max_compute_invocations_per_workgroup,
+                LINEAR_GROUP
+            )));
+        }
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("render3d.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
+        });
+        let pipeline = |entry: &str| {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(entry),
+                layout: None,
+                module: &module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        };
+        let (lattice, bounds, trace, finish) = (
+            pipeline("body_lattice"),
+            pipeline("lattice_bounds"),
+            pipeline("trace_samples"),
+            pipeline("finish"),
+        );
+        if let Some(error) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Device(error.to_string()));
+        }
+        Ok(Self {
+            device,
+            queue,
+            lattice,
+            bounds,
+            trace,
+            finish,
+            adapter: None,
+        })
+    }
+
+    /// The adapter this renderer opened (None when given a device).
+    pub fn adapter_info(&self) -> Option<&wgpu::AdapterInfo> {
+        self.adapter.as_ref()
+    }
+
+    pub fn device(&self) -> &wgpu::Device {
+        &self.device
+    }
+
+    pub fn queue(&self) -> &wgpu::Queue {
+        &self.queue
+    }
+
+    /// Renders a frame's fields as seen by `camera`, as
+    /// [`render_3d`](super::render_3d) does, and reads the image back.
+    pub fn render(
+        &self,
+        field: &FrameField,
+        air: &AirIndex,
+        params: &Params,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+    ) -> Result<RgbaImage, GpuError> {
+        if width == 0 || height == 0 {
+            return Ok(RgbaImage::new(width, height));
+        }
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let (mut encoder, pixels) =
+            self.encode(field, air, params, camera, (width, height), false)?;
+        let bytes = width as u64 * height as u64 * 4;
+        let readback = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("render3d read-back"),
+            size: bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        encoder.copy_buffer_to_buffer(&pixels, 0, &readback, 0, bytes);
+        self.queue.submit([encoder.finish()]);
+        let slice = readback.slice(..);
+        let (sender, receiver) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |result| {
+            let _ = sender.send(result);
+        });
+        if let Some(error) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Device(error.to_string()));
+        }
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| GpuError::ReadBack(e.to_string()))?;
+        receiver
+            .recv()
+            .map_err(|e| GpuError::ReadBack(e.to_string()))?
+            .map_err(|e| GpuError::ReadBack(e.to_string()))?;
+        let mut image = RgbaImage::new(width, height);
+        {
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| GpuError::ReadBack(e.to_string()))?;
+            image.pixels.copy_from_slice(&view);
+        }
+        readback.unmap();
+        Ok(image)
+    }
+
+    /// Like [`render`](Self::render), leaving the image in a texture on
+    /// the device (no read-back): what a viewport on the same device draws,
+    /// its colours premultiplied by alpha as egui expects.
+    pub fn render_to_texture(
+        &self,
+        field: &FrameField,
+        air: &AirIndex,
+        params: &Params,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+    ) -> Result<GpuImage, GpuError> {
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let (width, height) = (width.max(1), height.max(1));
+        let (mut encoder, pixels) =
+            self.encode(field, air, params, camera, (width, height), true)?;
+        let texture = pixels_texture(&self.device, &mut encoder, &pixels, width, height);
+        self.queue.submit([encoder.finish()]);
+        if let Some(error) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Device(error.to_string()));
+        }
+        Ok(GpuImage {
+            texture,
+            width,
+            height,
+        })
+    }
+
+    /// Records the four passes; returns the encoder and the pixel buffer
+    /// (premultiplied by alpha when asked: what egui expects of a texture).
+    fn encode(
+        &self,
+        field: &FrameField,
+        air: &AirIndex,
+        params: &Params,
+        camera: &Camera,
+        (width, height): (u32, u32),
+        premultiply: bool,
+    ) -> Result<(wgpu::CommandEncoder, wgpu::Buffer), GpuError> {
+        let mut data = pack_frame_3d(field, air, params, camera, width, height)?;
+        data.frame.premultiply = premultiply as u32;
+        let limits = self.device.limits();
+        let limit = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size);
+        let samples = data.view.samples_x as u64 * data.view.samples_y as u64;
+        let max_groups = limits.max_compute_workgroups_per_dimension;
+        if data.view.samples_x.div_ceil(WORKGROUP) > max_groups
+            || data.view.samples_y.div_ceil(WORKGROUP) > max_groups
+        {
+            return Err(GpuError::ImageTooLarge { width, height });
+        }
+        let sizes: [(&'static str, u64); 9] = [
+            ("index tables", data.tables.len() as u64 * 4),
+            ("index entries", data.entries.len() as u64 * 4),
+            ("points", data.points.len() as u64 * 16),
+            ("droplet chunks", data.chunks.len() as u64 * 48),
+            ("rings", data.rings.len() as u64 * 64),
+            ("blobs", data.blobs.len() as u64 * 48),
+            ("body lattice", data.lattice_len as u64 * 16),
+            ("samples", samples * 16),
+            ("pixels", width as u64 * height as u64 * 4),
+        ];
+        for &(what, bytes) in &sizes {
+            if bytes > limit {
+                return Err(GpuError::BufferTooLarge { what, bytes, limit });
+            }
+        }
+        let device = &self.device;
+        let storage = |label: &str, contents: &[u8], size: u64, usage: wgpu::BufferUsages| {
+            let size = size.max(MIN_BUFFER).next_multiple_of(16);
+            let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | usage,
+                mapped_at_creation: false,
+            });
+            if !contents.is_empty() {
+                self.queue.write_buffer(&buffer, 0, contents);
+            }
+            buffer
+        };
+        let uniform = |label: &str, contents: &[u8]| {
+            let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: contents.len() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            self.queue.write_buffer(&buffer, 0, contents);
+            buffer
+        };
+        let none = wgpu::BufferUsages::empty();
+        let frame = uniform("render3d frame", bytemuck::bytes_of(&data.frame));
+        let view = uniform("render3d view", bytemuck::bytes_of(&data.view));
+        let tables = storage(
+            sizes[0].0,
+            bytemuck::cast_slice(&data.tables),
+            sizes[0].1,
+            none,
+        );
+        let entries = storage(
+            sizes[1].0,
+            bytemuck::cast_slice(&data.entries),
+            sizes[1].1,
+            none,
+        );
+        let points = storage(
+            sizes[2].0,
+            bytemuck::cast_slice(&data.points),
+            sizes[2].1,
+            none,
+        );
+        let chunks = storage(
+            sizes[3].0,
+            bytemuck::cast_slice(&data.chunks),
+            sizes[3].1,
+            none,
+        );
+        let rings = storage(
+            sizes[4].0,
+            bytemuck::cast_slice(&data.rings),
+            sizes[4].1,
+            none,
+        );
+        let blobs = storage(
+            sizes[5].0,
+            bytemuck::cast_slice(&data.blobs),
+            sizes[5].1,
+            none,
+        );
+        let lattice = storage(sizes[6].0, &[], sizes[6].1, none);
+        let sample_buffer = storage(sizes[7].0, &[], sizes[7].1, none);
+        let pixels = storage(sizes[8].0, &[], sizes[8].1, wgpu::BufferUsages::COPY_SRC);
+        let bind = |pipeline: &wgpu::ComputePipeline, bindings: &[(u32, &wgpu::Buffer)]| {
+            let entries: Vec<wgpu::BindGroupEntry> = bindings
+                .iter()
+                .map(|&(binding, buffer)| wgpu::BindGroupEntry {
+                    binding,
+                    resource: buffer.as_entire_binding(),
+                })
+                .collect();
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: None,
+                layout: &pipeline.get_bind_group_layout(0),
+                entries: &entries,
+            })
+        };
+        let lattice_group = bind(
+            &self.lattice,
+            &[
+                (0, &frame),
+                (1, &tables),
+                (2, &entries),
+                (3, &points),
+                (9, &view),
+                (12, &lattice),
+            ],
+        );
+        let bounds_group = bind(&self.bounds, &[(0, &frame), (9, &view), (12, &lattice)]);
+        let trace_group = bind(
+            &self.trace,
+            &[
+                (0, &frame),
+                (1, &tables),
+                (2, &entries),
+                (3, &points),
+                (4, &chunks),
+                (5, &rings),
+                (6, &blobs),
+                (7, &lattice),
+                (8, &sample_buffer),
+                (9, &view),
+            ],
+        );
+        let finish_group = bind(
+            &self.finish,
+            &[(0, &frame), (9, &view), (10, &sample_buffer), (11, &pixels)],
+        );
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("render3d"),
+        });
+        let linear = |count: u64| {
+            let groups = count.div_ceil(LINEAR_GROUP as u64).max(1);
+            let x = groups.min(max_groups as u64);
+            (x as u32, groups.div_ceil(x) as u32)
+        };
+        let slots = data.view.lattice_slots as u64;
+        let points_count = slots * (data.view.lattice_n as u64 + 1).pow(3);
+        let passes: [(&wgpu::ComputePipeline, &wgpu::BindGroup, (u32, u32)); 4] = [
+            (&self.lattice, &lattice_group, linear(points_count)),
+            (&self.bounds, &bounds_group, linear(slots)),
+            (
+                &self.trace,
+                &trace_group,
+                (
+                    data.view.samples_x.div_ceil(WORKGROUP),
+                    data.view.samples_y.div_ceil(WORKGROUP),
+                ),
+            ),
+            (
+                &self.finish,
+                &finish_group,
+                (width.div_ceil(WORKGROUP), height.div_ceil(WORKGROUP)),
+            ),
+        ];
+        for (k, (pipeline, group, (x, y))) in passes.into_iter().enumerate() {
+            if k < 2 && slots == 0 {
+                continue;
+            }
+            if y > max_groups {
+                return Err(GpuError::ImageTooLarge { width, height });
+            }
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("render3d"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, group, &[]);
+            pass.dispatch_workgroups(x, y, 1);
+        }
+        Ok((encoder, pixels))
+    }
+}
+
+/// Copies RGBA8 pixels (one `u32` each, rows top to bottom) into a new
+/// `Rgba8Unorm` texture on the device (the bytes as they are: sRGB-encoded
+/// values, as egui samples its textures).
+pub fn pixels_texture(
+    device: &wgpu::Device,
+    encoder: &mut wgpu::CommandEncoder,
+    pixels: &wgpu::Buffer,
+    width: u32,
+    height: u32,
+) -> wgpu::Texture {
+    let (width, height) = (width.max(1), height.max(1));
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("rendered image"),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8Unorm,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_DST
+            | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    // Rows of a buffer-to-texture copy are 256-byte aligned: copy row by
+    // row when the image's rows are not.
+    let row = width * 4;
+    if row.is_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) {
+        encoder.copy_buffer_to_texture(
+            wgpu::TexelCopyBufferInfo {
+                buffer: pixels,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(row),
+                    rows_per_image: Some(height),
+                },
+            },
+            texture.as_image_copy(),
+            wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+        );
+    } else {
+        for y in 0..height {
+            encoder.copy_buffer_to_texture(
+                wgpu::TexelCopyBufferInfo {
+                    buffer: pixels,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: y as u64 * row as u64,
+                        bytes_per_row: None,
+                        rows_per_image: None,
+                    },
+                },
+                wgpu::TexelCopyTextureInfo {
+                    texture: &texture,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d { x: 0, y, z: 0 },
+                    aspect: wgpu::TextureAspect::All,
+                },
+                wgpu::Extent3d {
+                    width,
+                    height: 1,
+                    depth_or_array_layers: 1,
+                },
+            );
+        }
+    }
+    texture
+}
+
+/// Reads an RGBA8 texture back into an image (for tests and screenshots of
+/// what a viewport shows; the viewport itself never reads back).
+pub fn read_texture(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+) -> Result<RgbaImage, GpuError> {
+    let (width, height) = (texture.width(), texture.height());
+    let row = (width * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("texture read-back"),
+        size: row as u64 * height as u64,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&Default::default());
+    encoder.copy_texture_to_buffer(
+        texture.as_image_copy(),
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(row),
+                rows_per_image: Some(height),
+            },
+        },
+        wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+    );
+    queue.submit([encoder.finish()]);
+    let slice = buffer.slice(..);
+    let (sender, receiver) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |result| {
+        let _ = sender.send(result);
+    });
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| GpuError::ReadBack(e.to_string()))?;
+    receiver
+        .recv()
+        .map_err(|e| GpuError::ReadBack(e.to_string()))?
+        .map_err(|e| GpuError::ReadBack(e.to_string()))?;
+    let mut image = RgbaImage::new(width, height);
+    {
+        let view = slice
+            .get_mapped_range()
+            .map_err(|e| GpuError::ReadBack(e.to_string()))?;
+        for y in 0..height as usize {
+            let from = y * row as usize;
+            image.pixels[y * width as usize * 4..(y + 1) * width as usize * 4]
+                .copy_from_slice(&view[from..from + width as usize * 4]);
+        }
+    }
+    buffer.unmap();
+    Ok(image)
+}
