@@ -9,9 +9,7 @@ use crate::fields::{FrameField, ViewRay};
 use crate::formats::ReadError;
 use crate::parallel::{Cancel, Execution};
 use crate::params::Params;
-use crate::render::{
-    AirIndex, Camera, KeptGrid, RgbaImage, render_2d, render_3d_cancellable, render_3d_kept,
-};
+use crate::render::{AirIndex, Camera, KeptGrid, RgbaImage, render_2d, render_3d_kept};
 use crate::sequence::Simulation;
 use crate::state::VisualFrame;
 
@@ -96,9 +94,10 @@ fn without_camera(params: &Params) -> Params {
     p
 }
 
-/// Frame `index` of `sim` rendered from its visual state: a 2D view by the
-/// CPU renderer or its GPU twin, a 3D camera by the CPU ray caster (with the
-/// particles' air indexed for the surface pattern).
+/// Frame `index` of `sim` rendered from its visual state: a 2D view or a 3D
+/// camera (with the particles' air indexed for the surface pattern), by the
+/// CPU renderers or their GPU twins (falling back to the CPU, with the
+/// reason, where the GPU cannot draw the frame).
 pub fn render_frame(
     sim: &Simulation,
     index: usize,
@@ -166,13 +165,65 @@ pub fn render_frame_with(
         Framing::Space { min, max } => {
             let camera = Camera::from_params(params, min, max, width, height);
             let eye = camera.eye();
-            let Some(reuse) = options.reuse else {
+            let build = || -> Result<(Arc<FrameField>, Arc<AirIndex>), ReadError> {
                 let field = frame_field(sim, index, visual, params, Some(ViewRay::Eye(eye)))?;
-                if cancel.is_cancelled() {
-                    return Ok(None);
-                }
                 let air = AirIndex::new(&*sim.frame(index)?, visual, sim.radius(), params);
-                let image = render_3d_cancellable(
+                Ok((Arc::new(field), Arc::new(air)))
+            };
+            // The fields, the air index and the CPU's brick grid: kept ones
+            // where `reuse` allows, else built for this eye.
+            let mut own_grid = None;
+            let (field, air, grid) = match options.reuse {
+                None => {
+                    let (field, air) = build()?;
+                    (field, air, &mut own_grid)
+                }
+                Some(reuse) => {
+                    let look = without_camera(params);
+                    let fits = |c: &CachedField| {
+                        c.index == index
+                            && c.state == reuse.state
+                            && c.params == look
+                            && (reuse.any_eye || c.eye == eye)
+                    };
+                    if !reuse.cache.entry.as_ref().is_some_and(fits) {
+                        reuse.cache.entry = None; // (its memory is free before the new one is built)
+                        let (field, air) = build()?;
+                        reuse.cache.entry = Some(CachedField {
+                            index,
+                            state: reuse.state,
+                            params: look,
+                            eye,
+                            field,
+                            air,
+                            grid: None,
+                        });
+                    }
+                    let kept = reuse.cache.entry.as_mut().expect("filled above");
+                    (kept.field.clone(), kept.air.clone(), &mut kept.grid)
+                }
+            };
+            if cancel.is_cancelled() {
+                return Ok(None);
+            }
+            let (gpu_image, gpu_fallback) = match target.device {
+                Device::Cpu => (None, None),
+                Device::Gpu(gpu) => {
+                    match gpu.render_3d(&field, &air, params, &camera, width, height) {
+                        Ok(image) => (Some(image), None),
+                        Err(why) => (None, Some(why)),
+                    }
+                }
+            };
+            let drawn_by = if gpu_image.is_some() {
+                Renderer2D::Gpu
+            } else {
+                Renderer2D::Cpu
+            };
+            // (A fresh grid gives the image a kept one does.)
+            let image = match gpu_image {
+                Some(image) => Some(image),
+                None => render_3d_kept(
                     &field,
                     &air,
                     params,
@@ -181,56 +232,14 @@ pub fn render_frame_with(
                     height,
                     Execution::Parallel,
                     cancel,
-                );
-                return Ok(image.map(|image| RenderedFrame {
-                    image,
-                    field: Arc::new(field),
-                    drawn_by: Renderer2D::Cpu,
-                    gpu_fallback: None,
-                }));
+                    grid,
+                ),
             };
-            let look = without_camera(params);
-            let fits = |c: &CachedField| {
-                c.index == index
-                    && c.state == reuse.state
-                    && c.params == look
-                    && (reuse.any_eye || c.eye == eye)
-            };
-            if !reuse.cache.entry.as_ref().is_some_and(fits) {
-                reuse.cache.entry = None; // (its memory is free before the new one is built)
-                let field = frame_field(sim, index, visual, params, Some(ViewRay::Eye(eye)))?;
-                if cancel.is_cancelled() {
-                    return Ok(None);
-                }
-                let air = AirIndex::new(&*sim.frame(index)?, visual, sim.radius(), params);
-                reuse.cache.entry = Some(CachedField {
-                    index,
-                    state: reuse.state,
-                    params: look,
-                    eye,
-                    field: Arc::new(field),
-                    air: Arc::new(air),
-                    grid: None,
-                });
-            }
-            let kept = reuse.cache.entry.as_mut().expect("filled above");
-            let field = kept.field.clone();
-            let image = render_3d_kept(
-                &field,
-                &kept.air,
-                params,
-                &camera,
-                width,
-                height,
-                Execution::Parallel,
-                cancel,
-                &mut kept.grid,
-            );
             Ok(image.map(|image| RenderedFrame {
                 image,
                 field,
-                drawn_by: Renderer2D::Cpu,
-                gpu_fallback: None,
+                drawn_by,
+                gpu_fallback,
             }))
         }
     }

@@ -261,20 +261,20 @@ impl Tracer<'_> {
     }
 }
 
-/// The image's settings, in linear light.
-struct Style {
-    background: [f32; 4],
-    water: [f32; 3],
-    foam: [f32; 3],
-    bubble: [f32; 3],
-    lines: [[f32; 4]; 2],
-    light: Vec3,
-    ambient: f32,
-    specular: f32,
-    shininess: f32,
-    toon_bands: u32,
-    bubble_opacity: f32,
-    pattern: Option<Pattern>,
+/// The image's settings, in linear light (shared with the GPU twin).
+pub(crate) struct Style {
+    pub(crate) background: [f32; 4],
+    pub(crate) water: [f32; 3],
+    pub(crate) foam: [f32; 3],
+    pub(crate) bubble: [f32; 3],
+    pub(crate) lines: [[f32; 4]; 2],
+    pub(crate) light: Vec3,
+    pub(crate) ambient: f32,
+    pub(crate) specular: f32,
+    pub(crate) shininess: f32,
+    pub(crate) toon_bands: u32,
+    pub(crate) bubble_opacity: f32,
+    pub(crate) pattern: Option<Pattern>,
 }
 
 fn rgb(c: Rgba) -> [f32; 3] {
@@ -283,7 +283,7 @@ fn rgb(c: Rgba) -> [f32; 3] {
 }
 
 impl Style {
-    fn new(p: &Params, radius: f32) -> Self {
+    pub(crate) fn new(p: &Params, radius: f32) -> Self {
         let light = Vec3::from_array(p.light_direction)
             .try_normalize()
             .unwrap_or(Vec3::Y);
@@ -515,6 +515,70 @@ fn outline(
     }
 }
 
+/// What an image's rays start from, shared by the CPU ray caster and its GPU
+/// twin: the samples, whether the eye is under water and which layers are
+/// drawn and on which side of them the eye is.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Setup {
+    /// Rays per pixel edge.
+    pub aa: u32,
+    /// Samples per row and column (`aa` × the image's).
+    pub samples: (usize, usize),
+    /// World size of one sample's footprint per unit of ray length.
+    pub pixel_angle: f32,
+    pub drawn: DrawnLayers,
+    pub start_inside: [bool; LAYERS],
+    pub under_water: bool,
+    /// Distance between the field grid's samples.
+    pub grid_spacing: f32,
+    /// Half the silhouette width, in samples.
+    pub half_width: f32,
+    /// Smallest depth jump outlined, in scene units.
+    pub depth_jump: f32,
+}
+
+impl Setup {
+    pub(crate) fn new(
+        field: &FrameField,
+        params: &Params,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+    ) -> Self {
+        let at_eye = field.evaluate(camera.eye());
+        let under_water = at_eye.water.value >= ISO;
+        let has = |kind: Kind| match kind {
+            Kind::Foam => !field.shapes.foam.is_empty(),
+            Kind::Bubble => !field.shapes.bubbles.is_empty(),
+            _ => true,
+        };
+        let drawn = DrawnLayers {
+            water: true,
+            foam: has(Kind::Foam),
+            bubbles: under_water && has(Kind::Bubble),
+        };
+        let aa = params.antialias.clamp(1, 4);
+        let samples = (width as usize * aa as usize, height as usize * aa as usize);
+        let pixel_angle =
+            2.0 * (0.5 * camera.fov_y_deg.to_radians()).tan() / samples.1.max(1) as f32;
+        Self {
+            aa,
+            samples,
+            pixel_angle,
+            drawn,
+            start_inside: [
+                under_water,
+                drawn.foam && at_eye.foam.value >= ISO,
+                drawn.bubbles && at_eye.bubbles.value >= ISO,
+            ],
+            under_water,
+            grid_spacing: params.grid_spacing * field.radius,
+            half_width: 0.5 * params.contour_width * aa as f32,
+            depth_jump: params.silhouette_depth * field.radius,
+        }
+    }
+}
+
 /// Renders a 3D frame's fields as seen by `camera`. `air` holds the
 /// particles' states and air for the surface pattern ([`AirIndex::new`]).
 pub fn render_3d(
@@ -576,29 +640,11 @@ pub fn render_3d_cancellable(
     if cancel.is_cancelled() {
         return None;
     }
-    let grid = FieldGrid::new(
-        field,
-        params.grid_spacing * field.radius,
-        drawn_layers(field, camera.eye()),
-    );
+    let setup = Setup::new(field, params, camera, width, height);
+    let grid = FieldGrid::new(field, setup.grid_spacing, setup.drawn);
     render_on(
-        &grid, field, air, params, camera, width, height, execution, cancel,
+        &grid, setup, field, air, params, camera, width, height, execution, cancel,
     )
-}
-
-/// The layers drawn from `eye`: water, foam where there is some, bubbles
-/// only from under water.
-fn drawn_layers(field: &FrameField, eye: Vec3) -> DrawnLayers {
-    let has = |kind: Kind| match kind {
-        Kind::Foam => !field.shapes.foam.is_empty(),
-        Kind::Bubble => !field.shapes.bubbles.is_empty(),
-        _ => true,
-    };
-    DrawnLayers {
-        water: true,
-        foam: has(Kind::Foam),
-        bubbles: field.evaluate(eye).water.value >= ISO && has(Kind::Bubble),
-    }
 }
 
 /// A brick grid kept between renders of one frame's fields (the editor's
@@ -630,8 +676,8 @@ pub fn render_3d_kept(
     if cancel.is_cancelled() {
         return None;
     }
-    let spacing = params.grid_spacing * field.radius;
-    let drawn = drawn_layers(field, camera.eye());
+    let setup = Setup::new(field, params, camera, width, height);
+    let (spacing, drawn) = (setup.grid_spacing, setup.drawn);
     let fits =
         |k: &KeptGrid| Arc::ptr_eq(&k.field, field) && k.spacing == spacing && k.drawn == drawn;
     if !kept.as_ref().is_some_and(fits) {
@@ -644,14 +690,16 @@ pub fn render_3d_kept(
     }
     let grid = &kept.as_ref().expect("kept above").grid;
     render_on(
-        grid, field, air, params, camera, width, height, execution, cancel,
+        grid, setup, field, air, params, camera, width, height, execution, cancel,
     )
 }
 
-/// The render from `grid`, built over `field` for this camera's layers.
+/// The render from `grid`, built over `field` for `setup`'s spacing and
+/// layers.
 #[allow(clippy::too_many_arguments)]
 fn render_on(
     grid: &FieldGrid<'_>,
+    setup: Setup,
     field: &FrameField,
     air: &AirIndex,
     params: &Params,
@@ -661,24 +709,21 @@ fn render_on(
     execution: Execution,
     cancel: Cancel<'_>,
 ) -> Option<RgbaImage> {
-    let radius = field.radius;
-    let style = Style::new(params, radius);
-    let eye = camera.eye();
-    let at_eye = field.evaluate(eye);
-    let under_water = at_eye.water.value >= ISO;
-    let drawn = drawn_layers(field, eye);
-    let aa = params.antialias.clamp(1, 4);
-    let (sw, sh) = (width as usize * aa as usize, height as usize * aa as usize);
-    let pixel_angle = 2.0 * (0.5 * camera.fov_y_deg.to_radians()).tan() / sh.max(1) as f32;
+    let Setup {
+        aa,
+        samples: (sw, sh),
+        pixel_angle,
+        drawn,
+        start_inside,
+        under_water,
+        ..
+    } = setup;
+    let style = Style::new(params, field.radius);
     let tracer = Tracer {
         grid,
         field,
         drawn: [drawn.water, drawn.foam, drawn.bubbles],
-        start_inside: [
-            under_water,
-            drawn.foam && at_eye.foam.value >= ISO,
-            drawn.bubbles && at_eye.bubbles.value >= ISO,
-        ],
+        start_inside,
         pixel_angle,
     };
     let mut samples = vec![SampleOut::default(); sw * sh];
@@ -716,8 +761,8 @@ fn render_on(
     }
     if params.silhouettes {
         let lines = Outline {
-            half_width: 0.5 * params.contour_width * aa as f32,
-            depth_jump: params.silhouette_depth * radius,
+            half_width: setup.half_width,
+            depth_jump: setup.depth_jump,
             pixel_angle,
             lines: style.lines,
         };
