@@ -20,15 +20,17 @@
 //! - "full": the 904×655 image of the moved camera, fields rebuilt (what
 //!   the viewport shows once the drag rests).
 //!
-//! Measured on the 2-core development machine (median ms of 5 runs, two
-//! runs of the bench, nothing else of ours running):
+//! Measured on the 2-core development machine (median ms of 5 runs per
+//! bench run; "quiet": two runs with nothing else building, after the merge
+//! of the GPU 3D renderer; "loaded": two runs while another engineer's
+//! cargo build ran, before it):
 //!
-//! | case                                   | run 1  | run 2  |
-//! |----------------------------------------|--------|--------|
-//! | coarse 226×164, fields kept            | 78     | 77     |
-//! |   next coarse of the drag (2° on)      | 61     | 57     |
-//! | coarse 226×164, fields rebuilt         | 417    | 398    |
-//! | full 904×655, fields rebuilt           | 1018   | 1018   |
+//! | case                                   | quiet     | loaded    |
+//! |----------------------------------------|-----------|-----------|
+//! | coarse 226×164, fields kept            | 40 / 40   | 78 / 77   |
+//! |   next coarse of the drag (2° on)      | 31 / 29   | 61 / 57   |
+//! | coarse 226×164, fields rebuilt         | 290 / 280 | 417 / 398 |
+//! | full 904×655, fields rebuilt           | 607 / 579 | 1018/1018 |
 //!
 //! (Before the progressive preview the first image after a move was the
 //! full one. Without the kept brick grid, "fields kept" took 335 ms: the
