@@ -27,7 +27,9 @@ const MARGIN: f32 = 0.1;
 const MAX_BUBBLES: u32 = 4u;
 const NONE: u32 = 0xffffffffu;
 
-// View3D::cell_class_base: per index cell, how rays treat it (`CellKind`).
+// View3D::cell_class_base: per index cell, how rays treat it (`CellKind`)
+// in the low byte, and above it the Chebyshev distance in cells to the
+// nearest cell that is not empty (`grid3d::empty_distances`).
 const CELL_EMPTY: u32 = 0u;
 const CELL_EXACT: u32 = 1u;
 const CELL_MIXED: u32 = 2u;
@@ -371,9 +373,13 @@ fn sample_at(ray: Ray, inv: vec3<f32>, t: f32, inside: u32) -> CellSample {
     }
     let c = min(vec3<u32>(f), frame.dims - vec3<u32>(1u));
     let flat = (c.z * frame.dims.y + c.y) * frame.dims.x + c.x;
-    let kind_of_cell = starts[view.cell_class_base + flat];
+    let packed = starts[view.cell_class_base + flat];
+    let kind_of_cell = packed & 0xffu;
     if kind_of_cell == CELL_EMPTY {
-        return CellSample(true, cell_exit(ray, inv, c, t), vec3<f32>(0.0));
+        // The cells within (reach − 1) of this one are empty too.
+        let reach = packed >> 8u;
+        let far = t + f32(max(reach, 1u) - 1u) * view.cell;
+        return CellSample(true, max(cell_exit(ray, inv, c, t), far), vec3<f32>(0.0));
     }
     if kind_of_cell == CELL_BODY {
         // Only members: the water is the body surface; foam and bubbles are 0.

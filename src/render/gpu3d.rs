@@ -49,7 +49,9 @@ use super::cpu2d::View2D;
 use super::cpu3d::{Setup, Style};
 use super::gpu_data::{self, View3D};
 use super::gpu2d::{self, AdapterPreference, GpuError, open_device};
-use super::grid3d::{BODY_LATTICE_SPACING, CellKind, cell_kind, intervals_per_cell};
+use super::grid3d::{
+    BODY_LATTICE_SPACING, CellKind, cell_kind, empty_distances, intervals_per_cell,
+};
 use super::image::RgbaImage;
 use super::pattern::{AirIndex, horizontal_axes};
 use crate::fields::{FrameField, ShapeIndex};
@@ -201,12 +203,24 @@ pub fn pack_frame_3d(
     let lists: Vec<&[u32]> = index.cell_lists().collect();
     let mut tables: Vec<u32> = flat.starts.to_vec();
     let cell_class_base = tables.len() as u32;
-    tables.extend(lists.iter().map(|list| match cell_kind(list, setup.drawn) {
-        CellKind::Empty => 0,
-        CellKind::Exact => 1,
-        CellKind::Bricked { body_only } if body_only && has_lattice => 3,
-        CellKind::Bricked { .. } => 2,
-    }));
+    let kinds: Vec<u32> = lists
+        .iter()
+        .map(|list| match cell_kind(list, setup.drawn) {
+            CellKind::Empty => 0,
+            CellKind::Exact => 1,
+            CellKind::Bricked { body_only } if body_only && has_lattice => 3,
+            CellKind::Bricked { .. } => 2,
+        })
+        .collect();
+    // The kind in the low byte, the distance to the nearest cell that is
+    // not empty above it.
+    let reach = empty_distances(&kinds, index.dims(), |k| k == 0);
+    tables.extend(
+        kinds
+            .iter()
+            .zip(&reach)
+            .map(|(&kind, &reach)| kind | (reach as u32) << 8),
+    );
     let lattice_slot_base = tables.len() as u32;
     let mut lattice_cells = Vec::new();
     for (flat_index, list) in lists.iter().enumerate() {

@@ -105,6 +105,48 @@ pub enum CellKind {
     Bricked { body_only: bool },
 }
 
+/// The largest distance [`empty_distances`] tells apart.
+pub const EMPTY_REACH_CAP: u8 = 15;
+
+/// Per cell of a `dims` grid, the Chebyshev distance in cells (up to
+/// [`EMPTY_REACH_CAP`]) to the nearest cell that is not `empty`; cells
+/// outside the grid count as empty. A ray in a cell at distance d can go
+/// (d − 1) cell sizes at once and stay in empty cells: from any point of
+/// the cell that moves it at most d − 1 cells along each axis. Separable:
+/// one 1D pass per axis of f(i) = min_j max(|i − j|, f(j)).
+pub fn empty_distances(cells: &[u32], dims: IVec3, empty: impl Fn(u32) -> bool) -> Vec<u8> {
+    let cap = EMPTY_REACH_CAP as i32;
+    let mut d: Vec<u8> = cells
+        .iter()
+        .map(|&c| if empty(c) { EMPTY_REACH_CAP } else { 0 })
+        .collect();
+    let (nx, ny, nz) = (dims.x as usize, dims.y as usize, dims.z as usize);
+    let strides = [1, nx, nx * ny];
+    let lens = [nx, ny, nz];
+    let mut line = Vec::new();
+    for axis in 0..3 {
+        let (stride, len) = (strides[axis], lens[axis]);
+        // The lines along this axis: every cell whose coordinate on it is 0.
+        for start in 0..d.len() {
+            if (start / stride) % len != 0 {
+                continue;
+            }
+            line.clear();
+            line.extend((0..len).map(|i| d[start + i * stride]));
+            for i in 0..len {
+                let mut best = line[i] as i32;
+                let lo = (i as i32 - cap).max(0) as usize;
+                let hi = (i + cap as usize).min(len - 1);
+                for (j, &v) in line.iter().enumerate().take(hi + 1).skip(lo) {
+                    best = best.min((i as i32 - j as i32).abs().max(v as i32));
+                }
+                d[start + i * stride] = best as u8;
+            }
+        }
+    }
+    d
+}
+
 /// The kind of the index cell listing `list`, for the layers drawn.
 pub fn cell_kind(list: &[u32], layers: DrawnLayers) -> CellKind {
     let (mut drawn, mut tail, mut only_members) = (false, false, true);
@@ -181,6 +223,9 @@ pub struct FieldGrid<'a> {
     spacing: f32,
     /// Per cell: EMPTY, EXACT or the slot of its brick.
     cells: Vec<u32>,
+    /// Per cell: the Chebyshev distance in cells to the nearest cell that
+    /// is not empty ([`empty_distances`]).
+    empty_reach: Vec<u8>,
     bricks: Vec<OnceLock<Brick>>,
     /// Per brick: its cell lists only body members, so its water is the
     /// body surface alone (sampled from the body lattice in one pass, and
@@ -208,7 +253,7 @@ impl<'a> FieldGrid<'a> {
         let dims = index.dims();
         let mut slots = 0u32;
         let mut body_only_flags = Vec::new();
-        let cells = index
+        let cells: Vec<u32> = index
             .cell_lists()
             .map(|list| match cell_kind(list, layers) {
                 CellKind::Empty => EMPTY,
@@ -234,6 +279,7 @@ impl<'a> FieldGrid<'a> {
             dims,
             n,
             spacing: cell / n as f32,
+            empty_reach: empty_distances(&cells, dims, |c| c == EMPTY),
             cells,
             bricks: (0..slots).map(|_| OnceLock::new()).collect(),
             body_only,
@@ -313,7 +359,17 @@ impl<'a> FieldGrid<'a> {
             }
         };
         match self.cells[flat] {
-            EMPTY => exit(),
+            EMPTY => {
+                // Every cell within (reach − 1) cells of this one is empty
+                // too: the ray may go that far at once.
+                let reach = self.empty_reach[flat];
+                let CellSample::Skip { exit } = exit() else {
+                    unreachable!()
+                };
+                CellSample::Skip {
+                    exit: exit.max(t + (reach.saturating_sub(1)) as f32 * self.cell),
+                }
+            }
             EXACT => CellSample::Exact(self.exact(p)),
             slot => {
                 let brick = self.brick(slot as usize, c);
@@ -449,5 +505,43 @@ impl<'a> FieldGrid<'a> {
             out[l] = y0 + (y1 - y0) * f.z;
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn empty_distances_are_the_chebyshev_distances_to_the_nearest_full_cell() {
+        let dims = IVec3::new(23, 7, 11);
+        let n = (dims.x * dims.y * dims.z) as usize;
+        let mut seed = 3u32;
+        let cells: Vec<u32> = (0..n)
+            .map(|_| {
+                seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                if (seed >> 24) < 2 { 0 } else { EMPTY }
+            })
+            .collect();
+        let full: Vec<IVec3> = (0..n)
+            .filter(|&i| cells[i] != EMPTY)
+            .map(|i| {
+                let i = i as i32;
+                IVec3::new(i % dims.x, (i / dims.x) % dims.y, i / (dims.x * dims.y))
+            })
+            .collect();
+        assert!(full.len() > 3 && full.len() < n / 20);
+        let d = empty_distances(&cells, dims, |c| c == EMPTY);
+        for (i, &got) in d.iter().enumerate() {
+            let i = i as i32;
+            let c = IVec3::new(i % dims.x, (i / dims.x) % dims.y, i / (dims.x * dims.y));
+            let want = full
+                .iter()
+                .map(|q| (*q - c).abs().max_element())
+                .min()
+                .unwrap()
+                .min(EMPTY_REACH_CAP as i32);
+            assert_eq!(got as i32, want, "at {c}");
+        }
     }
 }
