@@ -13,7 +13,7 @@ use glam::Vec3;
 use kanagawa::formats::bgeo;
 use kanagawa::gui::{EditorApp, EditorOptions, InputSource};
 use kanagawa::params::ParamValue;
-use kanagawa::session::{Detail, Renderer2D};
+use kanagawa::session::{Detail, Renderer};
 
 const R: f32 = 0.01;
 
@@ -115,7 +115,7 @@ fn settled_image(harness: &mut Harness<'_, EditorApp>) -> kanagawa::render::Rgba
     run_until(harness, "the render of the latest request", |app| {
         app.render_settled()
     });
-    harness.state().displayed.clone().unwrap()
+    harness.state().displayed_image().unwrap()
 }
 
 /// Steps until egui's windows have appeared (they take a frame to size).
@@ -175,17 +175,20 @@ fn the_gpu_preview_shows_the_cpu_renderers_image() {
     harness.key_press(egui::Key::End);
     // The harness's adapter is lavapipe, a software one: automatic means the CPU.
     let cpu = settled_image(&mut harness);
-    assert_eq!(harness.state().displayed_renderer(), Some(Renderer2D::Cpu));
+    assert_eq!(harness.state().displayed_renderer(), Some(Renderer::Cpu));
     harness
         .state_mut()
-        .set_preview_renderer(Some(Renderer2D::Gpu));
+        .set_preview_renderer(Some(Renderer::Gpu));
     let gpu = settled_image(&mut harness);
     assert_eq!(
         harness.state().displayed_renderer(),
-        Some(Renderer2D::Gpu),
+        Some(Renderer::Gpu),
         "the GPU preview did not draw: {:?}",
         harness.state().session().unwrap().error()
     );
+    // Drawn from the GPU's texture as it is on the device, not read back.
+    assert!(harness.state().shows_device_image());
+    assert!(harness.state().displayed.is_none());
     assert!(
         gpu.pixels.chunks_exact(4).any(|p| p != &cpu.pixels[..4]),
         "the GPU image is blank"
@@ -203,9 +206,9 @@ fn the_gpu_preview_shows_the_cpu_renderers_image() {
     // Back to the CPU.
     harness
         .state_mut()
-        .set_preview_renderer(Some(Renderer2D::Cpu));
+        .set_preview_renderer(Some(Renderer::Cpu));
     let again = settled_image(&mut harness);
-    assert_eq!(harness.state().displayed_renderer(), Some(Renderer2D::Cpu));
+    assert_eq!(harness.state().displayed_renderer(), Some(Renderer::Cpu));
     assert_eq!(again.pixels, cpu.pixels);
 }
 
@@ -280,6 +283,40 @@ fn saving_and_reloading_a_preset_round_trips_every_parameter() {
     );
     let preset = kanagawa::params::Preset::load(&path).unwrap();
     assert_eq!(preset.values.len(), kanagawa::params::PARAMS.len());
+}
+
+/// In 3D the GPU preview draws through the GPU ray caster, onto the
+/// viewport as a texture on the device, the CPU ray caster's image.
+#[test]
+fn the_3d_gpu_preview_shows_the_cpu_ray_casters_image() {
+    let dir = tempfile::tempdir().unwrap();
+    write_sequence_3d(dir.path());
+    let mut harness = harness_with(dir.path(), "wave-3d");
+    wait_loaded(&mut harness);
+    let cpu = settled_image(&mut harness);
+    assert_eq!(harness.state().displayed_renderer(), Some(Renderer::Cpu));
+    harness
+        .state_mut()
+        .set_preview_renderer(Some(Renderer::Gpu));
+    let gpu = settled_image(&mut harness);
+    assert_eq!(
+        harness.state().displayed_renderer(),
+        Some(Renderer::Gpu),
+        "the GPU preview did not draw: {:?}",
+        harness.state().session().unwrap().error()
+    );
+    assert!(harness.state().shows_device_image());
+    match common::images::compare(&cpu, &gpu, 4, 0.01) {
+        Ok(d) => eprintln!(
+            "3D GPU preview vs CPU at {}×{}: at most {} per channel, {} pixels differ at all",
+            gpu.width, gpu.height, d.max_channel, d.any
+        ),
+        Err(why) => {
+            let strip =
+                common::images::write_strip(&cpu, &gpu, "kanagawa-editor", "gpu_preview_3d");
+            panic!("3D GPU preview vs CPU: {why}; see {}", strip.display());
+        }
+    }
 }
 
 /// Dragging the 3D viewport orbits the camera: while the pointer is down

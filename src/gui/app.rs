@@ -17,8 +17,8 @@ use crate::render::RgbaImage;
 use crate::scenes;
 use crate::sequence::Dimension;
 use crate::session::{
-    Detail, Document, Framing, GpuPreview, Overlay, PresetLoad, PresetRef, RenderResult,
-    Renderer2D, Session,
+    Detail, Document, Framing, GpuPreview, Overlay, PresetLoad, PresetRef, RenderResult, Renderer,
+    Session,
 };
 
 /// What the editor remembers between runs (eframe persistence).
@@ -35,9 +35,9 @@ pub(super) struct SavedState {
     pub(super) preview_scale: f32,
     pub(super) show_plot: bool,
     pub(super) export: ExportDialog,
-    /// The 2D preview renderer the user picked; `None`: the GPU on a
+    /// The preview renderer the user picked; `None`: the GPU on a
     /// hardware adapter, the CPU on a software one (lavapipe).
-    pub(super) renderer: Option<Renderer2D>,
+    pub(super) renderer: Option<Renderer>,
 }
 
 impl Default for SavedState {
@@ -77,7 +77,7 @@ pub(super) struct RenderKey {
     pub(super) width: u32,
     pub(super) height: u32,
     pub(super) overlay: Overlay,
-    pub(super) renderer: Renderer2D,
+    pub(super) renderer: Renderer,
 }
 
 /// Seconds without input after which the full image is asked for.
@@ -106,6 +106,11 @@ pub struct EditorApp {
     pub(super) space_bounds: Option<(glam::Vec3, glam::Vec3)>,
     pub(super) overlay: Overlay,
     pub(super) texture: Option<egui::TextureHandle>,
+    /// The GPU's last image, registered with egui's wgpu renderer as it is
+    /// on the device (no read-back), and the texture it names.
+    pub(super) native: Option<(egui::TextureId, crate::pipeline::DeviceImage)>,
+    /// eframe's wgpu state (device, egui's renderer), for native textures.
+    pub(super) wgpu_state: Option<eframe::egui_wgpu::RenderState>,
     pub(super) shown: Option<RenderResult>,
     pub(super) last_key: Option<RenderKey>,
     /// The detail [`EditorApp::last_key`] was last asked for at.
@@ -194,6 +199,8 @@ impl EditorApp {
             space_bounds: None,
             overlay,
             texture: None,
+            native: None,
+            wgpu_state: cc.wgpu_render_state.clone(),
             shown: None,
             last_key: None,
             last_detail: Detail::Full,
@@ -255,8 +262,27 @@ impl EditorApp {
     pub fn displayed_detail(&self) -> Option<Detail> {
         self.shown.as_ref().map(|s| s.detail)
     }
+    /// Whether the viewport draws the GPU's image where it was rendered,
+    /// on the device (a native texture, nothing read back).
+    pub fn shows_device_image(&self) -> bool {
+        self.native.is_some() && self.shown.as_ref().is_some_and(|s| s.on_device.is_some())
+    }
+    /// The image on screen, for tools and tests: the uploaded pixels, or
+    /// the GPU's image read back from the device (the only read-back of a
+    /// device image; the viewport never needs one). Colours of a
+    /// device image are premultiplied by alpha.
+    pub fn displayed_image(&self) -> Option<RgbaImage> {
+        #[cfg(feature = "gpu")]
+        if let (true, Some((_, image)), Some(state)) =
+            (self.shows_device_image(), &self.native, &self.wgpu_state)
+        {
+            return crate::render::gpu3d::read_texture(&state.device, &state.queue, &image.texture)
+                .ok();
+        }
+        self.displayed.clone()
+    }
     /// The renderer that drew the displayed image.
-    pub fn displayed_renderer(&self) -> Option<Renderer2D> {
+    pub fn displayed_renderer(&self) -> Option<Renderer> {
         self.shown.as_ref().map(|s| s.renderer)
     }
     /// The frame the displayed image shows.

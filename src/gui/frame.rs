@@ -126,8 +126,9 @@ impl eframe::App for EditorApp {
                 .session
                 .as_ref()
                 .map_or(0.01, |s| s.simulation().radius());
+            let texture = self.viewport_texture();
             if self.doc.dimension() == Dimension::Three && self.space_bounds.is_some() {
-                let (rect, orbit, dolly, reset) = orbit_ui(ui, self.texture.as_ref(), background);
+                let (rect, orbit, dolly, reset) = orbit_ui(ui, texture, background);
                 if orbit != egui::Vec2::ZERO || dolly != 1.0 || reset {
                     let p = &mut self.doc.params;
                     if reset {
@@ -152,7 +153,7 @@ impl eframe::App for EditorApp {
                 let out = viewport_ui(
                     ui,
                     view,
-                    self.texture.as_ref(),
+                    texture,
                     self.shown.as_ref().map(|s| s.target),
                     overlay,
                     radius,

@@ -133,6 +133,7 @@ impl EditorApp {
                 self.apply_preset(reference);
                 self.doc.clear_history();
                 self.texture = None;
+                self.release_native_texture();
                 self.shown = None;
                 self.last_key = None;
             }

@@ -4,7 +4,7 @@ use super::dialogs::DialogPurpose;
 use super::source::InputSource;
 use super::timeline::PlaybackCommand;
 use crate::scenes;
-use crate::session::{PresetRef, Renderer2D};
+use crate::session::{PresetRef, Renderer};
 
 use super::app::EditorApp;
 
@@ -148,25 +148,25 @@ impl EditorApp {
         });
     }
 
-    /// The 2D preview renderer in use: the user's pick, else the GPU on a
-    /// hardware adapter; the CPU whenever there is no GPU preview.
-    pub fn preview_renderer(&self) -> Renderer2D {
+    /// The preview renderer in use (2D and 3D): the user's pick, else the
+    /// GPU on a hardware adapter; the CPU whenever there is no GPU preview.
+    pub fn preview_renderer(&self) -> Renderer {
         let usable = self.gpu.as_ref().is_some_and(|g| g.failure().is_none());
         match self.saved.renderer {
-            _ if !usable => Renderer2D::Cpu,
+            _ if !usable => Renderer::Cpu,
             Some(choice) => choice,
-            None if self.gpu_adapter.as_ref().is_some_and(|(_, hw)| *hw) => Renderer2D::Gpu,
-            None => Renderer2D::Cpu,
+            None if self.gpu_adapter.as_ref().is_some_and(|(_, hw)| *hw) => Renderer::Gpu,
+            None => Renderer::Cpu,
         }
     }
 
-    /// Picks the 2D preview renderer (None: automatic).
-    pub fn set_preview_renderer(&mut self, renderer: Option<Renderer2D>) {
+    /// Picks the preview renderer (None: automatic).
+    pub fn set_preview_renderer(&mut self, renderer: Option<Renderer>) {
         self.saved.renderer = renderer;
     }
 
     pub(super) fn renderer_ui(&mut self, ui: &mut egui::Ui) {
-        ui.label("2D preview renderer");
+        ui.label("Preview renderer (2D and 3D)");
         let current = self.preview_renderer();
         let failure = self.gpu.as_ref().and_then(|g| g.failure());
         let gpu_text = match (&self.gpu_adapter, &failure) {
@@ -178,21 +178,21 @@ impl EditorApp {
         let gpu_ok = self.gpu.is_some() && failure.is_none();
         if ui
             .radio(
-                current == Renderer2D::Cpu,
+                current == Renderer::Cpu,
                 "CPU (the reference; export uses it)",
             )
             .clicked()
         {
-            self.saved.renderer = Some(Renderer2D::Cpu);
+            self.saved.renderer = Some(Renderer::Cpu);
         }
         if ui
             .add_enabled(
                 gpu_ok,
-                egui::RadioButton::new(current == Renderer2D::Gpu, gpu_text),
+                egui::RadioButton::new(current == Renderer::Gpu, gpu_text),
             )
             .clicked()
         {
-            self.saved.renderer = Some(Renderer2D::Gpu);
+            self.saved.renderer = Some(Renderer::Gpu);
         }
         if ui
             .radio(self.saved.renderer.is_none(), "automatic")

@@ -85,20 +85,72 @@ impl EditorApp {
         let Some(result) = session.poll_render() else {
             return;
         };
-        let image = egui::ColorImage::from_rgba_unmultiplied(
-            [result.image.width as usize, result.image.height as usize],
-            &result.image.pixels,
-        );
-        match &mut self.texture {
-            Some(t) => t.set(image, egui::TextureOptions::LINEAR),
+        match &result.on_device {
+            Some(image) => {
+                self.show_native_texture(image);
+                self.displayed = None;
+            }
             None => {
-                self.texture =
-                    Some(ctx.load_texture("viewport", image, egui::TextureOptions::LINEAR))
+                let image = egui::ColorImage::from_rgba_unmultiplied(
+                    [result.image.width as usize, result.image.height as usize],
+                    &result.image.pixels,
+                );
+                match &mut self.texture {
+                    Some(t) => t.set(image, egui::TextureOptions::LINEAR),
+                    None => {
+                        self.texture =
+                            Some(ctx.load_texture("viewport", image, egui::TextureOptions::LINEAR))
+                    }
+                }
+                self.release_native_texture();
+                self.displayed = Some(result.image.clone());
             }
         }
-        self.displayed = Some(result.image.clone());
         self.displayed_count += 1;
         self.shown = Some(result);
+    }
+
+    /// The texture the viewport draws: the GPU's image on the device when
+    /// the last result was one, else the uploaded pixels.
+    pub(super) fn viewport_texture(&self) -> Option<egui::TextureId> {
+        match (&self.shown, &self.native) {
+            (Some(shown), Some((id, _))) if shown.on_device.is_some() => Some(*id),
+            _ => self.texture.as_ref().map(|t| t.id()),
+        }
+    }
+
+    /// Points the native texture at the GPU's new image (registering it
+    /// with egui's wgpu renderer the first time); the image is not copied.
+    #[cfg(feature = "gpu")]
+    fn show_native_texture(&mut self, image: &crate::pipeline::DeviceImage) {
+        let Some(state) = &self.wgpu_state else {
+            return;
+        };
+        let view = image
+            .texture
+            .create_view(&eframe::wgpu::TextureViewDescriptor::default());
+        let mut renderer = state.renderer.write();
+        let filter = eframe::wgpu::FilterMode::Linear;
+        let id = match &self.native {
+            Some((id, _)) => {
+                renderer.update_egui_texture_from_wgpu_texture(&state.device, &view, filter, *id);
+                *id
+            }
+            None => renderer.register_native_texture(&state.device, &view, filter),
+        };
+        self.native = Some((id, image.clone()));
+    }
+
+    #[cfg(not(feature = "gpu"))]
+    fn show_native_texture(&mut self, image: &crate::pipeline::DeviceImage) {
+        match *image {}
+    }
+
+    /// Frees the native texture (a new simulation, or pixels shown again).
+    pub(super) fn release_native_texture(&mut self) {
+        if let (Some((id, _)), Some(state)) = (self.native.take(), &self.wgpu_state) {
+            state.renderer.write().free_texture(&id);
+        }
     }
 
     /// Asks for the viewport's image when its key changed: coarse while

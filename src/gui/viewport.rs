@@ -56,7 +56,7 @@ impl PlaneView {
 /// Returns (rect, yaw and pitch change in degrees, distance factor, reset).
 pub fn orbit_ui(
     ui: &mut egui::Ui,
-    texture: Option<&egui::TextureHandle>,
+    texture: Option<egui::TextureId>,
     background: Color32,
 ) -> (Rect, Vec2, f32, bool) {
     let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
@@ -64,7 +64,7 @@ pub fn orbit_ui(
     painter.rect_filled(rect, 0.0, background);
     if let Some(texture) = texture {
         painter.image(
-            texture.id(),
+            texture,
             rect,
             Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
             Color32::WHITE,
@@ -97,7 +97,7 @@ pub struct ViewportOutput {
 pub fn viewport_ui(
     ui: &mut egui::Ui,
     view: &mut PlaneView,
-    texture: Option<&egui::TextureHandle>,
+    texture: Option<egui::TextureId>,
     shown: Option<Framing>,
     overlay: &OverlayData,
     radius: f32,
@@ -132,7 +132,7 @@ pub fn viewport_ui(
         let a = view.screen_of(rect, WVec2::new(world.min.x, world.max.y));
         let b = view.screen_of(rect, WVec2::new(world.max.x, world.min.y));
         painter.image(
-            texture.id(),
+            texture,
             Rect::from_two_pos(a, b),
             Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
             Color32::WHITE,

@@ -14,16 +14,20 @@ use crate::sequence::Simulation;
 use crate::state::VisualFrame;
 
 use super::frame_field;
-use super::target::{Device, Framing, GpuFailure, RenderTarget, Renderer2D};
+use super::target::{Device, DeviceImage, Framing, GpuFailure, RenderTarget, Renderer};
 
 /// A rendered frame with what was made on the way.
 pub struct RenderedFrame {
+    /// The pixels; empty (0×0) when the image was left on the device.
     pub image: RgbaImage,
+    /// The image on the GPU device, when [`RenderOptions::on_device`]
+    /// asked for it and the GPU drew it.
+    pub on_device: Option<DeviceImage>,
     /// The fields the image was drawn from (3D: built for the camera, whose
     /// eye the carved crests of Eq. 8 face, or for an earlier camera when
     /// [`FieldReuse::any_eye`] allowed it), for overlays and measurements.
     pub field: Arc<FrameField>,
-    pub drawn_by: Renderer2D,
+    pub drawn_by: Renderer,
     /// Why the GPU was asked for and the CPU drew the frame.
     pub gpu_fallback: Option<GpuFailure>,
 }
@@ -36,6 +40,25 @@ pub struct RenderOptions<'a> {
     pub cancel: Cancel<'a>,
     /// 3D: keep the fields and the air index between renders of one frame.
     pub reuse: Option<FieldReuse<'a>>,
+    /// A GPU-drawn image stays on the device ([`RenderedFrame::on_device`]):
+    /// for a viewport drawn on the same device.
+    pub on_device: bool,
+}
+
+/// A GPU image: read back, or left on the device.
+enum GpuImage {
+    Pixels(RgbaImage),
+    OnDevice(DeviceImage),
+}
+
+impl GpuImage {
+    fn split(image: Option<GpuImage>) -> (Option<RgbaImage>, Option<DeviceImage>) {
+        match image {
+            None => (None, None),
+            Some(GpuImage::Pixels(p)) => (Some(p), None),
+            Some(GpuImage::OnDevice(d)) => (Some(RgbaImage::new(0, 0)), Some(d)),
+        }
+    }
 }
 
 /// The fields of the last 3D frame rendered, its air index and brick grid
@@ -130,6 +153,7 @@ pub fn render_frame_with(
     options: RenderOptions<'_>,
 ) -> Result<Option<RenderedFrame>, ReadError> {
     let cancel = options.cancel;
+    let on_device = options.on_device;
     if cancel.is_cancelled() {
         return Ok(None);
     }
@@ -141,15 +165,25 @@ pub fn render_frame_with(
             }
             let (gpu_image, gpu_fallback) = match target.device {
                 Device::Cpu => (None, None),
-                Device::Gpu(gpu) => match gpu.render_2d(&field, params, width, height, view) {
-                    Ok(image) => (Some(image), None),
-                    Err(why) => (None, Some(why)),
-                },
+                Device::Gpu(gpu) => {
+                    let image = if on_device {
+                        gpu.render_2d_on_device(&field, params, width, height, view)
+                            .map(GpuImage::OnDevice)
+                    } else {
+                        gpu.render_2d(&field, params, width, height, view)
+                            .map(GpuImage::Pixels)
+                    };
+                    match image {
+                        Ok(image) => (Some(image), None),
+                        Err(why) => (None, Some(why)),
+                    }
+                }
             };
+            let (gpu_image, device_image) = GpuImage::split(gpu_image);
             let drawn_by = if gpu_image.is_some() {
-                Renderer2D::Gpu
+                Renderer::Gpu
             } else {
-                Renderer2D::Cpu
+                Renderer::Cpu
             };
             let image = gpu_image.unwrap_or_else(|| render_2d(&field, params, width, height, view));
             if cancel.is_cancelled() {
@@ -157,6 +191,7 @@ pub fn render_frame_with(
             }
             Ok(Some(RenderedFrame {
                 image,
+                on_device: device_image,
                 field: Arc::new(field),
                 drawn_by,
                 gpu_fallback,
@@ -209,16 +244,24 @@ pub fn render_frame_with(
             let (gpu_image, gpu_fallback) = match target.device {
                 Device::Cpu => (None, None),
                 Device::Gpu(gpu) => {
-                    match gpu.render_3d(&field, &air, params, &camera, width, height) {
+                    let image = if on_device {
+                        gpu.render_3d_on_device(&field, &air, params, &camera, width, height)
+                            .map(GpuImage::OnDevice)
+                    } else {
+                        gpu.render_3d(&field, &air, params, &camera, width, height)
+                            .map(GpuImage::Pixels)
+                    };
+                    match image {
                         Ok(image) => (Some(image), None),
                         Err(why) => (None, Some(why)),
                     }
                 }
             };
+            let (gpu_image, device_image) = GpuImage::split(gpu_image);
             let drawn_by = if gpu_image.is_some() {
-                Renderer2D::Gpu
+                Renderer::Gpu
             } else {
-                Renderer2D::Cpu
+                Renderer::Cpu
             };
             // (A fresh grid gives the image a kept one does.)
             let image = match gpu_image {
@@ -237,6 +280,7 @@ pub fn render_frame_with(
             };
             Ok(image.map(|image| RenderedFrame {
                 image,
+                on_device: device_image,
                 field,
                 drawn_by,
                 gpu_fallback,

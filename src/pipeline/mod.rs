@@ -14,7 +14,7 @@ pub use frame::{
     FieldCache, FieldReuse, RenderOptions, RenderedFrame, render_frame, render_frame_with,
 };
 pub use stats::{FrameStats, frame_stats, water_measure};
-pub use target::{Device, Framing, Gpu2D, GpuFailure, RenderTarget, Renderer2D};
+pub use target::{Device, DeviceImage, Framing, Gpu2D, GpuFailure, RenderTarget, Renderer};
 
 use std::sync::Arc;
 

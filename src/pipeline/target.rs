@@ -29,6 +29,16 @@ pub enum GpuFailure {
     Gpu(String),
 }
 
+/// An image left on the GPU device: `Rgba8Unorm`, sRGB-encoded values
+/// premultiplied by alpha, as the editor's viewport draws it (no read-back).
+#[cfg(feature = "gpu")]
+pub type DeviceImage = std::sync::Arc<crate::render::gpu3d::GpuImage>;
+
+/// Without the `gpu` feature no image is ever left on a device.
+#[cfg(not(feature = "gpu"))]
+#[derive(Debug, Clone)]
+pub enum DeviceImage {}
+
 /// The GPU twins of the CPU renderers (the editor's preview holds them,
 /// built lazily on its device).
 pub trait Gpu2D: Sync {
@@ -52,6 +62,27 @@ pub trait Gpu2D: Sync {
         width: u32,
         height: u32,
     ) -> Result<RgbaImage, GpuFailure>;
+
+    /// [`render_2d`](Self::render_2d), the image left on the device.
+    fn render_2d_on_device(
+        &self,
+        field: &FrameField,
+        params: &Params,
+        width: u32,
+        height: u32,
+        view: View2D,
+    ) -> Result<DeviceImage, GpuFailure>;
+
+    /// [`render_3d`](Self::render_3d), the image left on the device.
+    fn render_3d_on_device(
+        &self,
+        field: &FrameField,
+        air: &AirIndex,
+        params: &Params,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+    ) -> Result<DeviceImage, GpuFailure>;
 }
 
 /// Who draws the image.
@@ -94,17 +125,17 @@ impl RenderTarget<'_> {
 /// what export uses); the GPU ones are their wgpu twins, held to the same
 /// images by `tests/gpu2d.rs` and `tests/gpu3d.rs`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-pub enum Renderer2D {
+pub enum Renderer {
     #[default]
     Cpu,
     Gpu,
 }
 
-impl Renderer2D {
+impl Renderer {
     pub fn label(self) -> &'static str {
         match self {
-            Renderer2D::Cpu => "CPU",
-            Renderer2D::Gpu => "GPU",
+            Renderer::Cpu => "CPU",
+            Renderer::Gpu => "GPU",
         }
     }
 }

@@ -361,6 +361,7 @@ pub struct GpuRenderer3D {
 }
 
 /// The pixels of a rendered image, still on the device.
+#[derive(Debug)]
 pub struct GpuImage {
     /// `Rgba8Unorm` holding sRGB-encoded values premultiplied by alpha (as
     /// egui's renderer expects of a native texture); `TEXTURE_BINDING |

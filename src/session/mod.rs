@@ -14,7 +14,7 @@ use std::sync::mpsc::{Receiver, Sender, channel};
 use std::sync::{Arc, Mutex, RwLock};
 use std::thread::JoinHandle;
 
-pub use crate::pipeline::{ExportRequest, FrameStats, Framing, Renderer2D};
+pub use crate::pipeline::{ExportRequest, FrameStats, Framing, Renderer};
 pub use document::{Document, PresetLoad, PresetRef};
 pub use export_job::ExportJob;
 pub use render_worker::{Detail, GpuPreview, Overlay, OverlayData, RenderRequest, RenderResult};
@@ -109,7 +109,7 @@ impl Session {
     }
 
     /// As [`Session::new`], with a GPU renderer for 2D frames that ask for
-    /// [`Renderer2D::Gpu`].
+    /// [`Renderer::Gpu`].
     pub fn with_gpu(
         sim: Arc<Simulation>,
         params: &Params,

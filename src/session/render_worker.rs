@@ -14,8 +14,8 @@ use crate::fields::FrameField;
 use crate::parallel::Cancel;
 use crate::params::Params;
 use crate::pipeline::{
-    Device, FieldCache, FieldReuse, Framing, Gpu2D, GpuFailure, RenderOptions, RenderTarget,
-    Renderer2D, render_frame_with,
+    Device, DeviceImage, FieldCache, FieldReuse, Framing, Gpu2D, GpuFailure, RenderOptions,
+    RenderTarget, Renderer, render_frame_with,
 };
 use crate::render::{AirIndex, Camera, RgbaImage, View2D};
 use crate::sequence::Simulation;
@@ -77,7 +77,7 @@ pub struct RenderRequest {
     pub detail: Detail,
     pub overlay: Overlay,
     /// Asked for; [`RenderResult::renderer`] says which one drew it.
-    pub renderer: Renderer2D,
+    pub renderer: Renderer,
 }
 
 #[derive(Debug, Clone)]
@@ -88,15 +88,19 @@ pub struct RenderResult {
     pub shown_frame: usize,
     /// The visual-state generation the image was made from.
     pub generation: u64,
+    /// The pixels; empty (0×0) when the GPU left the image on the device.
     pub image: RgbaImage,
+    /// The image on the editor's wgpu device (the GPU renderers draw there
+    /// and nothing is read back): what the viewport shows.
+    pub on_device: Option<DeviceImage>,
     pub overlay: OverlayData,
     pub target: Framing,
     /// The detail asked for (the image's size tells the pixels).
     pub detail: Detail,
     pub render_ms: f32,
     /// The renderer that drew the image (the CPU when the GPU was asked for
-    /// but is missing or failed, or for 3D).
-    pub renderer: Renderer2D,
+    /// but is missing or failed).
+    pub renderer: Renderer,
 }
 
 pub(crate) fn run(
@@ -127,7 +131,7 @@ pub(crate) fn run(
         };
         let started = std::time::Instant::now();
         let device = match (&gpu, request.renderer) {
-            (Some(gpu), Renderer2D::Gpu) => Device::Gpu(gpu),
+            (Some(gpu), Renderer::Gpu) => Device::Gpu(gpu),
             _ => Device::Cpu,
         };
         let target = RenderTarget {
@@ -148,6 +152,9 @@ pub(crate) fn run(
                 state: generation,
                 any_eye: request.detail == Detail::Coarse,
             }),
+            // The GPU's image stays on the device the viewport draws with,
+            // but for the streak heat map, painted over the pixels here.
+            on_device: !(request.overlay.streak && matches!(request.target, Framing::Plane(_))),
         };
         let frame = match render_frame_with(
             &sim,
@@ -169,6 +176,7 @@ pub(crate) fn run(
             shared.fail(SessionError::GpuFallback(why.clone()));
         }
         let renderer = frame.drawn_by;
+        let on_device = frame.on_device;
         let mut image = frame.image;
         let overlay = match request.target {
             Framing::Plane(view) => {
@@ -185,6 +193,7 @@ pub(crate) fn run(
             shown_frame: shown,
             generation,
             image,
+            on_device,
             overlay,
             target: request.target,
             detail: request.detail,
@@ -198,7 +207,7 @@ pub(crate) fn run(
     }
 }
 
-/// The GPU 2D renderer shared by the sessions of one editor: built from the
+/// The GPU 2D and 3D renderers shared by the sessions of one editor: built from the
 /// editor's wgpu device on first use (so building its pipeline never blocks
 /// the UI thread), then kept. Without the `gpu` feature it never renders.
 #[derive(Clone)]
@@ -246,10 +255,10 @@ impl GpuPreview {
 
     /// Runs `draw` with the renderers, building them on the first call.
     #[cfg(feature = "gpu")]
-    fn with_renderers(
+    fn with_renderers<T>(
         &self,
-        draw: impl FnOnce(&mut GpuRenderers) -> Result<RgbaImage, crate::render::GpuError>,
-    ) -> Result<RgbaImage, GpuFailure> {
+        draw: impl FnOnce(&mut GpuRenderers) -> Result<T, crate::render::GpuError>,
+    ) -> Result<T, GpuFailure> {
         let mut slot = self.slot.lock().unwrap_or_else(|e| e.into_inner());
         let built = match &*slot {
             GpuSlot::Device(device, queue) => Some(
@@ -301,6 +310,64 @@ impl Gpu2D for GpuPreview {
         height: u32,
     ) -> Result<RgbaImage, GpuFailure> {
         self.with_renderers(|r| r.space.render(field, air, params, camera, width, height))
+    }
+
+    #[cfg(feature = "gpu")]
+    fn render_2d_on_device(
+        &self,
+        field: &FrameField,
+        params: &Params,
+        width: u32,
+        height: u32,
+        view: View2D,
+    ) -> Result<DeviceImage, GpuFailure> {
+        self.with_renderers(|r| {
+            r.plane
+                .render_to_texture(field, params, width, height, view)
+                .map(Arc::new)
+        })
+    }
+
+    #[cfg(feature = "gpu")]
+    fn render_3d_on_device(
+        &self,
+        field: &FrameField,
+        air: &AirIndex,
+        params: &Params,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+    ) -> Result<DeviceImage, GpuFailure> {
+        self.with_renderers(|r| {
+            r.space
+                .render_to_texture(field, air, params, camera, width, height)
+                .map(Arc::new)
+        })
+    }
+
+    #[cfg(not(feature = "gpu"))]
+    fn render_2d_on_device(
+        &self,
+        _field: &FrameField,
+        _params: &Params,
+        _width: u32,
+        _height: u32,
+        _view: View2D,
+    ) -> Result<DeviceImage, GpuFailure> {
+        Err(GpuFailure::NotBuilt)
+    }
+
+    #[cfg(not(feature = "gpu"))]
+    fn render_3d_on_device(
+        &self,
+        _field: &FrameField,
+        _air: &AirIndex,
+        _params: &Params,
+        _camera: &Camera,
+        _width: u32,
+        _height: u32,
+    ) -> Result<DeviceImage, GpuFailure> {
+        Err(GpuFailure::NotBuilt)
     }
 
     #[cfg(not(feature = "gpu"))]
