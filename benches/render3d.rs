@@ -1,8 +1,16 @@
-//! CPU 3D render benchmarks: the dam break of ../shared/data (10K
-//! particles, wave-3d preset, frames 15 and 30) at 640×360 and 1280×720,
-//! and a synthetic 190K-particle block (the paper's largest Wave 3D) at the
-//! same sizes. Prints a table. `cargo bench --bench render3d` (`-- --quick`
-//! for fewer runs).
+//! 3D render benchmarks, CPU and GPU: the dam break of ../shared/data (10K
+//! particles, wave-3d preset, frames 15 and 30), a synthetic 190K-particle
+//! block (the paper's largest Wave 3D) and the built-in wave-3d scene at
+//! 190K particles (0.12 s simulated once into the scene cache, its last
+//! frame), each at 640×360 and 1280×720. For the wave also the whole frame
+//! on the CPU (fields, air index, ray cast) and, beside it, splashsurf
+//! (`pysplashsurf`, run through `python3` or `KANAGAWA_PYTHON`; skipped with
+//! a note when it is missing) reconstructing a mesh of the same particles
+//! at the CPU renderer's sample spacing. Prints a table.
+//! `cargo bench --bench render3d` (`-- --quick` for fewer runs, `-- --no-gpu`
+//! for no GPU rows). GPU rows include the upload and the read-back; on a
+//! software adapter (lavapipe) they are a correctness path, not a speed
+//! claim.
 //!
 //! "fields" is building the primitives and their index for the camera
 //! (Eq. 8 makes them view-dependent) plus the air index of the pattern;
@@ -10,21 +18,22 @@
 //! lazily inside it). The paper's Table 2 (RTX 4070 GPU): ~82K 1.72 s,
 //! ~190K 3.53 s per frame.
 //!
-//! Measured on the 2-core development machine (median ms, mean of two full
-//! runs, wave-3d look; "9e617af": the renderer before the body surface,
-//! run alternately with it in the same session):
+//! Measured on the 2-core development machine of 2026-12-17 (median ms;
+//! CPU rows from a full `--no-gpu` run, GPU rows lavapipe from a `--quick`
+//! run; "086ffe8": the renderer before empty-space skipping, its bench run
+//! in the same session):
 //!
-//! | case                         | particles | 640×360 | 1280×720 | 9e617af      |
-//! |------------------------------|-----------|---------|----------|--------------|
-//! | dambreak3d frame 15          | 10032     | 301     | 816      | 296 / 813    |
-//! | dambreak3d frame 30          | 10032     | 403     | 1084     | 454 / 1146   |
-//! | synthetic block              | 190000    | 734     | 1709     | 644 / 1635   |
+//! | case              | particles | CPU 640×360 | CPU 1280×720 | 086ffe8     | lavapipe 640×360 / 1280×720 |
+//! |-------------------|-----------|-------------|--------------|-------------|-----------------------------|
+//! | dambreak3d f15    | 10032     | 106         | 286          | 103 / 304   | 3678 / 12214                |
+//! | dambreak3d f30    | 10032     | 145         | 389          | 159 / 446   | 3576 / 12391                |
+//! | synthetic block   | 190000    | 260         | 578          | 245 / 576   | 4305 / 16329                |
+//! | wave-3d built-in  | 190512    | 315         | 633          | —           | 6345 / 13545                |
 //!
-//! (ratios 0.89–1.14: the body surface's cost is paid back by skipping the
-//! halo of a body and sampling body-only cells from its lattice.)
-//!
-//! Fields + air index: 15–23 ms (dam break), 180 ms (block). Timings vary by
-//! ±30% between runs on that machine: compare rows of one run.
+//! Whole frame of the wave at 1280×720 on the CPU: 718 ms; splashsurf on
+//! the same particles (cube R/2, smoothing length 2 R): 19.7 s. Fields +
+//! air index: 4 ms (dam break), 57 ms (block). Timings vary by ±30%
+//! between runs on that machine: compare rows of one run.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -102,6 +111,7 @@ fn splashsurf_row(
     positions: &[Vec3],
     radius: f32,
     params: &kanagawa::params::Params,
+    runs: usize,
 ) -> Option<Row> {
     let python = std::env::var("KANAGAWA_PYTHON").unwrap_or_else(|_| "python3".into());
     let script =
@@ -119,7 +129,7 @@ fn splashsurf_row(
         .arg(&path)
         .arg(radius.to_string())
         .arg(cube.to_string())
-        .arg("3")
+        .arg(runs.to_string())
         .output();
     let _ = std::fs::remove_file(&path);
     let out = match out {
@@ -402,7 +412,9 @@ fn main() {
                         median,
                         min,
                     });
-                    if let Some(row) = splashsurf_row(&frame.positions, sim.radius(), &params) {
+                    if let Some(row) =
+                        splashsurf_row(&frame.positions, sim.radius(), &params, runs(3))
+                    {
                         rows.push(row);
                     }
                 }

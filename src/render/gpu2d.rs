@@ -148,6 +148,36 @@ pub fn open_device(
     Ok((device, queue, adapter.get_info()))
 }
 
+/// Maps the first `bytes` of a `MAP_READ` buffer once the device is done
+/// with it, hands them to `take` and unmaps it.
+pub(crate) fn read_mapped(
+    device: &wgpu::Device,
+    buffer: &wgpu::Buffer,
+    bytes: u64,
+    take: impl FnOnce(&[u8]),
+) -> Result<(), GpuError> {
+    let slice = buffer.slice(..bytes);
+    let (sender, receiver) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |result| {
+        let _ = sender.send(result);
+    });
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| GpuError::ReadBack(e.to_string()))?;
+    receiver
+        .recv()
+        .map_err(|e| GpuError::ReadBack(e.to_string()))?
+        .map_err(|e| GpuError::ReadBack(e.to_string()))?;
+    {
+        let view = slice
+            .get_mapped_range()
+            .map_err(|e| GpuError::ReadBack(e.to_string()))?;
+        take(&view);
+    }
+    buffer.unmap();
+    Ok(())
+}
+
 /// A frame's primitives and index, packed for the shader.
 pub struct FrameData<'a> {
     pub uniforms: FrameUniforms,
@@ -526,29 +556,16 @@ impl GpuRenderer2D {
             pixel_bytes,
         );
         self.queue.submit([encoder.finish()]);
-        let slice = resources.readback.buffer.slice(..pixel_bytes);
-        let (sender, receiver) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |result| {
-            let _ = sender.send(result);
-        });
         if let Some(error) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Device(error.to_string()));
         }
-        self.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| GpuError::ReadBack(e.to_string()))?;
-        receiver
-            .recv()
-            .map_err(|e| GpuError::ReadBack(e.to_string()))?
-            .map_err(|e| GpuError::ReadBack(e.to_string()))?;
         let mut image = RgbaImage::new(width, height);
-        {
-            let view = slice
-                .get_mapped_range()
-                .map_err(|e| GpuError::ReadBack(e.to_string()))?;
-            image.pixels.copy_from_slice(&view);
-        }
-        resources.readback.buffer.unmap();
+        read_mapped(
+            &self.device,
+            &resources.readback.buffer,
+            pixel_bytes,
+            |bytes| image.pixels.copy_from_slice(bytes),
+        )?;
         Ok(image)
     }
 

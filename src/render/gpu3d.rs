@@ -48,7 +48,7 @@ use super::camera::Camera;
 use super::cpu2d::View2D;
 use super::cpu3d::{Setup, Style};
 use super::gpu_data::{self, View3D};
-use super::gpu2d::{self, AdapterPreference, GpuError, open_device};
+use super::gpu2d::{self, AdapterPreference, GpuError, open_device, read_mapped};
 use super::grid3d::{
     BODY_LATTICE_SPACING, CellKind, cell_kind, empty_distances, intervals_per_cell,
 };
@@ -476,29 +476,13 @@ impl GpuRenderer3D {
         });
         encoder.copy_buffer_to_buffer(&pixels, 0, &readback, 0, bytes);
         self.queue.submit([encoder.finish()]);
-        let slice = readback.slice(..);
-        let (sender, receiver) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |result| {
-            let _ = sender.send(result);
-        });
         if let Some(error) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Device(error.to_string()));
         }
-        self.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| GpuError::ReadBack(e.to_string()))?;
-        receiver
-            .recv()
-            .map_err(|e| GpuError::ReadBack(e.to_string()))?
-            .map_err(|e| GpuError::ReadBack(e.to_string()))?;
         let mut image = RgbaImage::new(width, height);
-        {
-            let view = slice
-                .get_mapped_range()
-                .map_err(|e| GpuError::ReadBack(e.to_string()))?;
-            image.pixels.copy_from_slice(&view);
-        }
-        readback.unmap();
+        read_mapped(&self.device, &readback, bytes, |b| {
+            image.pixels.copy_from_slice(b)
+        })?;
         Ok(image)
     }
 
@@ -757,47 +741,31 @@ pub fn pixels_texture(
     // Rows of a buffer-to-texture copy are 256-byte aligned: copy row by
     // row when the image's rows are not.
     let row = width * 4;
-    if row.is_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) {
+    let aligned = row.is_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+    let (rows_per_copy, copies) = if aligned { (height, 1) } else { (1, height) };
+    for k in 0..copies {
+        let y = k * rows_per_copy;
         encoder.copy_buffer_to_texture(
             wgpu::TexelCopyBufferInfo {
                 buffer: pixels,
                 layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(row),
-                    rows_per_image: Some(height),
+                    offset: y as u64 * row as u64,
+                    bytes_per_row: Some(row).filter(|_| aligned),
+                    rows_per_image: Some(height).filter(|_| aligned),
                 },
             },
-            texture.as_image_copy(),
+            wgpu::TexelCopyTextureInfo {
+                texture: &texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d { x: 0, y, z: 0 },
+                aspect: wgpu::TextureAspect::All,
+            },
             wgpu::Extent3d {
                 width,
-                height,
+                height: rows_per_copy,
                 depth_or_array_layers: 1,
             },
         );
-    } else {
-        for y in 0..height {
-            encoder.copy_buffer_to_texture(
-                wgpu::TexelCopyBufferInfo {
-                    buffer: pixels,
-                    layout: wgpu::TexelCopyBufferLayout {
-                        offset: y as u64 * row as u64,
-                        bytes_per_row: None,
-                        rows_per_image: None,
-                    },
-                },
-                wgpu::TexelCopyTextureInfo {
-                    texture: &texture,
-                    mip_level: 0,
-                    origin: wgpu::Origin3d { x: 0, y, z: 0 },
-                    aspect: wgpu::TextureAspect::All,
-                },
-                wgpu::Extent3d {
-                    width,
-                    height: 1,
-                    depth_or_array_layers: 1,
-                },
-            );
-        }
     }
     texture
 }
@@ -835,29 +803,13 @@ pub fn read_texture(
         },
     );
     queue.submit([encoder.finish()]);
-    let slice = buffer.slice(..);
-    let (sender, receiver) = std::sync::mpsc::channel();
-    slice.map_async(wgpu::MapMode::Read, move |result| {
-        let _ = sender.send(result);
-    });
-    device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|e| GpuError::ReadBack(e.to_string()))?;
-    receiver
-        .recv()
-        .map_err(|e| GpuError::ReadBack(e.to_string()))?
-        .map_err(|e| GpuError::ReadBack(e.to_string()))?;
     let mut image = RgbaImage::new(width, height);
-    {
-        let view = slice
-            .get_mapped_range()
-            .map_err(|e| GpuError::ReadBack(e.to_string()))?;
-        for y in 0..height as usize {
+    let row_bytes = width as usize * 4;
+    read_mapped(device, &buffer, row as u64 * height as u64, |view| {
+        for (y, out) in image.pixels.chunks_exact_mut(row_bytes).enumerate() {
             let from = y * row as usize;
-            image.pixels[y * width as usize * 4..(y + 1) * width as usize * 4]
-                .copy_from_slice(&view[from..from + width as usize * 4]);
+            out.copy_from_slice(&view[from..from + row_bytes]);
         }
-    }
-    buffer.unmap();
+    })?;
     Ok(image)
 }
