@@ -66,6 +66,66 @@ fn render_writes_one_png_per_frame_and_never_overwrites_without_asking() {
     assert_eq!(names.len(), 3, "{names:?}");
 }
 
+/// `--frames` with a step or a list renders just those frames, each the
+/// image a plain range gives it (the visual state runs from frame 1 on).
+#[test]
+fn frames_with_a_step_or_a_list_render_those_frames_only() {
+    let data = require_data!();
+    let render = |frames: &str| {
+        let out = tempfile::tempdir().unwrap();
+        let result = kanagawa()
+            .arg("render")
+            .arg(data.join("splishsplash/dambreak2d"))
+            // A fixed view: by default it frames the frames rendered.
+            .args(["--preset", "wave-2d", "--size", "96x54"])
+            .args(["--view", "-3.6,-0.03,3.6,4.02", "--frames", frames, "--out"])
+            .arg(out.path())
+            .output()
+            .unwrap();
+        assert!(
+            result.status.success(),
+            "{frames}: {}",
+            String::from_utf8_lossy(&result.stderr)
+        );
+        let mut names: Vec<String> = std::fs::read_dir(out.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        (out, names)
+    };
+    let (stepped, names) = render("20..31:5");
+    assert_eq!(
+        names,
+        ["frame_0020.png", "frame_0025.png", "frame_0030.png"]
+    );
+    let (listed, names) = render("31,22,25");
+    assert_eq!(
+        names,
+        ["frame_0022.png", "frame_0025.png", "frame_0031.png"]
+    );
+    let (range, _) = render("20..31");
+    for (dir, k) in [(&stepped, 25), (&listed, 25), (&listed, 31)] {
+        let name = format!("frame_{k:04}.png");
+        assert_eq!(
+            std::fs::read(dir.path().join(&name)).unwrap(),
+            std::fs::read(range.path().join(&name)).unwrap(),
+            "{name}"
+        );
+    }
+    // A number the sequence does not have is named.
+    let bad = kanagawa()
+        .arg("render")
+        .arg(data.join("splishsplash/dambreak2d"))
+        .args(["--preset", "wave-2d", "--frames", "3,9999", "--out"])
+        .arg(range.path().join("bad"))
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    let message = String::from_utf8_lossy(&bad.stderr);
+    assert!(message.contains("9999"), "{message}");
+}
+
 #[test]
 fn stats_json_reports_states_air_and_water_per_frame() {
     let data = require_data!();

@@ -73,7 +73,7 @@ pub fn run(args: ExportArgs) -> anyhow::Result<()> {
     )?;
     let request = ExportRequest {
         settings,
-        frames: job.frames,
+        frames: job.frames.clone(),
         width,
         height,
         params: job.params(),

@@ -225,6 +225,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
         let existing: Vec<PathBuf> = job
             .frames
             .indices()
+            .into_iter()
             .map(name)
             .filter(|p| p.exists())
             .collect();
@@ -244,8 +245,8 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
         args.framing.camera.as_deref(),
     )?;
     let indices = renderer.job.frames.indices();
-    let bar = progress::bar(indices.clone().count(), "rendering");
-    for i in indices.clone() {
+    let bar = progress::bar(indices.len(), "rendering");
+    for &i in &indices {
         let image = renderer.render(i)?;
         let path = name(i);
         image
@@ -254,10 +255,6 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
         bar.inc(1);
     }
     bar.finish_and_clear();
-    eprintln!(
-        "wrote {} image(s) to {}",
-        indices.count(),
-        args.out.display()
-    );
+    eprintln!("wrote {} image(s) to {}", indices.len(), args.out.display());
     Ok(())
 }

@@ -77,7 +77,7 @@ impl LookMeter {
         let flat = Job {
             sim: job.sim.clone(),
             preset,
-            frames: job.frames,
+            frames: job.frames.clone(),
         };
         let renderer = FrameRenderer::new(flat, width, height, view, None)?;
         let view = renderer.view_2d();

@@ -19,7 +19,7 @@ pub struct StylizeArgs {
     /// A preset file, or the name of a shipped one (wave-2d, fountain-2d, bubbles-2d, rain-2d, splash-2d, wave-3d, fountain-3d, bubbles-3d).
     #[arg(long, value_name = "PRESET")]
     pub preset: String,
-    /// Frames to process, by the numbers in the file names: `A..B` (inclusive), `A..`, `..B` or `A`.
+    /// Frames to process, by the numbers in the file names: `A..B` (inclusive), `A..`, `..B` or `A`, with an optional step (`1..100:5`: every 5th file), or a list (`3,7,12`). The visual state is computed from the first frame on either way.
     #[arg(long, value_name = "A..B")]
     pub frames: Option<String>,
     /// Override a parameter of the preset, e.g. `--set kappa_star=2 --set water_fill=#204080` (see `kanagawa params`).

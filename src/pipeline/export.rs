@@ -101,11 +101,11 @@ pub fn export_sequence(
     }
     let target = RenderTarget::cpu(request.framing);
     let size = (request.width, request.height);
-    let first = request.frames.first;
+    let indices = request.frames.indices();
     Ok(exporter.run(
-        request.frames.len(),
+        indices.len(),
         |k| -> Result<_, TimelineError> {
-            let index = first + k;
+            let index = indices[k];
             let visual = timeline
                 .get(index)
                 .ok_or(TimelineError::Missing { index })?;

@@ -1,11 +1,24 @@
-//! A range of frames chosen by the numbers in the file names, resolved to
-//! the indices of a sequence: what `--frames` and the export dialog pick.
+//! The frames chosen by the numbers in the file names, resolved to the
+//! indices of a sequence: what `--frames` and the export dialog pick — a
+//! range (`A..B`, `A..`, `..B`, `A`), a range with a step (`1..100:5`: 1,
+//! 6, 11, …) or a list of numbers (`3,7,12`).
 
-/// Frames `first..=last` of a sequence, by index (0 = its first file).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Frames of a sequence, by index (0 = its first file), in order: every
+/// `step`-th of `first..=last`, or the listed ones.
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct FrameRange {
+    /// The first and the last frame chosen.
     pub first: usize,
     pub last: usize,
+    pick: Pick,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq)]
+enum Pick {
+    /// first, first + step, … up to last.
+    Every(usize),
+    /// These indices, ascending, without repeats.
+    List(Vec<usize>),
 }
 
 /// Why a frame range does not fit a sequence.
@@ -13,10 +26,14 @@ pub struct FrameRange {
 pub enum FrameRangeError {
     #[error("`{0}` is not a frame number")]
     NotANumber(String),
+    #[error("`{0}` is not a step (a whole number of at least 1)")]
+    NotAStep(String),
     #[error("the first frame is after the last")]
     Reversed,
     #[error("the sequence has frames {first}–{last} only")]
     Outside { first: i64, last: i64 },
+    #[error("the sequence has no frame {number} (its frames are {first}–{last})")]
+    NoSuchFrame { number: i64, first: i64, last: i64 },
     #[error("the sequence has no frames")]
     Empty,
 }
@@ -24,9 +41,15 @@ pub enum FrameRangeError {
 impl FrameRange {
     /// Every frame of a sequence of `len` frames (`len` ≥ 1).
     pub fn all(len: usize) -> Self {
+        Self::span(0, len.saturating_sub(1))
+    }
+
+    /// Frames `first..=last` by index.
+    pub fn span(first: usize, last: usize) -> Self {
         Self {
-            first: 0,
-            last: len.saturating_sub(1),
+            first,
+            last: last.max(first),
+            pick: Pick::Every(1),
         }
     }
 
@@ -47,7 +70,7 @@ impl FrameRange {
         let first = numbers.iter().position(|&n| n >= a);
         let last = numbers.iter().rposition(|&n| n <= b);
         match (first, last) {
-            (Some(first), Some(last)) if first <= last => Ok(Self { first, last }),
+            (Some(first), Some(last)) if first <= last => Ok(Self::span(first, last)),
             _ => Err(FrameRangeError::Outside {
                 first: lowest,
                 last: highest,
@@ -55,21 +78,73 @@ impl FrameRange {
         }
     }
 
-    /// Parses `A..B` (inclusive; `A..=B` too), `A..`, `..B` or `A` against
-    /// the sorted frame `numbers`.
+    /// Parses `A..B` (inclusive; `A..=B` too), `A..`, `..B` or `A`, each
+    /// optionally with a step (`A..B:S`: every S-th file from A), or a
+    /// list `A,B,C` (each a frame number of the sequence), against the
+    /// sorted frame `numbers`.
     pub fn parse(text: &str, numbers: &[i64]) -> Result<Self, FrameRangeError> {
-        let (from, to) = parse_bounds(text)?;
-        Self::by_numbers(numbers, from, to)
+        let (Some(&lowest), Some(&highest)) = (numbers.first(), numbers.last()) else {
+            return Err(FrameRangeError::Empty);
+        };
+        if text.contains(',') {
+            let mut list = Vec::new();
+            for part in text.split(',') {
+                let part = part.trim();
+                let number: i64 = part
+                    .parse()
+                    .map_err(|_| FrameRangeError::NotANumber(part.to_string()))?;
+                let index =
+                    numbers
+                        .binary_search(&number)
+                        .map_err(|_| FrameRangeError::NoSuchFrame {
+                            number,
+                            first: lowest,
+                            last: highest,
+                        })?;
+                list.push(index);
+            }
+            list.sort_unstable();
+            list.dedup();
+            return Ok(Self {
+                first: list[0],
+                last: *list.last().expect("at least one"),
+                pick: Pick::List(list),
+            });
+        }
+        let (range, step) = match text.rsplit_once(':') {
+            Some((range, step)) => {
+                let step = step.trim();
+                let s: usize = step
+                    .parse()
+                    .ok()
+                    .filter(|&s| s >= 1)
+                    .ok_or_else(|| FrameRangeError::NotAStep(step.to_string()))?;
+                (range, s)
+            }
+            None => (text, 1),
+        };
+        let (from, to) = parse_bounds(range)?;
+        let mut r = Self::by_numbers(numbers, from, to)?;
+        r.pick = Pick::Every(step);
+        // The last frame chosen is the last one the step reaches.
+        r.last = r.first + (r.last - r.first) / step * step;
+        Ok(r)
     }
 
-    /// The indices of the range, in order.
-    pub fn indices(&self) -> std::ops::RangeInclusive<usize> {
-        self.first..=self.last
+    /// The indices chosen, in order.
+    pub fn indices(&self) -> Vec<usize> {
+        match &self.pick {
+            Pick::Every(step) => (self.first..=self.last).step_by(*step).collect(),
+            Pick::List(list) => list.clone(),
+        }
     }
 
-    /// How many frames the range holds.
+    /// How many frames are chosen.
     pub fn len(&self) -> usize {
-        self.last - self.first + 1
+        match &self.pick {
+            Pick::Every(step) => (self.last - self.first) / step + 1,
+            Pick::List(list) => list.len(),
+        }
     }
 
     /// Never true: a range holds at least one frame.
@@ -108,11 +183,11 @@ mod tests {
     #[test]
     fn numbers_resolve_to_indices() {
         let r = |t: &str| FrameRange::parse(t, &NUMBERS);
-        assert_eq!(r("2..5"), Ok(FrameRange { first: 1, last: 3 }));
-        assert_eq!(r("2..=5"), Ok(FrameRange { first: 1, last: 3 }));
-        assert_eq!(r("4.."), Ok(FrameRange { first: 3, last: 4 }));
-        assert_eq!(r("..2"), Ok(FrameRange { first: 0, last: 1 }));
-        assert_eq!(r("8"), Ok(FrameRange { first: 4, last: 4 }));
+        assert_eq!(r("2..5"), Ok(FrameRange::span(1, 3)));
+        assert_eq!(r("2..=5"), Ok(FrameRange::span(1, 3)));
+        assert_eq!(r("4.."), Ok(FrameRange::span(3, 4)));
+        assert_eq!(r("..2"), Ok(FrameRange::span(0, 1)));
+        assert_eq!(r("8"), Ok(FrameRange::span(4, 4)));
         // A gap in the numbers: 4 is between files 3 and 5.
         assert_eq!(r("4"), Err(FrameRangeError::Outside { first: 1, last: 8 }));
         assert_eq!(
@@ -123,6 +198,40 @@ mod tests {
         assert_eq!(r("x..3"), Err(FrameRangeError::NotANumber("x".into())));
         assert_eq!(FrameRange::parse("1", &[]), Err(FrameRangeError::Empty));
         assert_eq!(r("2..5").unwrap().len(), 3);
-        assert_eq!(FrameRange::all(5).indices(), 0..=4);
+        assert_eq!(FrameRange::all(5).indices(), vec![0, 1, 2, 3, 4]);
+    }
+
+    #[test]
+    fn steps_and_lists_pick_frames_by_number() {
+        let numbers: Vec<i64> = (1..=100).collect();
+        let r = FrameRange::parse("1..100:5", &numbers).unwrap();
+        assert_eq!(r.indices(), (0..100).step_by(5).collect::<Vec<_>>());
+        assert_eq!((r.first, r.last, r.len()), (0, 95, 20));
+        let r = FrameRange::parse("..10:4", &numbers).unwrap();
+        assert_eq!(r.indices(), vec![0, 4, 8]);
+        let r = FrameRange::parse("12, 3,7,7", &numbers).unwrap();
+        assert_eq!(r.indices(), vec![2, 6, 11]);
+        assert_eq!((r.first, r.last, r.len()), (2, 11, 3));
+        // The numbers with a gap: 4 is not a frame.
+        assert_eq!(
+            FrameRange::parse("3,4", &NUMBERS),
+            Err(FrameRangeError::NoSuchFrame {
+                number: 4,
+                first: 1,
+                last: 8
+            })
+        );
+        assert_eq!(
+            FrameRange::parse("1..8:0", &NUMBERS),
+            Err(FrameRangeError::NotAStep("0".into()))
+        );
+        assert_eq!(
+            FrameRange::parse("1..8:x", &NUMBERS),
+            Err(FrameRangeError::NotAStep("x".into()))
+        );
+        assert_eq!(
+            FrameRange::parse("3,x", &NUMBERS),
+            Err(FrameRangeError::NotANumber("x".into()))
+        );
     }
 }
