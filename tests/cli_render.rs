@@ -126,6 +126,85 @@ fn frames_with_a_step_or_a_list_render_those_frames_only() {
     assert!(message.contains("9999"), "{message}");
 }
 
+/// Farm rendering: `kanagawa state` computes the visual state once, and
+/// chunks rendered from it with `render --state` are byte for byte the
+/// frames of one whole run; a state file of other state parameters is
+/// refused, a look change is not.
+#[test]
+fn chunks_rendered_from_a_state_file_are_the_frames_of_one_run() {
+    let data = require_data!();
+    let input = data.join("splishsplash/dambreak2d");
+    let dir = tempfile::tempdir().unwrap();
+    let state = dir.path().join("dambreak.state");
+    let run = |args: &[&str]| {
+        let out = kanagawa().args(args).output().unwrap();
+        (
+            out.status.success(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let input_arg = input.to_str().unwrap();
+    let state_arg = state.to_str().unwrap();
+    let (ok, err) = run(&[
+        "state", input_arg, "--preset", "wave-2d", "--out", state_arg,
+    ]);
+    assert!(ok, "{err}");
+    // Not replaced without asking.
+    let (ok, err) = run(&[
+        "state", input_arg, "--preset", "wave-2d", "--out", state_arg,
+    ]);
+    assert!(!ok && err.contains("--overwrite"), "{err}");
+    let render = |frames: &str, extra: &[&str]| {
+        let out = dir
+            .path()
+            .join(format!("out_{}", frames.replace([':', '.', ','], "_")));
+        let mut args = vec![
+            "render",
+            input_arg,
+            "--preset",
+            "wave-2d",
+            "--size",
+            "96x54",
+            "--view",
+            "-3.6,-0.03,3.6,4.02",
+            "--frames",
+            frames,
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let (ok, err) = run(&args);
+        (ok, err, out)
+    };
+    let (ok, err, whole) = render("1..61", &[]);
+    assert!(ok, "{err}");
+    let mut compared = 0;
+    for chunk in ["1..20", "21..40", "41..61:4"] {
+        let (ok, err, out) = render(chunk, &["--state", state_arg]);
+        assert!(ok, "{chunk}: {err}");
+        for entry in std::fs::read_dir(&out).unwrap() {
+            let path = entry.unwrap().path();
+            let name = path.file_name().unwrap();
+            assert_eq!(
+                std::fs::read(&path).unwrap(),
+                std::fs::read(whole.join(name)).unwrap(),
+                "{chunk}: {name:?}"
+            );
+            compared += 1;
+        }
+    }
+    assert_eq!(compared, 20 + 20 + 6);
+    // Other state parameters: refused, naming the file.
+    let (ok, err, _) = render("5", &["--state", state_arg, "--set", "kappa_star=3"]);
+    assert!(
+        !ok && err.contains("dambreak.state") && err.contains("other inputs"),
+        "{err}"
+    );
+    // Another look: the same state serves it.
+    let (ok, err, _) = render("5", &["--state", state_arg, "--set", "water_fill=#ff0000"]);
+    assert!(ok, "{err}");
+}
+
 #[test]
 fn stats_json_reports_states_air_and_water_per_frame() {
     let data = require_data!();
@@ -284,6 +363,7 @@ fn the_cli_and_the_editor_export_the_same_frames() {
             min: Vec2::new(-3.6, -0.03),
             max: Vec2::new(3.6, 4.02),
         }),
+        state_file: None,
     };
     let report = ExportJob::start(sim, request, || {}).wait().unwrap();
     assert_eq!(report.frames, 3);

@@ -79,6 +79,7 @@ pub fn run(args: ExportArgs) -> anyhow::Result<()> {
         params: job.params(),
         emitters: job.emitters(),
         framing,
+        state_file: job.state.clone(),
     };
     install_signal_handlers();
     // One bar per stage: the visual state from the sequence's first frame, then the frames.

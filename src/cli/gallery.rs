@@ -119,6 +119,7 @@ pub fn run(args: GalleryArgs) -> anyhow::Result<()> {
                 preset: preset.to_string(),
                 frames: None,
                 overrides: Vec::new(),
+                state: None,
                 input_options: Default::default(),
             };
             let job: Job = stylize.open()?;

@@ -7,6 +7,7 @@ mod params;
 mod progress;
 mod render;
 mod simulate;
+mod state;
 mod stats;
 mod stylize;
 
@@ -46,6 +47,8 @@ pub enum Command {
     Stats(stats::StatsArgs),
     /// Simulate a built-in scene with the built-in solver (SPlisHSPlasH-style .bgeo frames).
     Simulate(simulate::SimulateArgs),
+    /// Compute the visual state of every frame once into a file, for `render --state` / `export --state` to render any chunk of frames from (render farms).
+    State(state::StateArgs),
 }
 
 #[cfg(feature = "gui")]
@@ -110,6 +113,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Render(args)) => render::run(args),
         Some(Command::Stats(args)) => stats::run(args),
         Some(Command::Simulate(args)) => simulate::run(args),
+        Some(Command::State(args)) => state::run(args),
         #[cfg(feature = "gui")]
         Some(Command::Edit(args)) => edit(args),
         #[cfg(feature = "gui")]

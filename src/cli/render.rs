@@ -9,10 +9,9 @@ use glam::Vec2;
 use super::progress;
 use super::stylize::{Job, StylizeArgs};
 use crate::params::{ParamValue, Params, spec};
-use crate::pipeline::{Framing, RenderTarget, particle_bounds, render_frame};
+use crate::pipeline::{Framing, RenderTarget, VisualSource, particle_bounds, render_frame};
 use crate::render::{RgbaImage, View2D};
 use crate::sequence::{Dimension, bounding_box};
-use crate::state::{TimelineError, VisualTimeline};
 
 /// How the images of `render` and `export` are framed: size, 2D view, 3D camera.
 #[derive(Args, Debug, Clone)]
@@ -160,7 +159,7 @@ pub(super) fn job_framing(
 pub(super) struct FrameRenderer {
     pub job: Job,
     params: Params,
-    timeline: VisualTimeline,
+    timeline: VisualSource,
     framing: Framing,
     width: u32,
     height: u32,
@@ -198,10 +197,7 @@ impl FrameRenderer {
 
     /// Renders frame `index` of the simulation on the CPU.
     pub fn render(&self, index: usize) -> anyhow::Result<RgbaImage> {
-        let visual = self
-            .timeline
-            .get(index)
-            .ok_or(TimelineError::Missing { index })?;
+        let visual = self.timeline.get(&self.job.sim, index)?;
         let frame = render_frame(
             &self.job.sim,
             index,

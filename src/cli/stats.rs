@@ -13,7 +13,6 @@ use crate::measure::{
 };
 use crate::pipeline::frame_stats;
 use crate::sequence::Dimension;
-use crate::state::TimelineError;
 
 #[derive(Args, Debug)]
 pub struct StatsArgs {
@@ -78,6 +77,7 @@ impl LookMeter {
             sim: job.sim.clone(),
             preset,
             frames: job.frames.clone(),
+            state: job.state.clone(),
         };
         let renderer = FrameRenderer::new(flat, width, height, view, None)?;
         let view = renderer.view_2d();
@@ -137,7 +137,7 @@ pub fn run(args: StatsArgs) -> anyhow::Result<()> {
     let bar = progress::bar(job.frames.len(), "measuring");
     let mut frames = Vec::new();
     for i in job.frames.indices() {
-        let visual = timeline.get(i).ok_or(TimelineError::Missing { index: i })?;
+        let visual = timeline.get(&job.sim, i)?;
         let stats = frame_stats(&job.sim, i, &visual, &params)?;
         let [droplet, concave, bubble, foam] = stats.counts;
         frames.push(StatsRow {

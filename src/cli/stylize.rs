@@ -8,8 +8,8 @@ use clap::Args;
 
 use super::{InputOptions, input_path, progress};
 use crate::params::{Preset, resolve_preset};
+use crate::pipeline::VisualSource;
 use crate::sequence::{FrameRange, Simulation};
-use crate::state::VisualTimeline;
 
 #[derive(Args, Debug, Clone)]
 pub struct StylizeArgs {
@@ -25,6 +25,9 @@ pub struct StylizeArgs {
     /// Override a parameter of the preset, e.g. `--set kappa_star=2 --set water_fill=#204080` (see `kanagawa params`).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub overrides: Vec<String>,
+    /// Take the visual state from a state file (`kanagawa state`) of the same simulation, state parameters and air emitters instead of computing it: any chunk of frames renders as in one whole run.
+    #[arg(long, value_name = "STATE")]
+    pub state: Option<std::path::PathBuf>,
     #[command(flatten)]
     pub input_options: InputOptions,
 }
@@ -34,6 +37,8 @@ pub struct Job {
     pub sim: Arc<Simulation>,
     pub preset: Preset,
     pub frames: FrameRange,
+    /// `--state`: the state file to read the visual state from.
+    pub state: Option<std::path::PathBuf>,
 }
 
 impl StylizeArgs {
@@ -74,6 +79,7 @@ impl StylizeArgs {
             sim,
             preset,
             frames,
+            state: self.state.clone(),
         })
     }
 }
@@ -92,14 +98,22 @@ impl Job {
         self.preset.params(self.sim.dimension())
     }
 
-    /// Computes the visual state up to the last frame of the range.
-    pub fn visual_state(&self) -> anyhow::Result<VisualTimeline> {
-        let mut timeline = VisualTimeline::new(self.sim.clone(), &self.params(), &self.emitters());
+    /// The visual state up to the last frame of the range: computed, or
+    /// read from `--state`'s file.
+    pub fn visual_state(&self) -> anyhow::Result<VisualSource> {
         let last = self.frames.last;
         let bar = progress::bar(last + 1, "visual state");
         let never = AtomicBool::new(false);
-        timeline.compute_until(last, &never, |done, _| bar.set_position(done as u64))?;
+        let source = VisualSource::prepare(
+            &self.sim,
+            &self.params(),
+            &self.emitters(),
+            self.state.as_deref(),
+            last,
+            &never,
+            |done, _| bar.set_position(done as u64),
+        )?;
         bar.finish_and_clear();
-        Ok(timeline)
+        Ok(source)
     }
 }

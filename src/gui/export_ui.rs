@@ -119,6 +119,7 @@ impl ExportDialog {
             params: params.clone(),
             emitters: emitters.to_vec(),
             framing: target,
+            state_file: None,
         })
     }
 

@@ -7,10 +7,10 @@ use std::sync::atomic::AtomicBool;
 use crate::export::{ExportError, ExportReport, ExportSettings, Exporter};
 use crate::params::{AirEmitter, Params};
 use crate::sequence::{FrameRange, Simulation};
-use crate::state::{TimelineError, VisualTimeline};
 
 use super::frame::render_frame;
 use super::target::{Framing, RenderTarget};
+use super::visual_source::{VisualSource, VisualSourceError};
 
 /// What to export.
 #[derive(Debug, Clone)]
@@ -22,6 +22,9 @@ pub struct ExportRequest {
     pub params: Params,
     pub emitters: Vec<AirEmitter>,
     pub framing: Framing,
+    /// A state file of the same inputs (`kanagawa state`) to take the
+    /// visual state from instead of computing it.
+    pub state_file: Option<std::path::PathBuf>,
 }
 
 /// What an export is doing.
@@ -62,9 +65,10 @@ impl ExportProgress {
 /// Why an export stopped.
 #[derive(Debug, thiserror::Error)]
 pub enum ExportRunError {
-    /// Computing the visual state failed (a frame could not be read) or was cancelled.
+    /// Computing the visual state failed (a frame could not be read) or
+    /// was cancelled, or the state file does not serve these inputs.
     #[error(transparent)]
-    State(#[from] TimelineError),
+    State(#[from] VisualSourceError),
     /// Opening, rendering into or finishing the output failed, or was cancelled.
     #[error(transparent)]
     Export(#[from] ExportError),
@@ -86,29 +90,37 @@ pub fn export_sequence(
 ) -> Result<ExportReport, ExportRunError> {
     let exporter = Exporter::new(request.settings.clone(), request.width, request.height)?;
     let last = request.frames.last;
-    let mut timeline = VisualTimeline::new(sim.clone(), &request.params, &request.emitters);
-    let state = timeline.compute_until(last, cancel, |done, _| {
-        progress(ExportProgress {
-            stage: ExportStage::State,
-            done,
-            total: last + 1,
-        })
-    });
-    if let Err(e) = state {
-        // Removes what the exporter opened.
-        let _ = exporter.cancel();
-        return Err(e.into());
-    }
+    let source = VisualSource::prepare(
+        sim,
+        &request.params,
+        &request.emitters,
+        request.state_file.as_deref(),
+        last,
+        cancel,
+        |done, _| {
+            progress(ExportProgress {
+                stage: ExportStage::State,
+                done,
+                total: last + 1,
+            })
+        },
+    );
+    let source = match source {
+        Ok(source) => source,
+        Err(e) => {
+            // Removes what the exporter opened.
+            let _ = exporter.cancel();
+            return Err(e.into());
+        }
+    };
     let target = RenderTarget::cpu(request.framing);
     let size = (request.width, request.height);
     let indices = request.frames.indices();
     Ok(exporter.run(
         indices.len(),
-        |k| -> Result<_, TimelineError> {
+        |k| -> Result<_, VisualSourceError> {
             let index = indices[k];
-            let visual = timeline
-                .get(index)
-                .ok_or(TimelineError::Missing { index })?;
+            let visual = source.get(sim, index)?;
             let frame = render_frame(sim, index, &visual, &request.params, &target, size)?;
             Ok(frame.image)
         },

@@ -8,6 +8,7 @@ mod export;
 mod frame;
 mod stats;
 mod target;
+mod visual_source;
 
 pub use export::{ExportProgress, ExportRequest, ExportRunError, ExportStage, export_sequence};
 pub use frame::{
@@ -15,6 +16,7 @@ pub use frame::{
 };
 pub use stats::{FrameStats, frame_stats, water_measure};
 pub use target::{Device, DeviceImage, Framing, Gpu2D, GpuFailure, RenderTarget, Renderer};
+pub use visual_source::{VisualSource, VisualSourceError};
 
 use std::sync::Arc;
 

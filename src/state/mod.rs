@@ -5,9 +5,11 @@
 pub mod body;
 mod machine;
 pub mod random;
+pub mod state_file;
 mod timeline;
 
 pub use machine::{StepInput, step};
+pub use state_file::{StateFile, StateFileError, inputs_checksum, write_state_file};
 pub use timeline::{TimelineError, VisualTimeline};
 
 /// The effect state of a visual particle.

@@ -1,0 +1,536 @@
+//! The visual state of every frame of a sequence, computed once and kept in
+//! a file (`kanagawa state`), so any chunk of frames can be rendered on its
+//! own — on a render farm, each machine a chunk — with the images of one
+//! whole run. The state is sequential (each frame follows from the one
+//! before); rendering is not.
+//!
+//! Layout (little-endian): the magic `KNGWVST\0`, the format version (u32),
+//! a checksum of the inputs (u64, [`inputs_checksum`]), the frame count
+//! (u32), a table of (offset, length) per frame (u64 each), then per frame
+//! a zlib stream of its [`VisualFrame`]: particle count, the states as
+//! bytes, the per-particle f32 arrays (air, time in state, foam lifetime,
+//! time below surface, μ, body membership, each with its own length), the
+//! emitters' carry, the air ledger and the state changes. Frames are read
+//! on demand: a chunk reads only its own. The file is written to a
+//! temporary name and renamed.
+
+use std::fs::File;
+use std::io::{Read, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+
+use super::{AirLedger, ParticleState, StateChanges, VisualFrame};
+use crate::params::{PARAMS, ParamGroup, Params};
+use crate::sequence::{AirEmitter, Simulation};
+
+const MAGIC: &[u8; 8] = b"KNGWVST\0";
+/// The format version this build writes and reads.
+pub const VERSION: u32 = 1;
+
+/// What can go wrong with a state file.
+#[derive(Debug, thiserror::Error)]
+pub enum StateFileError {
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{path} is not a kanagawa state file")]
+    NotAStateFile { path: PathBuf },
+    #[error("{path} is a state file of version {found}; this build reads version {VERSION}")]
+    Version { path: PathBuf, found: u32 },
+    #[error(
+        "{path} was computed from other inputs (a different simulation, state parameters \
+         or air emitters): compute it again with `kanagawa state`"
+    )]
+    OtherInputs { path: PathBuf },
+    #[error("{path} holds {held} frames; the simulation has {expected}")]
+    FrameCount {
+        path: PathBuf,
+        held: usize,
+        expected: usize,
+    },
+    #[error("{path}: frame {index}: {what}")]
+    Corrupt {
+        path: PathBuf,
+        index: usize,
+        what: String,
+    },
+    #[error(transparent)]
+    Read(#[from] crate::formats::ReadError),
+    #[error("{path}: frame {index} holds {held} particles; the simulation's frame has {expected}")]
+    Particles {
+        path: PathBuf,
+        index: usize,
+        held: usize,
+        expected: usize,
+    },
+}
+
+/// FNV-1a, 64 bits: a checksum that is the same on every machine and build.
+#[derive(Clone, Copy)]
+pub struct Fnv(u64);
+
+impl Default for Fnv {
+    fn default() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv {
+    pub fn bytes(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+
+    pub fn finish(self) -> u64 {
+        self.0
+    }
+}
+
+/// A checksum of what the visual state is computed from: every frame file
+/// of the simulation (its bytes; for a simulation held in memory, its
+/// particles), the simulation's radius, rest density and frame rate, the
+/// state parameters and the air emitters. The look and shape parameters
+/// are not part of it: a state file serves any look.
+pub fn inputs_checksum(
+    sim: &Simulation,
+    params: &Params,
+    emitters: &[AirEmitter],
+) -> Result<u64, crate::formats::ReadError> {
+    let mut h = Fnv::default();
+    let info = sim.info();
+    h.bytes(&info.radius.to_le_bytes());
+    h.bytes(&info.rest_density.to_le_bytes());
+    h.bytes(&info.fps.to_le_bytes());
+    h.bytes(info.dimension.name().as_bytes());
+    for &n in &info.frame_numbers {
+        h.bytes(&n.to_le_bytes());
+    }
+    for index in 0..sim.len() {
+        match sim.path(index).map(std::fs::read) {
+            Some(Ok(bytes)) => h.bytes(&bytes),
+            _ => {
+                let frame = sim.frame(index)?;
+                for p in &frame.positions {
+                    for c in p.to_array() {
+                        h.bytes(&c.to_le_bytes());
+                    }
+                }
+            }
+        }
+    }
+    for spec in PARAMS.iter().filter(|s| s.group == ParamGroup::State) {
+        h.bytes(spec.key.as_bytes());
+        h.bytes(format!("{:?}", params.get(spec.key)).as_bytes());
+    }
+    h.bytes(format!("{emitters:?}").as_bytes());
+    Ok(h.finish())
+}
+
+fn put_f32s(out: &mut Vec<u8>, values: &[f32]) {
+    out.extend_from_slice(&(values.len() as u32).to_le_bytes());
+    for v in values {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+}
+
+fn encode(frame: &VisualFrame) -> Vec<u8> {
+    let mut out = Vec::with_capacity(frame.len() * 25 + 256);
+    out.extend_from_slice(&(frame.len() as u32).to_le_bytes());
+    out.extend(frame.state.iter().map(|&s| s as u8));
+    for values in [
+        &frame.air,
+        &frame.time_in_state,
+        &frame.foam_lifetime,
+        &frame.time_below_surface,
+        &frame.mu,
+        &frame.body,
+        &frame.emitter_carry,
+    ] {
+        put_f32s(&mut out, values);
+    }
+    let l = &frame.ledger;
+    for v in [
+        l.absorbed,
+        l.emitted,
+        l.released_spray,
+        l.released_out_of_water,
+        l.released_dissolved,
+        l.released_burst,
+        l.lost,
+        l.total,
+    ] {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    let c = &frame.changes;
+    for row in &c.edges {
+        for v in row {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    out.extend_from_slice(&c.bubble_moves.to_le_bytes());
+    out.extend_from_slice(&c.emitted_bubbles.to_le_bytes());
+    out
+}
+
+/// Reads the pieces of an encoded frame, failing (not panicking) at its end.
+struct Cursor<'a> {
+    bytes: &'a [u8],
+}
+
+impl Cursor<'_> {
+    fn take(&mut self, n: usize) -> Result<&[u8], String> {
+        if self.bytes.len() < n {
+            return Err("it ends early".into());
+        }
+        let (head, rest) = self.bytes.split_at(n);
+        self.bytes = rest;
+        Ok(head)
+    }
+
+    fn u32(&mut self) -> Result<u32, String> {
+        Ok(u32::from_le_bytes(
+            self.take(4)?.try_into().expect("4 bytes"),
+        ))
+    }
+
+    fn f64(&mut self) -> Result<f64, String> {
+        Ok(f64::from_le_bytes(
+            self.take(8)?.try_into().expect("8 bytes"),
+        ))
+    }
+
+    /// A length-prefixed f32 array of 0 or `n` values (`what` names it).
+    fn f32s(&mut self, n: usize, what: &str) -> Result<Vec<f32>, String> {
+        let len = self.u32()? as usize;
+        if len != n && len != 0 {
+            return Err(format!("{what} has {len} values for {n} particles"));
+        }
+        Ok(self
+            .take(len * 4)?
+            .chunks_exact(4)
+            .map(|b| f32::from_le_bytes(b.try_into().expect("4 bytes")))
+            .collect())
+    }
+}
+
+fn decode(bytes: &[u8]) -> Result<VisualFrame, String> {
+    let mut c = Cursor { bytes };
+    let n = c.u32()? as usize;
+    let state = c
+        .take(n)?
+        .iter()
+        .map(|&b| {
+            ParticleState::ALL
+                .get(b as usize)
+                .copied()
+                .ok_or_else(|| format!("a particle state {b}"))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let air = c.f32s(n, "air")?;
+    let time_in_state = c.f32s(n, "time in state")?;
+    let foam_lifetime = c.f32s(n, "foam lifetime")?;
+    let time_below_surface = c.f32s(n, "time below surface")?;
+    let mu = c.f32s(n, "relative density")?;
+    let body = c.f32s(n, "body membership")?;
+    // The emitters' carry has one value per emitter, not per particle.
+    let carry_len = c.u32()? as usize;
+    let emitter_carry = c
+        .take(carry_len.checked_mul(4).ok_or("an emitter count")?)?
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes(b.try_into().expect("4 bytes")))
+        .collect();
+    for (name, values) in [
+        ("air", &air),
+        ("time in state", &time_in_state),
+        ("foam lifetime", &foam_lifetime),
+        ("time below surface", &time_below_surface),
+        ("relative density", &mu),
+    ] {
+        if values.len() != n {
+            return Err(format!("{name} is missing"));
+        }
+    }
+    let ledger = AirLedger {
+        absorbed: c.f64()?,
+        emitted: c.f64()?,
+        released_spray: c.f64()?,
+        released_out_of_water: c.f64()?,
+        released_dissolved: c.f64()?,
+        released_burst: c.f64()?,
+        lost: c.f64()?,
+        total: c.f64()?,
+    };
+    let mut changes = StateChanges::default();
+    for row in &mut changes.edges {
+        for v in row {
+            *v = c.u32()?;
+        }
+    }
+    changes.bubble_moves = c.u32()?;
+    changes.emitted_bubbles = c.u32()?;
+    if !c.bytes.is_empty() {
+        return Err("bytes after its end".into());
+    }
+    Ok(VisualFrame {
+        state,
+        air,
+        time_in_state,
+        foam_lifetime,
+        time_below_surface,
+        mu,
+        body,
+        emitter_carry,
+        ledger,
+        changes,
+    })
+}
+
+/// Writes the visual state of every frame (`frames`, in order) with the
+/// inputs' `checksum` to `path`, through a temporary file renamed at the end.
+pub fn write_state_file(
+    path: &Path,
+    checksum: u64,
+    frames: &[std::sync::Arc<VisualFrame>],
+) -> Result<u64, StateFileError> {
+    let io = |source| StateFileError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut blobs = Vec::with_capacity(frames.len());
+    for frame in frames {
+        let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::fast());
+        z.write_all(&encode(frame)).map_err(io)?;
+        blobs.push(z.finish().map_err(io)?);
+    }
+    let header = 8 + 4 + 8 + 4 + 16 * frames.len() as u64;
+    let mut out = Vec::with_capacity(header as usize + blobs.iter().map(Vec::len).sum::<usize>());
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&VERSION.to_le_bytes());
+    out.extend_from_slice(&checksum.to_le_bytes());
+    out.extend_from_slice(&(frames.len() as u32).to_le_bytes());
+    let mut offset = header;
+    for blob in &blobs {
+        out.extend_from_slice(&offset.to_le_bytes());
+        out.extend_from_slice(&(blob.len() as u64).to_le_bytes());
+        offset += blob.len() as u64;
+    }
+    for blob in &blobs {
+        out.extend_from_slice(blob);
+    }
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let temporary = path.with_file_name(format!(".{name}.partial"));
+    std::fs::write(&temporary, &out).map_err(io)?;
+    std::fs::rename(&temporary, path).map_err(|e| {
+        let _ = std::fs::remove_file(&temporary);
+        io(e)
+    })?;
+    Ok(out.len() as u64)
+}
+
+/// An open state file: its checksum and frame table; frames are read on
+/// demand.
+pub struct StateFile {
+    path: PathBuf,
+    pub checksum: u64,
+    table: Vec<(u64, u64)>,
+    file_len: u64,
+}
+
+impl StateFile {
+    /// Opens a state file and checks its magic, version and table.
+    pub fn open(path: &Path) -> Result<Self, StateFileError> {
+        let io = |source| StateFileError::Io {
+            path: path.to_path_buf(),
+            source,
+        };
+        let mut file = File::open(path).map_err(io)?;
+        let file_len = file.metadata().map_err(io)?.len();
+        let mut head = [0u8; 24];
+        if file.read_exact(&mut head).is_err() || &head[..8] != MAGIC {
+            return Err(StateFileError::NotAStateFile {
+                path: path.to_path_buf(),
+            });
+        }
+        let found = u32::from_le_bytes(head[8..12].try_into().expect("4 bytes"));
+        if found != VERSION {
+            return Err(StateFileError::Version {
+                path: path.to_path_buf(),
+                found,
+            });
+        }
+        let checksum = u64::from_le_bytes(head[12..20].try_into().expect("8 bytes"));
+        let count = u32::from_le_bytes(head[20..24].try_into().expect("4 bytes")) as u64;
+        // The table must fit in the file before it is allocated.
+        if 24 + 16 * count > file_len {
+            return Err(StateFileError::NotAStateFile {
+                path: path.to_path_buf(),
+            });
+        }
+        let mut raw = vec![0u8; 16 * count as usize];
+        file.read_exact(&mut raw).map_err(io)?;
+        let table: Vec<(u64, u64)> = raw
+            .chunks_exact(16)
+            .map(|e| {
+                (
+                    u64::from_le_bytes(e[..8].try_into().expect("8 bytes")),
+                    u64::from_le_bytes(e[8..].try_into().expect("8 bytes")),
+                )
+            })
+            .collect();
+        Ok(Self {
+            path: path.to_path_buf(),
+            checksum,
+            table,
+            file_len,
+        })
+    }
+
+    /// Opens a state file made from these inputs (checksum, frame count).
+    pub fn open_for(
+        path: &Path,
+        sim: &Simulation,
+        params: &Params,
+        emitters: &[AirEmitter],
+    ) -> Result<Self, StateFileError> {
+        let file = Self::open(path)?;
+        if file.checksum != inputs_checksum(sim, params, emitters)? {
+            return Err(StateFileError::OtherInputs {
+                path: path.to_path_buf(),
+            });
+        }
+        if file.len() != sim.len() {
+            return Err(StateFileError::FrameCount {
+                path: path.to_path_buf(),
+                held: file.len(),
+                expected: sim.len(),
+            });
+        }
+        Ok(file)
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Frames held.
+    pub fn len(&self) -> usize {
+        self.table.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.table.is_empty()
+    }
+
+    /// The visual state of frame `index`, with `particles` particles.
+    pub fn frame(&self, index: usize, particles: usize) -> Result<VisualFrame, StateFileError> {
+        let corrupt = |what: String| StateFileError::Corrupt {
+            path: self.path.clone(),
+            index,
+            what,
+        };
+        let &(offset, len) = self
+            .table
+            .get(index)
+            .ok_or_else(|| corrupt(format!("the file holds {} frames", self.len())))?;
+        if offset
+            .checked_add(len)
+            .is_none_or(|end| end > self.file_len)
+        {
+            return Err(corrupt("its data lies beyond the end of the file".into()));
+        }
+        let io = |source| StateFileError::Io {
+            path: self.path.clone(),
+            source,
+        };
+        let mut file = File::open(&self.path).map_err(io)?;
+        file.seek(SeekFrom::Start(offset)).map_err(io)?;
+        let mut packed = vec![0u8; len as usize];
+        file.read_exact(&mut packed).map_err(io)?;
+        // A frame decodes to at most 64 bytes a particle and a little more.
+        let limit = 64 * particles as u64 + 4096;
+        let mut bytes = Vec::new();
+        flate2::read::ZlibDecoder::new(&packed[..])
+            .take(limit + 1)
+            .read_to_end(&mut bytes)
+            .map_err(|e| corrupt(e.to_string()))?;
+        if bytes.len() as u64 > limit {
+            return Err(corrupt("it is larger than its particles allow".into()));
+        }
+        let frame = decode(&bytes).map_err(corrupt)?;
+        if frame.len() != particles {
+            return Err(StateFileError::Particles {
+                path: self.path.clone(),
+                index,
+                held: frame.len(),
+                expected: particles,
+            });
+        }
+        Ok(frame)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(n: usize, seed: u32) -> VisualFrame {
+        let mut f = VisualFrame::settled(
+            (0..n).map(|i| ParticleState::ALL[i % 4]).collect(),
+            (0..n).map(|i| (i as f32 + seed as f32) * 0.01).collect(),
+        );
+        f.body = (0..n).map(|i| (i % 3) as f32 / 2.0).collect();
+        f.emitter_carry = vec![0.25, 0.5];
+        f.ledger.absorbed = 1.5 + seed as f64;
+        f.changes.edges[0][1] = 7;
+        f.changes.bubble_moves = 3;
+        f
+    }
+
+    #[test]
+    fn frames_round_trip_and_damage_is_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("wave.state");
+        let frames: Vec<_> = (0..3).map(|k| std::sync::Arc::new(sample(50, k))).collect();
+        write_state_file(&path, 42, &frames).unwrap();
+        let file = StateFile::open(&path).unwrap();
+        assert_eq!((file.checksum, file.len()), (42, 3));
+        for (k, f) in frames.iter().enumerate() {
+            assert_eq!(&file.frame(k, 50).unwrap(), f.as_ref());
+        }
+        assert!(matches!(
+            file.frame(1, 49),
+            Err(StateFileError::Particles { index: 1, .. })
+        ));
+        // Truncated: the last frame's data is beyond the end.
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::write(&path, &bytes[..bytes.len() - 10]).unwrap();
+        let file = StateFile::open(&path).unwrap();
+        let e = file.frame(2, 50).unwrap_err().to_string();
+        assert!(e.contains("wave.state") && e.contains("frame 2"), "{e}");
+        // Not a state file, or a count beyond the file.
+        std::fs::write(&path, b"hello").unwrap();
+        assert!(matches!(
+            StateFile::open(&path),
+            Err(StateFileError::NotAStateFile { .. })
+        ));
+        let mut huge = bytes[..24].to_vec();
+        huge[20..24].copy_from_slice(&u32::MAX.to_le_bytes());
+        std::fs::write(&path, &huge).unwrap();
+        assert!(matches!(
+            StateFile::open(&path),
+            Err(StateFileError::NotAStateFile { .. })
+        ));
+        let mut other = bytes.clone();
+        other[8] = 9;
+        std::fs::write(&path, &other).unwrap();
+        assert!(matches!(
+            StateFile::open(&path),
+            Err(StateFileError::Version { found: 9, .. })
+        ));
+    }
+}
