@@ -145,63 +145,72 @@ fn chunks_rendered_from_a_state_file_are_the_frames_of_one_run() {
     };
     let input_arg = input.to_str().unwrap();
     let state_arg = state.to_str().unwrap();
-    let (ok, err) = run(&[
+    let compute = [
         "state", input_arg, "--preset", "wave-2d", "--out", state_arg,
-    ]);
+    ];
+    let (ok, err) = run(&compute);
     assert!(ok, "{err}");
     // Not replaced without asking.
-    let (ok, err) = run(&[
-        "state", input_arg, "--preset", "wave-2d", "--out", state_arg,
-    ]);
+    let (ok, err) = run(&compute);
     assert!(!ok && err.contains("--overwrite"), "{err}");
-    let render = |frames: &str, extra: &[&str]| {
-        let out = dir
-            .path()
-            .join(format!("out_{}", frames.replace([':', '.', ','], "_")));
+    // Renders `frames` into a folder of its own; (success, stderr, folder).
+    let render = |frames: &str, tag: &str, extra: &[&str]| {
+        let name = format!("out_{tag}_{}", frames.replace([':', '.', ','], "_"));
+        let out = dir.path().join(name);
         let mut args = vec![
-            "render",
-            input_arg,
-            "--preset",
-            "wave-2d",
-            "--size",
-            "96x54",
-            "--view",
-            "-3.6,-0.03,3.6,4.02",
-            "--frames",
-            frames,
-            "--out",
-            out.to_str().unwrap(),
+            "render", input_arg, "--preset", "wave-2d", "--size", "96x54",
         ];
+        args.extend_from_slice(&["--frames", frames, "--overwrite", "--out"]);
+        args.push(out.to_str().unwrap());
         args.extend_from_slice(extra);
         let (ok, err) = run(&args);
         (ok, err, out)
     };
-    let (ok, err, whole) = render("1..61", &[]);
-    assert!(ok, "{err}");
-    let mut compared = 0;
-    for chunk in ["1..20", "21..40", "41..61:4"] {
-        let (ok, err, out) = render(chunk, &["--state", state_arg]);
-        assert!(ok, "{chunk}: {err}");
-        for entry in std::fs::read_dir(&out).unwrap() {
+    // Every image of `chunk` is the same file in `whole`; how many.
+    let same = |chunk: &std::path::Path, whole: &std::path::Path| {
+        let mut compared = 0;
+        for entry in std::fs::read_dir(chunk).unwrap() {
             let path = entry.unwrap().path();
             let name = path.file_name().unwrap();
             assert_eq!(
                 std::fs::read(&path).unwrap(),
                 std::fs::read(whole.join(name)).unwrap(),
-                "{chunk}: {name:?}"
+                "{name:?}"
             );
             compared += 1;
         }
+        compared
+    };
+    let view = ["--view", "-3.6,-0.03,3.6,4.02"];
+    let (ok, err, whole) = render("1..61", "whole", &view);
+    assert!(ok, "{err}");
+    let mut compared = 0;
+    for chunk in ["1..20", "21..40", "41..61:4"] {
+        let extra = [&view[..], &["--state", state_arg]].concat();
+        let (ok, err, out) = render(chunk, "chunk", &extra);
+        assert!(ok, "{chunk}: {err}");
+        compared += same(&out, &whole);
     }
     assert_eq!(compared, 20 + 20 + 6);
+    // Without --view, chunks from a state file frame the scene alike (by
+    // all frames' particles), as one whole run from it does.
+    let (ok, err, whole) = render("1..61", "framed", &["--state", state_arg]);
+    assert!(ok, "{err}");
+    let (ok, err, chunk) = render("30..33", "framed", &["--state", state_arg]);
+    assert!(ok, "{err}");
+    assert_eq!(same(&chunk, &whole), 4);
     // Other state parameters: refused, naming the file.
-    let (ok, err, _) = render("5", &["--state", state_arg, "--set", "kappa_star=3"]);
+    let (ok, err, _) = render("5", "bad", &["--state", state_arg, "--set", "kappa_star=3"]);
     assert!(
         !ok && err.contains("dambreak.state") && err.contains("other inputs"),
         "{err}"
     );
     // Another look: the same state serves it.
-    let (ok, err, _) = render("5", &["--state", state_arg, "--set", "water_fill=#ff0000"]);
+    let (ok, err, _) = render(
+        "5",
+        "look",
+        &["--state", state_arg, "--set", "water_fill=#ff0000"],
+    );
     assert!(ok, "{err}");
 }
 

@@ -127,15 +127,23 @@ pub(super) fn job_framing(
             job.preset.values.insert(key, value);
         }
     }
+    // The frames the default framing fits: those rendered, or with a state
+    // file (chunks of one job on a farm) all of them, so every chunk frames
+    // the scene alike.
+    let framed = if job.state.is_some() {
+        (0..job.sim.len()).collect()
+    } else {
+        job.frames.indices()
+    };
     Ok(if three {
-        let (min, max) = particle_bounds(&job.sim, job.frames.indices())?;
+        let (min, max) = particle_bounds(&job.sim, framed)?;
         Framing::Space { min, max }
     } else {
         Framing::Plane(match view {
             Some(text) => parse_view(text)?,
             None => {
                 let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
-                for i in job.frames.indices() {
+                for i in framed {
                     let (a, b) = bounding_box(&job.sim.frame(i)?.positions);
                     lo = lo.min(a.truncate());
                     hi = hi.max(b.truncate());
