@@ -29,10 +29,11 @@ pub const VERSION: u32 = 1;
 /// What can go wrong with a state file.
 #[derive(Debug, thiserror::Error)]
 pub enum StateFileError {
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Io {
         path: PathBuf,
-        source: std::io::Error,
+        // (Not a `source`: the message already says it.)
+        error: std::io::Error,
     },
     #[error("{path} is not a kanagawa state file")]
     NotAStateFile { path: PathBuf },
@@ -294,9 +295,9 @@ pub fn write_state_file(
     checksum: u64,
     frames: &[std::sync::Arc<VisualFrame>],
 ) -> Result<u64, StateFileError> {
-    let io = |source| StateFileError::Io {
+    let io = |error| StateFileError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     };
     let mut blobs = Vec::with_capacity(frames.len());
     for frame in frames {
@@ -323,6 +324,9 @@ pub fn write_state_file(
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(io)?;
+    }
     let temporary = path.with_file_name(format!(".{name}.partial"));
     std::fs::write(&temporary, &out).map_err(io)?;
     std::fs::rename(&temporary, path).map_err(|e| {
@@ -344,9 +348,9 @@ pub struct StateFile {
 impl StateFile {
     /// Opens a state file and checks its magic, version and table.
     pub fn open(path: &Path) -> Result<Self, StateFileError> {
-        let io = |source| StateFileError::Io {
+        let io = |error| StateFileError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         };
         let mut file = File::open(path).map_err(io)?;
         let file_len = file.metadata().map_err(io)?.len();
@@ -443,9 +447,9 @@ impl StateFile {
         {
             return Err(corrupt("its data lies beyond the end of the file".into()));
         }
-        let io = |source| StateFileError::Io {
+        let io = |error| StateFileError::Io {
             path: self.path.clone(),
-            source,
+            error,
         };
         let mut file = File::open(&self.path).map_err(io)?;
         file.seek(SeekFrom::Start(offset)).map_err(io)?;

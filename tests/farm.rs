@@ -1,0 +1,133 @@
+//! The Flamenco job type (`farm/flamenco/kanagawa.js`): its job compiler,
+//! run by Node with a stand-in for Flamenco's `author` API, makes a state
+//! task and one render task per chunk after it; the commands it makes,
+//! run in order, render the frames of one whole run. Without Node the
+//! test is skipped with a note, except under CI=true, where it fails.
+
+mod common;
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn compile_job(settings: serde_json::Value) -> Option<serde_json::Value> {
+    let script =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("farm/flamenco/compile_job_test.js");
+    let job = serde_json::json!({ "settings": settings }).to_string();
+    let out = match Command::new("node").arg(&script).arg(job).output() {
+        Ok(out) => out,
+        Err(e) => {
+            let ci = std::env::var("CI").is_ok_and(|v| v == "true" || v == "1");
+            assert!(
+                !ci,
+                "CI=true but Node is missing ({e}): apt-get install nodejs"
+            );
+            eprintln!("note: no Node ({e}); skipping the Flamenco job type test");
+            return None;
+        }
+    };
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    Some(serde_json::from_slice(&out.stdout).unwrap())
+}
+
+#[test]
+fn the_flamenco_job_renders_in_chunks_the_frames_of_one_run() {
+    let data = require_data!();
+    let input = data.join("splishsplash/dambreak2d");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("renders");
+    let exe = env!("CARGO_BIN_EXE_kanagawa");
+    let Some(job) = compile_job(serde_json::json!({
+        "kanagawa": exe,
+        "input": input,
+        "preset": "wave-2d",
+        "frames": "3-14",
+        "chunk_size": 5,
+        "size": "96x54",
+        "render_output_path": out,
+        "extra_args": "--set water_fill=#204080",
+    })) else {
+        return;
+    };
+    assert_eq!(job["label"], "Kanagawa Render");
+    let tasks = job["tasks"].as_array().unwrap();
+    let names: Vec<&str> = tasks.iter().map(|t| t["name"].as_str().unwrap()).collect();
+    assert_eq!(
+        names,
+        [
+            "visual-state",
+            "render-3..7",
+            "render-8..12",
+            "render-13..14"
+        ]
+    );
+    for task in &tasks[1..] {
+        assert_eq!(task["dependencies"], serde_json::json!(["visual-state"]));
+    }
+    // Run the tasks' commands in order, as workers would.
+    for task in tasks {
+        for command in task["commands"].as_array().unwrap() {
+            assert_eq!(command["type"], "exec");
+            let p = &command["parameters"];
+            let args: Vec<&str> = p["args"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|a| a.as_str().unwrap())
+                .collect();
+            let run = Command::new(p["exe"].as_str().unwrap())
+                .args(&args)
+                .output()
+                .unwrap();
+            assert!(
+                run.status.success(),
+                "{args:?}: {}",
+                String::from_utf8_lossy(&run.stderr)
+            );
+        }
+    }
+    // One whole run, from the same state file (so it frames the scene the same).
+    let whole = dir.path().join("whole");
+    let state = out.join("kanagawa.state");
+    let run = Command::new(exe)
+        .arg("render")
+        .arg(&input)
+        .args([
+            "--preset", "wave-2d", "--size", "96x54", "--frames", "3..14",
+        ])
+        .args(["--set", "water_fill=#204080", "--state"])
+        .arg(&state)
+        .arg("--out")
+        .arg(&whole)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let mut images = 0;
+    for k in 3..=14 {
+        let name = format!("frame_{k:04}.png");
+        assert_eq!(
+            std::fs::read(out.join(&name)).unwrap(),
+            std::fs::read(whole.join(&name)).unwrap(),
+            "{name}"
+        );
+        images += 1;
+    }
+    assert_eq!(images, 12);
+    // A bad frame range is the compiler's clear error.
+    let bad = compile_job(serde_json::json!({
+        "kanagawa": exe, "input": input, "preset": "wave-2d", "frames": "20-3",
+        "chunk_size": 5, "size": "96x54", "render_output_path": out,
+    }))
+    .unwrap();
+    assert!(
+        bad["error"].as_str().unwrap().contains("after the last"),
+        "{bad}"
+    );
+}
