@@ -214,6 +214,105 @@ fn chunks_rendered_from_a_state_file_are_the_frames_of_one_run() {
     assert!(ok, "{err}");
 }
 
+/// `export --layers`: beside the composite, a PNG sequence with alpha per
+/// layer; laid over the background in linear light in the renderer's
+/// order they give the composite (within the passes' 8-bit rounding).
+#[test]
+fn layer_passes_composite_to_the_exported_image() {
+    let data = require_data!();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("shot");
+    let run = kanagawa()
+        .arg("export")
+        .arg(data.join("splishsplash/dambreak2d"))
+        .args([
+            "--preset", "wave-2d", "--frames", "30..31", "--size", "160x90",
+        ])
+        .args(["--view", "-3.6,-0.03,3.6,4.02", "--layers", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let params = kanagawa::params::builtin_preset("wave-2d")
+        .unwrap()
+        .params(kanagawa::sequence::Dimension::Two);
+    let load = |folder: &std::path::Path, k: usize| {
+        kanagawa::render::RgbaImage::load_png(&folder.join(format!("frame_{k:04}.png"))).unwrap()
+    };
+    let to_linear = |s: u8| {
+        let s = s as f32 / 255.0;
+        if s <= 0.04045 {
+            s / 12.92
+        } else {
+            ((s + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    let to_srgb = |l: f32| {
+        let l = l.clamp(0.0, 1.0);
+        let s = if l <= 0.003_130_8 {
+            l * 12.92
+        } else {
+            1.055 * l.powf(1.0 / 2.4) - 0.055
+        };
+        (s * 255.0 + 0.5) as u8
+    };
+    for k in 1..=2 {
+        let composite = load(&out, k);
+        let passes: Vec<_> = kanagawa::render::LAYER_PASSES
+            .iter()
+            .map(|layer| load(&dir.path().join(format!("shot_{layer}")), k))
+            .collect();
+        // Something of the water pass is drawn, and it is transparent elsewhere.
+        let water = &passes[0];
+        let opaque = water.pixels.chunks_exact(4).filter(|p| p[3] == 255).count();
+        let clear = water.pixels.chunks_exact(4).filter(|p| p[3] == 0).count();
+        assert!(
+            opaque > 500 && clear > 500,
+            "water pass: {opaque} opaque, {clear} clear"
+        );
+        let bg = params.background.to_linear();
+        let order = kanagawa::render::layers2d::composite_order(&params);
+        let mut rebuilt = kanagawa::render::RgbaImage::new(composite.width, composite.height);
+        for i in 0..(composite.width * composite.height) as usize {
+            let mut dst = [bg[0] * bg[3], bg[1] * bg[3], bg[2] * bg[3], bg[3]];
+            for &p in &order {
+                let px = &passes[p].pixels[i * 4..i * 4 + 4];
+                let a = px[3] as f32 / 255.0;
+                for c in 0..3 {
+                    dst[c] = to_linear(px[c]) * a + dst[c] * (1.0 - a);
+                }
+                dst[3] = a + dst[3] * (1.0 - a);
+            }
+            let out = &mut rebuilt.pixels[i * 4..i * 4 + 4];
+            for c in 0..3 {
+                out[c] = to_srgb(dst[c] / dst[3].max(1e-9));
+            }
+            out[3] = (dst[3] * 255.0 + 0.5) as u8;
+        }
+        if let Err(why) = common::images::compare(&composite, &rebuilt, 3, 0.005) {
+            let strip =
+                common::images::write_strip(&composite, &rebuilt, "kanagawa-layers", "passes");
+            panic!("frame {k}: {why}; see {}", strip.display());
+        }
+    }
+    // 3D has no layer passes: a clear error.
+    let bad = kanagawa()
+        .arg("export")
+        .arg(data.join("splishsplash/dambreak3d"))
+        .args([
+            "--preset", "wave-3d", "--frames", "1", "--size", "32x18", "--layers", "--out",
+        ])
+        .arg(dir.path().join("three"))
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("2D"));
+}
+
 #[test]
 fn stats_json_reports_states_air_and_water_per_frame() {
     let data = require_data!();
@@ -373,6 +472,7 @@ fn the_cli_and_the_editor_export_the_same_frames() {
             max: Vec2::new(3.6, 4.02),
         }),
         state_file: None,
+        layers: false,
     };
     let report = ExportJob::start(sim, request, || {}).wait().unwrap();
     assert_eq!(report.frames, 3);

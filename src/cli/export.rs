@@ -29,6 +29,9 @@ pub struct ExportArgs {
     /// Replace an existing file (or the frames of an existing PNG sequence).
     #[arg(long)]
     pub overwrite: bool,
+    /// 2D: also write each layer as a PNG sequence with alpha — water, water line, bubbles, foam, streak — in folders beside the output (`OUT_water/`, `OUT_water_line/`, …), for a compositor.
+    #[arg(long)]
+    pub layers: bool,
 }
 
 /// Set by Ctrl-C: the export stops and cleans up.
@@ -80,6 +83,7 @@ pub fn run(args: ExportArgs) -> anyhow::Result<()> {
         emitters: job.emitters(),
         framing,
         state_file: job.state.clone(),
+        layers: args.layers,
     };
     install_signal_handlers();
     // One bar per stage: the visual state from the sequence's first frame, then the frames.

@@ -24,6 +24,9 @@ pub struct ExportDialog {
     pub last: i64,
     pub fps: f32,
     pub builtin_encoder: bool,
+    /// 2D: also a PNG sequence per layer (water, water line, bubbles, foam, streak).
+    #[serde(default)]
+    pub layers: bool,
     #[serde(skip)]
     pub confirm_replace: bool,
     #[serde(skip)]
@@ -47,6 +50,7 @@ impl Default for ExportDialog {
             last: 0,
             fps: 25.0,
             builtin_encoder: true,
+            layers: false,
             confirm_replace: false,
             job: None,
             message: None,
@@ -120,6 +124,7 @@ impl ExportDialog {
             emitters: emitters.to_vec(),
             framing: target,
             state_file: None,
+            layers: self.layers && matches!(target, crate::pipeline::Framing::Plane(_)),
         })
     }
 
@@ -173,6 +178,8 @@ impl ExportDialog {
                     ui.checkbox(&mut self.builtin_encoder, "built-in H.264 encoder (off: the ffmpeg program)")
                         .on_hover_text("The built-in encoder (OpenH264) needs nothing installed; ffmpeg gives smaller files");
                 }
+                ui.checkbox(&mut self.layers, "layer passes (2D): a PNG sequence per layer beside the file")
+                    .on_hover_text("water, water_line, bubbles, foam and streak, each with alpha, in folders named after the file (kanagawa_water/, …), for a compositor");
             });
             ui.separator();
             if let Some(job) = &self.job {

@@ -4,8 +4,11 @@
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use crate::export::{ExportError, ExportReport, ExportSettings, Exporter};
+use std::path::{Path, PathBuf};
+
+use crate::export::{ExportError, ExportFormat, ExportReport, ExportSettings, Exporter};
 use crate::params::{AirEmitter, Params};
+use crate::render::{LAYER_PASSES, render_2d_passes};
 use crate::sequence::{FrameRange, Simulation};
 
 use super::frame::render_frame;
@@ -25,6 +28,19 @@ pub struct ExportRequest {
     /// A state file of the same inputs (`kanagawa state`) to take the
     /// visual state from instead of computing it.
     pub state_file: Option<std::path::PathBuf>,
+    /// 2D: also a PNG sequence with alpha per layer ([`LAYER_PASSES`]),
+    /// each in a folder beside the output ([`layer_folder`]).
+    pub layers: bool,
+}
+
+/// The folder of a layer's PNG sequence: beside the output, named after it
+/// (`shot.mp4` or `shot/` → `shot_water/`, `shot_water_line/`, …).
+pub fn layer_folder(output: &Path, layer: &str) -> PathBuf {
+    let stem = output
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "export".into());
+    output.with_file_name(format!("{stem}_{layer}"))
 }
 
 /// What an export is doing.
@@ -89,6 +105,33 @@ pub fn export_sequence(
     cancel: &AtomicBool,
 ) -> Result<ExportReport, ExportRunError> {
     let exporter = Exporter::new(request.settings.clone(), request.width, request.height)?;
+    // The layer passes' PNG sequences, opened (and checked) before any work.
+    let mut layer_exporters = Vec::new();
+    if request.layers {
+        let Framing::Plane(_) = request.framing else {
+            let _ = exporter.cancel();
+            return Err(ExportError::Invalid {
+                path: request.settings.path.clone(),
+                reason: "layer passes are for 2D simulations".into(),
+            }
+            .into());
+        };
+        for layer in LAYER_PASSES {
+            let mut settings = request.settings.clone();
+            settings.path = layer_folder(&request.settings.path, layer);
+            settings.format = ExportFormat::PngSequence;
+            match Exporter::new(settings, request.width, request.height) {
+                Ok(e) => layer_exporters.push(e),
+                Err(e) => {
+                    let _ = exporter.cancel();
+                    for e in layer_exporters {
+                        let _ = e.cancel();
+                    }
+                    return Err(e.into());
+                }
+            }
+        }
+    }
     let last = request.frames.last;
     let source = VisualSource::prepare(
         sim,
@@ -108,20 +151,32 @@ pub fn export_sequence(
     let source = match source {
         Ok(source) => source,
         Err(e) => {
-            // Removes what the exporter opened.
+            // Removes what the exporters opened.
             let _ = exporter.cancel();
+            for e in layer_exporters {
+                let _ = e.cancel();
+            }
             return Err(e.into());
         }
     };
     let target = RenderTarget::cpu(request.framing);
     let size = (request.width, request.height);
     let indices = request.frames.indices();
-    Ok(exporter.run(
+    let mut layer_error = None;
+    let report = exporter.run(
         indices.len(),
         |k| -> Result<_, VisualSourceError> {
             let index = indices[k];
             let visual = source.get(sim, index)?;
             let frame = render_frame(sim, index, &visual, &request.params, &target, size)?;
+            if let (Framing::Plane(view), false) = (request.framing, layer_exporters.is_empty()) {
+                let passes = render_2d_passes(&frame.field, &request.params, size.0, size.1, view);
+                for (e, pass) in layer_exporters.iter_mut().zip(&passes) {
+                    if let Err(error) = e.push_frame(pass) {
+                        layer_error.get_or_insert(error);
+                    }
+                }
+            }
             Ok(frame.image)
         },
         |done, total| {
@@ -132,5 +187,18 @@ pub fn export_sequence(
             })
         },
         cancel,
-    )?)
+    );
+    let report = match (report, layer_error) {
+        (Ok(report), None) => report,
+        (Ok(_), Some(e)) | (Err(e), _) => {
+            for e in layer_exporters {
+                let _ = e.cancel();
+            }
+            return Err(e.into());
+        }
+    };
+    for e in layer_exporters {
+        e.finish()?;
+    }
+    Ok(report)
 }

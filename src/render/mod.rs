@@ -14,6 +14,7 @@ pub mod gpu3d;
 pub mod gpu_data;
 pub mod grid3d;
 pub mod image;
+pub mod layers2d;
 pub mod pattern;
 
 pub use camera::Camera;
@@ -24,4 +25,5 @@ pub use gpu2d::{GpuError, GpuRenderer2D};
 #[cfg(feature = "gpu")]
 pub use gpu3d::GpuRenderer3D;
 pub use image::RgbaImage;
+pub use layers2d::{LAYER_PASSES, render_2d_passes};
 pub use pattern::AirIndex;
