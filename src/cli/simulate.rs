@@ -37,6 +37,9 @@ pub struct SimulateArgs {
     /// List the built-in scenes and exit.
     #[arg(long)]
     pub list: bool,
+    /// A SPlisHSPlasH scene file (scene.json) to simulate instead of a built-in scene: its container box, fluid blocks and box emitters (what the built-in solver cannot do is a clear error; settings it ignores are named).
+    #[arg(long, value_name = "FILE.json", conflicts_with_all = ["scene", "particles"])]
+    pub scene_file: Option<PathBuf>,
 }
 
 fn list() {
@@ -67,13 +70,23 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     }
     let (name, particles, seconds) = match &args.scene {
         Some(name) => (name.as_str(), args.particles, args.seconds),
+        None if args.scene_file.is_some() => ("", None, args.seconds),
         None => (
             DEFAULT_SCENE,
             Some(args.particles.unwrap_or(DEFAULT_PARTICLES)),
             Some(args.seconds.unwrap_or(DEFAULT_SECONDS)),
         ),
     };
-    let mut spec = scenes::scene(name, particles, args.seed)?;
+    let mut spec = match &args.scene_file {
+        Some(file) => {
+            let scene = scenes::splishsplash::read_splishsplash_scene(file)?;
+            for w in &scene.warnings {
+                eprintln!("note: {w}");
+            }
+            scene.spec
+        }
+        None => scenes::scene(name, particles, args.seed)?,
+    };
     if let Some(s) = seconds {
         if !(s > 0.0 && s <= 3600.0) {
             bail!("--seconds must be above 0 and at most 3600 (got {s})");

@@ -13,6 +13,7 @@
 
 mod builtin;
 pub mod run;
+pub mod splishsplash;
 
 use std::collections::HashSet;
 
