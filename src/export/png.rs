@@ -1,5 +1,8 @@
-//! PNG sequences: `frame_0001.png`, … in a folder, each written atomically.
+//! PNG sequences: `frame_0001.png`, … in a folder, each written atomically;
+//! [`FileSequence`], the numbered files of a folder that PNG and SVG
+//! sequences share.
 
+use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -7,29 +10,25 @@ use super::target::TempFile;
 use super::{ExportError, ExportSettings, Sink};
 use crate::render::RgbaImage;
 
-pub(crate) struct PngSequence {
-    dir: PathBuf,
-    overwrite: bool,
-    written: usize,
-    bytes: u64,
+/// `frame_<k>.<ext>`, four digits at least.
+pub fn sequence_name(k: usize, ext: &str) -> String {
+    format!("frame_{k:04}.{ext}")
 }
 
-/// The file of frame `k` (from 1).
-pub fn frame_name(k: usize) -> String {
-    format!("frame_{k:04}.png")
-}
-
-/// The number of a `frame_<digits>.png` name.
-fn frame_number(name: &str) -> Option<u64> {
-    let digits = name.strip_prefix("frame_")?.strip_suffix(".png")?;
+/// The number of a `frame_<digits>.<ext>` name.
+fn frame_number(name: &str, ext: &str) -> Option<u64> {
+    let digits = name
+        .strip_prefix("frame_")?
+        .strip_suffix(ext)?
+        .strip_suffix('.')?;
     if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
         return None;
     }
     digits.parse().ok()
 }
 
-/// The `frame_<digits>.png` files of a folder, sorted by number.
-fn existing_frames(dir: &Path) -> Result<Vec<(u64, PathBuf)>, ExportError> {
+/// The `frame_<digits>.<ext>` files of a folder, sorted by number.
+fn existing_frames(dir: &Path, ext: &str) -> Result<Vec<(u64, PathBuf)>, ExportError> {
     let mut out = Vec::new();
     let entries = match std::fs::read_dir(dir) {
         Ok(entries) => entries,
@@ -38,7 +37,7 @@ fn existing_frames(dir: &Path) -> Result<Vec<(u64, PathBuf)>, ExportError> {
     };
     for entry in entries {
         let entry = entry.map_err(|e| ExportError::io(dir, e))?;
-        if let Some(n) = frame_number(&entry.file_name().to_string_lossy()) {
+        if let Some(n) = frame_number(&entry.file_name().to_string_lossy(), ext) {
             out.push((n, entry.path()));
         }
     }
@@ -46,17 +45,32 @@ fn existing_frames(dir: &Path) -> Result<Vec<(u64, PathBuf)>, ExportError> {
     Ok(out)
 }
 
-impl PngSequence {
-    pub fn open(settings: &ExportSettings) -> Result<Self, ExportError> {
+/// Numbered files `frame_0001.<ext>`, … in a folder (see the module
+/// documentation of `export` for what stays on cancel and overwrite).
+pub(crate) struct FileSequence {
+    dir: PathBuf,
+    ext: &'static str,
+    overwrite: bool,
+    written: usize,
+    bytes: u64,
+}
+
+impl FileSequence {
+    /// Checks the folder (`what` names the sequence in errors) and creates it.
+    pub fn open(
+        settings: &ExportSettings,
+        ext: &'static str,
+        what: &str,
+    ) -> Result<Self, ExportError> {
         let dir = settings.path.clone();
         if dir.exists() && !dir.is_dir() {
             return Err(ExportError::Invalid {
                 path: dir,
-                reason: "is a file; a PNG sequence needs a folder".into(),
+                reason: format!("is a file; {what} needs a folder"),
             });
         }
         if !settings.overwrite {
-            let existing = existing_frames(&dir)?;
+            let existing = existing_frames(&dir, ext)?;
             if let Some((_, first)) = existing.first() {
                 return Err(ExportError::Exists {
                     path: first.clone(),
@@ -67,46 +81,94 @@ impl PngSequence {
         std::fs::create_dir_all(&dir).map_err(|e| ExportError::io(&dir, e))?;
         Ok(Self {
             dir,
+            ext,
             overwrite: settings.overwrite,
             written: 0,
             bytes: 0,
         })
     }
-}
 
-impl Sink for PngSequence {
-    fn push(&mut self, image: &RgbaImage) -> Result<(), ExportError> {
-        let path = self.dir.join(frame_name(self.written + 1));
-        let bytes = image.to_png().map_err(|e| ExportError::Encoder {
-            path: path.clone(),
-            encoder: "png",
-            message: e.to_string(),
-        })?;
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    pub fn written(&self) -> usize {
+        self.written
+    }
+
+    pub fn bytes(&self) -> u64 {
+        self.bytes
+    }
+
+    /// The path of the next frame.
+    pub fn next_path(&self) -> PathBuf {
+        self.dir.join(sequence_name(self.written + 1, self.ext))
+    }
+
+    /// Writes the next frame through a temporary file.
+    pub fn write(
+        &mut self,
+        fill: impl FnOnce(&mut File) -> std::io::Result<()>,
+    ) -> Result<(), ExportError> {
+        let path = self.next_path();
         let (temp, mut file) = TempFile::create(&path)?;
-        file.write_all(&bytes)
-            .map_err(|e| ExportError::io(temp.path(), e))?;
+        fill(&mut file).map_err(|e| ExportError::io(temp.path(), e))?;
+        let len = file
+            .metadata()
+            .map_err(|e| ExportError::io(temp.path(), e))?
+            .len();
         drop(file);
         temp.commit(self.overwrite)?;
         self.written += 1;
-        self.bytes += bytes.len() as u64;
+        self.bytes += len;
         Ok(())
     }
 
-    fn finish(self: Box<Self>) -> Result<(&'static str, u64, usize), ExportError> {
+    /// With overwrite, removes the higher-numbered frames of an earlier,
+    /// longer sequence; returns how many.
+    pub fn finish(&self) -> Result<usize, ExportError> {
         let mut removed = 0;
         if self.overwrite {
-            for (n, path) in existing_frames(&self.dir)? {
+            for (n, path) in existing_frames(&self.dir, self.ext)? {
                 if n > self.written as u64 {
                     std::fs::remove_file(&path).map_err(|e| ExportError::io(&path, e))?;
                     removed += 1;
                 }
             }
         }
-        Ok(("png", self.bytes, removed))
+        Ok(removed)
+    }
+}
+
+pub(crate) struct PngSequence {
+    files: FileSequence,
+}
+
+impl PngSequence {
+    pub fn open(settings: &ExportSettings) -> Result<Self, ExportError> {
+        Ok(Self {
+            files: FileSequence::open(settings, "png", "a PNG sequence")?,
+        })
+    }
+}
+
+impl Sink for PngSequence {
+    fn push(&mut self, image: &RgbaImage) -> Result<(), ExportError> {
+        let bytes = image.to_png().map_err(|e| ExportError::Encoder {
+            path: self.files.next_path(),
+            encoder: "png",
+            message: e.to_string(),
+        })?;
+        self.files.write(|file| file.write_all(&bytes))
+    }
+
+    fn finish(self: Box<Self>) -> Result<(&'static str, u64, usize), ExportError> {
+        let removed = self.files.finish()?;
+        Ok(("png", self.files.bytes(), removed))
     }
 
     fn kept(&self) -> usize {
-        self.written
+        self.files.written()
     }
 }
 
@@ -116,11 +178,15 @@ mod tests {
 
     #[test]
     fn frame_names_round_trip() {
-        assert_eq!(frame_name(1), "frame_0001.png");
-        assert_eq!(frame_name(12345), "frame_12345.png");
-        assert_eq!(frame_number("frame_0042.png"), Some(42));
-        assert_eq!(frame_number("frame_.png"), None);
-        assert_eq!(frame_number("frame_12a.png"), None);
-        assert_eq!(frame_number("frame_0001.png.tmp"), None);
+        assert_eq!(sequence_name(1, "png"), "frame_0001.png");
+        assert_eq!(sequence_name(12345, "png"), "frame_12345.png");
+        assert_eq!(sequence_name(7, "svg"), "frame_0007.svg");
+        assert_eq!(frame_number("frame_0042.png", "png"), Some(42));
+        assert_eq!(frame_number("frame_0042.svg", "svg"), Some(42));
+        assert_eq!(frame_number("frame_0042.svg", "png"), None);
+        assert_eq!(frame_number("frame_0042png", "png"), None);
+        assert_eq!(frame_number("frame_.png", "png"), None);
+        assert_eq!(frame_number("frame_12a.png", "png"), None);
+        assert_eq!(frame_number("frame_0001.png.tmp", "png"), None);
     }
 }
