@@ -1,4 +1,4 @@
-//! `kanagawa export`: a frame range as MP4, animated GIF or PNG sequence.
+//! `kanagawa export`: a frame range as MP4, animated GIF, PNG or SVG sequence.
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -15,9 +15,12 @@ use crate::pipeline::{ExportRequest, ExportStage, export_sequence};
 pub struct ExportArgs {
     #[command(flatten)]
     pub stylize: StylizeArgs,
-    /// `FILE.mp4` (H.264), `FILE.gif` (animated), or a folder (PNG sequence `frame_0001.png`, … with alpha).
+    /// `FILE.mp4` (H.264), `FILE.gif` (animated), or a folder (PNG sequence `frame_0001.png`, … with alpha; with `--format svg`, `frame_0001.svg`, …).
     #[arg(long, value_name = "FILE|DIR")]
     pub out: PathBuf,
+    /// The format, when not the one `--out` implies: `mp4`, `gif`, `png` (a PNG sequence) or `svg` (an SVG sequence: the 2D layers as vector paths, without the streak; 2D only).
+    #[arg(long, value_name = "mp4|gif|png|svg")]
+    pub format: Option<ExportFormat>,
     #[command(flatten)]
     pub framing: FramingArgs,
     /// Playback rate of the video when it should differ from the simulation's frame rate (`--fps`), e.g. for slow motion.
@@ -57,7 +60,10 @@ fn install_signal_handlers() {
 
 pub fn run(args: ExportArgs) -> anyhow::Result<()> {
     let (width, height) = parse_size(&args.framing.size)?;
-    let mut settings = ExportSettings::new(&args.out)?;
+    let mut settings = match args.format {
+        Some(format) => ExportSettings::with_format(&args.out, format),
+        None => ExportSettings::new(&args.out)?,
+    };
     let mut job = args.stylize.open()?;
     settings.fps = args.video_fps.unwrap_or(job.sim.fps());
     settings.overwrite = args.overwrite;
@@ -109,6 +115,7 @@ pub fn run(args: ExportArgs) -> anyhow::Result<()> {
     let report = report?;
     let what = match format {
         ExportFormat::PngSequence => format!("{} PNG image(s)", report.frames),
+        ExportFormat::SvgSequence => format!("{} SVG file(s) (no streak layer)", report.frames),
         _ => format!("{} frame(s) at {fps} fps", report.frames),
     };
     eprintln!(

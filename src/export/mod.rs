@@ -1,5 +1,5 @@
-//! Exporting rendered frames: MP4 (H.264), animated GIF, or a PNG sequence
-//! with alpha. Headless — no GUI types — so that the command line and the
+//! Exporting rendered frames: MP4 (H.264), animated GIF, a PNG sequence
+//! with alpha, or an SVG sequence of the 2D layers as vector paths. Headless — no GUI types — so that the command line and the
 //! editor (from a background thread: [`Exporter`] is `Send`) share it.
 //!
 //! ```no_run
@@ -44,6 +44,10 @@
 //!   left by an earlier, longer export, so the folder then holds exactly
 //!   the new sequence; a cancelled one leaves the new frames followed by
 //!   the old rest.
+//! - **SVG sequences** follow the same rules with `frame_0001.svg`, …:
+//!   each frame's water, bubble and foam layers as closed vector paths
+//!   traced from their fields ([`render_svg`], [`vector`]), pushed with
+//!   [`Exporter::push_svg`] (2D views only; the streak is left out).
 //!
 //! Per format:
 //! - **MP4**: H.264 in yuv420p, which needs an even width and height: an
@@ -80,7 +84,11 @@
 mod gif;
 mod mp4;
 mod png;
+mod svg;
 mod target;
+pub mod vector;
+
+pub use svg::render_svg;
 
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
@@ -97,6 +105,8 @@ pub enum ExportFormat {
     Gif,
     /// A folder of `frame_0001.png`, … with alpha.
     PngSequence,
+    /// A folder of `frame_0001.svg`, …: the 2D layers as vector paths.
+    SvgSequence,
 }
 
 impl ExportFormat {
@@ -125,6 +135,36 @@ impl ExportFormat {
             Self::Mp4 => "MP4",
             Self::Gif => "GIF",
             Self::PngSequence => "PNG sequence",
+            Self::SvgSequence => "SVG sequence",
+        }
+    }
+
+    /// Whether frames are vector documents ([`Exporter::push_svg`]), not images.
+    pub fn is_vector(self) -> bool {
+        self == Self::SvgSequence
+    }
+}
+
+/// Text that names no export format.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown format `{text}` (expected mp4, gif, png or svg)")]
+pub struct ParseFormatError {
+    /// The text as given.
+    pub text: String,
+}
+
+impl FromStr for ExportFormat {
+    type Err = ParseFormatError;
+    /// `mp4`, `gif`, `png` (a PNG sequence) or `svg` (an SVG sequence).
+    fn from_str(s: &str) -> Result<Self, ParseFormatError> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "mp4" => Ok(Self::Mp4),
+            "gif" => Ok(Self::Gif),
+            "png" => Ok(Self::PngSequence),
+            "svg" => Ok(Self::SvgSequence),
+            _ => Err(ParseFormatError {
+                text: s.to_string(),
+            }),
         }
     }
 }
@@ -195,14 +235,20 @@ impl ExportSettings {
     /// 25 fps, no overwriting, the default encoder.
     pub fn new(path: impl Into<PathBuf>) -> Result<Self, ExportError> {
         let path = path.into();
-        Ok(Self {
-            format: ExportFormat::from_path(&path)?,
-            path,
+        let format = ExportFormat::from_path(&path)?;
+        Ok(Self::with_format(path, format))
+    }
+
+    /// Settings for `path` in the given format (whatever its extension).
+    pub fn with_format(path: impl Into<PathBuf>, format: ExportFormat) -> Self {
+        Self {
+            format,
+            path: path.into(),
             fps: 25.0,
             overwrite: false,
             encoder: Mp4Encoder::Auto,
             ffmpeg: PathBuf::from("ffmpeg"),
-        })
+        }
     }
 }
 
@@ -215,11 +261,11 @@ pub struct ExportReport {
     /// The size written (an MP4 of an odd size is padded to even).
     pub width: u32,
     pub height: u32,
-    /// The encoder used: `openh264`, `ffmpeg/libx264`, `gif` or `png`.
+    /// The encoder used: `openh264`, `ffmpeg/libx264`, `gif`, `png` or `svg`.
     pub encoder: &'static str,
-    /// Bytes written (all files of a PNG sequence together).
+    /// Bytes written (all files of a PNG or SVG sequence together).
     pub bytes: u64,
-    /// PNG sequence with overwrite: `frame_*.png` of an earlier, longer
+    /// PNG or SVG sequence with overwrite: `frame_*.png` (`.svg`) of an earlier, longer
     /// sequence that were removed.
     pub removed_stale: usize,
 }
@@ -294,9 +340,24 @@ impl ExportError {
     }
 }
 
+/// One frame for [`Exporter::run_frames`].
+#[derive(Debug, Clone)]
+pub enum ExportFrame {
+    Image(RgbaImage),
+    /// An SVG document ([`render_svg`]).
+    Svg(String),
+}
+
 /// One output format's writer. Dropping it unfinished cleans up.
 trait Sink: Send {
     fn push(&mut self, image: &RgbaImage) -> Result<(), ExportError>;
+    /// A vector frame (SVG sequences); the image formats refuse it.
+    fn push_svg(&mut self, _svg: &str) -> Result<(), ExportError> {
+        Err(ExportError::Invalid {
+            path: PathBuf::new(),
+            reason: "this format takes images, not SVG documents".into(),
+        })
+    }
     /// Completes the output; returns (encoder name, bytes, stale files removed).
     fn finish(self: Box<Self>) -> Result<(&'static str, u64, usize), ExportError>;
     /// Whole files that stay if the export stops now (PNG sequences).
@@ -353,6 +414,10 @@ impl Exporter {
                 Box::new(png::PngSequence::open(&settings)?),
                 (width, height),
             ),
+            ExportFormat::SvgSequence => (
+                Box::new(svg::SvgSequence::open(&settings)?),
+                (width, height),
+            ),
             ExportFormat::Gif => (
                 Box::new(gif::GifSink::open(&settings, width, height)?),
                 (width, height),
@@ -406,6 +471,22 @@ impl Exporter {
         Ok(())
     }
 
+    /// Writes one vector frame (an SVG sequence; [`render_svg`] makes it
+    /// at the export's size). After an error the exporter should be dropped.
+    pub fn push_svg(&mut self, svg: &str) -> Result<(), ExportError> {
+        self.sink.push_svg(svg).map_err(|e| match e {
+            ExportError::Invalid { path, reason } if path.as_os_str().is_empty() => {
+                ExportError::Invalid {
+                    path: self.settings.path.clone(),
+                    reason,
+                }
+            }
+            e => e,
+        })?;
+        self.frames += 1;
+        Ok(())
+    }
+
     /// Completes the output and moves it into place.
     pub fn finish(self) -> Result<ExportReport, ExportError> {
         if self.frames == 0 {
@@ -439,9 +520,28 @@ impl Exporter {
     /// before and after each render, and finishes. On cancel or error the
     /// export is cleaned up and the error returned.
     pub fn run<E>(
-        mut self,
+        self,
         count: usize,
         mut render: impl FnMut(usize) -> Result<RgbaImage, E>,
+        progress: impl FnMut(usize, usize),
+        cancel: &AtomicBool,
+    ) -> Result<ExportReport, ExportError>
+    where
+        E: Into<Box<dyn std::error::Error + Send + Sync>>,
+    {
+        self.run_frames(
+            count,
+            |i| render(i).map(ExportFrame::Image),
+            progress,
+            cancel,
+        )
+    }
+
+    /// [`run`](Self::run) with frames that are images or SVG documents.
+    pub fn run_frames<E>(
+        mut self,
+        count: usize,
+        mut render: impl FnMut(usize) -> Result<ExportFrame, E>,
         mut progress: impl FnMut(usize, usize),
         cancel: &AtomicBool,
     ) -> Result<ExportReport, ExportError>
@@ -453,7 +553,7 @@ impl Exporter {
             if cancel.load(Ordering::Relaxed) {
                 return Err(self.cancel());
             }
-            let image = render(index).map_err(|e| ExportError::Render {
+            let frame = render(index).map_err(|e| ExportError::Render {
                 path: self.settings.path.clone(),
                 index,
                 error: e.into(),
@@ -461,7 +561,11 @@ impl Exporter {
             if cancel.load(Ordering::Relaxed) {
                 return Err(self.cancel());
             }
-            if let Err(e) = self.push_frame(&image) {
+            let pushed = match &frame {
+                ExportFrame::Image(image) => self.push_frame(image),
+                ExportFrame::Svg(svg) => self.push_svg(svg),
+            };
+            if let Err(e) = pushed {
                 // ffmpeg, say, stopped by the same Ctrl-C: still a cancel.
                 if cancel.load(Ordering::Relaxed) {
                     return Err(self.cancel());

@@ -24,6 +24,9 @@ pub struct ExportDialog {
     pub last: i64,
     pub fps: f32,
     pub builtin_encoder: bool,
+    /// A folder target gets SVG files (the 2D layers as vector paths)
+    /// instead of PNG images.
+    pub svg: bool,
     #[serde(skip)]
     pub confirm_replace: bool,
     #[serde(skip)]
@@ -47,6 +50,7 @@ impl Default for ExportDialog {
             last: 0,
             fps: 25.0,
             builtin_encoder: true,
+            svg: false,
             confirm_replace: false,
             job: None,
             message: None,
@@ -103,6 +107,9 @@ impl ExportDialog {
     ) -> Result<ExportRequest, ExportRequestError> {
         let path = PathBuf::from(self.path.trim());
         let mut settings = ExportSettings::new(&path)?;
+        if self.svg && settings.format == ExportFormat::PngSequence {
+            settings.format = ExportFormat::SvgSequence;
+        }
         settings.fps = self.fps;
         settings.overwrite = overwrite;
         settings.encoder = if self.builtin_encoder {
@@ -139,11 +146,19 @@ impl ExportDialog {
                         action = ExportAction::Browse;
                     }
                 });
-                let format = ExportFormat::from_path(std::path::Path::new(self.path.trim()));
+                let mut format = ExportFormat::from_path(std::path::Path::new(self.path.trim()));
+                if matches!(format, Ok(ExportFormat::PngSequence)) {
+                    ui.checkbox(&mut self.svg, "SVG (vector paths of the 2D layers) instead of PNG")
+                        .on_hover_text("One SVG file per frame: water, bubbles and foam as filled, outlined paths (no streak); 2D views only");
+                    if self.svg {
+                        format = Ok(ExportFormat::SvgSequence);
+                    }
+                }
                 ui.label(match &format {
                     Ok(ExportFormat::Mp4) => "MP4 (H.264) video".to_string(),
                     Ok(ExportFormat::Gif) => "animated GIF".to_string(),
                     Ok(ExportFormat::PngSequence) => "PNG sequence with alpha (a folder of frame_0001.png …)".to_string(),
+                    Ok(ExportFormat::SvgSequence) => "SVG sequence (a folder of frame_0001.svg …, the streak left out)".to_string(),
                     Err(e) => e.to_string(),
                 });
                 let (lo, hi) = (numbers.first().copied().unwrap_or(0), numbers.last().copied().unwrap_or(0));

@@ -1,15 +1,16 @@
-//! A frame range exported to a video, GIF or PNG sequence: the one export
-//! path of the `export` command and the editor's export dialog.
+//! A frame range exported to a video, GIF, PNG or SVG sequence: the one
+//! export path of the `export` command and the editor's export dialog.
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use crate::export::{ExportError, ExportReport, ExportSettings, Exporter};
+use crate::export::{ExportError, ExportFrame, ExportReport, ExportSettings, Exporter, render_svg};
 use crate::params::{AirEmitter, Params};
 use crate::sequence::{FrameRange, Simulation};
 use crate::state::{TimelineError, VisualTimeline};
 
 use super::frame::render_frame;
+use super::frame_field;
 use super::target::{Framing, RenderTarget};
 
 /// What to export.
@@ -76,14 +77,27 @@ pub enum ExportRunError {
 /// Exports `request.frames` of `sim`: opens the output first (so a path
 /// that cannot be written fails before any work), computes the visual
 /// state with the request's parameters and emitters, then renders each
-/// frame on the CPU into the exporter. Checks `cancel` throughout; on
-/// cancel or error the output is cleaned up (no partial file is left).
+/// frame on the CPU into the exporter (an SVG sequence: each frame's 2D
+/// layers traced as vector paths, [`render_svg`]). Checks `cancel`
+/// throughout; on cancel or error the output is cleaned up (no partial file
+/// is left).
 pub fn export_sequence(
     sim: &Arc<Simulation>,
     request: &ExportRequest,
     mut progress: impl FnMut(ExportProgress),
     cancel: &AtomicBool,
 ) -> Result<ExportReport, ExportRunError> {
+    let vector_view = match (request.settings.format.is_vector(), request.framing) {
+        (false, _) => None,
+        (true, Framing::Plane(view)) => Some(view),
+        (true, Framing::Space { .. }) => {
+            return Err(ExportError::Invalid {
+                path: request.settings.path.clone(),
+                reason: "SVG export draws the layers of a 2D view; a 3D scene can be exported as PNG, GIF or MP4".into(),
+            }
+            .into());
+        }
+    };
     let exporter = Exporter::new(request.settings.clone(), request.width, request.height)?;
     let last = request.frames.last;
     let mut timeline = VisualTimeline::new(sim.clone(), &request.params, &request.emitters);
@@ -102,15 +116,20 @@ pub fn export_sequence(
     let target = RenderTarget::cpu(request.framing);
     let size = (request.width, request.height);
     let first = request.frames.first;
-    Ok(exporter.run(
+    Ok(exporter.run_frames(
         request.frames.len(),
         |k| -> Result<_, TimelineError> {
             let index = first + k;
             let visual = timeline
                 .get(index)
                 .ok_or(TimelineError::Missing { index })?;
+            if let Some(view) = vector_view {
+                let field = frame_field(sim, index, &visual, &request.params, None)?;
+                let svg = render_svg(&field, &request.params, size.0, size.1, view);
+                return Ok(ExportFrame::Svg(svg));
+            }
             let frame = render_frame(sim, index, &visual, &request.params, &target, size)?;
-            Ok(frame.image)
+            Ok(ExportFrame::Image(frame.image))
         },
         |done, total| {
             progress(ExportProgress {
