@@ -525,3 +525,42 @@ fn exporting_a_ten_frame_range_writes_a_video_of_ten_frames() {
     assert!(harness.query_by_label("Replace").is_none());
     assert_eq!(std::fs::read(&out).unwrap(), before);
 }
+
+#[test]
+fn exporting_svg_from_the_dialog_writes_one_svg_per_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    write_sequence(dir.path());
+    let out = dir.path().join("vector");
+    let mut harness = harness(dir.path());
+    wait_loaded(&mut harness);
+    harness.state_mut().open_export(&out, (2, 4), (160, 90));
+    settle_ui(&mut harness);
+    harness
+        .get_by_role_and_label(
+            egui::accesskit::Role::CheckBox,
+            "SVG (vector paths of the 2D layers) instead of PNG",
+        )
+        .click();
+    settle_ui(&mut harness);
+    assert!(harness.query_by_label_contains("SVG sequence").is_some());
+    harness
+        .get_by_role_and_label(egui::accesskit::Role::Button, "Export")
+        .click();
+    harness.step();
+    run_until(&mut harness, "the export", |app| {
+        !app.export_status().0 && app.export_status().1.is_some()
+    });
+    let (_, message) = harness.state().export_status();
+    let mut names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap_or_else(|e| panic!("no folder ({e}): {message:?}"))
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        ["frame_0001.svg", "frame_0002.svg", "frame_0003.svg"],
+        "{message:?}"
+    );
+    let svg = std::fs::read_to_string(out.join("frame_0001.svg")).unwrap();
+    assert!(svg.contains("viewBox=\"0 0 160 90\"") && svg.contains("<g id=\"water\""));
+}
