@@ -351,11 +351,12 @@ pub enum ExportFrame {
 /// One output format's writer. Dropping it unfinished cleans up.
 trait Sink: Send {
     fn push(&mut self, image: &RgbaImage) -> Result<(), ExportError>;
-    /// A vector frame (SVG sequences); the image formats refuse it.
+    /// A vector frame: only the vector formats take one
+    /// ([`Exporter::push_svg`] checks before).
     fn push_svg(&mut self, _svg: &str) -> Result<(), ExportError> {
         Err(ExportError::Invalid {
             path: PathBuf::new(),
-            reason: "this format takes images, not SVG documents".into(),
+            reason: "an image format takes no SVG document".into(),
         })
     }
     /// Completes the output; returns (encoder name, bytes, stale files removed).
@@ -474,15 +475,16 @@ impl Exporter {
     /// Writes one vector frame (an SVG sequence; [`render_svg`] makes it
     /// at the export's size). After an error the exporter should be dropped.
     pub fn push_svg(&mut self, svg: &str) -> Result<(), ExportError> {
-        self.sink.push_svg(svg).map_err(|e| match e {
-            ExportError::Invalid { path, reason } if path.as_os_str().is_empty() => {
-                ExportError::Invalid {
-                    path: self.settings.path.clone(),
-                    reason,
-                }
-            }
-            e => e,
-        })?;
+        if !self.settings.format.is_vector() {
+            return Err(ExportError::Invalid {
+                path: self.settings.path.clone(),
+                reason: format!(
+                    "{} takes images, not SVG documents",
+                    self.settings.format.name()
+                ),
+            });
+        }
+        self.sink.push_svg(svg)?;
         self.frames += 1;
         Ok(())
     }
