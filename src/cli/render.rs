@@ -9,10 +9,9 @@ use glam::Vec2;
 use super::progress;
 use super::stylize::{Job, StylizeArgs};
 use crate::params::{ParamValue, Params, spec};
-use crate::pipeline::{Framing, RenderTarget, particle_bounds, render_frame};
+use crate::pipeline::{Framing, RenderTarget, VisualSource, particle_bounds, render_frame};
 use crate::render::{RgbaImage, View2D};
 use crate::sequence::{Dimension, bounding_box};
-use crate::state::{TimelineError, VisualTimeline};
 
 /// How the images of `render` and `export` are framed: size, 2D view, 3D camera.
 #[derive(Args, Debug, Clone)]
@@ -128,15 +127,23 @@ pub(super) fn job_framing(
             job.preset.values.insert(key, value);
         }
     }
+    // The frames the default framing fits: those rendered, or with a state
+    // file (chunks of one job on a farm) all of them, so every chunk frames
+    // the scene alike.
+    let framed = if job.state.is_some() {
+        (0..job.sim.len()).collect()
+    } else {
+        job.frames.indices()
+    };
     Ok(if three {
-        let (min, max) = particle_bounds(&job.sim, job.frames.indices())?;
+        let (min, max) = particle_bounds(&job.sim, framed)?;
         Framing::Space { min, max }
     } else {
         Framing::Plane(match view {
             Some(text) => parse_view(text)?,
             None => {
                 let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
-                for i in job.frames.indices() {
+                for i in framed {
                     let (a, b) = bounding_box(&job.sim.frame(i)?.positions);
                     lo = lo.min(a.truncate());
                     hi = hi.max(b.truncate());
@@ -160,7 +167,7 @@ pub(super) fn job_framing(
 pub(super) struct FrameRenderer {
     pub job: Job,
     params: Params,
-    timeline: VisualTimeline,
+    timeline: VisualSource,
     framing: Framing,
     width: u32,
     height: u32,
@@ -198,10 +205,7 @@ impl FrameRenderer {
 
     /// Renders frame `index` of the simulation on the CPU.
     pub fn render(&self, index: usize) -> anyhow::Result<RgbaImage> {
-        let visual = self
-            .timeline
-            .get(index)
-            .ok_or(TimelineError::Missing { index })?;
+        let visual = self.timeline.get(&self.job.sim, index)?;
         let frame = render_frame(
             &self.job.sim,
             index,
@@ -225,6 +229,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
         let existing: Vec<PathBuf> = job
             .frames
             .indices()
+            .into_iter()
             .map(name)
             .filter(|p| p.exists())
             .collect();
@@ -244,8 +249,8 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
         args.framing.camera.as_deref(),
     )?;
     let indices = renderer.job.frames.indices();
-    let bar = progress::bar(indices.clone().count(), "rendering");
-    for i in indices.clone() {
+    let bar = progress::bar(indices.len(), "rendering");
+    for &i in &indices {
         let image = renderer.render(i)?;
         let path = name(i);
         image
@@ -254,10 +259,6 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
         bar.inc(1);
     }
     bar.finish_and_clear();
-    eprintln!(
-        "wrote {} image(s) to {}",
-        indices.count(),
-        args.out.display()
-    );
+    eprintln!("wrote {} image(s) to {}", indices.len(), args.out.display());
     Ok(())
 }

@@ -26,7 +26,11 @@ pub struct ExportDialog {
     pub builtin_encoder: bool,
     /// A folder target gets SVG files (the 2D layers as vector paths)
     /// instead of PNG images.
+    #[serde(default)]
     pub svg: bool,
+    /// 2D: also a PNG sequence per layer (water, water line, bubbles, foam, streak).
+    #[serde(default)]
+    pub layers: bool,
     #[serde(skip)]
     pub confirm_replace: bool,
     #[serde(skip)]
@@ -51,6 +55,7 @@ impl Default for ExportDialog {
             fps: 25.0,
             builtin_encoder: true,
             svg: false,
+            layers: false,
             confirm_replace: false,
             job: None,
             message: None,
@@ -126,6 +131,8 @@ impl ExportDialog {
             params: params.clone(),
             emitters: emitters.to_vec(),
             framing: target,
+            state_file: None,
+            layers: self.layers && matches!(target, crate::pipeline::Framing::Plane(_)),
         })
     }
 
@@ -187,6 +194,8 @@ impl ExportDialog {
                     ui.checkbox(&mut self.builtin_encoder, "built-in H.264 encoder (off: the ffmpeg program)")
                         .on_hover_text("The built-in encoder (OpenH264) needs nothing installed; ffmpeg gives smaller files");
                 }
+                ui.checkbox(&mut self.layers, "layer passes (2D): a PNG sequence per layer beside the file")
+                    .on_hover_text("water, water_line, bubbles, foam and streak, each with alpha, in folders named after the file (kanagawa_water/, …), for a compositor");
             });
             ui.separator();
             if let Some(job) = &self.job {

@@ -4,14 +4,19 @@
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use crate::export::{ExportError, ExportFrame, ExportReport, ExportSettings, Exporter, render_svg};
+use std::path::{Path, PathBuf};
+
+use crate::export::{
+    ExportError, ExportFormat, ExportFrame, ExportReport, ExportSettings, Exporter, render_svg,
+};
 use crate::params::{AirEmitter, Params};
+use crate::render::{LAYER_PASSES, render_2d_passes};
 use crate::sequence::{FrameRange, Simulation};
-use crate::state::{TimelineError, VisualTimeline};
 
 use super::frame::render_frame;
 use super::frame_field;
 use super::target::{Framing, RenderTarget};
+use super::visual_source::{VisualSource, VisualSourceError};
 
 /// What to export.
 #[derive(Debug, Clone)]
@@ -23,6 +28,22 @@ pub struct ExportRequest {
     pub params: Params,
     pub emitters: Vec<AirEmitter>,
     pub framing: Framing,
+    /// A state file of the same inputs (`kanagawa state`) to take the
+    /// visual state from instead of computing it.
+    pub state_file: Option<std::path::PathBuf>,
+    /// 2D: also a PNG sequence with alpha per layer ([`LAYER_PASSES`]),
+    /// each in a folder beside the output ([`layer_folder`]).
+    pub layers: bool,
+}
+
+/// The folder of a layer's PNG sequence: beside the output, named after it
+/// (`shot.mp4` or `shot/` → `shot_water/`, `shot_water_line/`, …).
+pub fn layer_folder(output: &Path, layer: &str) -> PathBuf {
+    let stem = output
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "export".into());
+    output.with_file_name(format!("{stem}_{layer}"))
 }
 
 /// What an export is doing.
@@ -63,9 +84,10 @@ impl ExportProgress {
 /// Why an export stopped.
 #[derive(Debug, thiserror::Error)]
 pub enum ExportRunError {
-    /// Computing the visual state failed (a frame could not be read) or was cancelled.
+    /// Computing the visual state failed (a frame could not be read) or
+    /// was cancelled, or the state file does not serve these inputs.
     #[error(transparent)]
-    State(#[from] TimelineError),
+    State(#[from] VisualSourceError),
     /// Opening, rendering into or finishing the output failed, or was cancelled.
     #[error(transparent)]
     Export(#[from] ExportError),
@@ -99,37 +121,89 @@ pub fn export_sequence(
         }
     };
     let exporter = Exporter::new(request.settings.clone(), request.width, request.height)?;
-    let last = request.frames.last;
-    let mut timeline = VisualTimeline::new(sim.clone(), &request.params, &request.emitters);
-    let state = timeline.compute_until(last, cancel, |done, _| {
-        progress(ExportProgress {
-            stage: ExportStage::State,
-            done,
-            total: last + 1,
-        })
-    });
-    if let Err(e) = state {
-        // Removes what the exporter opened.
-        let _ = exporter.cancel();
-        return Err(e.into());
+    // The layer passes' PNG sequences, opened (and checked) before any work.
+    let mut layer_exporters = Vec::new();
+    if request.layers {
+        let Framing::Plane(_) = request.framing else {
+            let _ = exporter.cancel();
+            return Err(ExportError::Invalid {
+                path: request.settings.path.clone(),
+                reason: "layer passes are for 2D simulations".into(),
+            }
+            .into());
+        };
+        for layer in LAYER_PASSES {
+            let mut settings = request.settings.clone();
+            settings.path = layer_folder(&request.settings.path, layer);
+            settings.format = ExportFormat::PngSequence;
+            match Exporter::new(settings, request.width, request.height) {
+                Ok(e) => layer_exporters.push(e),
+                Err(e) => {
+                    let _ = exporter.cancel();
+                    for e in layer_exporters {
+                        let _ = e.cancel();
+                    }
+                    return Err(e.into());
+                }
+            }
+        }
     }
+    let last = request.frames.last;
+    let source = VisualSource::prepare(
+        sim,
+        &request.params,
+        &request.emitters,
+        request.state_file.as_deref(),
+        last,
+        cancel,
+        |done, _| {
+            progress(ExportProgress {
+                stage: ExportStage::State,
+                done,
+                total: last + 1,
+            })
+        },
+    );
+    let source = match source {
+        Ok(source) => source,
+        Err(e) => {
+            // Removes what the exporters opened.
+            let _ = exporter.cancel();
+            for e in layer_exporters {
+                let _ = e.cancel();
+            }
+            return Err(e.into());
+        }
+    };
     let target = RenderTarget::cpu(request.framing);
     let size = (request.width, request.height);
-    let first = request.frames.first;
-    Ok(exporter.run_frames(
-        request.frames.len(),
-        |k| -> Result<_, TimelineError> {
-            let index = first + k;
-            let visual = timeline
-                .get(index)
-                .ok_or(TimelineError::Missing { index })?;
-            if let Some(view) = vector_view {
-                let field = frame_field(sim, index, &visual, &request.params, None)?;
-                let svg = render_svg(&field, &request.params, size.0, size.1, view);
-                return Ok(ExportFrame::Svg(svg));
+    let indices = request.frames.indices();
+    let mut layer_error = None;
+    let report = exporter.run_frames(
+        indices.len(),
+        |k| -> Result<_, VisualSourceError> {
+            let index = indices[k];
+            let visual = source.get(sim, index)?;
+            let (out, field) = match vector_view {
+                Some(view) => {
+                    let field = frame_field(sim, index, &visual, &request.params, None)?;
+                    let svg = render_svg(&field, &request.params, size.0, size.1, view);
+                    (ExportFrame::Svg(svg), Arc::new(field))
+                }
+                None => {
+                    let frame = render_frame(sim, index, &visual, &request.params, &target, size)?;
+                    (ExportFrame::Image(frame.image), frame.field)
+                }
+            };
+            if let (Framing::Plane(view), false) = (request.framing, layer_exporters.is_empty()) {
+                let passes = render_2d_passes(&field, &request.params, size.0, size.1, view);
+                for (e, pass) in layer_exporters.iter_mut().zip(&passes) {
+                    if let Err(error) = e.push_frame(pass) {
+                        layer_error.get_or_insert(error);
+                    }
+                }
             }
-            let frame = render_frame(sim, index, &visual, &request.params, &target, size)?;
-            Ok(ExportFrame::Image(frame.image))
+            Ok(out)
         },
         |done, total| {
             progress(ExportProgress {
@@ -139,5 +213,18 @@ pub fn export_sequence(
             })
         },
         cancel,
-    )?)
+    );
+    let report = match (report, layer_error) {
+        (Ok(report), None) => report,
+        (Ok(_), Some(e)) | (Err(e), _) => {
+            for e in layer_exporters {
+                let _ = e.cancel();
+            }
+            return Err(e.into());
+        }
+    };
+    for e in layer_exporters {
+        e.finish()?;
+    }
+    Ok(report)
 }
