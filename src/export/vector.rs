@@ -386,6 +386,16 @@ mod tests {
     }
 
     #[test]
+    fn the_grid_is_coarser_for_huge_images_and_reaches_past_the_line() {
+        let small = TraceOptions::for_image(1920, 1080, 2.5);
+        assert_eq!(small.step, 1.0);
+        assert!(small.margin > 1.25 + 1.0);
+        let huge = TraceOptions::for_image(7680, 4320, 2.5);
+        assert_eq!(huge.step, 2.0);
+        assert!(huge.margin > 1.25 + 2.0);
+    }
+
+    #[test]
     fn flat_or_empty_fields_give_nothing() {
         assert!(trace(&[0.0; 16], 4, 4, |p| p, 0.25).is_empty());
         assert!(trace(&[], 0, 0, |p| p, 0.25).is_empty());
