@@ -1,17 +1,20 @@
-//! A frame range exported to a video, GIF or PNG sequence: the one export
-//! path of the `export` command and the editor's export dialog.
+//! A frame range exported to a video, GIF, PNG or SVG sequence: the one
+//! export path of the `export` command and the editor's export dialog.
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 use std::path::{Path, PathBuf};
 
-use crate::export::{ExportError, ExportFormat, ExportReport, ExportSettings, Exporter};
+use crate::export::{
+    ExportError, ExportFormat, ExportFrame, ExportReport, ExportSettings, Exporter, render_svg,
+};
 use crate::params::{AirEmitter, Params};
 use crate::render::{LAYER_PASSES, render_2d_passes};
 use crate::sequence::{FrameRange, Simulation};
 
 use super::frame::render_frame;
+use super::frame_field;
 use super::target::{Framing, RenderTarget};
 use super::visual_source::{VisualSource, VisualSourceError};
 
@@ -96,14 +99,27 @@ pub enum ExportRunError {
 /// Exports `request.frames` of `sim`: opens the output first (so a path
 /// that cannot be written fails before any work), computes the visual
 /// state with the request's parameters and emitters, then renders each
-/// frame on the CPU into the exporter. Checks `cancel` throughout; on
-/// cancel or error the output is cleaned up (no partial file is left).
+/// frame on the CPU into the exporter (an SVG sequence: each frame's 2D
+/// layers traced as vector paths, [`render_svg`]). Checks `cancel`
+/// throughout; on cancel or error the output is cleaned up (no partial file
+/// is left).
 pub fn export_sequence(
     sim: &Arc<Simulation>,
     request: &ExportRequest,
     mut progress: impl FnMut(ExportProgress),
     cancel: &AtomicBool,
 ) -> Result<ExportReport, ExportRunError> {
+    let vector_view = match (request.settings.format.is_vector(), request.framing) {
+        (false, _) => None,
+        (true, Framing::Plane(view)) => Some(view),
+        (true, Framing::Space { .. }) => {
+            return Err(ExportError::Invalid {
+                path: request.settings.path.clone(),
+                reason: "SVG export draws the layers of a 2D view; a 3D scene can be exported as PNG, GIF or MP4".into(),
+            }
+            .into());
+        }
+    };
     let exporter = Exporter::new(request.settings.clone(), request.width, request.height)?;
     // The layer passes' PNG sequences, opened (and checked) before any work.
     let mut layer_exporters = Vec::new();
@@ -163,21 +179,31 @@ pub fn export_sequence(
     let size = (request.width, request.height);
     let indices = request.frames.indices();
     let mut layer_error = None;
-    let report = exporter.run(
+    let report = exporter.run_frames(
         indices.len(),
         |k| -> Result<_, VisualSourceError> {
             let index = indices[k];
             let visual = source.get(sim, index)?;
-            let frame = render_frame(sim, index, &visual, &request.params, &target, size)?;
+            let (out, field) = match vector_view {
+                Some(view) => {
+                    let field = frame_field(sim, index, &visual, &request.params, None)?;
+                    let svg = render_svg(&field, &request.params, size.0, size.1, view);
+                    (ExportFrame::Svg(svg), Arc::new(field))
+                }
+                None => {
+                    let frame = render_frame(sim, index, &visual, &request.params, &target, size)?;
+                    (ExportFrame::Image(frame.image), frame.field)
+                }
+            };
             if let (Framing::Plane(view), false) = (request.framing, layer_exporters.is_empty()) {
-                let passes = render_2d_passes(&frame.field, &request.params, size.0, size.1, view);
+                let passes = render_2d_passes(&field, &request.params, size.0, size.1, view);
                 for (e, pass) in layer_exporters.iter_mut().zip(&passes) {
                     if let Err(error) = e.push_frame(pass) {
                         layer_error.get_or_insert(error);
                     }
                 }
             }
-            Ok(frame.image)
+            Ok(out)
         },
         |done, total| {
             progress(ExportProgress {
