@@ -44,7 +44,9 @@ pub enum SplishSceneError {
         field: String,
         what: String,
     },
-    #[error("{path}: {what} (the built-in solver supports one inverted box container, fluid blocks and box emitters)")]
+    #[error(
+        "{path}: {what} (the built-in solver supports one inverted box container, fluid blocks and box emitters)"
+    )]
     Unsupported { path: PathBuf, what: String },
 }
 
@@ -152,8 +154,15 @@ pub fn read_splishsplash_scene(path: &Path) -> Result<SplishScene, SplishSceneEr
     if radius <= 0.0 {
         return Err(r.field("Configuration.particleRadius", "must be positive"));
     }
-    let two = config.get("sim2D").and_then(Value::as_bool).unwrap_or(false);
-    let dimension = if two { Dimension::Two } else { Dimension::Three };
+    let two = config
+        .get("sim2D")
+        .and_then(Value::as_bool)
+        .unwrap_or(false);
+    let dimension = if two {
+        Dimension::Two
+    } else {
+        Dimension::Three
+    };
     let seconds = match config.get("stopAt") {
         Some(v) => r.number(v, "Configuration.stopAt")?,
         None => {
@@ -261,7 +270,9 @@ pub fn read_splishsplash_scene(path: &Path) -> Result<SplishScene, SplishSceneEr
     {
         let field = format!("FluidBlocks[{i}]");
         let start = r.vec3(
-            block.get("start").ok_or_else(|| r.field(&field, "no start"))?,
+            block
+                .get("start")
+                .ok_or_else(|| r.field(&field, "no start"))?,
             &format!("{field}.start"),
         )?;
         let end = r.vec3(
@@ -280,7 +291,9 @@ pub fn read_splishsplash_scene(path: &Path) -> Result<SplishScene, SplishSceneEr
             (min.z, max.z) = (0.0, 0.0);
         }
         if block.get("denseMode").and_then(Value::as_i64).unwrap_or(0) != 0 {
-            warnings.push(format!("{field}: denseMode is not taken over (a regular lattice)"));
+            warnings.push(format!(
+                "{field}: denseMode is not taken over (a regular lattice)"
+            ));
         }
         blocks.push(FluidBlock::Box {
             min,
@@ -300,7 +313,9 @@ pub fn read_splishsplash_scene(path: &Path) -> Result<SplishScene, SplishSceneEr
     {
         let field = format!("Emitters[{i}]");
         if e.get("type").and_then(Value::as_i64).unwrap_or(0) != 0 {
-            return Err(r.unsupported(format!("{field}: a sphere emitter (only box emitters, type 0)")));
+            return Err(r.unsupported(format!(
+                "{field}: a sphere emitter (only box emitters, type 0)"
+            )));
         }
         let position = r.opt_vec3(e, "translation", &field, Vec3::ZERO)?;
         let axis = r.opt_vec3(e, "rotationAxis", &field, Vec3::Z)?;
@@ -308,7 +323,11 @@ pub fn read_splishsplash_scene(path: &Path) -> Result<SplishScene, SplishSceneEr
             Some(v) => r.number(v, &format!("{field}.rotationAngle"))?,
             None => 0.0,
         };
-        let axis = if two { Vec3::Z } else { axis.normalize_or(Vec3::Z) };
+        let axis = if two {
+            Vec3::Z
+        } else {
+            axis.normalize_or(Vec3::Z)
+        };
         let direction = glam::Quat::from_axis_angle(axis, angle) * Vec3::X;
         let across = match e.get(if two { "height" } else { "width" }) {
             Some(v) => r.number(v, &format!("{field}.width"))?,
@@ -364,6 +383,7 @@ pub fn read_splishsplash_scene(path: &Path) -> Result<SplishScene, SplishSceneEr
     };
     spec.initial_particles = initial;
     spec.particles = initial + (spec.emitted_volume(seconds) / volume).ceil() as usize;
-    spec.validate().map_err(|e| r.field("scene", e.to_string()))?;
+    spec.validate()
+        .map_err(|e| r.field("scene", e.to_string()))?;
     Ok(SplishScene { spec, warnings })
 }
