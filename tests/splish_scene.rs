@@ -70,7 +70,7 @@ fn what_the_solver_cannot_do_is_a_clear_error() {
     let cases = [
         ("no_radius.json", format!(r#"{{"Configuration": {{"sim2D": true}}, {container}}}"#), "particleRadius"),
         ("rotated.json", r#"{"Configuration": {"particleRadius": 0.02, "sim2D": true}, "RigidBodies": [{"geometryFile": "UnitBox.obj", "scale": [2, 2, 1], "isWall": true, "mapInvert": true, "rotationAngle": 0.3}]}"#.to_string(), "RigidBodies[0]: a rotated body"),
-        ("solid.json", format!(r#"{{"Configuration": {{"particleRadius": 0.02, "sim2D": true}}, "RigidBodies": [{{"geometryFile": "UnitBox.obj", "isWall": false}}]}}"#), "a solid box"),
+        ("solid.json", r#"{"Configuration": {"particleRadius": 0.02, "sim2D": true}, "RigidBodies": [{"geometryFile": "UnitBox.obj", "isWall": false}]}"#.to_string(), "a solid box"),
         ("sphere.json", format!(r#"{{"Configuration": {{"particleRadius": 0.02, "sim2D": true}}, {container}, "Emitters": [{{"type": 1}}]}}"#), "Emitters[0]: a sphere emitter"),
         ("bad.json", "{ not json".to_string(), "not JSON"),
     ];
