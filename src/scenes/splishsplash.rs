@@ -351,11 +351,14 @@ pub fn read_splishsplash_scene(path: &Path) -> Result<SplishScene, SplishSceneEr
         });
     }
 
-    let name = path
-        .parent()
-        .and_then(|p| p.file_name())
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "scene".into());
+    // `dambreak2d/scene.json` is "dambreak2d"; `dambreak2d.json` too.
+    let named = |p: Option<&std::ffi::OsStr>| p.map(|n| n.to_string_lossy().into_owned());
+    let name = if path.file_name().is_some_and(|n| n == "scene.json") {
+        named(path.parent().and_then(|p| p.file_name()))
+    } else {
+        named(path.file_stem())
+    }
+    .unwrap_or_else(|| "scene".into());
     let mut spec = SceneSpec {
         name,
         description: format!("from {}", path.display()),
