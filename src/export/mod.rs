@@ -82,10 +82,11 @@
 //! smaller files and for sizes beyond OpenH264's 3840×2160.
 
 mod gif;
+pub mod mesh;
 mod mp4;
 mod png;
 mod svg;
-mod target;
+pub(crate) mod target;
 pub mod vector;
 
 pub use svg::render_svg;

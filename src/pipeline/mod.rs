@@ -6,6 +6,7 @@
 
 mod export;
 mod frame;
+mod mesh;
 mod stats;
 mod target;
 mod visual_source;
@@ -14,6 +15,7 @@ pub use export::{ExportProgress, ExportRequest, ExportRunError, ExportStage, exp
 pub use frame::{
     FieldCache, FieldReuse, RenderOptions, RenderedFrame, render_frame, render_frame_with,
 };
+pub use mesh::frame_meshes_of;
 pub use stats::{FrameStats, frame_stats, water_measure};
 pub use target::{Device, DeviceImage, Framing, Gpu2D, GpuFailure, RenderTarget, Renderer};
 pub use visual_source::{VisualSource, VisualSourceError};

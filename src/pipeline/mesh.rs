@@ -1,0 +1,25 @@
+//! One 3D frame's stylized surfaces as meshes (for `kanagawa mesh`).
+
+use crate::export::mesh::{FrameMeshes, frame_meshes};
+use crate::formats::ReadError;
+use crate::params::Params;
+use crate::render::AirIndex;
+use crate::sequence::Simulation;
+use crate::state::VisualFrame;
+
+use super::frame_field;
+
+/// The water and foam meshes of frame `index` of a 3D simulation from its
+/// visual state. No camera: the concave crests are carved along the
+/// particles' velocity (the view-free form of Eq. 8), as a mesh is seen
+/// from anywhere.
+pub fn frame_meshes_of(
+    sim: &Simulation,
+    index: usize,
+    visual: &VisualFrame,
+    params: &Params,
+) -> Result<FrameMeshes, ReadError> {
+    let field = frame_field(sim, index, visual, params, None)?;
+    let air = AirIndex::new(&*sim.frame(index)?, visual, sim.radius(), params);
+    Ok(frame_meshes(&field, &air, params))
+}
