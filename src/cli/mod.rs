@@ -3,6 +3,7 @@
 mod export;
 mod gallery;
 mod info;
+mod mesh;
 mod params;
 mod progress;
 mod render;
@@ -39,6 +40,8 @@ pub enum Command {
     /// Open the editor on a simulation (a path, a built-in scene name) or the default scene.
     #[cfg(feature = "gui")]
     Edit(EditArgs),
+    /// Export the stylized water and foam surfaces of a 3D simulation as triangle meshes: PLY or OBJ per frame, or one USD stage for Blender.
+    Mesh(mesh::MeshArgs),
     /// List every parameter: key, default, range, unit and what it does.
     Params(params::ParamsArgs),
     /// Render stylized frames of a 2D or 3D simulation to PNG images.
@@ -109,6 +112,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Export(args)) => export::run(args),
         Some(Command::Gallery(args)) => gallery::run(args),
         Some(Command::Info(args)) => info::run(args),
+        Some(Command::Mesh(args)) => mesh::run(args),
         Some(Command::Params(args)) => params::run(args),
         Some(Command::Render(args)) => render::run(args),
         Some(Command::Stats(args)) => stats::run(args),

@@ -1,0 +1,129 @@
+//! `kanagawa mesh`: the stylized water and foam surfaces of a 3D
+//! simulation's frames as triangle meshes (PLY or OBJ per frame, or one
+//! USD stage), for Blender and other tools.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+use clap::Args;
+
+use super::progress;
+use super::stylize::StylizeArgs;
+use crate::export::mesh::{Layer, MeshFormat, UsdaStage, frame_file, write_mesh_file};
+use crate::pipeline::frame_meshes_of;
+use crate::sequence::Dimension;
+
+#[derive(Args, Debug)]
+pub struct MeshArgs {
+    #[command(flatten)]
+    pub stylize: StylizeArgs,
+    /// PLY/OBJ: a folder for `frame_<number>.<ext>` (water) and `frame_<number>_foam.<ext>`; created if missing. USD: the `.usda` file, or a folder for `kanagawa.usda`.
+    #[arg(long, value_name = "DIR|FILE.usda")]
+    pub out: PathBuf,
+    /// `ply` (binary, with crest/wall/air per vertex), `obj` (positions, normals, triangles) or `usd` (one time-sampled .usda stage with both surfaces and the attributes).
+    #[arg(long, value_name = "ply|obj|usd", default_value = "ply")]
+    pub format: MeshFormat,
+    /// Replace files that already exist.
+    #[arg(long)]
+    pub overwrite: bool,
+}
+
+pub fn run(args: MeshArgs) -> anyhow::Result<()> {
+    let job = args.stylize.open()?;
+    if job.sim.dimension() != Dimension::Three {
+        bail!(
+            "{}: kanagawa mesh makes surfaces of 3D simulations; this one is 2D (render or export it as images instead, or pass --dimension 3d if it is a flat 3D scene)",
+            args.stylize.input
+        );
+    }
+    let numbers = job.sim.info().frame_numbers.clone();
+    let indices = job.frames.indices();
+    let usd_target = |out: &PathBuf| {
+        if out.extension().is_some_and(|e| e == "usda" || e == "usd") {
+            out.clone()
+        } else {
+            out.join("kanagawa.usda")
+        }
+    };
+    // Refuse before any work when files would be replaced.
+    let targets: Vec<PathBuf> = match args.format {
+        MeshFormat::Usd => vec![usd_target(&args.out)],
+        format => indices
+            .iter()
+            .flat_map(|&i| {
+                [Layer::Water, Layer::Foam].map(|l| frame_file(&args.out, numbers[i], l, format))
+            })
+            .collect(),
+    };
+    if !args.overwrite {
+        let existing: Vec<&PathBuf> = targets
+            .iter()
+            .filter(|p| p.symlink_metadata().is_ok())
+            .collect();
+        if let Some(first) = existing.first() {
+            bail!(
+                "{} already exists ({} file(s) would be replaced); pass --overwrite to replace them",
+                first.display(),
+                existing.len()
+            );
+        }
+    }
+    let folder = match args.format {
+        MeshFormat::Usd => targets[0]
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(std::path::Path::new("."))
+            .to_path_buf(),
+        _ => args.out.clone(),
+    };
+    std::fs::create_dir_all(&folder)
+        .with_context(|| format!("cannot create {}", folder.display()))?;
+    let params = job.params();
+    let visual = job.visual_state()?;
+    let mut stage = match args.format {
+        MeshFormat::Usd => Some(UsdaStage::create(
+            &targets[0],
+            job.sim.fps(),
+            args.overwrite,
+        )?),
+        _ => None,
+    };
+    let bar = progress::bar(indices.len(), "meshing");
+    let (mut bytes, mut triangles) = (0u64, 0usize);
+    for &i in &indices {
+        let state = visual.get(&job.sim, i)?;
+        let meshes = frame_meshes_of(&job.sim, i, &state, &params)
+            .with_context(|| format!("frame {}", numbers[i]))?;
+        triangles += meshes.water.triangles.len() + meshes.foam.triangles.len();
+        match &mut stage {
+            Some(stage) => stage.add_frame(numbers[i] as f64, &meshes.water, &meshes.foam)?,
+            None => {
+                for (layer, mesh) in [(Layer::Water, &meshes.water), (Layer::Foam, &meshes.foam)] {
+                    let path = frame_file(&args.out, numbers[i], layer, args.format);
+                    let comment = format!(
+                        "kanagawa {} surface of frame {} ({})",
+                        layer.name(),
+                        numbers[i],
+                        job.preset.name
+                    );
+                    bytes += write_mesh_file(&path, mesh, args.format, &comment, args.overwrite)?;
+                }
+            }
+        }
+        bar.inc(1);
+    }
+    if let Some(stage) = stage {
+        bytes = stage.finish()?;
+    }
+    bar.finish_and_clear();
+    eprintln!(
+        "wrote {} frame(s), {triangles} triangle(s), {:.1} MB to {}",
+        indices.len(),
+        bytes as f64 / 1e6,
+        match args.format {
+            MeshFormat::Usd => targets[0].display().to_string(),
+            _ => args.out.display().to_string(),
+        }
+    );
+    Ok(())
+}
