@@ -12,7 +12,6 @@
 
 mod common;
 
-use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 
 use glam::Vec3;
@@ -21,8 +20,8 @@ use kanagawa::params::{Params, Rgba, builtin_preset};
 use kanagawa::render::gpu2d::AdapterPreference;
 use kanagawa::render::gpu3d;
 use kanagawa::render::{AirIndex, Camera, GpuRenderer3D, RgbaImage, render_3d};
-use kanagawa::sequence::{Dimension, Simulation, SimulationOptions};
-use kanagawa::state::{ParticleState, VisualTimeline};
+use kanagawa::sequence::Dimension;
+use kanagawa::state::ParticleState;
 
 use common::scene3d::{R, Scene, frame, slab, small_camera, small_params, small_scene, visual};
 
@@ -276,25 +275,7 @@ fn foam_on_a_pool_matches_the_cpu_renderer() {
 #[test]
 fn a_dambreak3d_frame_with_wave_3d_matches_the_cpu_renderer() {
     let data = require_data!();
-    let sim = Arc::new(
-        Simulation::open(
-            &data.join("splishsplash/dambreak3d"),
-            SimulationOptions::default(),
-        )
-        .unwrap(),
-    );
-    let preset = builtin_preset("wave-3d").unwrap();
-    let params = preset.params(Dimension::Three);
-    let mut timeline = VisualTimeline::new(sim.clone(), &params, &preset.emitters);
-    let index = sim
-        .info()
-        .frame_numbers
-        .iter()
-        .position(|&k| k == 20)
-        .unwrap();
-    let visual = timeline
-        .compute_until(index, &AtomicBool::new(false), |_, _| {})
-        .unwrap();
+    let (sim, index, visual, params) = common::scene3d::dambreak3d_frame(&data, 20);
     let (min, max) = kanagawa::pipeline::particle_bounds(&sim, [index]).unwrap();
     let size = (192, 108);
     let camera = Camera::from_params(&params, min, max, size.0, size.1);

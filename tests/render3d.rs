@@ -16,7 +16,7 @@ use std::sync::atomic::AtomicBool;
 use glam::Vec3;
 use kanagawa::fields::ViewRay;
 use kanagawa::parallel::{Cancel, Execution};
-use kanagawa::params::{Params, Rgba, builtin_preset};
+use kanagawa::params::{Params, Rgba};
 use kanagawa::pipeline::{
     FieldCache, FieldReuse, Framing, RenderOptions, RenderTarget, render_frame, render_frame_with,
 };
@@ -585,25 +585,7 @@ fn a_small_frame_matches_its_reviewed_golden_image() {
 #[test]
 fn a_dambreak3d_frame_renders_with_crests() {
     let data = require_data!();
-    let sim = Arc::new(
-        Simulation::open(
-            &data.join("splishsplash/dambreak3d"),
-            SimulationOptions::default(),
-        )
-        .unwrap(),
-    );
-    let preset = builtin_preset("wave-3d").unwrap();
-    let mut params = preset.params(Dimension::Three);
-    let mut timeline = VisualTimeline::new(sim.clone(), &params, &preset.emitters);
-    let index = sim
-        .info()
-        .frame_numbers
-        .iter()
-        .position(|&k| k == 20)
-        .unwrap();
-    let visual = timeline
-        .compute_until(index, &AtomicBool::new(false), |_, _| {})
-        .unwrap();
+    let (sim, index, visual, mut params) = common::scene3d::dambreak3d_frame(&data, 20);
     assert!(visual.counts()[ParticleState::Concave.index()] > 0);
     let (min, max) = kanagawa::pipeline::particle_bounds(&sim, [index]).unwrap();
     let (w, h) = (160, 90);

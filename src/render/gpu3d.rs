@@ -578,48 +578,50 @@ impl GpuRenderer3D {
             self.queue.write_buffer(&buffer, 0, contents);
             buffer
         };
-        let none = wgpu::BufferUsages::empty();
         let frame = uniform("render3d frame", bytemuck::bytes_of(&data.frame));
         let view = uniform("render3d view", bytemuck::bytes_of(&data.view));
-        let tables = storage(
-            sizes[0].0,
+        // The storage buffers in `sizes` order: uploaded, then written on
+        // the device (the lattice, the samples, the pixels — copied out).
+        let contents: [&[u8]; 9] = [
             bytemuck::cast_slice(&data.tables),
-            sizes[0].1,
-            none,
-        );
-        let entries = storage(
-            sizes[1].0,
             bytemuck::cast_slice(&data.entries),
-            sizes[1].1,
-            none,
-        );
-        let points = storage(
-            sizes[2].0,
             bytemuck::cast_slice(&data.points),
-            sizes[2].1,
-            none,
-        );
-        let chunks = storage(
-            sizes[3].0,
             bytemuck::cast_slice(&data.chunks),
-            sizes[3].1,
-            none,
-        );
-        let rings = storage(
-            sizes[4].0,
             bytemuck::cast_slice(&data.rings),
-            sizes[4].1,
-            none,
-        );
-        let blobs = storage(
-            sizes[5].0,
             bytemuck::cast_slice(&data.blobs),
-            sizes[5].1,
-            none,
-        );
-        let lattice = storage(sizes[6].0, &[], sizes[6].1, none);
-        let sample_buffer = storage(sizes[7].0, &[], sizes[7].1, none);
-        let pixels = storage(sizes[8].0, &[], sizes[8].1, wgpu::BufferUsages::COPY_SRC);
+            &[],
+            &[],
+            &[],
+        ];
+        let buffers: Vec<wgpu::Buffer> = sizes
+            .iter()
+            .zip(contents)
+            .enumerate()
+            .map(|(k, (&(label, size), bytes))| {
+                let usage = if k == 8 {
+                    wgpu::BufferUsages::COPY_SRC
+                } else {
+                    wgpu::BufferUsages::empty()
+                };
+                storage(label, bytes, size, usage)
+            })
+            .collect();
+        let Ok::<[wgpu::Buffer; 9], _>(
+            [
+                tables,
+                entries,
+                points,
+                chunks,
+                rings,
+                blobs,
+                lattice,
+                sample_buffer,
+                pixels,
+            ],
+        ) = buffers.try_into()
+        else {
+            unreachable!("nine sizes, nine buffers")
+        };
         let bind = |pipeline: &wgpu::ComputePipeline, bindings: &[(u32, &wgpu::Buffer)]| {
             let entries: Vec<wgpu::BindGroupEntry> = bindings
                 .iter()

@@ -145,3 +145,20 @@ pub fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
         .expect("a thread pool")
         .install(f)
 }
+
+/// A frame of particles with ids 0, 1, ... in `dimension`.
+pub fn frame_in(
+    dimension: kanagawa::sequence::Dimension,
+    positions: &[glam::Vec3],
+    velocities: &[glam::Vec3],
+    time: f32,
+) -> kanagawa::sequence::ParticleFrame {
+    let ids: Vec<i64> = (0..positions.len() as i64).collect();
+    kanagawa::sequence::ParticleFrame::from_raw(
+        &raw_frame(positions, velocities, &ids),
+        0,
+        time,
+        dimension,
+    )
+    .unwrap()
+}

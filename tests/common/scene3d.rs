@@ -15,14 +15,7 @@ pub const R: f32 = 0.01;
 
 /// A 3D frame of particles with ids 0, 1, ...
 pub fn frame(positions: &[Vec3], velocities: &[Vec3], time: f32) -> ParticleFrame {
-    let ids: Vec<i64> = (0..positions.len() as i64).collect();
-    ParticleFrame::from_raw(
-        &super::raw_frame(positions, velocities, &ids),
-        0,
-        time,
-        Dimension::Three,
-    )
-    .unwrap()
+    super::frame_in(Dimension::Three, positions, velocities, time)
 }
 
 /// A visual frame with these states and air, settled.
@@ -139,4 +132,39 @@ pub fn small_camera() -> Camera {
         distance: 0.5,
         fov_y_deg: 40.0,
     }
+}
+
+/// A frame of ../shared's dambreak3d with the `wave-3d` preset: the
+/// simulation, the frame's index, its visual state (computed from frame
+/// 1) and the preset's values.
+pub fn dambreak3d_frame(
+    data: &std::path::Path,
+    number: i64,
+) -> (
+    Arc<kanagawa::sequence::Simulation>,
+    usize,
+    Arc<VisualFrame>,
+    Params,
+) {
+    use kanagawa::sequence::{Simulation, SimulationOptions};
+    let sim = Arc::new(
+        Simulation::open(
+            &data.join("splishsplash/dambreak3d"),
+            SimulationOptions::default(),
+        )
+        .unwrap(),
+    );
+    let preset = builtin_preset("wave-3d").unwrap();
+    let params = preset.params(Dimension::Three);
+    let mut timeline = kanagawa::state::VisualTimeline::new(sim.clone(), &params, &preset.emitters);
+    let index = sim
+        .info()
+        .frame_numbers
+        .iter()
+        .position(|&k| k == number)
+        .unwrap();
+    let visual = timeline
+        .compute_until(index, &std::sync::atomic::AtomicBool::new(false), |_, _| {})
+        .unwrap();
+    (sim, index, visual, params)
 }

@@ -12,14 +12,7 @@ pub const R: f32 = 0.01;
 
 /// A 2D frame of particles with ids 0, 1, ...
 pub fn frame(positions: &[Vec3], velocities: &[Vec3], time: f32) -> ParticleFrame {
-    let ids: Vec<i64> = (0..positions.len() as i64).collect();
-    ParticleFrame::from_raw(
-        &super::raw_frame(positions, velocities, &ids),
-        0,
-        time,
-        Dimension::Two,
-    )
-    .unwrap()
+    super::frame_in(Dimension::Two, positions, velocities, time)
 }
 
 /// A visual frame with these states and air, settled (1 s in state).
