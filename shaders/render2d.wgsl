@@ -41,8 +41,9 @@ fn streak_at(i: u32, q: vec3<f32>) -> f32 {
 
 // ---------------------------------------------------------------- shading
 
-// cpu2d::coverage: (fill, line) from (φ − 0.5) / |∇φ| in pixels.
-fn coverage(sample: Sample) -> vec2<f32> {
+// cpu2d::first_order_distance: (1, (φ − 0.5) / |∇φ| in pixels), or (0, 0)
+// where the layer is absent.
+fn first_order_distance(sample: Sample) -> vec2<f32> {
     if sample.value == 0.0 && all(sample.gradient == vec3<f32>(0.0)) {
         return vec2<f32>(0.0);
     }
@@ -55,10 +56,46 @@ fn coverage(sample: Sample) -> vec2<f32> {
     } else {
         distance = -BIG;
     }
-    let fill = clamp(distance + 0.5, 0.0, 1.0);
+    return vec2<f32>(1.0, distance);
+}
+
+// cpu2d::LAYER_SAMPLES: layer k (water, bubbles, foam) of `layers`.
+fn layer_sample(layers: Layers, k: u32) -> Sample {
+    if k == 0u {
+        return layers.water;
+    }
+    if k == 1u {
+        return layers.bubbles;
+    }
+    return layers.foam;
+}
+
+// cpu2d::iso_distance: the first-order distance, refined within `near`
+// pixels of the line by a second step from the point it points at.
+fn iso_distance(q: vec3<f32>, sample: Sample, k: u32, near: f32) -> vec2<f32> {
+    let first = first_order_distance(sample);
+    let d = first.y;
+    if first.x == 0.0 || !(abs(d) < near) {
+        return first;
+    }
+    let n = sample.gradient / length(sample.gradient);
+    let at = q - n * (d * frame.pixel);
+    let more = first_order_distance(layer_sample(evaluate_with(at, false, false, 0.0), k));
+    if more.x == 0.0 {
+        return first;
+    }
+    return vec2<f32>(1.0, d + more.y);
+}
+
+// cpu2d::coverage: (fill, line) from the signed distance in pixels.
+fn coverage(distance: vec2<f32>) -> vec2<f32> {
+    if distance.x == 0.0 {
+        return vec2<f32>(0.0);
+    }
+    let fill = clamp(distance.y + 0.5, 0.0, 1.0);
     var line = 0.0;
     if frame.half_width > 0.0 {
-        line = clamp(frame.half_width + 0.5 - abs(distance), 0.0, 1.0);
+        line = clamp(frame.half_width + 0.5 - abs(distance.y), 0.0, 1.0);
     }
     return vec2<f32>(fill, line);
 }
@@ -72,8 +109,16 @@ fn over(dst: vec4<f32>, colour: vec4<f32>, alpha: f32) -> vec4<f32> {
     return vec4<f32>(colour.xyz * a + dst.xyz * (1.0 - a), a + dst.w * (1.0 - a));
 }
 
-fn layer(dst: vec4<f32>, sample: Sample, fill: vec4<f32>, line: vec4<f32>) -> vec4<f32> {
-    let c = coverage(sample);
+// cpu2d::layer_coverages for layer k, composited over `dst`.
+fn layer(
+    dst: vec4<f32>,
+    q: vec3<f32>,
+    layers: Layers,
+    k: u32,
+    fill: vec4<f32>,
+    line: vec4<f32>,
+) -> vec4<f32> {
+    let c = coverage(iso_distance(q, layer_sample(layers, k), k, frame.half_width + 0.5));
     return over(over(dst, fill, c.x), line, c.y);
 }
 
@@ -97,9 +142,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if frame.streak_over == 0u {
         dst = over(dst, frame.streak_color, streak_alpha);
     }
-    dst = layer(dst, layers.water, frame.water_fill, frame.water_line);
-    dst = layer(dst, layers.bubbles, frame.bubble_fill, frame.bubble_line);
-    dst = layer(dst, layers.foam, frame.foam_fill, frame.foam_line);
+    dst = layer(dst, q, layers, 0u, frame.water_fill, frame.water_line);
+    dst = layer(dst, q, layers, 1u, frame.bubble_fill, frame.bubble_line);
+    dst = layer(dst, q, layers, 2u, frame.foam_fill, frame.foam_line);
     if frame.streak_over != 0u {
         dst = over(dst, frame.streak_color, streak_alpha);
     }

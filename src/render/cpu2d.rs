@@ -7,7 +7,7 @@ use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
 use super::image::RgbaImage;
-use crate::fields::{FrameField, ISO, Sample};
+use crate::fields::{FrameField, ISO, Layers, Sample};
 use crate::parallel::Execution;
 use crate::params::{Params, Rgba, StreakPlacement};
 
@@ -99,20 +99,66 @@ fn over(dst: &mut [f32; 4], colour: [f32; 4], alpha: f32) {
     dst[3] = a + dst[3] * (1.0 - a);
 }
 
-/// Fill coverage and contour-line coverage of a layer at a pixel, from the
-/// distance to the 0.5 iso-line estimated as (φ − 0.5) / |∇φ|, in pixels.
+/// The signed distance, in pixels, from a sample's point to its layer's
+/// 0.5 iso-line (positive inside) to first order: (φ − 0.5) / |∇φ|.
+/// `None` where the layer is absent (no value, no gradient).
 #[inline]
-pub fn coverage(sample: Sample, pixel: f32, half_width: f32) -> (f32, f32) {
+fn first_order_distance(sample: Sample, pixel: f32) -> Option<f32> {
     if sample.value == 0.0 && sample.gradient == Vec3::ZERO {
-        return (0.0, 0.0);
+        return None;
     }
     let g = sample.gradient.length() * pixel;
-    let distance = if g > 1e-9 {
+    Some(if g > 1e-9 {
         (sample.value - ISO) / g
     } else if sample.value >= ISO {
         f32::INFINITY
     } else {
         f32::NEG_INFINITY
+    })
+}
+
+/// The signed distance, in pixels, from `q` to a layer's 0.5 iso-line
+/// (positive inside; `None` where the layer is absent): the first-order
+/// estimate of `sample` (the layer at `q`), refined where it says the line
+/// is within `near` pixels by a second Newton step from the point it
+/// points at (`layer` picks the layer from the field there). Where the
+/// field only dips towards 0.5 and does not cross it — a shallow gap
+/// between rows of particles inside a body — the first estimate is small
+/// on the dip's slopes, but at the point it points at the field is still
+/// above 0.5 with a vanishing gradient: the refined distance is large and
+/// no contour line is drawn there. Across a real crossing the second step
+/// only corrects the first by its curvature.
+#[inline]
+pub fn iso_distance(
+    field: &FrameField,
+    q: Vec3,
+    sample: Sample,
+    layer: fn(&Layers) -> Sample,
+    pixel: f32,
+    near: f32,
+) -> Option<f32> {
+    let d = first_order_distance(sample, pixel)?;
+    if d.is_nan() || d.abs() >= near {
+        return Some(d);
+    }
+    let n = sample.gradient / sample.gradient.length();
+    let at = q - n * (d * pixel);
+    match first_order_distance(layer(&field.evaluate_surfaces(at)), pixel) {
+        Some(more) => Some(d + more),
+        None => Some(d),
+    }
+}
+
+/// The layers of the 2D renderers, in compositing order, with the sample
+/// each takes from [`Layers`].
+pub const LAYER_SAMPLES: [fn(&Layers) -> Sample; 3] = [|l| l.water, |l| l.bubbles, |l| l.foam];
+
+/// Fill coverage and contour-line coverage of a layer at a pixel from its
+/// signed distance to the iso-line in pixels ([`iso_distance`]).
+#[inline]
+pub fn coverage(distance: Option<f32>, half_width: f32) -> (f32, f32) {
+    let Some(distance) = distance else {
+        return (0.0, 0.0);
     };
     let fill = (distance + 0.5).clamp(0.0, 1.0);
     let line = if half_width > 0.0 {
@@ -121,6 +167,22 @@ pub fn coverage(sample: Sample, pixel: f32, half_width: f32) -> (f32, f32) {
         0.0
     };
     (fill, line)
+}
+
+/// The (fill, line) coverages of the water, bubble and foam layers at `q`
+/// (`layers` = the field there).
+#[inline]
+pub fn layer_coverages(
+    field: &FrameField,
+    q: Vec3,
+    layers: &Layers,
+    pixel: f32,
+    half_width: f32,
+) -> [(f32, f32); 3] {
+    LAYER_SAMPLES.map(|layer| {
+        let d = iso_distance(field, q, layer(layers), layer, pixel, half_width + 0.5);
+        coverage(d, half_width)
+    })
 }
 
 /// Linear light to an 8-bit sRGB value.
@@ -188,11 +250,8 @@ pub fn render_2d_with(
             if !style.streak_over {
                 over(&mut dst, style.streak, streak_alpha);
             }
-            for (sample, (fill, line)) in [layers.water, layers.bubbles, layers.foam]
-                .into_iter()
-                .zip(style.layers)
-            {
-                let (f, l) = coverage(sample, pixel, style.half_width);
+            let coverages = layer_coverages(field, q, &layers, pixel, style.half_width);
+            for ((f, l), (fill, line)) in coverages.into_iter().zip(style.layers) {
                 over(&mut dst, fill, f);
                 over(&mut dst, line, l);
             }

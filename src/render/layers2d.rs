@@ -8,7 +8,7 @@
 
 use rayon::prelude::*;
 
-use super::cpu2d::{View2D, coverage, to_srgb8};
+use super::cpu2d::{View2D, layer_coverages, to_srgb8};
 use super::image::RgbaImage;
 use crate::fields::FrameField;
 use crate::params::{Params, StreakPlacement};
@@ -69,13 +69,12 @@ pub fn render_2d_passes(
                 }
                 let l = field.evaluate(q);
                 let mut px = [[0.0f32; 4]; 5];
-                let (wf, wl) = coverage(l.water, pixel, half_width);
+                let [(wf, wl), (bf, bl), (ff, fl)] =
+                    layer_coverages(field, q, &l, pixel, half_width);
                 over(&mut px[0], c(params.water_fill), wf);
                 over(&mut px[1], c(params.water_line), wl);
-                let (bf, bl) = coverage(l.bubbles, pixel, half_width);
                 over(&mut px[2], c(params.bubble_fill), bf);
                 over(&mut px[2], c(params.bubble_line), bl);
-                let (ff, fl) = coverage(l.foam, pixel, half_width);
                 over(&mut px[3], c(params.foam_fill), ff);
                 over(&mut px[3], c(params.foam_line), fl);
                 let streak = (params.streak_strength * l.streak).clamp(0.0, params.streak_opacity);
