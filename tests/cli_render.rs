@@ -473,6 +473,7 @@ fn the_cli_and_the_editor_export_the_same_frames() {
         }),
         state_file: None,
         layers: false,
+        state_budget: kanagawa::state::DEFAULT_STATE_BUDGET,
     };
     let report = ExportJob::start(sim, request, || {}).wait().unwrap();
     assert_eq!(report.frames, 3);

@@ -343,6 +343,7 @@ fn dambreak3d_frame_meshes_are_closed_with_the_water_volume() {
         &sim.info().air_emitters,
         None,
         index,
+        kanagawa::state::DEFAULT_STATE_BUDGET,
         &never,
         |_, _| {},
     )

@@ -90,6 +90,7 @@ pub fn run(args: ExportArgs) -> anyhow::Result<()> {
         framing,
         state_file: job.state.clone(),
         layers: args.layers,
+        state_budget: job.state_budget,
     };
     install_signal_handlers();
     // One bar per stage: the visual state from the sequence's first frame, then the frames.

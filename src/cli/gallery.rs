@@ -120,6 +120,7 @@ pub fn run(args: GalleryArgs) -> anyhow::Result<()> {
                 frames: None,
                 overrides: Vec::new(),
                 state: None,
+                state_memory: crate::state::DEFAULT_STATE_BUDGET >> 20,
                 input_options: Default::default(),
             };
             let job: Job = stylize.open()?;

@@ -78,7 +78,7 @@ fn edit(args: EditArgs) -> anyhow::Result<()> {
 }
 
 /// How to read a simulation: overrides of what is read or estimated.
-#[derive(Args, Debug, Clone, Default)]
+#[derive(Args, Debug, Clone)]
 pub struct InputOptions {
     /// Frame rate of the sequence (default: from scene.json, else 25).
     #[arg(long, value_name = "FPS")]
@@ -92,6 +92,21 @@ pub struct InputOptions {
     /// Rest density ρ0 (default: from scene.json, else 1000).
     #[arg(long, value_name = "RHO0")]
     pub rest_density: Option<f32>,
+    /// Memory for decoded frames, in MB: the least recently used are read again when needed.
+    #[arg(long, value_name = "MB", default_value_t = crate::sequence::DEFAULT_CACHE_BYTES >> 20)]
+    pub frame_cache: usize,
+}
+
+impl Default for InputOptions {
+    fn default() -> Self {
+        Self {
+            fps: None,
+            dimension: None,
+            radius: None,
+            rest_density: None,
+            frame_cache: crate::sequence::DEFAULT_CACHE_BYTES >> 20,
+        }
+    }
 }
 
 impl InputOptions {
@@ -101,7 +116,7 @@ impl InputOptions {
             dimension: self.dimension,
             radius: self.radius,
             rest_density: self.rest_density,
-            ..SimulationOptions::default()
+            cache_bytes: self.frame_cache.saturating_mul(1 << 20),
         }
     }
 }

@@ -6,9 +6,10 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::Args;
 
+use super::progress;
 use super::stylize::StylizeArgs;
 use crate::sequence::FrameRange;
-use crate::state::{inputs_checksum, write_state_file};
+use crate::state::{StateFileWriter, inputs_checksum};
 
 #[derive(Args, Debug)]
 pub struct StateArgs {
@@ -38,16 +39,23 @@ pub fn run(args: StateArgs) -> anyhow::Result<()> {
     let checksum = inputs_checksum(&job.sim, &job.params(), &job.emitters())
         .with_context(|| format!("reading {}", job.sim.info().source))?;
     let source = job.visual_state()?;
-    let frames = (0..job.sim.len())
-        .map(|i| source.get(&job.sim, i))
-        .collect::<Result<Vec<_>, _>>()?;
-    let bytes = write_state_file(&args.out, checksum, &frames)?;
+    // Frame by frame into the file: only the frames the state keeps within
+    // its budget are in memory.
+    let frames = job.sim.len();
+    let mut writer = StateFileWriter::create(&args.out, checksum, frames)?;
+    let bar = progress::bar(frames, "visual state");
+    for i in 0..frames {
+        let frame = source.get(&job.sim, i)?;
+        writer.push(&frame)?;
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let bytes = writer.finish()?;
     eprintln!(
-        "wrote the visual state of {} frames to {} ({} kB, {} kB a frame)",
-        frames.len(),
+        "wrote the visual state of {frames} frames to {} ({} kB, {} kB a frame)",
         args.out.display(),
         bytes / 1000,
-        bytes / 1000 / frames.len().max(1) as u64
+        bytes / 1000 / frames.max(1) as u64
     );
     Ok(())
 }

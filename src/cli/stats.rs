@@ -78,6 +78,7 @@ impl LookMeter {
             preset,
             frames: job.frames.clone(),
             state: job.state.clone(),
+            state_budget: job.state_budget,
         };
         let renderer = FrameRenderer::new(flat, width, height, view, None)?;
         let view = renderer.view_2d();

@@ -10,6 +10,7 @@ use super::{InputOptions, input_path, progress};
 use crate::params::{Preset, resolve_preset};
 use crate::pipeline::VisualSource;
 use crate::sequence::{FrameRange, Simulation};
+use crate::state::DEFAULT_STATE_BUDGET;
 
 #[derive(Args, Debug, Clone)]
 pub struct StylizeArgs {
@@ -28,6 +29,9 @@ pub struct StylizeArgs {
     /// Take the visual state from a state file (`kanagawa state`) of the same simulation, state parameters and air emitters instead of computing it: any chunk of frames renders as in one whole run.
     #[arg(long, value_name = "STATE")]
     pub state: Option<std::path::PathBuf>,
+    /// Memory budget of the visual state, in MB: beyond it only checkpoints every few frames and the recently used frames are kept, and the others are computed again from a checkpoint when asked for (same result).
+    #[arg(long, value_name = "MB", default_value_t = DEFAULT_STATE_BUDGET >> 20)]
+    pub state_memory: usize,
     #[command(flatten)]
     pub input_options: InputOptions,
 }
@@ -39,6 +43,8 @@ pub struct Job {
     pub frames: FrameRange,
     /// `--state`: the state file to read the visual state from.
     pub state: Option<std::path::PathBuf>,
+    /// `--state-memory` in bytes.
+    pub state_budget: usize,
 }
 
 impl StylizeArgs {
@@ -80,6 +86,7 @@ impl StylizeArgs {
             preset,
             frames,
             state: self.state.clone(),
+            state_budget: self.state_memory.saturating_mul(1 << 20),
         })
     }
 }
@@ -98,18 +105,19 @@ impl Job {
         self.preset.params(self.sim.dimension())
     }
 
-    /// The visual state up to the last frame of the range: computed, or
-    /// read from `--state`'s file.
+    /// The visual state: computed up to the first frame of the range (the
+    /// rest as it is asked for), or read from `--state`'s file.
     pub fn visual_state(&self) -> anyhow::Result<VisualSource> {
-        let last = self.frames.last;
-        let bar = progress::bar(last + 1, "visual state");
+        let first = self.frames.first;
+        let bar = progress::bar(first + 1, "visual state");
         let never = AtomicBool::new(false);
         let source = VisualSource::prepare(
             &self.sim,
             &self.params(),
             &self.emitters(),
             self.state.as_deref(),
-            last,
+            first,
+            self.state_budget,
             &never,
             |done, _| bar.set_position(done as u64),
         )?;

@@ -38,6 +38,9 @@ pub(super) struct SavedState {
     /// The preview renderer the user picked; `None`: the GPU on a
     /// hardware adapter, the CPU on a software one (lavapipe).
     pub(super) renderer: Option<Renderer>,
+    /// The memory budget of the visual state, in MiB (taken when a
+    /// simulation is opened, and by exports).
+    pub(super) state_memory_mb: usize,
 }
 
 impl Default for SavedState {
@@ -52,6 +55,7 @@ impl Default for SavedState {
             show_plot: true,
             export: ExportDialog::default(),
             renderer: None,
+            state_memory_mb: crate::state::DEFAULT_STATE_BUDGET >> 20,
         }
     }
 }

@@ -133,6 +133,7 @@ impl ExportDialog {
             framing: target,
             state_file: None,
             layers: self.layers && matches!(target, crate::pipeline::Framing::Plane(_)),
+            state_budget: crate::state::DEFAULT_STATE_BUDGET,
         })
     }
 

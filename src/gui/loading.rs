@@ -125,6 +125,7 @@ impl EditorApp {
                     &self.doc.params,
                     &self.doc.emitters,
                     self.gpu.clone(),
+                    self.saved.state_memory_mb.max(1) << 20,
                 );
                 let wake = ctx.clone();
                 session.set_waker(move || wake.request_repaint());

@@ -138,6 +138,18 @@ impl EditorApp {
                 );
                 self.renderer_ui(ui);
                 ui.checkbox(&mut self.saved.show_plot, "timeline plot");
+                ui.add(
+                    egui::DragValue::new(&mut self.saved.state_memory_mb)
+                        .range(64..=1 << 20)
+                        .speed(16)
+                        .suffix(" MB"),
+                )
+                .on_hover_text(
+                    "Memory for the visual state of the frames: beyond it only \
+                     checkpoints and the recent frames are kept, and the others are \
+                     computed again when shown. Takes effect when a simulation is opened.",
+                );
+                ui.label("visual state memory");
                 if ui.button("Fit to the scene").clicked() {
                     self.view = None;
                     ui.close();

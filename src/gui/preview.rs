@@ -66,7 +66,8 @@ impl EditorApp {
                     &self.doc.emitters,
                     target,
                 ) {
-                    Ok(request) => {
+                    Ok(mut request) => {
+                        request.state_budget = self.saved.state_memory_mb.max(1) << 20;
                         let wake = ctx.clone();
                         self.saved.export.job = Some(crate::session::ExportJob::start(
                             session.simulation().clone(),

@@ -120,6 +120,25 @@ impl EditorApp {
                 } else {
                     ui.label(format!("{total} frames ready"));
                 }
+                let memory = session.state_memory();
+                let mb = |bytes: usize| bytes as f64 / (1 << 20) as f64;
+                ui.label(
+                    egui::RichText::new(format!(
+                        "state {:.0}/{:.0} MB",
+                        mb(memory.used),
+                        mb(memory.budget)
+                    ))
+                    .weak(),
+                )
+                .on_hover_text(if memory.interval > 1 {
+                    format!(
+                        "The visual state keeps a checkpoint every {} frames ({} in all) \
+                         and the recent frames; others are computed again when shown.",
+                        memory.interval, memory.checkpoints
+                    )
+                } else {
+                    "Every computed frame's visual state is kept.".to_string()
+                });
                 if let Some(shown) = &self.shown {
                     ui.label(
                         egui::RichText::new(format!(

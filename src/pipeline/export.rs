@@ -34,6 +34,9 @@ pub struct ExportRequest {
     /// 2D: also a PNG sequence with alpha per layer ([`LAYER_PASSES`]),
     /// each in a folder beside the output ([`layer_folder`]).
     pub layers: bool,
+    /// Bytes the computed visual state may keep
+    /// ([`crate::state::DEFAULT_STATE_BUDGET`]).
+    pub state_budget: usize,
 }
 
 /// The folder of a layer's PNG sequence: beside the output, named after it
@@ -148,19 +151,20 @@ pub fn export_sequence(
             }
         }
     }
-    let last = request.frames.last;
+    let first = request.frames.first;
     let source = VisualSource::prepare(
         sim,
         &request.params,
         &request.emitters,
         request.state_file.as_deref(),
-        last,
+        first,
+        request.state_budget,
         cancel,
         |done, _| {
             progress(ExportProgress {
                 stage: ExportStage::State,
                 done,
-                total: last + 1,
+                total: first + 1,
             })
         },
     );

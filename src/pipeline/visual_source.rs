@@ -4,8 +4,8 @@
 //! the frames before them).
 
 use std::path::Path;
-use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
+use std::sync::{Arc, Mutex};
 
 use crate::formats::ReadError;
 use crate::params::{AirEmitter, Params};
@@ -25,22 +25,27 @@ pub enum VisualSourceError {
 
 /// The visual state of a simulation's frames.
 pub enum VisualSource {
-    /// Computed (up to the frames asked for so far).
-    Computed(Box<VisualTimeline>),
+    /// Computed as the frames are asked for, within the timeline's memory
+    /// budget (frames let go are computed again from a checkpoint).
+    Computed(Box<Mutex<VisualTimeline>>),
     /// Read, one frame at a time, from a state file of the same inputs.
     File(StateFile),
 }
 
 impl VisualSource {
-    /// The state computed up to frame `last` with `progress(done, total)`,
-    /// or, with `state_file`, that file, checked against the inputs (the
-    /// simulation, the state parameters and the emitters).
+    /// The state computed up to frame `first` (the first frame a job
+    /// wants) with `progress(done, total)`, the rest computed as it is
+    /// asked for; or, with `state_file`, that file, checked against the
+    /// inputs (the simulation, the state parameters and the emitters).
+    /// Computed state is kept within `budget` bytes.
+    #[allow(clippy::too_many_arguments)]
     pub fn prepare(
         sim: &Arc<Simulation>,
         params: &Params,
         emitters: &[AirEmitter],
         state_file: Option<&Path>,
-        last: usize,
+        first: usize,
+        budget: usize,
         cancel: &AtomicBool,
         progress: impl FnMut(usize, usize),
     ) -> Result<Self, VisualSourceError> {
@@ -49,9 +54,10 @@ impl VisualSource {
                 path, sim, params, emitters,
             )?)),
             None => {
-                let mut timeline = VisualTimeline::new(sim.clone(), params, emitters);
-                timeline.compute_until(last, cancel, progress)?;
-                Ok(Self::Computed(Box::new(timeline)))
+                let mut timeline =
+                    VisualTimeline::new(sim.clone(), params, emitters).with_budget(budget);
+                timeline.compute_until(first, cancel, progress)?;
+                Ok(Self::Computed(Box::new(Mutex::new(timeline))))
             }
         }
     }
@@ -64,8 +70,9 @@ impl VisualSource {
     ) -> Result<Arc<VisualFrame>, VisualSourceError> {
         match self {
             Self::Computed(timeline) => Ok(timeline
-                .get(index)
-                .ok_or(TimelineError::Missing { index })?),
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .get(index)?),
             Self::File(file) => {
                 let particles = sim.frame(index)?.len();
                 Ok(Arc::new(file.frame(index, particles)?))

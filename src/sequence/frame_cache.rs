@@ -77,6 +77,10 @@ impl<K: Hash + Eq + Clone, V> FrameCache<K, V> {
     pub fn contains(&self, key: &K) -> bool {
         self.entries.contains_key(key)
     }
+    /// The keys held, in no particular order (without touching their use).
+    pub fn keys(&self) -> impl Iterator<Item = &K> {
+        self.entries.keys()
+    }
 }
 
 #[cfg(test)]

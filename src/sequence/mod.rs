@@ -16,8 +16,8 @@ pub use discover::{Discovered, FrameFile, discover};
 pub use frame_range::{FrameRange, FrameRangeError};
 pub use particle_frame::{ParticleFrame, VelocitySource};
 pub use simulation::{
-    AttributeSummary, Simulation, SimulationInfo, SimulationOptions, bounding_box,
-    detect_dimension, estimate_radius,
+    AttributeSummary, DEFAULT_CACHE_BYTES, Simulation, SimulationInfo, SimulationOptions,
+    bounding_box, detect_dimension, estimate_radius,
 };
 
 /// Where a simulation setting came from.

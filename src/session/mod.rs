@@ -11,7 +11,7 @@ mod state_worker;
 
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, Sender, channel};
-use std::sync::{Arc, Mutex, RwLock};
+use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
 pub use crate::pipeline::{ExportRequest, FrameStats, Framing, Renderer};
@@ -21,12 +21,19 @@ pub use render_worker::{Detail, GpuPreview, Overlay, OverlayData, RenderRequest,
 
 use crate::params::{AirEmitter, Params};
 use crate::sequence::Simulation;
-use crate::state::VisualFrame;
+use crate::state::{StateMemory, VisualFrame, VisualTimeline};
 
 /// State shared between the workers and the UI.
 pub(crate) struct Shared {
-    /// The visual state of a prefix of the frames, for the current parameters.
-    pub frames: RwLock<Vec<Arc<VisualFrame>>>,
+    /// The visual state for the current parameters, within its memory
+    /// budget: the state worker steps it on, the render worker takes its
+    /// frames (those let go are computed again from a checkpoint). The UI
+    /// thread never locks it.
+    pub timeline: Mutex<VisualTimeline>,
+    /// Frames of `timeline` computed so far (a prefix), without the lock.
+    pub ready: AtomicUsize,
+    /// `timeline`'s memory after its last change, without the lock.
+    pub memory: Mutex<StateMemory>,
     pub stats: Mutex<Vec<FrameStats>>,
     /// Bumped whenever the visual state is dropped and restarted.
     pub generation: AtomicU64,
@@ -74,16 +81,24 @@ impl Shared {
         }
     }
 
-    /// Drops the visual state and its statistics: they are computed again
-    /// from the first frame, under a new generation.
-    pub(crate) fn restart(&self) {
+    /// After the timeline dropped its state: the statistics go too, and
+    /// everything is computed again from the first frame, under a new
+    /// generation. Called with the timeline locked.
+    pub(crate) fn restart(&self, timeline: &VisualTimeline) {
         self.generation.fetch_add(1, Ordering::Relaxed);
-        self.frames
-            .write()
-            .unwrap_or_else(|e| e.into_inner())
-            .clear();
+        self.ready.store(0, Ordering::Relaxed);
         self.stats.lock().unwrap_or_else(|e| e.into_inner()).clear();
         self.measured.store(0, Ordering::Relaxed);
+        self.note_memory(timeline);
+    }
+
+    /// Records the timeline's memory for the status bar.
+    pub(crate) fn note_memory(&self, timeline: &VisualTimeline) {
+        *self.memory.lock().unwrap_or_else(|e| e.into_inner()) = timeline.memory();
+    }
+
+    pub(crate) fn lock_timeline(&self) -> std::sync::MutexGuard<'_, VisualTimeline> {
+        self.timeline.lock().unwrap_or_else(|e| e.into_inner())
     }
 }
 
@@ -103,21 +118,33 @@ pub struct Session {
 }
 
 impl Session {
-    /// Starts computing the visual state of `sim` with `params`.
+    /// Starts computing the visual state of `sim` with `params`, kept
+    /// within the default budget ([`crate::state::DEFAULT_STATE_BUDGET`]).
     pub fn new(sim: Arc<Simulation>, params: &Params, emitters: &[AirEmitter]) -> Self {
-        Self::with_gpu(sim, params, emitters, None)
+        Self::with_gpu(
+            sim,
+            params,
+            emitters,
+            None,
+            crate::state::DEFAULT_STATE_BUDGET,
+        )
     }
 
-    /// As [`Session::new`], with a GPU renderer for 2D frames that ask for
-    /// [`Renderer::Gpu`].
+    /// As [`Session::new`], with a GPU renderer for frames that ask for
+    /// [`Renderer::Gpu`] and the visual state kept within `state_budget`
+    /// bytes.
     pub fn with_gpu(
         sim: Arc<Simulation>,
         params: &Params,
         emitters: &[AirEmitter],
         gpu: Option<GpuPreview>,
+        state_budget: usize,
     ) -> Self {
+        let timeline = VisualTimeline::new(sim.clone(), params, emitters).with_budget(state_budget);
         let shared = Arc::new(Shared {
-            frames: RwLock::new(Vec::new()),
+            memory: Mutex::new(timeline.memory()),
+            timeline: Mutex::new(timeline),
+            ready: AtomicUsize::new(0),
             stats: Mutex::new(Vec::new()),
             generation: AtomicU64::new(0),
             measured: AtomicUsize::new(0),
@@ -130,15 +157,10 @@ impl Session {
         let (render_tx, render_rx_worker) = channel();
         let (result_tx, render_rx) = channel();
         let state = {
-            let (sim, shared, params, emitters) = (
-                sim.clone(),
-                shared.clone(),
-                params.clone(),
-                emitters.to_vec(),
-            );
+            let (sim, shared, params) = (sim.clone(), shared.clone(), params.clone());
             std::thread::Builder::new()
                 .name("kanagawa-state".into())
-                .spawn(move || state_worker::run(sim, shared, params, emitters, state_rx))
+                .spawn(move || state_worker::run(sim, shared, params, state_rx))
                 .expect("spawn the state thread")
         };
         let render = {
@@ -174,11 +196,12 @@ impl Session {
 
     /// Frames whose visual state is ready (a prefix of the sequence).
     pub fn ready_frames(&self) -> usize {
-        self.shared
-            .frames
-            .read()
-            .unwrap_or_else(|e| e.into_inner())
-            .len()
+        self.shared.ready.load(Ordering::Relaxed)
+    }
+
+    /// The memory the visual state keeps, and its budget.
+    pub fn state_memory(&self) -> StateMemory {
+        *self.shared.memory.lock().unwrap_or_else(|e| e.into_inner())
     }
 
     /// Frames whose water area/volume is measured.
@@ -190,13 +213,17 @@ impl Session {
         self.shared.generation.load(Ordering::Relaxed)
     }
 
+    /// The visual state of a ready frame, computed again from a checkpoint
+    /// if it was let go. It waits for the state worker's step under way: for
+    /// tools and tests, not the UI thread.
     pub fn visual_frame(&self, index: usize) -> Option<Arc<VisualFrame>> {
-        self.shared
-            .frames
-            .read()
-            .unwrap_or_else(|e| e.into_inner())
-            .get(index)
-            .cloned()
+        let mut timeline = self.shared.lock_timeline();
+        if index >= timeline.ready() {
+            return None;
+        }
+        let frame = timeline.get(index).ok();
+        self.shared.note_memory(&timeline);
+        frame
     }
 
     pub fn stats(&self) -> Vec<FrameStats> {

@@ -120,14 +120,25 @@ pub(crate) fn run(
         if shared.shutdown.load(Ordering::Relaxed) {
             return;
         }
-        let generation = shared.generation.load(Ordering::Relaxed);
-        let (shown, visual) = {
-            let frames = shared.frames.read().unwrap_or_else(|e| e.into_inner());
-            if frames.is_empty() {
+        // The frame's state, computed again from a checkpoint if it was let
+        // go (under the lock, so the generation matches the state).
+        let (generation, shown, visual) = {
+            let mut timeline = shared.lock_timeline();
+            let ready = timeline.ready();
+            if ready == 0 {
                 continue; // nothing to show yet; the UI asks again when frames are ready
             }
-            let shown = request.frame.min(frames.len() - 1);
-            (shown, frames[shown].clone())
+            let shown = request.frame.min(ready - 1);
+            let visual = timeline.get(shown);
+            shared.note_memory(&timeline);
+            match visual {
+                Ok(visual) => (shared.generation.load(Ordering::Relaxed), shown, visual),
+                Err(e) => {
+                    drop(timeline);
+                    shared.fail(SessionError::State(e));
+                    continue;
+                }
+            }
         };
         let started = std::time::Instant::now();
         let device = match (&gpu, request.renderer) {

@@ -1,33 +1,31 @@
 //! The background thread that computes the visual state frame by frame,
 //! then measures the water of each frame, restarting whenever parameters
-//! change.
+//! change. The timeline lives in [`Shared`] so the render worker can take
+//! frames from it; this thread holds its lock only for one step at a time.
 
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
 use std::sync::mpsc::{Receiver, TryRecvError};
 
 use super::{FrameStats, Shared, StateCommand};
-use crate::params::{AirEmitter, ParamGroup, Params};
+use crate::params::{ParamGroup, Params};
 use crate::pipeline::water_measure;
 use crate::sequence::Simulation;
-use crate::state::VisualTimeline;
 
 pub(crate) fn run(
     sim: Arc<Simulation>,
     shared: Arc<Shared>,
     params: Params,
-    emitters: Vec<AirEmitter>,
     commands: Receiver<StateCommand>,
 ) {
-    let mut timeline = VisualTimeline::new(sim.clone(), &params, &emitters);
     let mut params = params;
     loop {
         if shared.shutdown.load(Ordering::Relaxed) {
             return;
         }
+        let ready = shared.ready.load(Ordering::Relaxed);
         // Take every pending command; block only when there is nothing to do.
-        let done =
-            timeline.ready() >= sim.len() && shared.measured.load(Ordering::Relaxed) >= sim.len();
+        let done = ready >= sim.len() && shared.measured.load(Ordering::Relaxed) >= sim.len();
         let command = if done {
             match commands.recv() {
                 Ok(c) => Some(c),
@@ -42,10 +40,11 @@ pub(crate) fn run(
         };
         if let Some(StateCommand::SetParams(new, new_emitters)) = command {
             let groups = params.changed_groups(&new);
+            let mut timeline = shared.lock_timeline();
             let invalidated = timeline.set_params(&new, &new_emitters);
             params = *new;
             if invalidated {
-                shared.restart();
+                shared.restart(&timeline);
             } else if groups.contains(&ParamGroup::Shape) {
                 // The water layer's shape changed: measure again.
                 shared.measured.store(0, Ordering::Relaxed);
@@ -60,20 +59,23 @@ pub(crate) fn run(
             }
             continue;
         }
-        if timeline.ready() < sim.len() {
-            match timeline.step() {
-                Ok(Some(k)) => {
-                    let frame = timeline.get(k).expect("just computed");
+        if ready < sim.len() {
+            let stepped = {
+                let mut timeline = shared.lock_timeline();
+                let stepped = timeline
+                    .step()
+                    .map(|k| k.and_then(|k| timeline.cached(k).map(|f| (k, f))));
+                shared.note_memory(&timeline);
+                stepped
+            };
+            match stepped {
+                Ok(Some((k, frame))) => {
                     shared
                         .stats
                         .lock()
                         .unwrap_or_else(|e| e.into_inner())
                         .push(FrameStats::of_state(&frame));
-                    shared
-                        .frames
-                        .write()
-                        .unwrap_or_else(|e| e.into_inner())
-                        .push(frame);
+                    shared.ready.store(k + 1, Ordering::Relaxed);
                     shared.wake();
                 }
                 Ok(None) => {}
@@ -83,9 +85,12 @@ pub(crate) fn run(
                     match commands.recv() {
                         Ok(StateCommand::SetParams(new, new_emitters)) => {
                             *shared.error.lock().unwrap_or_else(|e| e.into_inner()) = None;
+                            let mut timeline = shared.lock_timeline();
                             timeline.set_params(&new, &new_emitters);
                             params = *new;
-                            shared.restart();
+                            // From the first frame, the failed one tried again.
+                            timeline.clear();
+                            shared.restart(&timeline);
                         }
                         Err(_) => return,
                     }
@@ -93,13 +98,21 @@ pub(crate) fn run(
             }
             continue;
         }
-        // All states ready: measure the water of the next frame.
+        // All states ready: measure the water of the next frame (in order,
+        // so a frame let go is computed again from the one before).
         let k = shared.measured.load(Ordering::Relaxed);
         if k < sim.len() {
-            let Some(visual) = timeline.get(k) else {
-                continue;
+            let visual = {
+                let mut timeline = shared.lock_timeline();
+                let visual = timeline.get(k);
+                shared.note_memory(&timeline);
+                visual
             };
-            match water_measure(&sim, k, &visual, &params) {
+            let measured = match visual {
+                Ok(visual) => water_measure(&sim, k, &visual, &params).map_err(Into::into),
+                Err(e) => Err(e.into()),
+            };
+            match measured {
                 Ok(water) => {
                     if let Some(s) = shared
                         .stats
@@ -114,7 +127,7 @@ pub(crate) fn run(
                 }
                 Err(e) => {
                     shared.measured.store(sim.len(), Ordering::Relaxed);
-                    shared.fail(e.into());
+                    shared.fail(e);
                 }
             }
         }

@@ -6,10 +6,14 @@ pub mod body;
 mod machine;
 pub mod random;
 pub mod state_file;
+mod store;
 mod timeline;
 
 pub use machine::{StepInput, step};
-pub use state_file::{StateFile, StateFileError, inputs_checksum, write_state_file};
+pub use state_file::{
+    StateFile, StateFileError, StateFileWriter, inputs_checksum, write_state_file,
+};
+pub use store::{DEFAULT_STATE_BUDGET, StateMemory, StateStore};
 pub use timeline::{TimelineError, VisualTimeline};
 
 /// The effect state of a visual particle.
@@ -185,16 +189,17 @@ impl VisualFrame {
     pub fn total_air(&self) -> f64 {
         self.air.iter().map(|&a| a as f64).sum()
     }
+    /// Bytes the frame's arrays hold on the heap (their capacities).
     pub fn heap_bytes(&self) -> usize {
         use std::mem::size_of;
-        self.state.len() * size_of::<ParticleState>()
-            + (self.air.len()
-                + self.time_in_state.len()
-                + self.foam_lifetime.len()
-                + self.time_below_surface.len()
-                + self.mu.len()
-                + self.body.len()
-                + self.emitter_carry.len())
+        self.state.capacity() * size_of::<ParticleState>()
+            + (self.air.capacity()
+                + self.time_in_state.capacity()
+                + self.foam_lifetime.capacity()
+                + self.time_below_surface.capacity()
+                + self.mu.capacity()
+                + self.body.capacity()
+                + self.emitter_carry.capacity())
                 * size_of::<f32>()
     }
 }

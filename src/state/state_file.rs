@@ -295,45 +295,136 @@ pub fn write_state_file(
     checksum: u64,
     frames: &[std::sync::Arc<VisualFrame>],
 ) -> Result<u64, StateFileError> {
-    let io = |error| StateFileError::Io {
-        path: path.to_path_buf(),
-        error,
-    };
-    let mut blobs = Vec::with_capacity(frames.len());
+    let mut writer = StateFileWriter::create(path, checksum, frames.len())?;
     for frame in frames {
+        writer.push(frame)?;
+    }
+    writer.finish()
+}
+
+/// A state file written one frame at a time, so the frames need not all be
+/// in memory: each is compressed and appended to a temporary file as it
+/// comes, the frame table is filled in at the end, and the file renamed
+/// into place by [`finish`](Self::finish). Dropped unfinished, it removes
+/// the temporary file.
+pub struct StateFileWriter {
+    path: PathBuf,
+    temporary: PathBuf,
+    file: Option<std::io::BufWriter<File>>,
+    frames: usize,
+    table: Vec<(u64, u64)>,
+    offset: u64,
+}
+
+impl StateFileWriter {
+    /// Starts a state file of `frames` frames.
+    pub fn create(path: &Path, checksum: u64, frames: usize) -> Result<Self, StateFileError> {
+        let io = |error| StateFileError::Io {
+            path: path.to_path_buf(),
+            error,
+        };
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent).map_err(io)?;
+        }
+        let temporary = path.with_file_name(format!(".{name}.partial"));
+        let mut file = std::io::BufWriter::new(File::create(&temporary).map_err(io)?);
+        let header = 8 + 4 + 8 + 4 + 16 * frames as u64;
+        let mut head = Vec::with_capacity(header as usize);
+        head.extend_from_slice(MAGIC);
+        head.extend_from_slice(&VERSION.to_le_bytes());
+        head.extend_from_slice(&checksum.to_le_bytes());
+        head.extend_from_slice(&(frames as u32).to_le_bytes());
+        // The table, filled in by `finish`.
+        head.resize(header as usize, 0);
+        let mut writer = Self {
+            path: path.to_path_buf(),
+            temporary,
+            file: None,
+            frames,
+            table: Vec::with_capacity(frames),
+            offset: header,
+        };
+        file.write_all(&head).map_err(io)?;
+        writer.file = Some(file);
+        Ok(writer)
+    }
+
+    fn io(&self, error: std::io::Error) -> StateFileError {
+        StateFileError::Io {
+            path: self.path.clone(),
+            error,
+        }
+    }
+
+    /// Appends the next frame.
+    pub fn push(&mut self, frame: &VisualFrame) -> Result<(), StateFileError> {
+        if self.table.len() >= self.frames {
+            return Err(StateFileError::FrameCount {
+                path: self.path.clone(),
+                held: self.table.len() + 1,
+                expected: self.frames,
+            });
+        }
         let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::fast());
-        z.write_all(&encode(frame)).map_err(io)?;
-        blobs.push(z.finish().map_err(io)?);
+        let blob = z
+            .write_all(&encode(frame))
+            .and_then(|()| z.finish())
+            .map_err(|e| self.io(e))?;
+        let file = self.file.as_mut().expect("open until finished");
+        if let Err(e) = file.write_all(&blob) {
+            return Err(self.io(e));
+        }
+        self.table.push((self.offset, blob.len() as u64));
+        self.offset += blob.len() as u64;
+        Ok(())
     }
-    let header = 8 + 4 + 8 + 4 + 16 * frames.len() as u64;
-    let mut out = Vec::with_capacity(header as usize + blobs.iter().map(Vec::len).sum::<usize>());
-    out.extend_from_slice(MAGIC);
-    out.extend_from_slice(&VERSION.to_le_bytes());
-    out.extend_from_slice(&checksum.to_le_bytes());
-    out.extend_from_slice(&(frames.len() as u32).to_le_bytes());
-    let mut offset = header;
-    for blob in &blobs {
-        out.extend_from_slice(&offset.to_le_bytes());
-        out.extend_from_slice(&(blob.len() as u64).to_le_bytes());
-        offset += blob.len() as u64;
+
+    /// Writes the frame table and renames the file into place; returns its
+    /// size in bytes.
+    pub fn finish(mut self) -> Result<u64, StateFileError> {
+        if self.table.len() != self.frames {
+            return Err(StateFileError::FrameCount {
+                path: self.path.clone(),
+                held: self.table.len(),
+                expected: self.frames,
+            });
+        }
+        let mut table = Vec::with_capacity(16 * self.frames);
+        for (offset, length) in &self.table {
+            table.extend_from_slice(&offset.to_le_bytes());
+            table.extend_from_slice(&length.to_le_bytes());
+        }
+        let file = self.file.take().expect("open until finished");
+        let written = file
+            .into_inner()
+            .map_err(|e| e.into_error())
+            .and_then(|mut f| {
+                f.seek(SeekFrom::Start(8 + 4 + 8 + 4))?;
+                f.write_all(&table)?;
+                f.sync_all()
+            });
+        if let Err(e) = written {
+            return Err(self.io(e));
+        }
+        if let Err(e) = std::fs::rename(&self.temporary, &self.path) {
+            return Err(self.io(e));
+        }
+        Ok(self.offset)
     }
-    for blob in &blobs {
-        out.extend_from_slice(blob);
+}
+
+impl Drop for StateFileWriter {
+    fn drop(&mut self) {
+        // Unfinished (an error or a cancel): no partial file stays behind.
+        if let Some(file) = self.file.take() {
+            drop(file);
+            let _ = std::fs::remove_file(&self.temporary);
+        }
     }
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent).map_err(io)?;
-    }
-    let temporary = path.with_file_name(format!(".{name}.partial"));
-    std::fs::write(&temporary, &out).map_err(io)?;
-    std::fs::rename(&temporary, path).map_err(|e| {
-        let _ = std::fs::remove_file(&temporary);
-        io(e)
-    })?;
-    Ok(out.len() as u64)
 }
 
 /// An open state file: its checksum and frame table; frames are read on

@@ -1,13 +1,18 @@
 //! The visual state of a whole sequence, computed frame by frame from the
-//! first and kept per frame. A change of a state parameter (or of the air
-//! emitters) invalidates it from the first frame; shape and look changes
-//! leave it alone.
+//! first. The frames are kept in a [`StateStore`] within a byte budget
+//! (checkpoints every few frames plus the recently used ones), and a frame
+//! that was let go is computed again from the nearest kept frame before it:
+//! the state is a pure function of the frames and parameters, so it comes
+//! out the same as the first time. A change of a state parameter (or of the
+//! air emitters) invalidates it from the first frame; shape and look
+//! changes leave it alone.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::VisualFrame;
 use super::machine::{StepInput, step};
+use super::store::{DEFAULT_STATE_BUDGET, StateMemory, StateStore};
 use crate::formats::ReadError;
 use crate::kinematics::{Kinematics, KinematicsInput};
 use crate::parallel::Execution;
@@ -20,9 +25,9 @@ pub enum TimelineError {
     Read(#[from] ReadError),
     #[error("cancelled")]
     Cancelled,
-    /// Asked for a frame past the computed prefix (a caller's bug, reported
-    /// instead of a panic).
-    #[error("the visual state of frame index {index} has not been computed")]
+    /// Asked for a frame past the end of the sequence (a caller's bug,
+    /// reported instead of a panic).
+    #[error("frame index {index} is past the end of the sequence")]
     Missing { index: usize },
 }
 
@@ -30,8 +35,14 @@ pub struct VisualTimeline {
     sim: Arc<Simulation>,
     params: Params,
     emitters: Vec<AirEmitter>,
-    frames: Vec<Arc<VisualFrame>>,
     execution: Execution,
+    store: StateStore,
+    /// Frames computed so far (a prefix of the sequence).
+    ready: usize,
+    /// The state of frame `ready - 1`, which the next frame steps from.
+    head: Option<Arc<VisualFrame>>,
+    /// Frames computed again after they were let go.
+    recomputed: u64,
 }
 
 fn same_state_params(a: &Params, b: &Params) -> bool {
@@ -42,14 +53,27 @@ fn same_state_params(a: &Params, b: &Params) -> bool {
 }
 
 impl VisualTimeline {
+    /// A timeline of `sim`'s frames within the default budget
+    /// ([`DEFAULT_STATE_BUDGET`]).
     pub fn new(sim: Arc<Simulation>, params: &Params, emitters: &[AirEmitter]) -> Self {
         Self {
             sim,
             params: params.clone(),
             emitters: emitters.to_vec(),
-            frames: Vec::new(),
             execution: Execution::Parallel,
+            store: StateStore::new(DEFAULT_STATE_BUDGET),
+            ready: 0,
+            head: None,
+            recomputed: 0,
         }
+    }
+
+    /// Keeps the computed frames within `bytes` (the frame being stepped
+    /// from is always kept, whatever its size).
+    pub fn with_budget(mut self, bytes: usize) -> Self {
+        self.store = StateStore::new(bytes);
+        self.clear();
+        self
     }
 
     /// Single-threaded computation (the reference for determinism tests).
@@ -76,10 +100,16 @@ impl VisualTimeline {
     }
     /// Frames computed so far (always a prefix of the sequence).
     pub fn ready(&self) -> usize {
-        self.frames.len()
+        self.ready
     }
-    pub fn get(&self, index: usize) -> Option<Arc<VisualFrame>> {
-        self.frames.get(index).cloned()
+    /// The memory the kept frames take and their budget.
+    pub fn memory(&self) -> StateMemory {
+        self.store.memory()
+    }
+    /// Frames computed again since the timeline began (let go, then asked
+    /// for).
+    pub fn recomputed(&self) -> u64 {
+        self.recomputed
     }
 
     /// Takes new parameters; returns true when the state had to be dropped
@@ -89,17 +119,26 @@ impl VisualTimeline {
         self.params = params.clone();
         self.emitters = emitters.to_vec();
         if invalid {
-            self.frames.clear();
+            self.clear();
         }
         invalid
     }
 
-    /// Computes the next frame's state; `None` when every frame is done.
-    pub fn step(&mut self) -> Result<Option<usize>, TimelineError> {
-        let k = self.frames.len();
-        if k >= self.sim.len() {
-            return Ok(None);
-        }
+    /// Drops every computed frame: the state is computed again from the
+    /// first frame.
+    pub fn clear(&mut self) {
+        self.store.clear();
+        self.ready = 0;
+        self.head = None;
+    }
+
+    /// The state of frame `k` from the state of frame `k - 1` (`None` for
+    /// the first frame).
+    fn compute(
+        &self,
+        k: usize,
+        previous: Option<&VisualFrame>,
+    ) -> Result<VisualFrame, TimelineError> {
         let frame = self.sim.frame(k)?;
         let kinematics = Kinematics::compute_with(
             KinematicsInput {
@@ -122,13 +161,11 @@ impl VisualTimeline {
         } else {
             1.0 / self.sim.fps()
         };
-        let visual = step(StepInput {
+        Ok(step(StepInput {
             frame_index: k,
             frame: &frame,
             kinematics: &kinematics,
-            previous: previous_frame
-                .as_deref()
-                .map(|f| (f, self.frames[k - 1].as_ref())),
+            previous: previous_frame.as_deref().zip(previous),
             dt,
             radius: self.sim.radius(),
             rest_density: self.sim.info().rest_density,
@@ -136,9 +173,73 @@ impl VisualTimeline {
             params: &self.params,
             emitters: &self.emitters,
             execution: self.execution,
-        });
-        self.frames.push(Arc::new(visual));
+        }))
+    }
+
+    /// Computes the next frame's state; `None` when every frame is done.
+    pub fn step(&mut self) -> Result<Option<usize>, TimelineError> {
+        let k = self.ready;
+        if k >= self.sim.len() {
+            return Ok(None);
+        }
+        let visual = Arc::new(self.compute(k, self.head.as_deref())?);
+        self.store.insert(k, visual.clone());
+        self.head = Some(visual);
+        self.ready = k + 1;
         Ok(Some(k))
+    }
+
+    /// Frame `index`'s state if it is at hand, without computing anything.
+    pub fn cached(&mut self, index: usize) -> Option<Arc<VisualFrame>> {
+        if index + 1 == self.ready {
+            return self.head.clone();
+        }
+        self.store.get(index)
+    }
+
+    /// Frame `index`'s state: kept, computed again from the nearest kept
+    /// frame before it, or computed for the first time (with the frames
+    /// before it).
+    pub fn get(&mut self, index: usize) -> Result<Arc<VisualFrame>, TimelineError> {
+        self.get_cancellable(index, &AtomicBool::new(false))
+    }
+
+    /// [`get`](Self::get), stopping early when `cancel` is set.
+    pub fn get_cancellable(
+        &mut self,
+        index: usize,
+        cancel: &AtomicBool,
+    ) -> Result<Arc<VisualFrame>, TimelineError> {
+        if index >= self.sim.len() {
+            return Err(TimelineError::Missing { index });
+        }
+        if index >= self.ready {
+            return self.compute_until(index, cancel, |_, _| {});
+        }
+        if let Some(frame) = self.cached(index) {
+            return Ok(frame);
+        }
+        // Let go: from the nearest kept frame before it (the first frame
+        // is always kept once computed).
+        let (mut k, mut frame) = match self.store.nearest_at_or_before(index) {
+            Some(found) => found,
+            None => {
+                let first = Arc::new(self.compute(0, None)?);
+                self.recomputed += 1;
+                self.store.insert(0, first.clone());
+                (0, first)
+            }
+        };
+        while k < index {
+            if cancel.load(Ordering::Relaxed) {
+                return Err(TimelineError::Cancelled);
+            }
+            k += 1;
+            frame = Arc::new(self.compute(k, Some(&frame))?);
+            self.recomputed += 1;
+            self.store.insert(k, frame.clone());
+        }
+        Ok(frame)
     }
 
     /// Computes the state up to and including frame `index`, reporting
@@ -149,14 +250,17 @@ impl VisualTimeline {
         cancel: &AtomicBool,
         mut progress: impl FnMut(usize, usize),
     ) -> Result<Arc<VisualFrame>, TimelineError> {
-        let index = index.min(self.sim.len().saturating_sub(1));
-        while self.frames.len() <= index {
+        if self.sim.is_empty() {
+            return Err(TimelineError::Missing { index });
+        }
+        let index = index.min(self.sim.len() - 1);
+        while self.ready <= index {
             if cancel.load(Ordering::Relaxed) {
                 return Err(TimelineError::Cancelled);
             }
             self.step()?;
-            progress(self.frames.len(), index + 1);
+            progress(self.ready, index + 1);
         }
-        Ok(self.frames[index].clone())
+        self.get_cancellable(index, cancel)
     }
 }
