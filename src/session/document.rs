@@ -7,7 +7,10 @@ use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{Receiver, channel};
 
-use crate::params::{AirEmitter, Params, Preset, PresetError, builtin_preset};
+use super::Workers;
+use crate::params::{
+    AirEmitter, BUILTIN_PRESETS, Params, Preset, PresetError, PresetErrorKind, builtin_preset,
+};
 use crate::render::image::write_atomically;
 use crate::sequence::Dimension;
 
@@ -24,11 +27,29 @@ impl PresetRef {
     /// The preset it names: a shipped one or the defaults at once, a file
     /// read and parsed (a disk read: call it off the UI thread, e.g. through
     /// [`PresetLoad`]). `Ok(None)`: the defaults.
+    /// A shipped preset of an unknown name is an error (never the defaults
+    /// in its place).
     pub fn load(&self) -> Result<Option<Preset>, PresetError> {
         match self {
-            PresetRef::Builtin(name) => Ok(builtin_preset(name)),
+            PresetRef::Builtin(name) => resolve_builtin(name).map(Some),
             PresetRef::File(path) => Preset::load(path).map(Some),
             PresetRef::Defaults => Ok(None),
+        }
+    }
+
+    /// The error of a read whose thread ended without an answer (a bug),
+    /// naming the preset: never the defaults in its place.
+    pub(crate) fn lost(&self) -> PresetError {
+        let (path, name) = match self {
+            PresetRef::File(path) => (Some(path.clone()), path.display().to_string()),
+            PresetRef::Builtin(name) => (None, name.clone()),
+            PresetRef::Defaults => (None, "defaults".into()),
+        };
+        PresetError {
+            path,
+            kind: PresetErrorKind::Read {
+                error: std::io::Error::other(format!("reading the preset {name} stopped")),
+            },
         }
     }
 
@@ -36,6 +57,21 @@ impl PresetRef {
     pub fn is_at_hand(&self) -> bool {
         !matches!(self, PresetRef::File(_))
     }
+}
+
+/// A shipped preset by name; an unknown name is an error listing the shipped ones.
+fn resolve_builtin(name: &str) -> Result<Preset, PresetError> {
+    builtin_preset(name).ok_or_else(|| {
+        PresetErrorKind::NotFound {
+            name: name.to_string(),
+            shipped: BUILTIN_PRESETS
+                .iter()
+                .map(|(n, _)| *n)
+                .collect::<Vec<_>>()
+                .join(", "),
+        }
+        .into()
+    })
 }
 
 /// A preset file read and parsed on a background thread.
@@ -47,11 +83,19 @@ pub struct PresetLoad {
 impl PresetLoad {
     /// Starts reading `reference`; `wake` is called when the result is ready.
     pub fn start(reference: PresetRef, wake: impl Fn() + Send + 'static) -> Self {
+        Self::start_in(reference, wake, &Workers::default())
+    }
+
+    /// As [`PresetLoad::start`], its thread (`kanagawa-preset`) spawned in `workers`.
+    pub fn start_in(
+        reference: PresetRef,
+        wake: impl Fn() + Send + 'static,
+        workers: &Workers,
+    ) -> Self {
         let (tx, rx) = channel();
         let job = reference.clone();
-        std::thread::Builder::new()
-            .name("kanagawa-preset".into())
-            .spawn(move || {
+        workers
+            .spawn("kanagawa-preset", move || {
                 let _ = tx.send(job.load());
                 wake();
             })
@@ -69,7 +113,9 @@ impl PresetLoad {
 
     /// Blocks until the preset is read (tools and tests).
     pub fn wait(self) -> Result<Option<Preset>, PresetError> {
-        self.result.recv().unwrap_or(Ok(None))
+        self.result
+            .recv()
+            .unwrap_or_else(|_| Err(self.reference.lost()))
     }
 }
 
@@ -428,6 +474,19 @@ mod tests {
         d.apply(PresetRef::Builtin("wave-2d".into()), Some(&preset));
         assert_eq!(d.emitters, vec![emitter]);
         assert!(!d.is_dirty());
+    }
+
+    #[test]
+    fn an_unknown_shipped_preset_is_an_error_not_the_defaults() {
+        let error = PresetRef::Builtin("wave-2D".into())
+            .load()
+            .unwrap_err()
+            .to_string();
+        assert!(
+            error.contains("wave-2D") && error.contains("wave-2d"),
+            "{error}"
+        );
+        assert!(PresetRef::Defaults.load().unwrap().is_none());
     }
 
     #[test]

@@ -5,6 +5,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, channel};
 
+use super::Workers;
 use crate::export::ExportReport;
 use crate::pipeline::{ExportRequest, ExportRunError, export_sequence};
 use crate::sequence::Simulation;
@@ -23,15 +24,26 @@ impl ExportJob {
         request: ExportRequest,
         wake: impl Fn() + Send + 'static,
     ) -> Self {
+        Self::start_in(sim, request, wake, &Workers::default())
+    }
+
+    /// As [`ExportJob::start`], its thread (`kanagawa-export`) spawned in
+    /// `workers`: it leaves the set once the output is finished or, on
+    /// cancel or error, cleaned up.
+    pub fn start_in(
+        sim: Arc<Simulation>,
+        request: ExportRequest,
+        wake: impl Fn() + Send + 'static,
+        workers: &Workers,
+    ) -> Self {
         let total = request.steps();
         let done = Arc::new(AtomicUsize::new(0));
         let cancel = Arc::new(AtomicBool::new(false));
         let (tx, rx) = channel();
         {
             let (done, cancel) = (done.clone(), cancel.clone());
-            std::thread::Builder::new()
-                .name("kanagawa-export".into())
-                .spawn(move || {
+            workers
+                .spawn("kanagawa-export", move || {
                     let result = export_sequence(
                         &sim,
                         &request,

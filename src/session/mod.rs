@@ -8,6 +8,7 @@ pub mod document;
 pub mod export_job;
 mod render_worker;
 mod state_worker;
+pub mod workers;
 
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, Sender, channel};
@@ -18,6 +19,7 @@ pub use crate::pipeline::{ExportRequest, FrameStats, Framing, Renderer};
 pub use document::{Document, PresetLoad, PresetRef};
 pub use export_job::ExportJob;
 pub use render_worker::{Detail, GpuPreview, Overlay, OverlayData, RenderRequest, RenderResult};
+pub use workers::Workers;
 
 use crate::params::{AirEmitter, Params};
 use crate::sequence::Simulation;
@@ -116,6 +118,18 @@ impl Session {
         emitters: &[AirEmitter],
         gpu: Option<GpuPreview>,
     ) -> Self {
+        Self::with_workers(sim, params, emitters, gpu, &Workers::default())
+    }
+
+    /// As [`Session::with_gpu`], its two threads spawned in `workers`
+    /// (`kanagawa-state`, `kanagawa-render`; both end when it is dropped).
+    pub fn with_workers(
+        sim: Arc<Simulation>,
+        params: &Params,
+        emitters: &[AirEmitter],
+        gpu: Option<GpuPreview>,
+        workers: &Workers,
+    ) -> Self {
         let shared = Arc::new(Shared {
             frames: RwLock::new(Vec::new()),
             stats: Mutex::new(Vec::new()),
@@ -136,16 +150,18 @@ impl Session {
                 params.clone(),
                 emitters.to_vec(),
             );
-            std::thread::Builder::new()
-                .name("kanagawa-state".into())
-                .spawn(move || state_worker::run(sim, shared, params, emitters, state_rx))
+            workers
+                .spawn("kanagawa-state", move || {
+                    state_worker::run(sim, shared, params, emitters, state_rx)
+                })
                 .expect("spawn the state thread")
         };
         let render = {
             let (sim, shared) = (sim.clone(), shared.clone());
-            std::thread::Builder::new()
-                .name("kanagawa-render".into())
-                .spawn(move || render_worker::run(sim, shared, render_rx_worker, result_tx, gpu))
+            workers
+                .spawn("kanagawa-render", move || {
+                    render_worker::run(sim, shared, render_rx_worker, result_tx, gpu)
+                })
                 .expect("spawn the render thread")
         };
         Self {
