@@ -6,6 +6,7 @@ mod byte_reader;
 mod error;
 pub mod ply;
 mod raw_frame;
+mod sniff;
 pub mod text;
 pub mod vtk_legacy;
 pub mod vtk_xml;
@@ -114,9 +115,11 @@ pub fn parse_bytes(path: &Path, bytes: &[u8]) -> Result<RawFrame, ReadError> {
     Ok(frame)
 }
 
-/// Reads one particle file.
+/// Reads one particle file. A large file its first bytes show not to be
+/// one (no known format, no magic number) is refused without reading it
+/// whole.
 pub fn read_file(path: &Path) -> Result<RawFrame, ReadError> {
-    let bytes = std::fs::read(path).map_err(|e| ReadError::new(path, ReadErrorKind::Io(e)))?;
+    let bytes = sniff::read_unless_refused(path)?;
     parse_bytes(path, &bytes)
 }
 
