@@ -74,6 +74,7 @@ fn edit(args: EditArgs) -> anyhow::Result<()> {
             .map(crate::gui::InputSource::from_argument),
         preset: args.preset,
         ignore_saved: false,
+        simulation_cache: None,
     })
 }
 

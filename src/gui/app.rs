@@ -18,7 +18,7 @@ use crate::scenes;
 use crate::sequence::Dimension;
 use crate::session::{
     Detail, Document, Framing, GpuPreview, Overlay, PresetLoad, PresetRef, RenderResult, Renderer,
-    Session,
+    Session, Workers,
 };
 
 /// What the editor remembers between runs (eframe persistence).
@@ -65,6 +65,9 @@ pub struct EditorOptions {
     pub preset: Option<String>,
     /// Start fresh, ignoring what was saved (tests).
     pub ignore_saved: bool,
+    /// Where built-in scenes are simulated to (default:
+    /// [`crate::scenes::run::default_cache_dir`]).
+    pub simulation_cache: Option<PathBuf>,
 }
 
 /// The key of a render: a new one is requested when it changes (coarse
@@ -122,6 +125,15 @@ pub struct EditorApp {
     pub(super) last_ready_when_sent: usize,
     pub(super) dialogs: Dialogs,
     pub(super) errors: Vec<String>,
+    /// The status bar's last word that is not an error (a cancelled load).
+    pub(super) notice: Option<String>,
+    /// The values are a just-opened simulation's defaults, its preset not
+    /// yet taken: a preset that fails now leaves the defaults (and says so).
+    pub(super) fresh_doc: bool,
+    /// Every background thread the editor started, while it runs.
+    pub(super) workers: Workers,
+    /// Where built-in scenes are simulated to.
+    pub(super) cache_dir: PathBuf,
     pub(super) filter: String,
     pub(super) scene_choice: (String, usize),
     pub(super) last_time: Option<f64>,
@@ -166,7 +178,17 @@ impl EditorApp {
             };
             saved.values = None;
         }
-        let loader = Some(Loader::start(saved.input.clone(), &cc.egui_ctx));
+        let workers = Workers::default();
+        let cache_dir = options
+            .simulation_cache
+            .clone()
+            .unwrap_or_else(scenes::run::default_cache_dir);
+        let loader = Some(Loader::start(
+            saved.input.clone(),
+            &cc.egui_ctx,
+            cache_dir.clone(),
+            &workers,
+        ));
         let (gpu, gpu_adapter) = match &cc.wgpu_render_state {
             Some(rs) => {
                 let info = rs.adapter.get_info();
@@ -192,7 +214,7 @@ impl EditorApp {
             preset_load: None,
             pending_values: None,
             user_presets: Vec::new(),
-            user_presets_scan: Some(scan_user_presets(&cc.egui_ctx)),
+            user_presets_scan: Some(scan_user_presets(&cc.egui_ctx, &workers)),
             playback: saved.playback.clone(),
             view: None,
             scene_bounds: None,
@@ -209,6 +231,10 @@ impl EditorApp {
             last_ready_when_sent: 0,
             dialogs: Dialogs::default(),
             errors: Vec::new(),
+            notice: None,
+            fresh_doc: false,
+            workers,
+            cache_dir,
             filter: String::new(),
             scene_choice: (scenes::DEFAULT_SCENE.into(), scenes::DEFAULT_PARTICLES),
             last_time: None,
@@ -295,6 +321,25 @@ impl EditorApp {
     pub fn errors(&self) -> &[String] {
         &self.errors
     }
+    /// The status bar's last message that is not an error (e.g. a cancelled load).
+    pub fn notice(&self) -> Option<&str> {
+        self.notice.as_deref()
+    }
+    /// The names of the editor's background threads still running: the
+    /// open simulation's `kanagawa-state` and `kanagawa-render`, and any
+    /// load (`kanagawa-load`), export, preset read or closing session.
+    pub fn live_workers(&self) -> Vec<&'static str> {
+        self.workers.live()
+    }
+    /// A built-in scene being simulated: frames done and in all (0 / 0
+    /// while files are read); `None` when nothing is being opened.
+    pub fn loading_progress(&self) -> Option<(usize, usize)> {
+        self.loader.as_ref().map(|l| l.progress())
+    }
+    /// The source being opened, while a load runs.
+    pub fn loading(&self) -> Option<&str> {
+        self.loader.as_ref().map(|l| l.describe())
+    }
     pub fn is_dirty(&self) -> bool {
         self.doc.is_dirty()
     }
@@ -314,11 +359,23 @@ impl EditorApp {
         (self.saved.export.first, self.saved.export.last) = frames;
         (self.saved.export.width, self.saved.export.height) = size;
     }
+    /// The running export's progress (0 to 1; the visual state, then each frame).
+    pub fn export_progress(&self) -> Option<f32> {
+        self.saved.export.job.as_ref().map(|j| j.progress())
+    }
     /// True while an export runs; its last message otherwise.
     pub fn export_status(&self) -> (bool, Option<String>) {
         (
             self.saved.export.is_running(),
             self.saved.export.message.clone(),
         )
+    }
+}
+
+/// Dropping the editor (a test's harness, a closed window) cancels its
+/// load and export; their threads end on their own at their next check.
+impl Drop for EditorApp {
+    fn drop(&mut self) {
+        self.cancel_jobs();
     }
 }

@@ -190,6 +190,13 @@ impl eframe::App for EditorApp {
         }
     }
 
+    /// Closing the window stops every background job first: a load or a
+    /// simulation is cancelled, an export is cancelled and cleans up its
+    /// output (no partial file), the session's workers end.
+    fn on_exit(&mut self) {
+        self.shutdown(std::time::Duration::from_secs(5));
+    }
+
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         self.saved.preset = self.wanted_preset.clone();
         self.saved.playback = self.playback.clone();

@@ -17,7 +17,7 @@ impl EditorApp {
         match self.doc.save_to(&path) {
             Ok(path) => {
                 self.wanted_preset = PresetRef::File(path);
-                self.user_presets_scan = Some(scan_user_presets(&self.ctx));
+                self.user_presets_scan = Some(scan_user_presets(&self.ctx, &self.workers));
             }
             Err(e) => self.errors.push(format!("could not save the preset: {e}")),
         }

@@ -4,6 +4,8 @@
 use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, channel};
 
+use crate::session::Workers;
+
 /// `$XDG_CONFIG_HOME/kanagawa/presets` (or `~/.config/kanagawa/presets`).
 pub fn user_preset_dir() -> PathBuf {
     let base = std::env::var_os("XDG_CONFIG_HOME")
@@ -29,12 +31,11 @@ pub fn user_presets() -> Vec<PathBuf> {
 
 /// Lists [`user_presets`] on a background thread; the UI is woken when the
 /// list is ready.
-pub fn scan_user_presets(ctx: &egui::Context) -> Receiver<Vec<PathBuf>> {
+pub fn scan_user_presets(ctx: &egui::Context, workers: &Workers) -> Receiver<Vec<PathBuf>> {
     let (tx, rx) = channel();
     let ctx = ctx.clone();
-    std::thread::Builder::new()
-        .name("kanagawa-presets".into())
-        .spawn(move || {
+    workers
+        .spawn("kanagawa-presets", move || {
             let _ = tx.send(user_presets());
             ctx.request_repaint();
         })

@@ -68,10 +68,11 @@ impl EditorApp {
                 ) {
                     Ok(request) => {
                         let wake = ctx.clone();
-                        self.saved.export.job = Some(crate::session::ExportJob::start(
+                        self.saved.export.job = Some(crate::session::ExportJob::start_in(
                             session.simulation().clone(),
                             request,
                             move || wake.request_repaint(),
+                            &self.workers,
                         ));
                     }
                     Err(e) => self.saved.export.message = Some(e.to_string()),

@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 use crate::params::AirEmitter;
 use crate::scenes;
 use crate::sequence::{Simulation, SimulationOptions};
+use crate::session::Workers;
 
 /// A simulation the editor can open.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -91,10 +92,25 @@ pub enum LoadError {
     /// The files could not be read.
     #[error(transparent)]
     Read(#[from] crate::formats::ReadError),
+    /// The user cancelled opening it.
+    #[error("opening {0} was cancelled")]
+    Cancelled(String),
+}
+
+impl LoadError {
+    /// True when the user stopped it (not a failure to report).
+    pub fn is_cancelled(&self) -> bool {
+        matches!(
+            self,
+            LoadError::Cancelled(_)
+                | LoadError::Simulate(scenes::run::SimulateError::Cancelled { .. })
+        )
+    }
 }
 
 /// A simulation being opened (or simulated) in the background.
 pub struct Loader {
+    describe: String,
     pub cancel: Arc<AtomicBool>,
     /// Frames simulated so far and in all (0 / 0 while only opening).
     pub done: Arc<AtomicUsize>,
@@ -104,7 +120,15 @@ pub struct Loader {
 }
 
 impl Loader {
-    pub fn start(source: InputSource, ctx: &egui::Context) -> Self {
+    /// Starts opening `source` on a `kanagawa-load` thread of `workers`; a
+    /// built-in scene is simulated into `cache_dir` first (unless there).
+    pub fn start(
+        source: InputSource,
+        ctx: &egui::Context,
+        cache_dir: PathBuf,
+        workers: &Workers,
+    ) -> Self {
+        let describe = source.describe();
         let cancel = Arc::new(AtomicBool::new(false));
         let done = Arc::new(AtomicUsize::new(0));
         let total = Arc::new(AtomicUsize::new(0));
@@ -119,22 +143,33 @@ impl Loader {
                 message.clone(),
                 ctx.clone(),
             );
-            std::thread::Builder::new()
-                .name("kanagawa-load".into())
-                .spawn(move || {
-                    let result = load(&source, &cancel, &done, &total, &message, &ctx);
+            workers
+                .spawn("kanagawa-load", move || {
+                    let result = load(&source, &cache_dir, &cancel, &done, &total, &message, &ctx);
                     let _ = tx.send(result);
                     ctx.request_repaint();
                 })
                 .expect("spawn the loading thread");
         }
         Self {
+            describe,
             cancel,
             done,
             total,
             message,
             result: rx,
         }
+    }
+
+    /// Stops the job: it ends at its next check (between solver steps,
+    /// between reading frames) and its result is never opened.
+    pub fn cancel(&self) {
+        self.cancel.store(true, Ordering::Relaxed);
+    }
+
+    /// What is being opened, as the user reads it.
+    pub fn describe(&self) -> &str {
+        &self.describe
     }
 
     /// The result, once the job is over.
@@ -152,6 +187,7 @@ impl Loader {
 
 fn load(
     source: &InputSource,
+    cache_dir: &std::path::Path,
     cancel: &AtomicBool,
     done: &AtomicUsize,
     total: &AtomicUsize,
@@ -174,7 +210,7 @@ fn load(
             total.store(spec.frames(), Ordering::Relaxed);
             let dir = scenes::run::simulate_cached(
                 &spec,
-                &scenes::run::default_cache_dir(),
+                cache_dir,
                 |p| {
                     done.store(p.frame, Ordering::Relaxed);
                     ctx.request_repaint();
@@ -184,9 +220,20 @@ fn load(
             (dir, spec.air_emitters.clone())
         }
     };
+    let cancelled = || {
+        cancel
+            .load(Ordering::Relaxed)
+            .then(|| LoadError::Cancelled(source.describe()))
+    };
+    if let Some(c) = cancelled() {
+        return Err(c);
+    }
     total.store(0, Ordering::Relaxed);
     *message.lock().unwrap_or_else(|e| e.into_inner()) = format!("opening {}", path.display());
     let sim = Simulation::open(&path, SimulationOptions::default())?;
+    if let Some(c) = cancelled() {
+        return Err(c);
+    }
     // A folder's scene.json may define air emitters: the same ones
     // `kanagawa render DIR` uses.
     let scene_emitters = if scene_emitters.is_empty() {
@@ -195,7 +242,15 @@ fn load(
         scene_emitters
     };
     let n = sim.len();
-    let bounds = crate::pipeline::particle_bounds(&sim, [0, n / 2, n.saturating_sub(1)]).ok();
+    // A frame that cannot be read (its error shows once the visual state
+    // reaches it) leaves the box of the others: the first one always reads.
+    let bounds = [0, n / 2, n.saturating_sub(1)]
+        .into_iter()
+        .filter_map(|k| crate::pipeline::particle_bounds(&sim, [k]).ok())
+        .reduce(|(lo, hi), (a, b)| (lo.min(a), hi.max(b)));
+    if let Some(c) = cancelled() {
+        return Err(c);
+    }
     Ok(Loaded {
         source: source.clone(),
         sim: Arc::new(sim),

@@ -71,6 +71,7 @@ impl EditorApp {
 
     pub(super) fn status_ui(&mut self, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
+            let mut cancel = false;
             if let Some(loader) = &self.loader {
                 let (done, total) = loader.progress();
                 let message = loader
@@ -94,10 +95,13 @@ impl EditorApp {
                         .animate(true),
                 );
                 if ui.button("cancel").clicked() {
-                    loader
-                        .cancel
-                        .store(true, std::sync::atomic::Ordering::Relaxed);
+                    cancel = true;
                 }
+            }
+            if cancel {
+                self.cancel_loading();
+            } else if let Some(notice) = &self.notice {
+                ui.label(egui::RichText::new(notice).weak());
             }
             if let Some(session) = &self.session {
                 let (ready, total, measured) = (
