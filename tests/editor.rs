@@ -67,6 +67,7 @@ fn harness_with(dir: &Path, preset: &str) -> Harness<'static, EditorApp> {
         input: Some(InputSource::Path(dir.to_path_buf())),
         preset: Some(preset.into()),
         ignore_saved: true,
+        ..Default::default()
     };
     Harness::builder()
         .with_size(egui::Vec2::new(1280.0, 800.0))
