@@ -48,6 +48,9 @@ impl eframe::App for EditorApp {
 
         egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui));
         egui::Panel::bottom("status").show(ui, |ui| self.status_ui(ui));
+        if !self.errors.is_empty() {
+            egui::Panel::bottom("errors").show(ui, |ui| self.errors_ui(ui));
+        }
         egui::Panel::bottom("timeline")
             .resizable(true)
             .show(ui, |ui| {
@@ -167,6 +170,9 @@ impl eframe::App for EditorApp {
                 ui.centered_and_justified(|ui| {
                     ui.label(if self.loader.is_some() {
                         "opening the simulation…"
+                    } else if self.session.is_none() && !self.errors.is_empty() {
+                        "nothing could be opened (see the error below): open a simulation \
+                         from the File menu, or drop files here"
                     } else {
                         "open a simulation (File menu, or drop files here)"
                     });

@@ -89,7 +89,7 @@ impl EditorApp {
             "the values were left as they were"
         };
         self.errors
-            .push(format!("preset not applied: {error} ({outcome})"));
+            .push(format!("preset not applied, {outcome}: {error}"));
     }
 
     pub(super) fn take_preset(&mut self, reference: PresetRef, preset: Option<&Preset>) {

@@ -140,14 +140,29 @@ impl EditorApp {
                     ui.colored_label(egui::Color32::LIGHT_RED, e.to_string());
                 }
             }
-            let mut dismiss = false;
-            if let Some(e) = self.errors.last() {
-                ui.colored_label(egui::Color32::LIGHT_RED, e);
-                dismiss = ui.small_button("dismiss").clicked();
-            }
-            if dismiss {
-                self.errors.pop();
-            }
         });
+    }
+
+    /// The last error, whole (wrapped: a long one is never cut off at the
+    /// window's edge), above the status bar while there is one.
+    pub(super) fn errors_ui(&mut self, ui: &mut egui::Ui) {
+        let Some(error) = self.errors.last() else {
+            return;
+        };
+        let mut dismiss = false;
+        ui.horizontal(|ui| {
+            dismiss = ui.small_button("dismiss").clicked();
+            if self.errors.len() > 1 {
+                ui.label(
+                    egui::RichText::new(format!("(and {} earlier)", self.errors.len() - 1)).weak(),
+                );
+            }
+            ui.add(
+                egui::Label::new(egui::RichText::new(error).color(egui::Color32::LIGHT_RED)).wrap(),
+            );
+        });
+        if dismiss {
+            self.errors.pop();
+        }
     }
 }
