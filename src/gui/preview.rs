@@ -69,10 +69,11 @@ impl EditorApp {
                     Ok(mut request) => {
                         request.state_budget = self.saved.state_memory_mb.max(1) << 20;
                         let wake = ctx.clone();
-                        self.saved.export.job = Some(crate::session::ExportJob::start(
+                        self.saved.export.job = Some(crate::session::ExportJob::start_in(
                             session.simulation().clone(),
                             request,
                             move || wake.request_repaint(),
+                            &self.workers,
                         ));
                     }
                     Err(e) => self.saved.export.message = Some(e.to_string()),
