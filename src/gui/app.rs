@@ -119,6 +119,8 @@ pub struct EditorApp {
     /// eframe's wgpu state (device, egui's renderer), for native textures.
     pub(super) wgpu_state: Option<eframe::egui_wgpu::RenderState>,
     pub(super) shown: Option<RenderResult>,
+    /// `KANAGAWA_EDITOR_LOG`: a line of activity a second.
+    pub(super) activity_log: Option<super::activity_log::ActivityLog>,
     pub(super) last_key: Option<RenderKey>,
     /// The detail [`EditorApp::last_key`] was last asked for at.
     pub(super) last_detail: Detail,
@@ -228,6 +230,7 @@ impl EditorApp {
             native: None,
             wgpu_state: cc.wgpu_render_state.clone(),
             shown: None,
+            activity_log: super::activity_log::ActivityLog::from_env(),
             last_key: None,
             last_detail: Detail::Full,
             input_at: None,

@@ -2,6 +2,7 @@
 //! headless [`crate::session`] engine. Everything it computes happens in
 //! background threads; the UI only sends requests and shows results.
 
+mod activity_log;
 mod app;
 mod dialogs;
 mod export_ui;
