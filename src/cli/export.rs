@@ -1,13 +1,12 @@
 //! `kanagawa export`: a frame range as MP4, animated GIF, PNG or SVG sequence.
 
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::Args;
 
-use super::progress;
 use super::render::{FramingArgs, job_framing, parse_size};
 use super::stylize::StylizeArgs;
+use super::{interrupt, progress};
 use crate::export::{ExportFormat, ExportSettings, Mp4Encoder};
 use crate::pipeline::{ExportRequest, ExportStage, export_sequence};
 
@@ -35,30 +34,6 @@ pub struct ExportArgs {
     /// 2D: also write each layer as a PNG sequence with alpha — water, water line, bubbles, foam, streak — in folders beside the output (`OUT_water/`, `OUT_water_line/`, …), for a compositor.
     #[arg(long)]
     pub layers: bool,
-}
-
-/// Set by Ctrl-C: the export stops and cleans up.
-static CANCEL: AtomicBool = AtomicBool::new(false);
-
-#[cfg(unix)]
-extern "C" fn on_interrupt(_: libc::c_int) {
-    CANCEL.store(true, Ordering::Relaxed);
-    // A second Ctrl-C ends the program at once.
-    unsafe {
-        libc::signal(libc::SIGINT, libc::SIG_DFL);
-    }
-}
-
-fn install_signal_handlers() {
-    #[cfg(unix)]
-    unsafe {
-        // ffmpeg failing early must be an error to report, not a SIGPIPE.
-        libc::signal(libc::SIGPIPE, libc::SIG_IGN);
-        libc::signal(
-            libc::SIGINT,
-            on_interrupt as extern "C" fn(libc::c_int) as libc::sighandler_t,
-        );
-    }
 }
 
 pub fn run(args: ExportArgs) -> anyhow::Result<()> {
@@ -92,7 +67,7 @@ pub fn run(args: ExportArgs) -> anyhow::Result<()> {
         layers: args.layers,
         state_budget: job.state_budget,
     };
-    install_signal_handlers();
+    interrupt::install();
     // One bar per stage: the visual state from the sequence's first frame, then the frames.
     let mut bar: Option<(ExportStage, indicatif::ProgressBar)> = None;
     let report = export_sequence(
@@ -113,7 +88,7 @@ pub fn run(args: ExportArgs) -> anyhow::Result<()> {
                 b.set_position(p.done as u64);
             }
         },
-        &CANCEL,
+        &interrupt::CANCEL,
     );
     if let Some((_, b)) = bar {
         b.finish_and_clear();

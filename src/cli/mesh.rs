@@ -7,8 +7,8 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 use clap::Args;
 
-use super::progress;
 use super::stylize::StylizeArgs;
+use super::{interrupt, progress};
 use crate::export::mesh::{Layer, MeshFormat, UsdaStage, frame_file, write_mesh_file};
 use crate::pipeline::frame_meshes_of;
 use crate::sequence::Dimension;
@@ -90,7 +90,21 @@ pub fn run(args: MeshArgs) -> anyhow::Result<()> {
     };
     let bar = progress::bar(indices.len(), "meshing");
     let (mut bytes, mut triangles) = (0u64, 0usize);
-    for &i in &indices {
+    interrupt::install();
+    for (done, &i) in indices.iter().enumerate() {
+        if interrupt::interrupted() {
+            bar.finish_and_clear();
+            // An unfinished stage removes its spool files when dropped;
+            // per-frame files are each complete (written and renamed).
+            drop(stage);
+            match args.format {
+                MeshFormat::Usd => bail!("cancelled: no stage written"),
+                _ => bail!(
+                    "cancelled after {done} of {} frame(s); the files written are complete",
+                    indices.len()
+                ),
+            }
+        }
         let state = visual.get(&job.sim, i)?;
         let meshes = frame_meshes_of(&job.sim, i, &state, &params)
             .with_context(|| format!("frame {}", numbers[i]))?;

@@ -3,6 +3,7 @@
 mod export;
 mod gallery;
 mod info;
+mod interrupt;
 mod mesh;
 mod params;
 mod progress;
