@@ -22,8 +22,10 @@
 //! 2. densities and DFSPH factors; the divergence solver ([`dfsph`]);
 //! 3. gravity and viscosity ([`viscosity`]); the time step from the CFL
 //!    condition Δt = 0.4 · cfl · 2R / max|v + aΔt| (SPlisHSPlasH's
-//!    `cflMethod` 1), at most `max_time_step` (5 ms) and the viscous limit
-//!    ≈ 0.009 h²/ν (2D; 0.0056 in 3D), shortened to land exactly on the next export time;
+//!    `cflMethod` 1), at most `max_time_step` (5 ms), the viscous limit
+//!    ≈ 0.009 h²/ν (2D; 0.0056 in 3D) and the gravity limit
+//!    √(0.001 · 2R / g) (see below), shortened to land exactly on the next
+//!    export time;
 //! 4. predicted velocities, the walls' hydrostatic term, the density
 //!    solver, positions; clamping to the domain ([`boundary`]); emission
 //!    ([`emitter`]).
@@ -35,11 +37,27 @@
 //!   else a resting block is "compressed" by 0.09% and gets a jolt;
 //! - the walls mirror pressure as (k_i + k_i) and add the hydrostatic part,
 //!   else the floor particles of a deep pool are pushed into it;
-//! - with ν = 0.01 m²/s (SPlisHSPlasH's demo value) the pool stays still
-//!   (median speed 3–6 cm/s after settling); with ν = 0.001–0.002 the deep
-//!   pool does not settle (0.2–1 m/s of sloshing after ~0.5 s), so the
-//!   built-in scenes use 0.01. Why a low-viscosity deep pool is not stable
-//!   is not resolved (see the issue note).
+//! - the step is at most √(c · 2R / g) with c = 0.001
+//!   ([`GRAVITY_COMPRESSION`]): gravity compresses a resting pool by
+//!   g Δt² per step, and the density solver — Jacobi iterations, which
+//!   carry pressure up about one neighbourhood per iteration and stop on
+//!   the *average* error — cannot lift that off the floor of a deep pool
+//!   within its 100 iterations when Δt is SPlisHSPlasH's 5 ms: at 10K the
+//!   first steps ran out of iterations (average error 0.07–0.2%, all of
+//!   it in the bottom rows), the floor rows sprang back and the pool
+//!   erupted (median speed 0.8 m/s at 0.04 s, 3.5 m/s at 1 s). With
+//!   ν = 0.01 this was hidden by the viscous limit (0.37 ms at 10K); at
+//!   ν = 0.001 nothing else shortened the step. The limit is 1.1 ms for
+//!   `bubbles-2d` at 10K, 1.0 ms for `splash-2d` at 15K, 0.94 ms for
+//!   `wave-2d` at 26K; at the default ν = 0.01 the viscous limit is
+//!   shorter at those sizes, so their runs are unchanged. Tried and not
+//!   kept: an iteration-driven step size (SPlisHSPlasH's `cflMethod` 2;
+//!   a step that changes from step to step gained energy), a full warm
+//!   start with a pressure that may also fall (diverged), the walls'
+//!   terms off or halved (no help). With ν = 0.001 the 10K pool now
+//!   settles to a median speed of 2–3 cm/s; a coarse pool (1500
+//!   particles, 30 deep) keeps about 10 cm/s of jitter in its wall rows
+//!   (6 cm/s at 5 ms steps), which viscosity 0.01 removes.
 //!
 //! Determinism: each per-particle update is a pure function of the state
 //! before it (rayon maps writing disjoint elements, no atomics), and
@@ -105,7 +123,7 @@ pub const PARALLEL_MIN: usize = 6000;
 
 /// Bumped whenever a change of the solver changes its output; part of the
 /// simulation cache key.
-pub const SOLVER_VERSION: u32 = 1;
+pub const SOLVER_VERSION: u32 = 2;
 
 /// Physical and numerical settings of the solver.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -261,6 +279,16 @@ fn viscous_limit(dimension: Dimension) -> f32 {
         Dimension::Two => 0.0092,
         Dimension::Three => 0.0056,
     }
+}
+
+/// The compression gravity adds in one step, g Δt² over a particle
+/// diameter, that the density solver can take out (see `gravity_limit`).
+pub const GRAVITY_COMPRESSION: f32 = 1e-3;
+
+/// The longest step whose gravity compression g Δt² is at most
+/// [`GRAVITY_COMPRESSION`] of a particle diameter: Δt = √(c · 2R / g).
+fn gravity_limit(diameter: f32, g: f32) -> f32 {
+    (GRAVITY_COMPRESSION * diameter / g).sqrt()
 }
 
 /// ρ̂ = V Σ W over the square (cubic) rest lattice of spacing 2R, self
@@ -571,8 +599,8 @@ impl Solver {
             &mut self.accel,
         );
 
-        // Time step: CFL on v + aΔt (previous Δt), the viscous limit, the
-        // emitters' speeds, then landing on `until`.
+        // Time step: CFL on v + aΔt (previous Δt), the viscous and gravity
+        // limits, the emitters' speeds, then landing on `until`.
         let prev = self.dt;
         let (v, a) = (&self.v, &self.accel);
         let speed2 = match exec {
@@ -601,6 +629,10 @@ impl Solver {
         if nu > 0.0 {
             let h = self.kernel.support();
             dt = dt.min(viscous_limit(params.dimension) * h * h / nu);
+        }
+        let g = params.gravity.length();
+        if g > 0.0 {
+            dt = dt.min(gravity_limit(diameter, g));
         }
         dt = dt.clamp(params.min_time_step, params.max_time_step);
         let mut land = None;
