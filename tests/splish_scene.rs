@@ -120,8 +120,8 @@ fn dambreak2d_surges_as_in_splishsplash() {
     .unwrap();
     let start = front(&theirs, 0);
     assert!((front(&ours, 0) - start).abs() < 0.02);
-    // From t = 0.36 s on (the front 1.1 m out), frames 10..16.
-    for index in 9..ours.len().min(16) {
+    // From t = 0.16 s on (the front 0.25 m out), frames 5..16.
+    for index in 4..ours.len().min(16) {
         let (a, b) = (front(&theirs, index), front(&ours, index));
         let travel = a - start;
         let rel = (a - b).abs() / travel;

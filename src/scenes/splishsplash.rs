@@ -287,6 +287,17 @@ pub fn read_splishsplash_scene(path: &Path) -> Result<SplishScene, SplishSceneEr
         // 47 × 79 particles).
         let inset = Vec3::splat(2.0 * radius);
         let (mut min, mut max) = (a.min(b) + inset, a.max(b) - inset);
+        // SPlisHSPlasH's volume-map walls hold its liquid about 2R from
+        // their faces (dambreak2d's bottom row rests at y = 2.1R), the
+        // built-in solver's particle walls at R: a block filled 3R above
+        // the floor nearly touches it there but would fall 2R here first
+        // (0.07 s at R = 1.25 cm), so the surge would start late. Such a
+        // block starts resting on the floor, moved down as a whole.
+        let gap = min.y - (domain.min.y + radius);
+        if gravity.y < 0.0 && gap > 0.0 && gap <= 3.0 * radius + 1e-4 * radius {
+            min.y -= gap;
+            max.y -= gap;
+        }
         if two {
             (min.z, max.z) = (0.0, 0.0);
         }
