@@ -353,3 +353,87 @@ fn the_cache_key_follows_the_parameters() {
     assert_ne!(a, scenes::cache_key(&small("rain-2d", 901, 1.0)));
     assert!(a.starts_with("rain-2d-n"));
 }
+
+/// Mechanical energy per unit mass (J/kg): ½|v|² + g (y − floor).
+fn energy(solver: &Solver, spec: &SceneSpec) -> f64 {
+    let g = spec.gravity.length() as f64;
+    let floor = spec.domain.min.y;
+    let sum: f64 = solver
+        .positions()
+        .iter()
+        .zip(solver.velocities())
+        .map(|(x, v)| 0.5 * v.length_squared() as f64 + g * (x.y - floor) as f64)
+        .sum();
+    sum / solver.len() as f64
+}
+
+/// Runs `spec` to its end, checking every frame: nothing outside the
+/// domain, no energy gained (there are no emitters), the density
+/// solver's average error and the frames' average compression within 1%.
+/// Returns the median speed at the end.
+fn run_checked(spec: &SceneSpec) -> f32 {
+    assert!(spec.emitters.is_empty());
+    let mut solver = spec.solver(Execution::Parallel).unwrap();
+    let e0 = energy(&solver, spec);
+    let mut worst = 0.0f32;
+    for k in 2..=spec.frames() {
+        solver.advance_to(spec.frame_time(k), |s| worst = worst.max(s.density.error));
+        let t = spec.frame_time(k);
+        let name = &spec.name;
+        assert!(
+            solver.positions().iter().all(|p| inside(spec, *p)),
+            "{name}: a particle left the domain by t = {t:.2} s"
+        );
+        let gain = energy(&solver, spec) - e0;
+        assert!(
+            gain < 0.02,
+            "{name}: {gain:+.3} J/kg gained by t = {t:.2} s"
+        );
+        let rho0 = spec.rest_density;
+        let density = solver.densities();
+        let compression = density
+            .iter()
+            .map(|d| (d / rho0 - 1.0).max(0.0))
+            .sum::<f32>()
+            / density.len() as f32;
+        assert!(
+            compression <= 0.01,
+            "{name}: compressed by {:.2}% at t = {t:.2} s",
+            100.0 * compression
+        );
+    }
+    assert!(
+        worst <= 0.01,
+        "{}: density error {:.2}%",
+        spec.name,
+        100.0 * worst
+    );
+    let mut speeds: Vec<f32> = solver.velocities().iter().map(|v| v.length()).collect();
+    speeds.sort_by(f32::total_cmp);
+    speeds[speeds.len() / 2]
+}
+
+/// Issue 13: at ν = 0.001 m²/s (a tenth of SPlisHSPlasH's demo value) the
+/// built-in 2D scenes run to their end (small sizes; the full sizes are in
+/// the solver's module docs).
+#[test]
+fn low_viscosity_scenes_run_to_the_end() {
+    for name in ["wave-2d", "splash-2d", "bubbles-2d"] {
+        let spec = scenes::scene(name, Some(1500), 7)
+            .unwrap()
+            .with_viscosity(0.001);
+        assert!(spec.seconds >= 3.0, "{name}: its whole duration");
+        run_checked(&spec);
+    }
+}
+
+/// A still pool 64 particles deep at ν = 0.001 stays still. With steps at
+/// SPlisHSPlasH's 5 ms limit it did not: the density solver could not lift
+/// gravity's compression off the floor within its iterations, and the pool
+/// erupted within 0.2 s (median speed 1.4 m/s, +13 J/kg).
+#[test]
+fn a_deep_still_pool_stays_still_at_low_viscosity() {
+    let spec = small("bubbles-2d", 4000, 0.6).with_viscosity(0.001);
+    let median = run_checked(&spec);
+    assert!(median < 0.15, "median speed {median} m/s");
+}

@@ -25,6 +25,9 @@ pub struct SimulateArgs {
     /// Simulated seconds (default: the scene's).
     #[arg(long, value_name = "S")]
     pub seconds: Option<f32>,
+    /// Kinematic viscosity ν in m²/s (default: the scene's, 0.01 for the built-in scenes; the built-in solver is stable down to 0.001 and below).
+    #[arg(long, value_name = "NU")]
+    pub viscosity: Option<f32>,
     /// Seed of the scene's randomness (initial jitter, jets, rain).
     #[arg(long, value_name = "K", default_value_t = 1)]
     pub seed: u64,
@@ -44,7 +47,7 @@ pub struct SimulateArgs {
 
 fn list() {
     println!(
-        "built-in scenes (kanagawa simulate SCENE [--particles N] [--seconds S] [--seed K] --out DIR):"
+        "built-in scenes (kanagawa simulate SCENE [--particles N] [--seconds S] [--viscosity NU] [--seed K] --out DIR):"
     );
     for s in SCENES {
         let sizes: Vec<String> = s.sizes.iter().map(|n| n.to_string()).collect();
@@ -93,16 +96,23 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         }
         spec = spec.with_seconds(s);
     }
+    if let Some(nu) = args.viscosity {
+        if !(nu.is_finite() && (0.0..=10.0).contains(&nu)) {
+            bail!("--viscosity must be between 0 and 10 m²/s (got {nu})");
+        }
+        spec = spec.with_viscosity(nu);
+    }
     let dir = args
         .out
         .clone()
         .unwrap_or_else(|| default_cache_dir().join(cache_key(&spec)));
     eprintln!(
-        "{}: {} particles (R = {} m, {} initially), {} s, {} frames at {} fps, seed {}",
+        "{}: {} particles (R = {} m, {} initially), ν = {} m²/s, {} s, {} frames at {} fps, seed {}",
         spec.name,
         spec.particles,
         spec.radius,
         spec.initial_particles,
+        spec.viscosity,
         spec.seconds,
         spec.frames(),
         spec.fps,

@@ -355,6 +355,12 @@ impl SceneSpec {
         self
     }
 
+    /// The same scene with kinematic viscosity `viscosity` (m²/s).
+    pub fn with_viscosity(mut self, viscosity: f32) -> Self {
+        self.viscosity = viscosity;
+        self
+    }
+
     pub fn validate(&self) -> Result<(), SceneError> {
         if !(self.seconds >= 0.0 && self.seconds <= 3600.0) {
             return Err(SceneError::Seconds {
