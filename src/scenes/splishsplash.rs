@@ -8,7 +8,9 @@
 //! `RigidBodies` — axis-aligned boxes (`UnitBox.obj`, scaled and
 //! translated, no rotation) that are walls with `mapInvert`: the liquid's
 //! container, the solver's domain; `FluidBlocks` — `start`, `end`,
-//! `translation`, `scale`; `Emitters` — box emitters (`type` 0) along the
+//! `translation`, `scale` (filled as SPlisHSPlasH fills them; a block
+//! within 3R above the floor is moved down to rest on it, see the note at
+//! the fill); `Emitters` — box emitters (`type` 0) along the
 //! rotated +x axis, `height` (2D) or `width` (3D) particles across,
 //! `velocity`, `emitStartTime`, `emitEndTime`. Anything else that changes
 //! the motion (other bodies, rotated or dynamic ones, a second container,
