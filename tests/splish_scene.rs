@@ -2,7 +2,8 @@
 //! scene.json files read (dambreak2d's and dambreak3d's blocks fill to
 //! SPlisHSPlasH's own particle counts), what the solver cannot do is a
 //! clear error, and dambreak2d's surge front follows SPlisHSPlasH's own
-//! output within 10% of the distance travelled.
+//! output within 10% of the distance travelled and its final water height
+//! within 5%.
 
 mod common;
 
@@ -102,7 +103,7 @@ fn front(sim: &Simulation, index: usize) -> f32 {
 fn dambreak2d_surges_as_in_splishsplash() {
     let data = require_data!();
     let scene = read_splishsplash_scene(&data.join("splishsplash/dambreak2d/scene.json")).unwrap();
-    let spec = scene.spec.with_seconds(0.6);
+    let spec = scene.spec;
     let dir = tempfile::tempdir().unwrap();
     kanagawa::scenes::simulate_to_dir(
         &spec,
@@ -132,4 +133,27 @@ fn dambreak2d_surges_as_in_splishsplash() {
         );
         assert!(rel < 0.10, "frame {}: {a} vs {b}", index + 1);
     }
+    // The water height at the end (the tank still sloshes: averaged over
+    // its last 0.4 s), within 5%.
+    assert_eq!(ours.len(), theirs.len());
+    let last = |sim: &Simulation| {
+        let frames = sim.len() - 11..sim.len();
+        frames.clone().map(|k| height(sim, k)).sum::<f32>() / frames.len() as f32
+    };
+    let (a, b) = (last(&theirs), last(&ours));
+    println!("water height over the last 0.4 s: {a:.3} (SPlisHSPlasH) vs {b:.3} m");
+    assert!((a - b).abs() < 0.05 * a, "{a} vs {b}");
+}
+
+/// The water height of a frame: the median over 40 columns of the tank
+/// (4 m wide) of the highest particle.
+fn height(sim: &Simulation, index: usize) -> f32 {
+    let mut tops = [f32::MIN; 40];
+    for p in &sim.frame(index).unwrap().positions {
+        let column = (((p.x + 2.0) / 0.1).max(0.0) as usize).min(39);
+        tops[column] = tops[column].max(p.y);
+    }
+    let mut tops: Vec<f32> = tops.into_iter().filter(|&t| t > f32::MIN).collect();
+    tops.sort_by(f32::total_cmp);
+    tops[tops.len() / 2]
 }
