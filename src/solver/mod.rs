@@ -50,7 +50,14 @@
 //!   ν = 0.001 nothing else shortened the step. The limit is 1.1 ms for
 //!   `bubbles-2d` at 10K, 1.0 ms for `splash-2d` at 15K, 0.94 ms for
 //!   `wave-2d` at 26K; at the default ν = 0.01 the viscous limit is
-//!   shorter at those sizes, so their runs are unchanged. Tried and not
+//!   shorter at those sizes, so their runs are unchanged (coarser runs,
+//!   R above 1 cm in 2D — the embedded 3000-particle fountain among them —
+//!   take shorter steps than before). At ν = 0.001, full size, to the end
+//!   (before → after): `bubbles-2d` 10K erupted (+11,900 J/kg) → median
+//!   speed 2.5 cm/s at 6 s, no energy gained, average density error
+//!   ≤ 0.053%; `splash-2d` 15K and `wave-2d` 26K ran before too and now
+//!   keep the average error ≤ 0.054% and 0.050% (from 0.091% and 0.064%);
+//!   no particle left the domain in any run. Tried and not
 //!   kept: an iteration-driven step size (SPlisHSPlasH's `cflMethod` 2;
 //!   a step that changes from step to step gained energy), a full warm
 //!   start with a pressure that may also fall (diverged), the walls'
