@@ -416,15 +416,27 @@ fn run_checked(spec: &SceneSpec) -> f32 {
 /// Issue 13: at ν = 0.001 m²/s (a tenth of SPlisHSPlasH's demo value) the
 /// built-in 2D scenes run to their end (small sizes; the full sizes are in
 /// the solver's module docs).
+fn runs_to_the_end_at_low_viscosity(name: &str) {
+    let spec = scenes::scene(name, Some(1500), 7)
+        .unwrap()
+        .with_viscosity(0.001);
+    assert!(spec.seconds >= 3.0, "{name}: its whole duration");
+    run_checked(&spec);
+}
+
 #[test]
-fn low_viscosity_scenes_run_to_the_end() {
-    for name in ["wave-2d", "splash-2d", "bubbles-2d"] {
-        let spec = scenes::scene(name, Some(1500), 7)
-            .unwrap()
-            .with_viscosity(0.001);
-        assert!(spec.seconds >= 3.0, "{name}: its whole duration");
-        run_checked(&spec);
-    }
+fn wave_2d_runs_to_the_end_at_low_viscosity() {
+    runs_to_the_end_at_low_viscosity("wave-2d");
+}
+
+#[test]
+fn splash_2d_runs_to_the_end_at_low_viscosity() {
+    runs_to_the_end_at_low_viscosity("splash-2d");
+}
+
+#[test]
+fn bubbles_2d_runs_to_the_end_at_low_viscosity() {
+    runs_to_the_end_at_low_viscosity("bubbles-2d");
 }
 
 /// A still pool 64 particles deep at ν = 0.001 stays still. With steps at
