@@ -8,6 +8,7 @@ pub mod cli;
 pub mod export;
 pub mod fields;
 pub mod formats;
+pub mod fuzzing;
 #[cfg(feature = "gui")]
 pub mod gui;
 pub mod kinematics;

@@ -102,6 +102,24 @@ pub fn parse_bytes(path: &Path, bytes: &[u8]) -> Result<RawFrame, ReadError> {
     }
     let format = Format::detect(path, bytes)
         .ok_or_else(|| ReadError::new(path, ReadErrorKind::UnknownFormat))?;
+    parse_plain_as(format, path, bytes)
+}
+
+/// Parses a file's bytes with the reader of `format`, whatever the content
+/// looks like (gzip data is decompressed first). The fuzz targets use it to
+/// drive one reader each; [`parse_bytes`] picks the reader by content.
+pub fn parse_as(format: Format, path: &Path, bytes: &[u8]) -> Result<RawFrame, ReadError> {
+    let inflated;
+    let bytes = if bgeo::is_gzip(bytes) {
+        inflated = bgeo::gunzip(bytes).map_err(|e| e.in_file(path))?;
+        &inflated[..]
+    } else {
+        bytes
+    };
+    parse_plain_as(format, path, bytes)
+}
+
+fn parse_plain_as(format: Format, path: &Path, bytes: &[u8]) -> Result<RawFrame, ReadError> {
     let result = match format {
         Format::Bgeo => bgeo::parse(bytes),
         Format::VtkLegacy => vtk_legacy::parse(bytes),

@@ -1,0 +1,11 @@
+#![no_main]
+//! Fuzz target `scene_json`: see `kanagawa::fuzzing`.
+
+use libfuzzer_sys::fuzz_target;
+
+#[global_allocator]
+static ALLOC: kanagawa::fuzzing::PeakAlloc = kanagawa::fuzzing::PeakAlloc;
+
+fuzz_target!(|data: &[u8]| {
+    kanagawa::fuzzing::check("scene_json", data);
+});
