@@ -164,6 +164,12 @@ impl ScalarColumn {
             ScalarColumn::Int(Vec::with_capacity(capacity))
         }
     }
+    pub fn len(&self) -> usize {
+        match self {
+            ScalarColumn::Float(v) => v.len(),
+            ScalarColumn::Int(v) => v.len(),
+        }
+    }
     pub fn push(&mut self, value: Scalar) {
         match (self, value) {
             (ScalarColumn::Float(v), s) => v.push(s.as_f64() as f32),

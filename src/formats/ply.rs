@@ -274,12 +274,23 @@ fn read_vertices(
     element: &Element,
 ) -> Result<(Vec<Vec3>, Vec<Attribute>), FormatError> {
     let n = element.count;
+    // The count is the file's word: reserve no more vertices than the bytes
+    // left can hold, at the fewest bytes a vertex takes (its values' sizes;
+    // in ASCII one digit and one separator each).
+    let vertex_bytes: usize = element
+        .properties
+        .iter()
+        .map(|p| match (p, body.encoding) {
+            (Property::Scalar { ty, .. }, Encoding::Binary(_)) => ty.size(),
+            _ => 2,
+        })
+        .sum();
+    let left = body.data.len().saturating_sub(body.pos);
+    let capacity = n.min(left / vertex_bytes.max(1) + 1);
     let mut columns: Vec<(String, ScalarColumn)> = Vec::new();
     for property in &element.properties {
         match property {
             Property::Scalar { name, ty } => {
-                // The count is the file's word: reserve no more than its bytes can hold.
-                let capacity = n.min(body.data.len().saturating_sub(body.pos));
                 columns.push((name.clone(), ScalarColumn::for_type(*ty, capacity)))
             }
             Property::List { .. } => {

@@ -94,16 +94,16 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
             "the first line must name the columns, including x and y (e.g. `x,y,z,vx,vy,vz,id`)",
         ));
     };
-    if let Some(dup) = names
-        .iter()
-        .enumerate()
-        .find(|(i, n)| names[..*i].contains(n))
-    {
+    let mut seen = std::collections::HashSet::with_capacity(names.len());
+    if let Some(dup) = names.iter().find(|n| !seen.insert(n.as_str())) {
         return Err(FormatError::malformed_at_line(
             header_line,
-            format!("column `{}` appears twice", dup.1),
+            format!("column `{dup}` appears twice"),
         ));
     }
+    // Rows the file can hold: each takes at least a digit and a separator
+    // per column. Reserve no more, however many columns the header names.
+    let rows = (bytes.len() / (2 * names.len())).min(1024);
 
     // Integer columns stay integers (ids), everything else is float.
     let integer = |name: &str| name == "id" || name.ends_with("_id") || name == "index";
@@ -116,7 +116,7 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
                 } else {
                     ScalarType::F64
                 },
-                1024,
+                rows,
             )
         })
         .collect();

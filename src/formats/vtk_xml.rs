@@ -247,7 +247,7 @@ fn decode_block(
     let mut out = Vec::with_capacity(
         blocks
             .saturating_mul(block_size)
-            .min(bytes.len().saturating_mul(1032)),
+            .min(bytes.len().saturating_mul(8)),
     );
     for b in 0..blocks {
         let csize = header_value(3 + b)?;
@@ -267,7 +267,10 @@ fn decode_block(
         } else {
             block_size
         };
-        let mut decoder = flate2::read::ZlibDecoder::new(chunk);
+        // No more than the block's size: a block that inflates beyond it
+        // is refused without holding all of it.
+        let mut decoder =
+            flate2::read::ZlibDecoder::new(chunk).take((expected as u64).saturating_add(1));
         let before = out.len();
         decoder.read_to_end(&mut out).map_err(|e| {
             FormatError::malformed_at_byte(at, format!("{what}: corrupt zlib block {b}: {e}"))
@@ -563,10 +566,10 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
                         format!("{what} is appended but the file has no <AppendedData>"),
                     ));
                 }
+                // (Sorted: the first offset past this one, found by halving.)
                 let next = appended_offsets
-                    .iter()
+                    .get(appended_offsets.partition_point(|&o| o <= *off))
                     .copied()
-                    .find(|&o| o > *off)
                     .unwrap_or(appended_bytes.len());
                 let slice = appended_bytes
                     .get(*off..next.min(appended_bytes.len()))
@@ -606,6 +609,17 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
         ));
     }
 
+    // Values decoded per array name: an attribute is allocated for every
+    // point of every piece only when its pieces' data covers them, so that
+    // one piece's NumberOfComponents cannot size it for the others' points.
+    let mut held: HashMap<&str, usize> = HashMap::new();
+    for (spec, column) in &decoded {
+        if spec.parent == Parent::PointData && !spec.name.is_empty() {
+            *held.entry(spec.name.as_str()).or_default() += column.len();
+        }
+    }
+    let held: HashMap<String, usize> = held.into_iter().map(|(k, v)| (k.to_string(), v)).collect();
+
     let mut positions = vec![Vec3::ZERO; total];
     let mut attributes: Vec<Attribute> = Vec::new();
     let mut attribute_pieces: HashMap<String, usize> = HashMap::new();
@@ -634,6 +648,28 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
             let index = match attribute_pieces.get(&name) {
                 Some(&i) => i,
                 None => {
+                    let values = if spec.name.is_empty() {
+                        count * spec.components
+                    } else {
+                        held.get(&spec.name).copied().unwrap_or(0)
+                    };
+                    if total
+                        .checked_mul(spec.components)
+                        .is_none_or(|needed| needed > values)
+                    {
+                        return Err(FormatError::at_byte(
+                            spec.offset,
+                            ReadErrorKind::CountMismatch {
+                                what: format!(
+                                    "values of {what} (every piece must hold it, \
+                                     {} per point)",
+                                    spec.components
+                                ),
+                                declared: (total as u64).saturating_mul(spec.components as u64),
+                                found: values as u64,
+                            },
+                        ));
+                    }
                     let data = match &column {
                         ScalarColumn::Float(_) => {
                             super::AttributeData::Float(vec![0.0; total * spec.components])

@@ -77,6 +77,13 @@ const IGNORED: [&str; 16] = [
     "stiffness",
 ];
 
+/// Most particles a scene file may make (its blocks plus what its emitters
+/// release), as for the built-in scenes.
+pub const MOST_PARTICLES: usize = 5_000_000;
+/// Most particle spacings (2R) the container may span, in area or volume:
+/// the solver lays out a grid of cells over it.
+pub const MOST_DOMAIN_CELLS: f64 = 2.0e7;
+
 struct Reader<'a> {
     path: &'a Path,
 }
@@ -379,13 +386,56 @@ pub fn read_splishsplash_scene(path: &Path) -> Result<SplishScene, SplishSceneEr
         emitters,
         air_emitters: Vec::new(),
     };
-    let initial = spec.initial_state().0.len();
+    // The counts follow from the radius and the sizes, not from the file's
+    // length: check them before the lattice is laid out (a radius of 1e-9
+    // would otherwise fill a block with 10^18 particles).
     let volume = match dimension {
         Dimension::Two => (2.0 * radius).powi(2),
         Dimension::Three => (2.0 * radius).powi(3),
     };
+    let cells = |lo: Vec3, hi: Vec3, margin: f64| -> f64 {
+        let axes = if two { 2 } else { 3 };
+        (0..axes)
+            .map(|a| ((hi[a] - lo[a]) as f64 / (2.0 * radius as f64)).max(0.0) + margin)
+            .product()
+    };
+    let domain_cells = cells(domain.min, domain.max, 8.0);
+    if !(domain_cells <= MOST_DOMAIN_CELLS) {
+        return Err(r.field(
+            "RigidBodies",
+            format!(
+                "the container holds about {domain_cells:.3e} particle spacings at radius \
+                 {radius}; the built-in solver takes at most {MOST_DOMAIN_CELLS:.0e}"
+            ),
+        ));
+    }
+    let mut lattice = 0.0;
+    for (i, block) in spec.blocks.iter().enumerate() {
+        let (lo, hi) = block.bounds();
+        lattice += cells(lo, hi, 2.0);
+        if !(lattice <= MOST_PARTICLES as f64) {
+            return Err(r.field(
+                &format!("FluidBlocks[{i}]"),
+                format!(
+                    "the fluid blocks hold about {lattice:.3e} particles at radius {radius}; \
+                     the built-in solver takes at most {MOST_PARTICLES}"
+                ),
+            ));
+        }
+    }
+    let emitted = (spec.emitted_volume(seconds) / volume).ceil() as f64;
+    if !(lattice + emitted.max(0.0) <= MOST_PARTICLES as f64) {
+        return Err(r.field(
+            "Emitters",
+            format!(
+                "the emitters release about {emitted:.3e} particles in {seconds} s at radius \
+                 {radius}; the built-in solver takes at most {MOST_PARTICLES}"
+            ),
+        ));
+    }
+    let initial = spec.initial_state().0.len();
     spec.initial_particles = initial;
-    spec.particles = initial + (spec.emitted_volume(seconds) / volume).ceil() as usize;
+    spec.particles = initial + emitted.max(0.0) as usize;
     spec.validate()
         .map_err(|e| r.field("scene", e.to_string()))?;
     Ok(SplishScene { spec, warnings })
