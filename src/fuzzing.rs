@@ -66,8 +66,18 @@ pub fn run(name: &str, data: &[u8]) -> Option<String> {
 /// inflate to (zlib and gzip inflate at most 1032 to 1); a frame's arrays
 /// take at most 8 bytes per input byte (an i64 from a 1-byte value) per
 /// copy, and a reader keeps a few copies while it resolves a frame.
+///
+/// A `scene.json` is the exception: a few hundred bytes describe a scene
+/// of millions of particles, whose initial lattice the reader lays out to
+/// count them. Its reader is bounded by the scene limits instead
+/// ([`MOST_PARTICLES`](crate::scenes::splishsplash::MOST_PARTICLES) and
+/// [`MOST_DOMAIN_CELLS`](crate::scenes::splishsplash::MOST_DOMAIN_CELLS)):
+/// 1 GiB at most, whatever the file says.
 pub fn alloc_budget(name: &str, data: &[u8]) -> usize {
     const FIXED: usize = 4 << 20;
+    if name == "scene_json" {
+        return 1 << 30;
+    }
     let compressed = match name {
         "reader_bgeo" | "reader_vtk" | "reader_vtu" | "reader_ply" | "reader_text" => {
             formats::bgeo::is_gzip(data)
@@ -187,7 +197,9 @@ fn discover(data: &[u8]) -> Option<String> {
         };
         let _ = std::fs::write(&path, content);
     }
-    if input.contains('\0') || input.split('/').any(|p| p == "..") {
+    // (Only paths inside the scratch folder: an absolute path or `..`
+    // would open the fuzzing machine's own files.)
+    if input.contains('\0') || input.starts_with('/') || input.split('/').any(|p| p == "..") {
         return None;
     }
     let target = if input.is_empty() {
