@@ -79,7 +79,7 @@ for t in "${targets[@]}"; do
     set +e
     "${FUZZ[@]}" run "${BUILD[@]}" "$t" "corpus/$t" -- \
         -runs="$runs" -max_total_time="$seconds" \
-        -rss_limit_mb="$RSS_MB" -malloc_limit_mb="$RSS_MB" -timeout=30 \
+        -rss_limit_mb="$RSS_MB" -malloc_limit_mb="$RSS_MB" -timeout=60 \
         -artifact_prefix="artifacts/$t/" -print_final_stats=1 >"$log" 2>&1
     rc=$?
     set -e

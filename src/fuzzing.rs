@@ -143,10 +143,7 @@ impl Scratch {
     fn new() -> Self {
         static NEXT: AtomicUsize = AtomicUsize::new(0);
         let n = NEXT.fetch_add(1, Ordering::Relaxed);
-        let path = std::env::temp_dir().join(format!(
-            "kanagawa-fuzz-{}-{n}",
-            std::process::id()
-        ));
+        let path = std::env::temp_dir().join(format!("kanagawa-fuzz-{}-{n}", std::process::id()));
         let _ = std::fs::remove_dir_all(&path);
         std::fs::create_dir_all(&path).expect("a scratch folder");
         Self(path)
@@ -180,7 +177,9 @@ fn discover(data: &[u8]) -> Option<String> {
             || name.len() > 200
             || name.contains('\0')
             || parts.len() > 3
-            || parts.iter().any(|p| p.is_empty() || *p == "." || *p == "..")
+            || parts
+                .iter()
+                .any(|p| p.is_empty() || *p == "." || *p == "..")
         {
             continue;
         }

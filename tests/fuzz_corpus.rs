@@ -54,7 +54,10 @@ fn replay(kind: &str) -> (usize, Vec<String>) {
 #[test]
 fn every_corpus_file_replays_cleanly() {
     let (count, failures) = replay("corpus");
-    assert!(count >= TARGETS.len(), "the corpora are missing ({count} files)");
+    assert!(
+        count >= TARGETS.len(),
+        "the corpora are missing ({count} files)"
+    );
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
@@ -76,8 +79,15 @@ fn every_target_has_a_corpus_and_a_fuzz_target() {
         );
         let source = fuzz_dir().join("fuzz_targets").join(format!("{target}.rs"));
         let text = std::fs::read_to_string(&source).unwrap();
-        assert!(text.contains(&format!("check(\"{target}\"")), "{}", source.display());
-        assert!(manifest.contains(&format!("name = \"{target}\"")), "{target}");
+        assert!(
+            text.contains(&format!("check(\"{target}\"")),
+            "{}",
+            source.display()
+        );
+        assert!(
+            manifest.contains(&format!("name = \"{target}\"")),
+            "{target}"
+        );
     }
 }
 
@@ -116,16 +126,26 @@ fn huge_counts_in_small_files_are_refused_before_allocating() {
     cases.push(("reader_bgeo", "point count", bgeo));
 
     // Legacy VTK: POINTS, POINT_DATA with SCALARS, FIELD tuples, cells.
-    for (encoding, point) in [("ASCII", &b"0 0 0\n"[..]), ("BINARY", &[0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, b'\n'][..])] {
+    for (encoding, point) in [
+        ("ASCII", &b"0 0 0\n"[..]),
+        ("BINARY", &[0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, b'\n'][..]),
+    ] {
         for (what, body) in [
             ("POINTS", format!("POINTS {huge} float\n")),
-            ("SCALARS", format!("POINT_DATA 1\nSCALARS d float {huge}\nLOOKUP_TABLE default\n")),
-            ("FIELD", format!("POINT_DATA 1\nFIELD f 1\nd {huge} 1 float\n")),
+            (
+                "SCALARS",
+                format!("POINT_DATA 1\nSCALARS d float {huge}\nLOOKUP_TABLE default\n"),
+            ),
+            (
+                "FIELD",
+                format!("POINT_DATA 1\nFIELD f 1\nd {huge} 1 float\n"),
+            ),
             ("CELLS", format!("CELLS {huge} {huge}\n")),
         ] {
-            let mut text =
-                format!("# vtk DataFile Version 4.1\nfuzz\n{encoding}\nDATASET UNSTRUCTURED_GRID\n")
-                    .into_bytes();
+            let mut text = format!(
+                "# vtk DataFile Version 4.1\nfuzz\n{encoding}\nDATASET UNSTRUCTURED_GRID\n"
+            )
+            .into_bytes();
             if what != "POINTS" {
                 text.extend_from_slice(b"POINTS 1 float\n");
                 text.extend_from_slice(point);
@@ -143,8 +163,13 @@ fn huge_counts_in_small_files_are_refused_before_allocating() {
              </Piece></UnstructuredGrid></VTKFile>\n"
         )
     };
-    let ascii = "<DataArray type=\"Float32\" NumberOfComponents=\"3\" format=\"ascii\">0 0 0</DataArray>";
-    cases.push(("reader_vtu", "NumberOfPoints", pad_to(vtu(&huge.to_string(), ascii).into_bytes(), 1024)));
+    let ascii =
+        "<DataArray type=\"Float32\" NumberOfComponents=\"3\" format=\"ascii\">0 0 0</DataArray>";
+    cases.push((
+        "reader_vtu",
+        "NumberOfPoints",
+        pad_to(vtu(&huge.to_string(), ascii).into_bytes(), 1024),
+    ));
     // One zlib block claiming 2^31 bytes once inflated.
     let header: Vec<u8> = [1u32, huge as u32, huge as u32, 8]
         .iter()
@@ -155,7 +180,11 @@ fn huge_counts_in_small_files_are_refused_before_allocating() {
     let binary = format!(
         "<DataArray type=\"Float32\" NumberOfComponents=\"3\" format=\"binary\">{b64}</DataArray>"
     );
-    cases.push(("reader_vtu", "a zlib block size", pad_to(vtu("1", &binary).into_bytes(), 1024)));
+    cases.push((
+        "reader_vtu",
+        "a zlib block size",
+        pad_to(vtu("1", &binary).into_bytes(), 1024),
+    ));
     let two_pieces = format!(
         "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\"><PolyData>\
          <Piece NumberOfPoints=\"1\"><Points>{ascii}</Points><PointData>\
@@ -167,7 +196,11 @@ fn huge_counts_in_small_files_are_refused_before_allocating() {
         "1 ".repeat(100),
         "0 ".repeat(300)
     );
-    cases.push(("reader_vtu", "components of one piece, points of another", two_pieces.into_bytes()));
+    cases.push((
+        "reader_vtu",
+        "components of one piece, points of another",
+        two_pieces.into_bytes(),
+    ));
 
     // PLY: the vertex count, in ASCII and binary, with many properties.
     for format in ["ascii", "binary_little_endian"] {
@@ -176,7 +209,11 @@ fn huge_counts_in_small_files_are_refused_before_allocating() {
             text += &format!("property double {p}\n");
         }
         text += "end_header\n";
-        cases.push(("reader_ply", "vertex count", pad_to(text.into_bytes(), 1024)));
+        cases.push((
+            "reader_ply",
+            "vertex count",
+            pad_to(text.into_bytes(), 1024),
+        ));
     }
 
     // Text: no count fields, but a header of many columns must not reserve
@@ -216,19 +253,31 @@ fn huge_counts_in_small_files_are_refused_before_allocating() {
         "RigidBodies": [{"geometryFile": "../models/UnitBox.obj", "isWall": true,
             "mapInvert": true, "translation": [0, 0, 0], "scale": [1, 1, 1]}],
         "FluidBlocks": [{"start": [-0.4, -0.4, 0], "end": [0.4, 0.4, 0]}]}"#;
-    cases.push(("scene_json", "particles of the radius", scene.as_bytes().to_vec()));
+    cases.push((
+        "scene_json",
+        "particles of the radius",
+        scene.as_bytes().to_vec(),
+    ));
     let container = r#""RigidBodies": [{"geometryFile": "UnitBox.obj", "isWall": true,
             "mapInvert": true, "scale": [4, 4, 4]}]"#;
     let block = format!(
         r#"{{"Configuration": {{"particleRadius": 0.01}}, {container},
             "FluidBlocks": [{{"start": [-1e6, -1e6, -1e6], "end": [1e6, 1e6, 1e6]}}]}}"#
     );
-    cases.push(("scene_json", "a block of 10^24 particles", block.into_bytes()));
+    cases.push((
+        "scene_json",
+        "a block of 10^24 particles",
+        block.into_bytes(),
+    ));
     let emitter = format!(
         r#"{{"Configuration": {{"particleRadius": 0.01, "stopAt": 3600}}, {container},
             "Emitters": [{{"width": 1e6, "velocity": 1e6}}]}}"#
     );
-    cases.push(("scene_json", "an emitter of 10^20 particles", emitter.into_bytes()));
+    cases.push((
+        "scene_json",
+        "an emitter of 10^20 particles",
+        emitter.into_bytes(),
+    ));
 
     for (target, what, data) in cases {
         let (error, peak) = refused(target, &data);

@@ -84,6 +84,14 @@ pub const MOST_PARTICLES: usize = 5_000_000;
 /// the solver lays out a grid of cells over it.
 pub const MOST_DOMAIN_CELLS: f64 = 2.0e7;
 
+/// `x <= most`, false when `x` is NaN.
+fn at_most(x: f64, most: f64) -> bool {
+    matches!(
+        x.partial_cmp(&most),
+        Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
+    )
+}
+
 struct Reader<'a> {
     path: &'a Path,
 }
@@ -400,7 +408,7 @@ pub fn read_splishsplash_scene(path: &Path) -> Result<SplishScene, SplishSceneEr
             .product()
     };
     let domain_cells = cells(domain.min, domain.max, 8.0);
-    if !(domain_cells <= MOST_DOMAIN_CELLS) {
+    if !at_most(domain_cells, MOST_DOMAIN_CELLS) {
         return Err(r.field(
             "RigidBodies",
             format!(
@@ -413,7 +421,7 @@ pub fn read_splishsplash_scene(path: &Path) -> Result<SplishScene, SplishSceneEr
     for (i, block) in spec.blocks.iter().enumerate() {
         let (lo, hi) = block.bounds();
         lattice += cells(lo, hi, 2.0);
-        if !(lattice <= MOST_PARTICLES as f64) {
+        if !at_most(lattice, MOST_PARTICLES as f64) {
             return Err(r.field(
                 &format!("FluidBlocks[{i}]"),
                 format!(
@@ -424,7 +432,7 @@ pub fn read_splishsplash_scene(path: &Path) -> Result<SplishScene, SplishSceneEr
         }
     }
     let emitted = (spec.emitted_volume(seconds) / volume).ceil() as f64;
-    if !(lattice + emitted.max(0.0) <= MOST_PARTICLES as f64) {
+    if !at_most(lattice + emitted.max(0.0), MOST_PARTICLES as f64) {
         return Err(r.field(
             "Emitters",
             format!(
