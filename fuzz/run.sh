@@ -60,11 +60,12 @@ BUILD=(-s none -O -a)
 
 "${FUZZ[@]}" build "${BUILD[@]}" >/dev/null
 
+mkdir -p logs
 if [ "$mode" = cmin ]; then
     for t in "${targets[@]}"; do
         before=$(ls "corpus/$t" | wc -l)
-        "${FUZZ[@]}" cmin "${BUILD[@]}" "$t" "corpus/$t" -- -rss_limit_mb="$RSS_MB" >/dev/null 2>&1
-        echo "$t: $before -> $(ls "corpus/$t" | wc -l) files, $(du -sh "corpus/$t" | cut -f1)"
+        "${FUZZ[@]}" cmin "${BUILD[@]}" "$t" "corpus/$t" -- -rss_limit_mb="$RSS_MB" -timeout=60 >"logs/cmin-$t.log" 2>&1
+        echo "$t: $before -> $(ls "corpus/$t" | wc -l) files, $(du -sh --apparent-size "corpus/$t" | cut -f1)"
     done
     exit 0
 fi

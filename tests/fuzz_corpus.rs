@@ -293,3 +293,26 @@ fn huge_counts_in_small_files_are_refused_before_allocating() {
         );
     }
 }
+
+fn regression(target: &str, name: &str) -> Option<String> {
+    let path = fuzz_dir().join("regressions").join(target).join(name);
+    let data = std::fs::read(&path).unwrap();
+    let _one = MEASURING.lock().unwrap_or_else(|e| e.into_inner());
+    fuzzing::check(target, &data)
+}
+
+/// Found by `discover` (a harness bug): the input `/tmp/…` opened a file
+/// outside the scratch folder, whose error rightly named that file.
+#[test]
+fn fuzz_regression_discovery_of_an_absolute_path_stays_in_its_folder() {
+    assert_eq!(regression("discover", "absolute-input-path"), None);
+}
+
+/// Found by `scene_json` (a harness bug): SPlisHSPlasH's dambreak3d scene,
+/// barely mutated, lays out its 10K particles and their container, more than 64 times
+/// its 1 KB; a scene file's budget is the scene limits.
+#[test]
+fn fuzz_regression_a_real_3d_scene_is_within_its_budget() {
+    let error = regression("scene_json", "dambreak3d-budget");
+    assert!(error.is_none(), "{error:?}");
+}
