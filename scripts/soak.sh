@@ -76,7 +76,10 @@ while :; do
     else
         y=${SLIDERS[$(( RANDOM % ${#SLIDERS[@]} ))]}
         x=$(( 32 + RANDOM % 92 ))
-        xdotool mousemove 78 $y mousedown 1 mousemove $x $y mouseup 1
+        # egui needs a frame or two between press, move and release to see a
+        # drag (all three in one frame read as a click).
+        xdotool mousemove 78 $y mousedown 1 sleep 0.2 mousemove $(( (78 + x) / 2 )) $y \
+            sleep 0.2 mousemove $x $y sleep 0.2 mouseup 1
     fi
     xdotool mousemove 700 400
     sleep 3
@@ -115,6 +118,12 @@ for r in rows:
         print("shown frame not ready:", r)
 played = sum(1 for r in rows if r["playing"] == "1")
 print(f"{len(rows)} activity lines, {played} while playing, {len(generations)} generations of the visual state, {bad} violations")
+# The sliders must have acted: each moved slider restarts the visual state
+# (about two a minute; a drag read as a click changes nothing).
+minutes = max(m for m, _ in rss) if rss else 0
+if len(generations) < minutes:
+    print(f"only {len(generations)} generations in {minutes} minutes: the slider drags did not reach the editor")
+    bad += 1
 ok &= bad == 0 and played > 0
 print("PASS" if ok else "FAIL")
 sys.exit(0 if ok else 1)
