@@ -316,3 +316,14 @@ fn fuzz_regression_a_real_3d_scene_is_within_its_budget() {
     let error = regression("scene_json", "dambreak3d-budget");
     assert!(error.is_none(), "{error:?}");
 }
+
+/// Found by `scene_json` (a timeout on a loaded machine): a 3D scene of
+/// 3.5M particles in two overlapping blocks ("sim2D" mistyped). Its
+/// layout removed the overlap with a hash set of every lattice key (4.6 s
+/// and 313 MB in the fuzz build); it now asks the earlier blocks whether
+/// they hold a point (1.6 s, 280 MB). A legal scene: it reads.
+#[test]
+fn fuzz_regression_a_3d_scene_of_3_5m_particles_reads() {
+    let error = regression("scene_json", "a-3d-scene-of-3.5m-particles");
+    assert!(error.is_none(), "{error:?}");
+}

@@ -15,9 +15,7 @@ mod builtin;
 pub mod run;
 pub mod splishsplash;
 
-use std::collections::HashSet;
-
-use glam::{IVec3, Vec3};
+use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
 pub use builtin::{DEFAULT_PARTICLES, DEFAULT_SCENE, DEFAULT_SECONDS, SCENES, SceneInfo};
@@ -154,8 +152,8 @@ impl Lattice {
         }
     }
 
-    /// Lattice points in `[lo, hi]` with a unique integer key each.
-    fn points(&self, lo: Vec3, hi: Vec3, mut f: impl FnMut(IVec3, Vec3)) {
+    /// Lattice points in `[lo, hi]`.
+    fn points(&self, lo: Vec3, hi: Vec3, mut f: impl FnMut(Vec3)) {
         let a = ((lo - self.origin) / self.s).floor();
         let b = ((hi - self.origin) / self.s).ceil();
         let (z0, z1) = if self.dimension == Dimension::Two {
@@ -170,7 +168,7 @@ impl Lattice {
                     if self.dimension == Dimension::Two {
                         p.z = 0.0;
                     }
-                    f(IVec3::new(i, j, k), p);
+                    f(p);
                 }
             }
         }
@@ -188,12 +186,19 @@ fn lattice_fill(
     dimension: Dimension,
 ) -> Vec<(Vec3, Vec3)> {
     let lattice = Lattice::new(domain, radius, dimension);
-    let mut seen: HashSet<IVec3> = HashSet::new();
     let mut out = Vec::new();
-    for block in blocks {
+    for (index, block) in blocks.iter().enumerate() {
         let (lo, hi) = block.bounds();
-        lattice.points(lo, hi, |key, p| {
-            if block.contains(p, dimension) && !boundary.is_solid(p) && seen.insert(key) {
+        // A point of the shared lattice is computed the same way for every
+        // block, so an earlier block that contains it has already placed it
+        // (or found it solid). A few containment tests per point: a hash set
+        // of every key took seconds and 100 MB for a 3.5M-particle scene.
+        let earlier = &blocks[..index];
+        lattice.points(lo, hi, |p| {
+            if block.contains(p, dimension)
+                && !earlier.iter().any(|e| e.contains(p, dimension))
+                && !boundary.is_solid(p)
+            {
                 out.push((p, block.velocity()));
             }
         });
@@ -403,4 +408,89 @@ pub fn default_scene() -> SceneSpec {
     scene(DEFAULT_SCENE, Some(DEFAULT_PARTICLES), 1)
         .expect("the default scene exists")
         .with_seconds(DEFAULT_SECONDS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::IVec3;
+    use std::collections::HashSet;
+
+    /// The fill with duplicates removed by lattice key, as it was done
+    /// before the earlier-block test: the same points in the same order.
+    fn fill_by_key(
+        blocks: &[FluidBlock],
+        domain: &Aabb,
+        boundary: &Boundary,
+        radius: f32,
+        dimension: Dimension,
+    ) -> Vec<Vec3> {
+        let s = 2.0 * radius;
+        let origin = domain.min + Vec3::splat(radius);
+        let mut seen = HashSet::new();
+        let mut out = Vec::new();
+        for block in blocks {
+            let (lo, hi) = block.bounds();
+            Lattice::new(domain, radius, dimension).points(lo, hi, |p| {
+                let key = ((p - origin) / s).round().as_ivec3();
+                let key = if dimension == Dimension::Two {
+                    IVec3::new(key.x, key.y, 0)
+                } else {
+                    key
+                };
+                if block.contains(p, dimension) && !boundary.is_solid(p) && seen.insert(key) {
+                    out.push(p);
+                }
+            });
+        }
+        out
+    }
+
+    #[test]
+    fn overlapping_blocks_place_each_lattice_point_once() {
+        let still = Vec3::ZERO;
+        let blocks = [
+            FluidBlock::Box {
+                min: Vec3::new(0.0, 0.0, 0.0),
+                max: Vec3::new(0.6, 0.5, 0.4),
+                velocity: still,
+            },
+            FluidBlock::Box {
+                min: Vec3::new(0.3, 0.2, 0.1),
+                max: Vec3::new(1.2, 0.3, 0.5),
+                velocity: Vec3::X,
+            },
+            FluidBlock::Ball {
+                center: Vec3::new(0.6, 0.45, 0.3),
+                radius: 0.25,
+                velocity: Vec3::Y,
+            },
+            // Wholly inside the first block: adds nothing.
+            FluidBlock::Box {
+                min: Vec3::new(0.1, 0.1, 0.1),
+                max: Vec3::new(0.2, 0.2, 0.2),
+                velocity: still,
+            },
+        ];
+        let domain = Aabb {
+            min: Vec3::ZERO,
+            max: Vec3::new(1.0, 1.0, 1.0),
+        };
+        for dimension in [Dimension::Two, Dimension::Three] {
+            let radius = 0.02;
+            let boundary = Boundary::new(domain, Vec::new(), radius, dimension);
+            let fill = lattice_fill(&blocks, &domain, &boundary, radius, dimension);
+            let points: Vec<Vec3> = fill.iter().map(|(p, _)| *p).collect();
+            let expected = fill_by_key(&blocks, &domain, &boundary, radius, dimension);
+            assert_eq!(points, expected, "{dimension:?}");
+            // The second block's own points carry its velocity; points it
+            // shares with the first keep the first's.
+            let moving = fill.iter().filter(|(_, v)| *v == Vec3::X).count();
+            assert!(moving > 0, "{dimension:?}");
+            assert!(
+                fill.iter()
+                    .all(|(p, v)| *v != Vec3::X || !blocks[0].contains(*p, dimension))
+            );
+        }
+    }
 }
