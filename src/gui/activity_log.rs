@@ -5,7 +5,8 @@
 //! playing (0/1), the playback frame, the frame and generation of the image
 //! shown, and the state's memory in use (bytes). Within one generation,
 //! `ready` never goes down: a frame once computed stays available (kept, or
-//! computed again from a checkpoint).
+//! computed again from a checkpoint). With a log open the editor repaints
+//! at least once a second.
 
 use std::io::Write;
 
@@ -42,14 +43,20 @@ impl ActivityLog {
 }
 
 impl EditorApp {
-    /// Writes the activity line of this second, if a log is open.
-    pub(super) fn log_activity(&mut self, now: f64) {
+    /// Writes the activity line of this second, if a log is open. A log
+    /// keeps the editor repainting once a second, so that its last line is
+    /// the state the editor shows (a worker's last result, a second after
+    /// the line before, would otherwise wait for the next input).
+    pub(super) fn log_activity(&mut self, ctx: &egui::Context, now: f64) {
         let Some(log) = &mut self.activity_log else {
             return;
         };
-        if now - log.last < 1.0 {
+        let wait = 1.0 - (now - log.last);
+        if wait > 0.0 {
+            ctx.request_repaint_after(std::time::Duration::from_secs_f64(wait));
             return;
         }
+        ctx.request_repaint_after(std::time::Duration::from_secs(1));
         log.last = now;
         let Some(session) = &self.session else {
             return;

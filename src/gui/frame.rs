@@ -45,7 +45,7 @@ impl eframe::App for EditorApp {
         let dt = self.last_time.map_or(0.0, |t| now - t);
         self.last_time = Some(now);
         self.playback.advance(dt, frames, ready);
-        self.log_activity(now);
+        self.log_activity(&ctx, now);
 
         egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui));
         egui::Panel::bottom("status").show(ui, |ui| self.status_ui(ui));
