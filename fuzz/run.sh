@@ -89,7 +89,9 @@ for t in "${targets[@]}"; do
     last=$(grep -E '^#[0-9]+' "$log" | tail -1 || true)
     cov=$(grep -o 'cov: [0-9]*' <<<"$last" | grep -o '[0-9]*' || true)
     ft=$(grep -o 'ft: [0-9]*' <<<"$last" | grep -o '[0-9]*' || true)
-    crashes=$(ls "artifacts/$t" 2>/dev/null | wc -l)
+    # Crashes, timeouts, out-of-memory and leaks; not slow-unit-* (inputs
+    # that took over 10 s, written for a look, which fail nothing).
+    crashes=$(ls "artifacts/$t" 2>/dev/null | grep -cv '^slow-unit-' || true)
     printf '%-12s %10s %8s %8s %8s %8s %7s %s\n' "$t" "${execs:-?}" "$elapsed" "${cov:-?}" "${ft:-?}" \
         "$(ls "corpus/$t" | wc -l)" "$crashes" "fuzz/$log"
     if [ $rc -ne 0 ]; then
