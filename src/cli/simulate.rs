@@ -41,7 +41,7 @@ pub struct SimulateArgs {
     #[arg(long)]
     pub list: bool,
     /// A SPlisHSPlasH scene file (scene.json) to simulate instead of a built-in scene: its container box, fluid blocks and box emitters (what the built-in solver cannot do is a clear error; settings it ignores are named).
-    #[arg(long, value_name = "FILE.json", conflicts_with_all = ["scene", "particles"])]
+    #[arg(long, visible_alias = "scene", value_name = "FILE.json", conflicts_with_all = ["scene", "particles"])]
     pub scene_file: Option<PathBuf>,
 }
 
