@@ -7,11 +7,12 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+use common::editor::{editor_on, run_until, settle_ui, wait_loaded};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use glam::Vec3;
 use kanagawa::formats::bgeo;
-use kanagawa::gui::{EditorApp, EditorOptions, InputSource};
+use kanagawa::gui::EditorApp;
 use kanagawa::params::ParamValue;
 use kanagawa::session::{Detail, Renderer};
 
@@ -59,45 +60,7 @@ fn write_sequence_3d(dir: &Path) {
 }
 
 fn harness(dir: &Path) -> Harness<'static, EditorApp> {
-    harness_with(dir, "fountain-2d")
-}
-
-fn harness_with(dir: &Path, preset: &str) -> Harness<'static, EditorApp> {
-    let options = EditorOptions {
-        input: Some(InputSource::Path(dir.to_path_buf())),
-        preset: Some(preset.into()),
-        ignore_saved: true,
-        ..Default::default()
-    };
-    Harness::builder()
-        .with_size(egui::Vec2::new(1280.0, 800.0))
-        .wgpu()
-        .build_eframe(move |cc| EditorApp::new(cc, options))
-}
-
-/// Steps the UI (background threads keep working) until `done` holds.
-fn run_until(
-    harness: &mut Harness<'_, EditorApp>,
-    what: &str,
-    mut done: impl FnMut(&EditorApp) -> bool,
-) {
-    let start = Instant::now();
-    while !done(harness.state()) {
-        assert!(
-            start.elapsed() < Duration::from_secs(120),
-            "timed out waiting for {what}"
-        );
-        harness.step();
-        std::thread::sleep(Duration::from_millis(10));
-    }
-}
-
-fn wait_loaded(harness: &mut Harness<'_, EditorApp>) {
-    run_until(harness, "the simulation and a first image", |app| {
-        app.session()
-            .is_some_and(|s| s.ready_frames() == s.simulation().len())
-            && app.displayed_count > 0
-    });
+    editor_on(dir, "fountain-2d")
 }
 
 /// The editor on a fresh copy of the test sequence, loaded (the folder
@@ -117,13 +80,6 @@ fn settled_image(harness: &mut Harness<'_, EditorApp>) -> kanagawa::render::Rgba
         app.render_settled()
     });
     harness.state().displayed_image().unwrap()
-}
-
-/// Steps until egui's windows have appeared (they take a frame to size).
-fn settle_ui(harness: &mut Harness<'_, EditorApp>) {
-    for _ in 0..4 {
-        harness.step();
-    }
 }
 
 #[test]
@@ -292,7 +248,7 @@ fn saving_and_reloading_a_preset_round_trips_every_parameter() {
 fn the_3d_gpu_preview_shows_the_cpu_ray_casters_image() {
     let dir = tempfile::tempdir().unwrap();
     write_sequence_3d(dir.path());
-    let mut harness = harness_with(dir.path(), "wave-3d");
+    let mut harness = editor_on(dir.path(), "wave-3d");
     wait_loaded(&mut harness);
     let cpu = settled_image(&mut harness);
     assert_eq!(harness.state().displayed_renderer(), Some(Renderer::Cpu));
@@ -327,7 +283,7 @@ fn the_3d_gpu_preview_shows_the_cpu_ray_casters_image() {
 fn dragging_the_3d_viewport_shows_a_coarse_image_then_the_full_one() {
     let dir = tempfile::tempdir().unwrap();
     write_sequence_3d(dir.path());
-    let mut harness = harness_with(dir.path(), "wave-3d");
+    let mut harness = editor_on(dir.path(), "wave-3d");
     wait_loaded(&mut harness);
     let before = settled_image(&mut harness);
     assert_eq!(harness.state().displayed_detail(), Some(Detail::Full));

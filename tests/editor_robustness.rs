@@ -11,8 +11,9 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
+use common::editor::{editor, editor_on, run_until, settle_ui, wait_loaded};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use glam::Vec3;
@@ -46,63 +47,6 @@ fn write_sequence(dir: &Path, frames: usize) {
     for k in 0..frames {
         let file = std::fs::File::create(dir.join(format!("ParticleData_Fluid_{}.bgeo", k + 1)));
         bgeo::write(file.unwrap(), &frame_at(k, 8)).unwrap();
-    }
-}
-
-fn editor(options: EditorOptions) -> Harness<'static, EditorApp> {
-    let options = EditorOptions {
-        ignore_saved: true,
-        ..options
-    };
-    Harness::builder()
-        .with_size(egui::Vec2::new(1280.0, 800.0))
-        .wgpu()
-        .build_eframe(move |cc| EditorApp::new(cc, options))
-}
-
-fn editor_on(dir: &Path) -> Harness<'static, EditorApp> {
-    editor(EditorOptions {
-        input: Some(InputSource::Path(dir.to_path_buf())),
-        preset: Some("fountain-2d".into()),
-        ..Default::default()
-    })
-}
-
-/// Steps the UI (background threads keep working) until `done` holds; the
-/// timeout only guards against a hang.
-fn run_until(
-    harness: &mut Harness<'_, EditorApp>,
-    what: &str,
-    mut done: impl FnMut(&EditorApp) -> bool,
-) {
-    let start = Instant::now();
-    while !done(harness.state()) {
-        assert!(
-            start.elapsed() < Duration::from_secs(120),
-            "timed out waiting for {what}; errors: {:?}, workers: {:?}",
-            harness.state().errors(),
-            harness.state().live_workers()
-        );
-        harness.step();
-        std::thread::sleep(Duration::from_millis(10));
-    }
-}
-
-fn wait_loaded(harness: &mut Harness<'_, EditorApp>) {
-    run_until(harness, "the simulation and a first image", |app| {
-        !app.is_loading()
-            && !app.is_loading_preset()
-            && app
-                .session()
-                .is_some_and(|s| s.ready_frames() == s.simulation().len())
-            && app.displayed_count > 0
-    });
-}
-
-/// Steps until egui's windows and labels show the latest state.
-fn settle_ui(harness: &mut Harness<'_, EditorApp>) {
-    for _ in 0..4 {
-        harness.step();
     }
 }
 
@@ -144,7 +88,7 @@ fn kept(app: &EditorApp) -> Kept {
 fn tweaked_editor() -> (tempfile::TempDir, Harness<'static, EditorApp>) {
     let dir = tempfile::tempdir().unwrap();
     write_sequence(&dir.path().join("sim"), 12);
-    let mut harness = editor_on(&dir.path().join("sim"));
+    let mut harness = editor_on(&dir.path().join("sim"), "fountain-2d");
     wait_loaded(&mut harness);
     harness
         .get_by_role_and_label(egui::accesskit::Role::Slider, "droplet size")
@@ -197,6 +141,17 @@ fn drop_and_expect_error(harness: &mut Harness<'_, EditorApp>, path: &Path) -> S
         "the error is shown in the window: {error}"
     );
     error
+}
+
+/// Opens the export dialog on frames 1–40 at 640×360 to `target` and
+/// clicks Export.
+fn start_export(harness: &mut Harness<'_, EditorApp>, target: &Path) {
+    harness.state_mut().open_export(target, (1, 40), (640, 360));
+    settle_ui(harness);
+    harness
+        .get_by_role_and_label(egui::accesskit::Role::Button, "Export")
+        .click();
+    harness.step();
 }
 
 /// Every file under `dir` whose name says it is temporary or partial.
@@ -346,7 +301,7 @@ fn a_folder_of_mixed_formats_opens_its_largest_sequence_and_names_the_broken_fra
     std::fs::write(mixed.join("notes.txt"), "the wave should break earlier\n").unwrap();
     std::fs::write(mixed.join("thumbnail.png"), b"\x89PNG\r\n\x1a\n").unwrap();
 
-    let mut harness = editor_on(&mixed);
+    let mut harness = editor_on(&mixed, "fountain-2d");
     run_until(&mut harness, "the folder's load", |app| !app.is_loading());
     run_until(&mut harness, "the broken frame's error", |app| {
         app.session().is_some_and(|s| s.error().is_some())
@@ -519,17 +474,10 @@ fn cancelling_an_export_mid_way_leaves_no_partial_file() {
     write_sequence(&dir.path().join("sim"), 40);
     let out = dir.path().join("out");
     std::fs::create_dir(&out).unwrap();
-    let mut harness = editor_on(&dir.path().join("sim"));
+    let mut harness = editor_on(&dir.path().join("sim"), "fountain-2d");
     wait_loaded(&mut harness);
     for target in [out.join("clip.mp4"), out.join("frames")] {
-        harness
-            .state_mut()
-            .open_export(&target, (1, 40), (640, 360));
-        settle_ui(&mut harness);
-        harness
-            .get_by_role_and_label(egui::accesskit::Role::Button, "Export")
-            .click();
-        harness.step();
+        start_export(&mut harness, &target);
         // Mid-way: the visual state is done and frames are being written.
         run_until(&mut harness, "the first exported frame", |app| {
             app.export_progress().is_some_and(|p| p > 0.52)
@@ -559,14 +507,7 @@ fn cancelling_an_export_mid_way_leaves_no_partial_file() {
     }
     // Closing the window mid-export cancels it and cleans up before it ends.
     let target = out.join("closing.mp4");
-    harness
-        .state_mut()
-        .open_export(&target, (1, 40), (640, 360));
-    settle_ui(&mut harness);
-    harness
-        .get_by_role_and_label(egui::accesskit::Role::Button, "Export")
-        .click();
-    harness.step();
+    start_export(&mut harness, &target);
     run_until(&mut harness, "the export to start", |app| {
         app.export_progress().is_some_and(|p| p > 0.0)
     });

@@ -7,9 +7,6 @@
 
 mod common;
 
-use std::sync::atomic::AtomicBool;
-
-use kanagawa::parallel::Execution;
 use kanagawa::scenes::splishsplash::read_splishsplash_scene;
 use kanagawa::sequence::{Simulation, SimulationOptions};
 
@@ -104,16 +101,7 @@ fn dambreak2d_surges_as_in_splishsplash() {
     let data = require_data!();
     let scene = read_splishsplash_scene(&data.join("splishsplash/dambreak2d/scene.json")).unwrap();
     let spec = scene.spec;
-    let dir = tempfile::tempdir().unwrap();
-    kanagawa::scenes::simulate_to_dir(
-        &spec,
-        dir.path(),
-        Execution::Parallel,
-        &mut |_| {},
-        &AtomicBool::new(false),
-    )
-    .unwrap();
-    let ours = Simulation::open(dir.path(), SimulationOptions::default()).unwrap();
+    let (_dir, ours) = common::simulated(&spec);
     let theirs = Simulation::open(
         &data.join("splishsplash/dambreak2d"),
         SimulationOptions::default(),

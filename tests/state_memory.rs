@@ -10,12 +10,11 @@ use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant};
 
 use glam::Vec2;
-use kanagawa::parallel::Execution;
 use kanagawa::params::{Preset, resolve_preset};
 use kanagawa::pipeline::VisualSource;
 use kanagawa::render::View2D;
-use kanagawa::scenes::{scene, simulate_to_dir};
-use kanagawa::sequence::{Simulation, SimulationOptions};
+use kanagawa::scenes::scene;
+use kanagawa::sequence::Simulation;
 use kanagawa::session::{Detail, Framing, RenderRequest, Renderer, Session};
 use kanagawa::state::{VisualFrame, VisualTimeline};
 
@@ -24,18 +23,9 @@ use kanagawa::state::{VisualFrame, VisualTimeline};
 fn splash() -> &'static (tempfile::TempDir, Arc<Simulation>, Preset) {
     static SCENE: OnceLock<(tempfile::TempDir, Arc<Simulation>, Preset)> = OnceLock::new();
     SCENE.get_or_init(|| {
-        let dir = tempfile::tempdir().unwrap();
         let spec = scene("splash-2d", Some(1500), 1).unwrap().with_seconds(3.0);
-        simulate_to_dir(
-            &spec,
-            dir.path(),
-            Execution::Parallel,
-            &mut |_| {},
-            &AtomicBool::new(false),
-        )
-        .unwrap();
-        let sim = Arc::new(Simulation::open(dir.path(), SimulationOptions::default()).unwrap());
-        (dir, sim, resolve_preset("splash-2d").unwrap())
+        let (dir, sim) = common::simulated(&spec);
+        (dir, Arc::new(sim), resolve_preset("splash-2d").unwrap())
     })
 }
 

@@ -85,16 +85,20 @@ impl std::fmt::Display for Format {
     }
 }
 
+/// The bytes of a file, decompressed first when they are gzip data.
+fn gunzipped<'a>(path: &Path, bytes: &'a [u8]) -> Result<std::borrow::Cow<'a, [u8]>, ReadError> {
+    if bgeo::is_gzip(bytes) {
+        Ok(bgeo::gunzip(bytes).map_err(|e| e.in_file(path))?.into())
+    } else {
+        Ok(bytes.into())
+    }
+}
+
 /// Parses a file's bytes with the reader its content (or name) calls for.
 /// Gzip-compressed files of any format are decompressed first.
 pub fn parse_bytes(path: &Path, bytes: &[u8]) -> Result<RawFrame, ReadError> {
-    let inflated;
-    let bytes = if bgeo::is_gzip(bytes) {
-        inflated = bgeo::gunzip(bytes).map_err(|e| e.in_file(path))?;
-        &inflated[..]
-    } else {
-        bytes
-    };
+    let bytes = gunzipped(path, bytes)?;
+    let bytes = &bytes[..];
     if bytes.is_empty() {
         return Err(ReadError::new(
             path,
@@ -110,13 +114,8 @@ pub fn parse_bytes(path: &Path, bytes: &[u8]) -> Result<RawFrame, ReadError> {
 /// looks like (gzip data is decompressed first). The fuzz targets use it to
 /// drive one reader each; [`parse_bytes`] picks the reader by content.
 pub fn parse_as(format: Format, path: &Path, bytes: &[u8]) -> Result<RawFrame, ReadError> {
-    let inflated;
-    let bytes = if bgeo::is_gzip(bytes) {
-        inflated = bgeo::gunzip(bytes).map_err(|e| e.in_file(path))?;
-        &inflated[..]
-    } else {
-        bytes
-    };
+    let bytes = gunzipped(path, bytes)?;
+    let bytes = &bytes[..];
     parse_plain_as(format, path, bytes)
 }
 

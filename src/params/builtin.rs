@@ -44,9 +44,15 @@ pub fn resolve_preset(name_or_path: &str) -> Result<Preset, PresetError> {
     if path.is_file() {
         return Preset::load(path);
     }
-    builtin_preset(name_or_path).ok_or_else(|| {
+    shipped_preset(name_or_path)
+}
+
+/// A shipped preset by name; an unknown name is an error listing the
+/// shipped ones.
+pub fn shipped_preset(name: &str) -> Result<Preset, PresetError> {
+    builtin_preset(name).ok_or_else(|| {
         PresetErrorKind::NotFound {
-            name: name_or_path.to_string(),
+            name: name.to_string(),
             shipped: BUILTIN_PRESETS
                 .iter()
                 .map(|(n, _)| *n)

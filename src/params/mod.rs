@@ -8,7 +8,7 @@ pub mod table;
 pub mod value;
 
 pub use crate::sequence::AirEmitter;
-pub use builtin::{BUILTIN_PRESETS, builtin_preset, resolve_preset};
+pub use builtin::{BUILTIN_PRESETS, builtin_preset, resolve_preset, shipped_preset};
 pub use error::ParamError;
 pub use preset::{Preset, PresetError, PresetErrorKind, parse_assignment};
 pub use table::{BubbleBlend, PARAMS, Params, StreakPlacement, spec};

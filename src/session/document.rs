@@ -8,9 +8,7 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc::{Receiver, channel};
 
 use super::Workers;
-use crate::params::{
-    AirEmitter, BUILTIN_PRESETS, Params, Preset, PresetError, PresetErrorKind, builtin_preset,
-};
+use crate::params::{AirEmitter, Params, Preset, PresetError, PresetErrorKind, shipped_preset};
 use crate::render::image::write_atomically;
 use crate::sequence::Dimension;
 
@@ -31,7 +29,7 @@ impl PresetRef {
     /// in its place).
     pub fn load(&self) -> Result<Option<Preset>, PresetError> {
         match self {
-            PresetRef::Builtin(name) => resolve_builtin(name).map(Some),
+            PresetRef::Builtin(name) => shipped_preset(name).map(Some),
             PresetRef::File(path) => Preset::load(path).map(Some),
             PresetRef::Defaults => Ok(None),
         }
@@ -57,21 +55,6 @@ impl PresetRef {
     pub fn is_at_hand(&self) -> bool {
         !matches!(self, PresetRef::File(_))
     }
-}
-
-/// A shipped preset by name; an unknown name is an error listing the shipped ones.
-fn resolve_builtin(name: &str) -> Result<Preset, PresetError> {
-    builtin_preset(name).ok_or_else(|| {
-        PresetErrorKind::NotFound {
-            name: name.to_string(),
-            shipped: BUILTIN_PRESETS
-                .iter()
-                .map(|(n, _)| *n)
-                .collect::<Vec<_>>()
-                .join(", "),
-        }
-        .into()
-    })
 }
 
 /// A preset file read and parsed on a background thread.
@@ -391,6 +374,7 @@ impl Document {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::params::builtin_preset;
 
     fn doc() -> Document {
         let mut d = Document::new(Dimension::Two, Vec::new());

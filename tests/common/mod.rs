@@ -1,11 +1,34 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+#[cfg(feature = "gui")]
+pub mod editor;
 pub mod images;
 pub mod scene3d;
 pub mod scenes;
 
 use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+
+use kanagawa::parallel::Execution;
+use kanagawa::scenes::{SceneSpec, simulate_to_dir};
+use kanagawa::sequence::{Simulation, SimulationOptions};
+
+/// `spec` simulated by the built-in solver into a temporary folder (alive
+/// as long as the returned guard), opened as a simulation.
+pub fn simulated(spec: &SceneSpec) -> (tempfile::TempDir, Simulation) {
+    let dir = tempfile::tempdir().unwrap();
+    simulate_to_dir(
+        spec,
+        dir.path(),
+        Execution::Parallel,
+        &mut |_| {},
+        &AtomicBool::new(false),
+    )
+    .unwrap();
+    let sim = Simulation::open(dir.path(), SimulationOptions::default()).unwrap();
+    (dir, sim)
+}
 
 /// `../shared/data` beside the project, where the real SPlisHSPlasH output
 /// lives. In CI it must exist; elsewhere tests that need it are skipped with
