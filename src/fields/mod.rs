@@ -4,6 +4,7 @@
 pub mod blend;
 pub mod blob;
 pub mod body;
+pub mod closing;
 pub mod droplet;
 pub mod index;
 pub mod profile;

@@ -9,6 +9,7 @@ use rayon::prelude::*;
 
 use super::blob::Blob;
 use super::body::{BodyKernel, BodyPoint};
+use super::closing::{ClosingShape, body_fillers};
 use super::droplet::{HeadRadiusTable, SkeletonNode, contour_scale, skeleton, skeleton_nodes};
 use super::ring::{Asymmetry, Ring, RingProfile, air_radii};
 use super::streak::StreakSource;
@@ -547,7 +548,40 @@ pub fn build_shapes(input: ShapeInput) -> FrameShapes {
             }
         }
     }
+    if shapes.body_kernel.is_some() && p.body_closing > 0.0 {
+        let closed = closed_particles(frame, visual);
+        shapes.body.extend(body_fillers(
+            &closed,
+            ClosingShape {
+                radius: r_d,
+                closing: p.body_closing * r_d,
+                min_pocket: p.body_min_pocket * r_d,
+                dimension,
+            },
+        ));
+    }
     shapes
+}
+
+/// The membership from which a droplet's disc belongs to the body that
+/// [`body_fillers`] closes: a droplet flying beside a body counts as half a
+/// member ([`crate::state::body::with_neighbours`]) and is closed into it
+/// (else the sliver of background between them is a hole or a slit); a
+/// droplet flying free has less.
+const CLOSING_MEMBERSHIP: f32 = 0.45;
+
+/// The particles whose discs make up the water bodies to close: members
+/// of a body and every particle in a state of the water (crest, bubble,
+/// foam), so that the closing fills only the gaps between them. Free
+/// droplets are not closed: they stay separate droplets.
+fn closed_particles(frame: &ParticleFrame, visual: &VisualFrame) -> Vec<Vec3> {
+    (0..frame.len())
+        .filter(|&i| match visual.state[i] {
+            ParticleState::Droplet => visual.body.get(i).is_some_and(|&g| g >= CLOSING_MEMBERSHIP),
+            _ => true,
+        })
+        .map(|i| frame.positions[i])
+        .collect()
 }
 
 fn push_streak(

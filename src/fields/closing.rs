@@ -1,0 +1,480 @@
+//! The closing of a water body (DESIGN.md §5, "Bodies and droplets": a
+//! body is solid whatever the particles near it).
+//!
+//! Real particle sets are not lattices: SPH particles of a falling block
+//! clump into groups with gaps of about 4R, MLS-MPM particles line up with
+//! about 4R between the lines, FLIP particles are jittered and their density
+//! drifts. The body surface ([`super::body`]) gathers its members within a
+//! kernel of 3–4 R, so wherever the gaps are wider than about 2R it draws
+//! them as holes, slits and lace.
+//!
+//! The body is closed first, as particle surfacing in OpenVDB does: the
+//! union A of the members' discs (spheres) of radius R is dilated by the
+//! closing radius D and eroded by D again. The closing C(A) holds every
+//! gap that a disc of radius D cannot enter without touching A — gaps
+//! narrower than 2D, holes too small for such a disc, bites of the outline
+//! — and leaves open every region that such a disc fits in: an air pocket
+//! of the simulation (farther than R + D from every particle) keeps its
+//! shape. Where C(A) holds a point that is far from every particle (a gap),
+//! a *filler* member is added to the body at a point of a fixed world
+//! lattice, weighted smoothly by how far it lies inside C(A) and from the
+//! particles, so that the body surface draws the gap filled. Fillers only
+//! add members: the surface of a tidy body, whose particles leave no gap,
+//! is the same as before, and the CPU and GPU renderers, the SVG and mesh
+//! exports all draw the closed body from the same member list.
+//!
+//! Computed on a grid of spacing [`grid_spacing`]: the distance to the
+//! nearest particle of A by splatting, the distance to the outside of the
+//! dilated set by an exact separable distance transform (Felzenszwalb &
+//! Huttenlocher 2012), both linear in the grid and parallel over rows.
+
+use glam::Vec3;
+use rayon::prelude::*;
+
+use super::body::BodyPoint;
+use crate::sequence::Dimension;
+use crate::spatial::distance::squared_distance_transform;
+
+/// The most grid nodes a closing uses; larger bodies get a coarser grid.
+const MAX_NODES: usize = 24 << 20;
+
+/// Grid spacing of the closing in particle radii.
+pub fn grid_spacing(dimension: Dimension) -> f32 {
+    match dimension {
+        Dimension::Two => 0.5,
+        Dimension::Three => 1.0,
+    }
+}
+
+/// Where fillers go: the gap test and the depth inside the closing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClosingShape {
+    /// Particle radius R (world units).
+    pub radius: f32,
+    /// Closing radius D (world units).
+    pub closing: f32,
+    /// The smallest air pocket kept open, as the radius of the disc
+    /// (sphere) of its area (volume), world units: enclosed openings of
+    /// the closing smaller than that are filled too. 0: none.
+    pub min_pocket: f32,
+    pub dimension: Dimension,
+}
+
+impl ClosingShape {
+    /// Distances from the nearest particle of A between which a filler's
+    /// weight rises from 0 to 1 (in R): a lattice of spacing 2R leaves
+    /// every point within √d R of a particle, so a tidy body gets none or
+    /// a few light ones at its cells' centres (2D), which its surface
+    /// does not notice.
+    fn gap_range(&self) -> (f32, f32) {
+        match self.dimension {
+            Dimension::Two => (1.3, 1.8),
+            Dimension::Three => (1.75, 2.25),
+        }
+    }
+
+    /// Depth inside the closing (beyond D from its outside) over which a
+    /// filler's weight rises from 0 to 1 (in R): fillers reach up to the
+    /// closed outline, so that they fill the dips between the beads of a
+    /// sparse surface row too; a filler weighs a quarter of a particle, so
+    /// a few of them alone stay under the iso-value.
+    fn depth_range(&self) -> (f32, f32) {
+        (-0.5, 0.5)
+    }
+}
+
+fn smoothstep(lo: f32, hi: f32, x: f32) -> f32 {
+    let t = ((x - lo) / (hi - lo)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// A regular grid of nodes over a box, aligned with a world lattice of
+/// its spacing (so that fillers stay put as the box changes).
+#[derive(Debug, Clone, Copy)]
+struct Grid {
+    origin: [i64; 3],
+    dims: [usize; 3],
+    spacing: f32,
+}
+
+impl Grid {
+    fn new(lo: Vec3, hi: Vec3, spacing: f32, dimension: Dimension) -> Self {
+        let axes = dimension.count();
+        let mut origin = [0i64; 3];
+        let mut dims = [1usize; 3];
+        for a in 0..axes {
+            let first = (lo[a] / spacing).floor() as i64;
+            let last = (hi[a] / spacing).ceil() as i64;
+            origin[a] = first;
+            dims[a] = (last - first + 1).max(1) as usize;
+        }
+        Self {
+            origin,
+            dims,
+            spacing,
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.dims[0] * self.dims[1] * self.dims[2]
+    }
+
+    /// The slowest axis: rows of nodes are split along it for the workers.
+    fn slab_axis(&self) -> usize {
+        if self.dims[2] > 1 { 2 } else { 1 }
+    }
+
+    fn slab_len(&self) -> usize {
+        match self.slab_axis() {
+            2 => self.dims[0] * self.dims[1],
+            _ => self.dims[0],
+        }
+    }
+
+    fn position(&self, i: [usize; 3]) -> Vec3 {
+        Vec3::new(
+            (self.origin[0] + i[0] as i64) as f32 * self.spacing,
+            (self.origin[1] + i[1] as i64) as f32 * self.spacing,
+            if self.dims[2] > 1 {
+                (self.origin[2] + i[2] as i64) as f32 * self.spacing
+            } else {
+                0.0
+            },
+        )
+    }
+
+    fn coordinates(&self, flat: usize) -> [usize; 3] {
+        let x = flat % self.dims[0];
+        let y = (flat / self.dims[0]) % self.dims[1];
+        let z = flat / (self.dims[0] * self.dims[1]);
+        [x, y, z]
+    }
+
+    /// The range of node indices along `axis` within `reach` of `x`.
+    fn span(&self, axis: usize, x: f32, reach: f32) -> (usize, usize) {
+        if self.dims[axis] == 1 {
+            return (0, 1);
+        }
+        let lo = ((x - reach) / self.spacing).ceil() as i64 - self.origin[axis];
+        let hi = ((x + reach) / self.spacing).floor() as i64 - self.origin[axis] + 1;
+        (
+            lo.clamp(0, self.dims[axis] as i64) as usize,
+            hi.clamp(0, self.dims[axis] as i64) as usize,
+        )
+    }
+}
+
+/// The fillers that close the body of `points` (the members and the
+/// particles in water: A), in a fixed order. Empty when nothing needs
+/// filling.
+pub fn body_fillers(points: &[Vec3], shape: ClosingShape) -> Vec<BodyPoint> {
+    let ClosingShape {
+        radius: r,
+        closing: d,
+        min_pocket,
+        dimension,
+    } = shape;
+    if points.is_empty() || !(r > 0.0 && d > 0.0) {
+        return Vec::new();
+    }
+    let (lo, hi) = points.iter().fold(
+        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    );
+    let mut spacing = grid_spacing(dimension) * r;
+    let dilated = r + d;
+    let margin = dilated + 2.0 * spacing;
+    let mut grid = Grid::new(lo - margin, hi + margin, spacing, dimension);
+    while grid.len() > MAX_NODES {
+        spacing *= 1.5;
+        let margin = dilated + 2.0 * spacing;
+        grid = Grid::new(lo - margin, hi + margin, spacing, dimension);
+    }
+    let reach = dilated + spacing;
+    let nearest = nearest_squared(points, &grid, reach);
+    // The outside of the dilated set, then the squared distance to it in
+    // node units.
+    let limit = dilated * dilated;
+    let far: Vec<bool> = nearest.par_iter().map(|&n| n > limit).collect();
+    let distance_to = |far: &[bool]| {
+        let mut field: Vec<f32> = far
+            .par_iter()
+            .map(|&f| if f { 0.0 } else { f32::INFINITY })
+            .collect();
+        squared_distance_transform(&mut field, grid.dims);
+        field
+    };
+    let mut outside = distance_to(&far);
+    // Openings of the closing too small to be an air pocket are closed.
+    let axes = dimension.count() as i32;
+    if min_pocket > 0.0 {
+        let ball = match dimension {
+            Dimension::Two => std::f32::consts::PI * min_pocket * min_pocket,
+            Dimension::Three => 4.0 / 3.0 * std::f32::consts::PI * min_pocket.powi(3),
+        };
+        let most = (ball / spacing.powi(axes)).ceil() as usize;
+        let inner = (d / spacing).powi(2);
+        let open: Vec<bool> = outside.par_iter().map(|&e| e < inner).collect();
+        let small = small_enclosed_components(&open, &grid, most);
+        if small.iter().any(|&s| s) {
+            let far: Vec<bool> = far.iter().zip(&small).map(|(&f, &s)| f && !s).collect();
+            outside = distance_to(&far);
+        }
+    }
+    let (gap_lo, gap_hi) = shape.gap_range();
+    let (depth_lo, depth_hi) = shape.depth_range();
+    // Fillers stand in for particles of volume (2R)^d: a gap filled by
+    // nodes of spacing h weighs what the same gap of particles would.
+    let share = (spacing / (2.0 * r)).powi(axes).min(1.0);
+    (0..grid.len())
+        .into_par_iter()
+        .filter_map(|flat| {
+            let gap = nearest[flat].sqrt() / r;
+            if gap <= gap_lo {
+                return None;
+            }
+            let depth = (outside[flat].sqrt() * spacing - d) / r;
+            if depth <= depth_lo {
+                return None;
+            }
+            let weight = smoothstep(gap_lo, gap_hi, gap) * smoothstep(depth_lo, depth_hi, depth);
+            (weight > 0.01).then(|| BodyPoint {
+                center: grid.position(grid.coordinates(flat)),
+                weight: weight * share,
+            })
+        })
+        .collect()
+}
+
+/// The nodes of the components of `open` (face-connected) that do not
+/// touch the grid's border and have at most `most` nodes.
+fn small_enclosed_components(open: &[bool], grid: &Grid, most: usize) -> Vec<bool> {
+    let [nx, ny, nz] = grid.dims;
+    let mut seen = vec![false; open.len()];
+    let mut small = vec![false; open.len()];
+    let mut stack = Vec::new();
+    let mut members = Vec::new();
+    for start in 0..open.len() {
+        if !open[start] || seen[start] {
+            continue;
+        }
+        seen[start] = true;
+        stack.push(start);
+        members.clear();
+        let mut border = false;
+        while let Some(k) = stack.pop() {
+            if members.len() <= most {
+                members.push(k);
+            }
+            let [x, y, z] = grid.coordinates(k);
+            border |= x == 0 || x + 1 == nx || y == 0 || y + 1 == ny;
+            border |= nz > 1 && (z == 0 || z + 1 == nz);
+            let mut visit = |q: usize| {
+                if open[q] && !seen[q] {
+                    seen[q] = true;
+                    stack.push(q);
+                }
+            };
+            if x > 0 {
+                visit(k - 1);
+            }
+            if x + 1 < nx {
+                visit(k + 1);
+            }
+            if y > 0 {
+                visit(k - nx);
+            }
+            if y + 1 < ny {
+                visit(k + nx);
+            }
+            if z > 0 {
+                visit(k - nx * ny);
+            }
+            if z + 1 < nz {
+                visit(k + nx * ny);
+            }
+        }
+        if !border && members.len() <= most {
+            for &k in &members {
+                small[k] = true;
+            }
+        }
+    }
+    small
+}
+
+/// The squared distance from each node to the nearest of `points` within
+/// `reach` (infinite beyond), splatted slab by slab in parallel.
+fn nearest_squared(points: &[Vec3], grid: &Grid, reach: f32) -> Vec<f32> {
+    let axis = grid.slab_axis();
+    let slab = grid.slab_len();
+    let mut order: Vec<u32> = (0..points.len() as u32).collect();
+    order.sort_unstable_by(|&a, &b| points[a as usize][axis].total_cmp(&points[b as usize][axis]));
+    let sorted: Vec<f32> = order.iter().map(|&i| points[i as usize][axis]).collect();
+    let mut field = vec![f32::INFINITY; grid.len()];
+    const SLABS: usize = 4;
+    let reach2 = reach * reach;
+    field
+        .par_chunks_mut(slab * SLABS)
+        .enumerate()
+        .for_each(|(chunk, out)| {
+            let first = chunk * SLABS;
+            let count = out.len() / slab;
+            let world = |k: usize| (grid.origin[axis] + k as i64) as f32 * grid.spacing;
+            let (from, to) = (world(first) - reach, world(first + count - 1) + reach);
+            let start = sorted.partition_point(|&c| c < from);
+            let end = sorted.partition_point(|&c| c <= to);
+            for &i in &order[start..end] {
+                let p = points[i as usize];
+                let (x0, x1) = grid.span(0, p.x, reach);
+                let (y0, y1) = grid.span(1, p.y, reach);
+                let (z0, z1) = grid.span(2, p.z, reach);
+                let (s0, s1) = if axis == 2 { (z0, z1) } else { (y0, y1) };
+                for s in s0.max(first)..s1.min(first + count) {
+                    let local = s - first;
+                    let (ys, z) = if axis == 2 {
+                        (y0..y1, s)
+                    } else {
+                        (s..s + 1, 0)
+                    };
+                    for y in ys {
+                        let row = if axis == 2 {
+                            (local * grid.dims[1] + y) * grid.dims[0]
+                        } else {
+                            local * grid.dims[0]
+                        };
+                        for x in x0..x1 {
+                            let q = grid.position([x, y, z]);
+                            let d2 = if grid.dims[2] > 1 {
+                                (q - p).length_squared()
+                            } else {
+                                (q.truncate() - p.truncate()).length_squared()
+                            };
+                            let cell = &mut out[row + x];
+                            if d2 <= reach2 && d2 < *cell {
+                                *cell = d2;
+                            }
+                        }
+                    }
+                }
+            }
+        });
+    field
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shape(dimension: Dimension) -> ClosingShape {
+        ClosingShape {
+            radius: 1.0,
+            closing: 2.5,
+            min_pocket: 5.0,
+            dimension,
+        }
+    }
+
+    fn lattice(nx: usize, ny: usize, spacing: f32) -> Vec<Vec3> {
+        (0..nx)
+            .flat_map(|i| {
+                (0..ny).map(move |j| Vec3::new(i as f32 * spacing, j as f32 * spacing, 0.0))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_tidy_block_needs_no_filler() {
+        let share = (0.5f32 / 2.0).powi(2);
+        let fillers = body_fillers(&lattice(20, 10, 2.0), shape(Dimension::Two));
+        assert!(fillers.iter().all(|f| f.weight < 0.15 * share));
+        let block: Vec<Vec3> = lattice(8, 8, 2.0)
+            .into_iter()
+            .flat_map(|p| (0..8).map(move |k| p + Vec3::Z * (2.0 * k as f32)))
+            .collect();
+        assert!(body_fillers(&block, shape(Dimension::Three)).is_empty());
+    }
+
+    #[test]
+    fn gaps_between_clumps_and_lines_are_filled() {
+        // 2×2 clumps of spacing 2R with 4R between the clumps' particles.
+        let clumps: Vec<Vec3> = lattice(6, 4, 6.0)
+            .into_iter()
+            .flat_map(|c| lattice(2, 2, 2.0).into_iter().map(move |p| c + p))
+            .collect();
+        let fillers = body_fillers(&clumps, shape(Dimension::Two));
+        // The centre of every inner gap gets a filler of full weight.
+        let full = (0.5f32 / 2.0).powi(2);
+        for (i, j) in [(1, 1), (2, 1), (3, 2)] {
+            let gap = Vec3::new(6.0 * i as f32 - 2.0, 6.0 * j as f32 - 2.0, 0.0);
+            let w = fillers
+                .iter()
+                .find(|f| (f.center - gap).length() < 1e-4)
+                .map_or(0.0, |f| f.weight);
+            assert!((w - full).abs() < 1e-6, "{gap}: {w}");
+        }
+        // Lines of particles 4R apart: the lines' midlines are filled.
+        let lines = lattice(30, 6, 1.0)
+            .into_iter()
+            .map(|p| Vec3::new(p.x, p.y * 4.0, 0.0))
+            .collect::<Vec<_>>();
+        let fillers = body_fillers(&lines, shape(Dimension::Two));
+        assert!(
+            fillers
+                .iter()
+                .any(|f| (f.center - Vec3::new(15.0, 10.0, 0.0)).length() < 1e-4)
+        );
+    }
+
+    #[test]
+    fn an_air_pocket_stays_open_and_separate_bodies_stay_apart() {
+        // A 48R square block with a pocket of 20R between the particles
+        // around it (its part farther than 3R from them: 14R square,
+        // bigger than a disc of 5R) stays open.
+        let pocket = |side: f32| -> Vec<Vec3> {
+            let (lo, hi) = (24.0 - side / 2.0, 24.0 + side / 2.0);
+            lattice(25, 25, 2.0)
+                .into_iter()
+                .filter(|p| !(p.x > lo && p.x < hi && p.y > lo && p.y < hi))
+                .collect()
+        };
+        let centre = Vec3::new(24.0, 24.0, 0.0);
+        let fillers = body_fillers(&pocket(20.0), shape(Dimension::Two));
+        assert!(fillers.iter().all(|f| (f.center - centre).length() > 6.0));
+        // One of 8R (drawn as a hole of about 5.6R square, smaller than the
+        // disc) is filled, though a disc of the closing radius fits in it.
+        let fillers = body_fillers(&pocket(8.0), shape(Dimension::Two));
+        assert!(fillers.iter().any(|f| (f.center - centre).length() < 0.1));
+        let off = ClosingShape {
+            min_pocket: 0.0,
+            ..shape(Dimension::Two)
+        };
+        let fillers = body_fillers(&pocket(8.0), off);
+        assert!(fillers.iter().all(|f| (f.center - centre).length() > 1.5));
+        // Two blocks 8R apart (a gap of 6R between their discs) get no bridge.
+        let two: Vec<Vec3> = lattice(5, 5, 2.0)
+            .into_iter()
+            .chain(lattice(5, 5, 2.0).into_iter().map(|p| p + Vec3::X * 16.0))
+            .collect();
+        let fillers = body_fillers(&two, shape(Dimension::Two));
+        assert!(
+            fillers
+                .iter()
+                .all(|f| f.center.x < 10.0 || f.center.x > 14.0)
+        );
+    }
+
+    #[test]
+    fn fillers_sit_on_a_world_lattice() {
+        let a = lattice(6, 4, 6.0)
+            .into_iter()
+            .flat_map(|c| lattice(2, 2, 2.0).into_iter().map(move |p| c + p))
+            .collect::<Vec<_>>();
+        let mut b = a.clone();
+        b.push(Vec3::new(-30.0, -30.0, 0.0));
+        let fa = body_fillers(&a, shape(Dimension::Two));
+        let fb = body_fillers(&b, shape(Dimension::Two));
+        assert!(!fa.is_empty());
+        assert_eq!(fa, fb);
+    }
+}
