@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use super::{InputOptions, input_path, progress};
 use crate::formats::ReadError;
-use crate::sequence::{Simulation, bounding_box};
+use crate::sequence::{Provenance, Simulation, bounding_box};
 
 #[derive(Args, Debug)]
 pub struct InfoArgs {
@@ -97,6 +97,13 @@ pub fn summarise(
         ),
         format!("dimension from {:?}", info.dimension_from),
     ];
+    if info.radius_from == Provenance::Estimated {
+        details.push(
+            "radius estimated from the number density in the bulk of the first frame \
+             (R = V^(1/d)/2, V the volume per particle); give --radius to set it"
+                .into(),
+        );
+    }
     if let Some(path) = &info.settings_file {
         details.push(format!("note: settings from {}", path.display()));
     }

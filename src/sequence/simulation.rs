@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 use glam::Vec3;
+use rayon::prelude::*;
 
 use super::discover::{FrameFile, discover};
 use super::frame_cache::FrameCache;
@@ -331,17 +332,66 @@ pub fn detect_dimension(positions: &[Vec3]) -> Dimension {
     }
 }
 
-/// Half the median nearest-neighbour distance.
+/// The particle radius of a frame from its number density in the bulk
+/// (DESIGN.md §2): R = V^(1/d) / 2 with V the volume per particle, counted
+/// within a disc (sphere) of 8 R around the particles in the bulk (the
+/// 75th percentile of the counts: surface particles see half a disc).
+/// Half the median nearest-neighbour distance, the first guess, is too
+/// small on clumped or lined-up data (MPM: 0.00178 for 0.00195, FLIP:
+/// 0.00136 for 0.00195), and so are supports sized by it.
 pub fn estimate_radius(positions: &[Vec3], dimension: Dimension) -> Option<f32> {
+    let mut radius = nearest_neighbour_radius(positions, dimension)?;
+    for _ in 0..2 {
+        match number_density_radius(positions, dimension, 8.0 * radius) {
+            Some(r) => radius = r,
+            None => break,
+        }
+    }
+    Some(radius)
+}
+
+/// R from the number density within `search` of (a sample of) the particles.
+fn number_density_radius(positions: &[Vec3], dimension: Dimension, search: f32) -> Option<f32> {
+    const SAMPLE: usize = 20_000;
+    if positions.len() < 8 || !(search.is_finite() && search > 0.0) {
+        return None;
+    }
+    let grid = crate::spatial::grid::UniformGrid::for_radius(positions, search, dimension);
+    let step = positions.len().div_ceil(SAMPLE);
+    let s2 = search * search;
+    let mut counts: Vec<u32> = positions
+        .par_iter()
+        .step_by(step)
+        .map(|&p| {
+            let mut n = 0u32;
+            grid.for_each_candidate(p, |j| {
+                n += ((positions[j as usize] - p).length_squared() <= s2) as u32;
+            });
+            n
+        })
+        .collect();
+    let k = counts.len() * 3 / 4;
+    let (_, &mut bulk, _) = counts.select_nth_unstable(k);
+    // Too few in the disc to be a bulk: the nearest-neighbour guess stays.
+    if bulk < 8 {
+        return None;
+    }
+    let volume = match dimension {
+        Dimension::Two => std::f32::consts::PI * s2 / bulk as f32,
+        Dimension::Three => 4.0 / 3.0 * std::f32::consts::PI * s2 * search / bulk as f32,
+    };
+    let r = 0.5 * volume.powf(1.0 / dimension.count() as f32);
+    (r.is_finite() && r > 0.0).then_some(r)
+}
+
+/// Half the median nearest-neighbour distance.
+fn nearest_neighbour_radius(positions: &[Vec3], dimension: Dimension) -> Option<f32> {
     if positions.len() < 2 {
         return None;
     }
     let (lo, hi) = bounding_box(positions);
     let size = hi - lo;
-    let d = match dimension {
-        Dimension::Two => 2,
-        Dimension::Three => 3,
-    };
+    let d = dimension.count();
     let measure: f32 = [size.x, size.y, size.z][..d]
         .iter()
         .map(|s| s.max(1e-12))
@@ -466,4 +516,46 @@ fn settle_info(
         settings_file: scene.map(|s| s.path.clone()),
         air_emitters: scene.map(|s| s.air_emitters.clone()).unwrap_or_default(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A block of `n` × `m` clumps of 2 × 2 particles 2R apart, the clumps
+    /// 6R apart (the clumping of a falling SPH block): 4 particles per 36 R².
+    fn clumped(n: usize, m: usize, r: f32) -> Vec<Vec3> {
+        let mut out = Vec::new();
+        for i in 0..n {
+            for j in 0..m {
+                for (a, b) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)] {
+                    out.push(Vec3::new(
+                        (6.0 * i as f32 + 2.0 * a) * r,
+                        (6.0 * j as f32 + 2.0 * b) * r,
+                        0.0,
+                    ));
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_radius_of_a_lattice_is_half_its_spacing() {
+        let lattice: Vec<Vec3> = (0..60)
+            .flat_map(|i| (0..40).map(move |j| Vec3::new(i as f32 * 0.02, j as f32 * 0.02, 0.0)))
+            .collect();
+        let r = estimate_radius(&lattice, Dimension::Two).unwrap();
+        assert!((r / 0.01 - 1.0).abs() < 0.03, "{r}");
+    }
+
+    #[test]
+    fn clumped_particles_get_the_radius_of_their_volume() {
+        // Volume per particle 9 R² of the clumps' R = 0.01: R_V = 1.5 × 0.01;
+        // the nearest neighbour says 0.01.
+        let points = clumped(30, 20, 0.01);
+        assert!((nearest_neighbour_radius(&points, Dimension::Two).unwrap() - 0.01).abs() < 1e-4);
+        let r = estimate_radius(&points, Dimension::Two).unwrap();
+        assert!((r / 0.015 - 1.0).abs() < 0.05, "{r}");
+    }
 }
