@@ -41,7 +41,13 @@ pub struct StatsArgs {
 /// The meters of one frame's look.
 #[derive(Debug, Serialize, Default)]
 pub struct LookStats {
-    /// 2D: enclosed holes of the water layer inside the particle body.
+    /// 2D: enclosed holes smaller than π(5R)² in a water body (look2d_v2's holes).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub holes: Option<usize>,
+    /// 2D: background a closing by a disc of 2R fills, per px of body outline.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub notch: Option<f64>,
+    /// 2D: enclosed holes with 3 particles within 2R of their centre (look2d's pinholes).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pinholes: Option<usize>,
     /// 2D: thin-strand pixels per pixel of body outline.
@@ -93,6 +99,8 @@ impl LookMeter {
                 let frame = sim.frame(index)?;
                 let a = measure_artifacts(&image, &frame.positions, view, sim.radius());
                 LookStats {
+                    holes: Some(a.holes),
+                    notch: Some(a.notch),
                     pinholes: Some(a.pinholes),
                     hair: Some(a.hair),
                     body_px: Some(a.body_px),
@@ -168,7 +176,7 @@ pub fn run(args: StatsArgs) -> anyhow::Result<()> {
     };
     let look_header = match (&meter, job.sim.dimension()) {
         (None, _) => String::new(),
-        (Some(_), Dimension::Two) => format!(" {:>9} {:>6}", "pinholes", "hair"),
+        (Some(_), Dimension::Two) => format!(" {:>6} {:>6} {:>6}", "holes", "notch", "hair"),
         (Some(_), Dimension::Three) => format!(" {:>10}", "roughness"),
     };
     println!(
@@ -184,9 +192,9 @@ pub fn run(args: StatsArgs) -> anyhow::Result<()> {
     for f in &frames {
         let look = match &f.look {
             None => String::new(),
-            Some(l) => match (l.pinholes, l.hair, l.roughness) {
-                (Some(p), Some(h), _) => format!(" {p:>9} {h:>6.3}"),
-                (_, _, Some(r)) => format!(" {r:>10.3}"),
+            Some(l) => match (l.holes, l.notch, l.hair, l.roughness) {
+                (Some(p), Some(n), Some(h), _) => format!(" {p:>6} {n:>6.3} {h:>6.3}"),
+                (_, _, _, Some(r)) => format!(" {r:>10.3}"),
                 _ => format!(" {:>10}", "-"),
             },
         };
@@ -201,23 +209,34 @@ pub fn run(args: StatsArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// One line over all frames: pinholes mean / max and hair mean (2D), or
-/// the mean roughness (3D).
+/// One line over all frames: holes mean / max, notch mean / max and hair
+/// mean / max (2D, as look2d_v2 prints them), or the mean roughness (3D).
 fn look_summary(frames: &[StatsRow]) -> Option<String> {
     let looks: Vec<&LookStats> = frames.iter().filter_map(|f| f.look.as_ref()).collect();
     if looks.is_empty() {
         return None;
     }
     let n = looks.len() as f64;
-    let pins: Vec<usize> = looks.iter().filter_map(|l| l.pinholes).collect();
-    if !pins.is_empty() {
-        let hair: f64 = looks.iter().filter_map(|l| l.hair).sum::<f64>() / n;
+    let holes: Vec<usize> = looks.iter().filter_map(|l| l.holes).collect();
+    if !holes.is_empty() {
+        let values = |f: fn(&LookStats) -> Option<f64>| -> (f64, f64) {
+            let v: Vec<f64> = looks.iter().filter_map(|l| f(l)).collect();
+            (
+                v.iter().sum::<f64>() / n,
+                v.iter().cloned().fold(0.0, f64::max),
+            )
+        };
+        let (notch, notch_max) = values(|l| l.notch);
+        let (hair, hair_max) = values(|l| l.hair);
         return Some(format!(
-            "frames {}  pinholes/frame mean {:.2} max {}  hair mean {:.3}",
+            "frames {}  holes/frame mean {:.1} max {}  notch px per outline px mean {:.2} max {:.2}  hair mean {:.2} max {:.2}",
             looks.len(),
-            pins.iter().sum::<usize>() as f64 / n,
-            pins.iter().max().unwrap_or(&0),
-            hair
+            holes.iter().sum::<usize>() as f64 / n,
+            holes.iter().max().unwrap_or(&0),
+            notch,
+            notch_max,
+            hair,
+            hair_max
         ));
     }
     let rough: Vec<f64> = looks.iter().filter_map(|l| l.roughness).collect();

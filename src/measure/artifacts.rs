@@ -1,19 +1,25 @@
-//! The artifact meter of the 2D look (issue "The look", reference
-//! `../shared/tools/look2d.py`): on a frame rendered with a flat look —
+//! The artifact meter of the 2D look (references `../shared/tools/look2d.py`
+//! and `look2d_v2.py`): on a frame rendered with a flat look —
 //! white background, pure blue water and line, concave crests, bubbles,
 //! foam and streak off — it counts
 //! - **pinholes**: holes of the water mask (background enclosed by water)
 //!   whose centre of mass has at least 3 particles within 2R: the fill failed
 //!   where there is water;
+//! - **holes** (`look2d_v2.py`, what a viewer sees whatever the particles
+//!   near it): enclosed holes of a body smaller than π(5R)², gaps between
+//!   clumps of particles included;
+//! - **notch**: background pixels that a closing of the bodies with a disc
+//!   of radius 2R fills — slits, lace and bites narrower than 4R — per
+//!   pixel of body outline;
 //! - **hair**: pixels of the body components (at least 200 R² in area)
-//!   that an opening with a disc of radius R removes, per pixel of the opened
+//!   that an opening with a disc of radius R removes, per pixel of the
 //!   bodies' outline: thin strands glued to a body. Isolated droplets are
 //!   their own components and never count.
 
 use glam::Vec3;
 use serde::Serialize;
 
-use super::mask::{CROSS, Mask, disc_offsets};
+use super::mask::{CROSS, Mask};
 use crate::params::{ParamValue, Rgba};
 use crate::render::{RgbaImage, View2D};
 
@@ -36,9 +42,18 @@ pub fn flat_look_overrides() -> Vec<(&'static str, ParamValue)> {
 /// What the meter found on one frame.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Artifacts {
-    /// Enclosed holes inside the particle body.
+    /// Enclosed holes with at least 3 particles within 2R of their centre
+    /// (the first meter, `look2d.py`).
     pub pinholes: usize,
-    /// Thin-strand pixels per pixel of body outline.
+    /// Holes smaller than π(5R)² enclosed by a body, whatever the
+    /// particles near them (`look2d_v2.py`).
+    pub holes: usize,
+    /// Background pixels a closing of the bodies by a disc of 2R fills
+    /// (slits, lace and bites narrower than 4R), holes aside, per pixel of
+    /// body outline.
+    pub notch: f64,
+    /// Body pixels an opening by a disc of R removes (thin strands), per
+    /// pixel of body outline.
     pub hair: f64,
     /// Pixels of the body components.
     pub body_px: usize,
@@ -92,7 +107,7 @@ pub fn measure_artifacts(
         .filter(|&(_, &(cx, cy))| bins.count_within(&points, cx, cy, reach) >= 3)
         .count();
 
-    // Hair: what an opening by a disc of radius R removes from the bodies.
+    // The bodies: water components of at least 200 R².
     let parts = water.components();
     let min_body = 200.0 * r_px * r_px;
     let is_body: Vec<bool> = std::iter::once(false)
@@ -102,12 +117,42 @@ pub fn measure_artifacts(
     for (bit, &l) in body.bits.iter_mut().zip(&parts.labels) {
         *bit = is_body[l as usize];
     }
-    let opened = body.open(&disc_offsets(r_px));
-    let thin = body.and_not(&opened).count();
-    let outline = opened.and_not(&opened.erode(&CROSS)).count();
+    // Holes: what the bodies enclose (the rest of the image, 4-connected,
+    // not touching its border); small ones are the fill's failures.
+    let rest = body.not().components();
+    let border = rest.touching_border(w, h);
+    let small_area = std::f64::consts::PI * (5.0 * r_px).powi(2);
+    let mut enclosed = Mask::new(w, h);
+    let mut small = Mask::new(w, h);
+    for (k, &l) in rest.labels.iter().enumerate() {
+        if l > 0 && !border[l as usize] {
+            enclosed.bits[k] = true;
+            small.bits[k] = (rest.sizes[l as usize - 1] as f64) < small_area;
+        }
+    }
+    let holes = (1..=rest.sizes.len())
+        .filter(|&l| !border[l] && (rest.sizes[l - 1] as f64) < small_area)
+        .count();
+    // Notch: what a closing by a disc of 2R adds at the bodies, holes aside.
+    let mut solid = body.clone();
+    solid
+        .bits
+        .iter_mut()
+        .zip(&small.bits)
+        .for_each(|(b, &s)| *b |= s);
+    let notch = solid
+        .close_disc(2.0 * r_px)
+        .and_not(&body)
+        .and_not(&enclosed)
+        .count();
+    let outline = body.and_not(&body.erode(&CROSS)).count().max(1);
+    // Hair: what an opening by a disc of radius R removes from the bodies.
+    let thin = body.and_not(&body.open_disc(r_px)).count();
     Artifacts {
         pinholes,
-        hair: thin as f64 / outline.max(1) as f64,
+        holes,
+        notch: notch as f64 / outline as f64,
+        hair: thin as f64 / outline as f64,
         body_px: body.count(),
     }
 }

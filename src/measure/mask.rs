@@ -1,7 +1,10 @@
 //! Binary images and the few morphological operations the artifact meters
 //! need: connected components (4-connected, as scipy's default), erosion
 //! and dilation by a structuring element with everything outside the image
-//! taken as empty, and centres of mass.
+//! taken as empty (discs through the distance transform), and centres of
+//! mass.
+
+use crate::spatial::distance::squared_distance_transform;
 
 /// A boolean image, rows top to bottom.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -14,7 +17,7 @@ pub struct Mask {
 /// Offsets of a disc of radius `r` pixels (`max(1, round(r))`, ties to
 /// even as Python rounds): the structuring element of the hair meter.
 pub fn disc_offsets(r: f64) -> Vec<(isize, isize)> {
-    let r = (r.round_ties_even() as isize).max(1);
+    let r = disc_radius(r);
     let mut out = Vec::new();
     for dy in -r..=r {
         for dx in -r..=r {
@@ -24,6 +27,11 @@ pub fn disc_offsets(r: f64) -> Vec<(isize, isize)> {
         }
     }
     out
+}
+
+/// The integer radius of a disc of radius `r` pixels, as the meters round it.
+pub fn disc_radius(r: f64) -> isize {
+    (r.round_ties_even() as isize).max(1)
 }
 
 /// The 4-neighbourhood cross with its centre.
@@ -91,6 +99,77 @@ impl Mask {
     /// Erosion then dilation: removes what the element does not fit in.
     pub fn open(&self, element: &[(isize, isize)]) -> Mask {
         self.erode(element).dilate(element)
+    }
+
+    /// The squared distance in pixels from every pixel to the nearest set
+    /// pixel (infinite in a mask with none).
+    pub fn squared_distance(&self) -> Vec<f32> {
+        let mut field: Vec<f32> = self
+            .bits
+            .iter()
+            .map(|&b| if b { 0.0 } else { f32::INFINITY })
+            .collect();
+        squared_distance_transform(&mut field, [self.width, self.height, 1]);
+        field
+    }
+
+    /// Dilation by [`disc_offsets`]`(r)`, from the distance transform (the
+    /// same pixels as [`dilate`](Self::dilate) with that element, in time
+    /// independent of the radius).
+    pub fn dilate_disc(&self, r: f64) -> Mask {
+        let r2 = disc_radius(r).pow(2) as f32;
+        self.with_bits(self.squared_distance().iter().map(|&d| d <= r2).collect())
+    }
+
+    /// Erosion by [`disc_offsets`]`(r)`, outside the image counting as
+    /// empty (as [`erode`](Self::erode)).
+    pub fn erode_disc(&self, r: f64) -> Mask {
+        let pad = disc_radius(r) as usize + 1;
+        let outside = self.padded(pad).not();
+        let kept = outside.dilate_disc(r).not();
+        kept.cropped(pad, self.width, self.height)
+    }
+
+    /// Dilation then erosion by a disc on an unbounded empty plane: fills
+    /// what the disc cannot enter.
+    pub fn close_disc(&self, r: f64) -> Mask {
+        let pad = 2 * disc_radius(r) as usize + 2;
+        let closed = self.padded(pad).dilate_disc(r).erode_disc(r);
+        closed.cropped(pad, self.width, self.height)
+    }
+
+    /// Erosion then dilation by a disc (outside the image empty).
+    pub fn open_disc(&self, r: f64) -> Mask {
+        self.erode_disc(r).dilate_disc(r)
+    }
+
+    /// The mask framed by `pad` empty pixels on every side.
+    fn padded(&self, pad: usize) -> Mask {
+        let (w, h) = (self.width + 2 * pad, self.height + 2 * pad);
+        let mut out = Mask::new(w, h);
+        for y in 0..self.height {
+            out.bits[(y + pad) * w + pad..(y + pad) * w + pad + self.width]
+                .copy_from_slice(&self.bits[y * self.width..(y + 1) * self.width]);
+        }
+        out
+    }
+
+    /// The `width` × `height` window at (`pad`, `pad`).
+    fn cropped(&self, pad: usize, width: usize, height: usize) -> Mask {
+        let mut out = Mask::new(width, height);
+        for y in 0..height {
+            let from = (y + pad) * self.width + pad;
+            out.bits[y * width..(y + 1) * width].copy_from_slice(&self.bits[from..from + width]);
+        }
+        out
+    }
+
+    fn with_bits(&self, bits: Vec<bool>) -> Mask {
+        Mask {
+            width: self.width,
+            height: self.height,
+            bits,
+        }
     }
 
     fn morph(&self, element: &[(isize, isize)], all: bool) -> Mask {
@@ -239,5 +318,23 @@ mod tests {
     fn disc_radius_rounds_like_python() {
         assert_eq!(disc_offsets(2.5).len(), disc_offsets(2.0).len());
         assert_eq!(disc_offsets(0.2).len(), 5);
+    }
+
+    #[test]
+    fn disc_morphology_matches_the_element_loop() {
+        let mut m = Mask::new(40, 30);
+        for (i, b) in m.bits.iter_mut().enumerate() {
+            let (x, y) = (i % 40, i / 40);
+            *b = ((x * 7 + y * 13) % 11 < 6 && x > 3) || (10..20).contains(&x) && y < 25;
+        }
+        for r in [1.0, 2.4, 3.6] {
+            let e = disc_offsets(r);
+            assert_eq!(m.dilate_disc(r), m.dilate(&e), "dilate {r}");
+            assert_eq!(m.erode_disc(r), m.erode(&e), "erode {r}");
+            assert_eq!(m.open_disc(r), m.open(&e), "open {r}");
+            let pad = 2 * disc_radius(r) as usize + 2;
+            let closed = m.padded(pad).dilate(&e).erode(&e).cropped(pad, 40, 30);
+            assert_eq!(m.close_disc(r), closed, "close {r}");
+        }
     }
 }
