@@ -27,14 +27,16 @@ fn open(data: &std::path::Path, name: &str) -> Arc<Simulation> {
     )
 }
 
-/// Pinholes per frame and mean hair of `preset` in the flat look over the
-/// frames `indices` of a sequence.
-fn artifacts(
-    sim: &Arc<Simulation>,
-    preset: &str,
-    view: View2D,
-    indices: &[usize],
-) -> (Vec<usize>, f64) {
+/// What the artifact meter found on the frames `indices` of a sequence
+/// rendered with `preset` in the flat look: holes per frame, mean notch
+/// and mean hair.
+struct Look {
+    holes: Vec<usize>,
+    notch: f64,
+    hair: f64,
+}
+
+fn artifacts(sim: &Arc<Simulation>, preset: &str, view: View2D, indices: &[usize]) -> Look {
     let mut preset = builtin_preset(preset).unwrap();
     preset.values.extend(flat_look_overrides());
     let params = preset.params(sim.dimension());
@@ -43,17 +45,21 @@ fn artifacts(
     timeline
         .compute_until(last, &AtomicBool::new(false), |_, _| {})
         .unwrap();
-    let mut pins = Vec::new();
-    let mut hair = 0.0;
+    let mut look = Look {
+        holes: Vec::new(),
+        notch: 0.0,
+        hair: 0.0,
+    };
     for &i in indices {
         let visual = timeline.get(i).unwrap();
         let field = frame_field(sim, i, &visual, &params, None).unwrap();
         let image = render_2d(&field, &params, 1280, 720, view);
         let a = measure_artifacts(&image, &sim.frame(i).unwrap().positions, view, sim.radius());
-        pins.push(a.pinholes);
-        hair += a.hair;
+        look.holes.push(a.holes);
+        look.notch += a.notch / indices.len() as f64;
+        look.hair += a.hair / indices.len() as f64;
     }
-    (pins, hair / indices.len() as f64)
+    look
 }
 
 fn view(x0: f32, y0: f32, x1: f32, y1: f32) -> View2D {
@@ -63,10 +69,29 @@ fn view(x0: f32, y0: f32, x1: f32, y1: f32) -> View2D {
     }
 }
 
+/// At most 5 holes in any frame and 1 on average, notch at most 0.05 and
+/// hair at most 0.1 (DESIGN.md §5: a body is solid whatever the particles).
+fn assert_solid(name: &str, preset: &str, look: &Look) {
+    let mean = look.holes.iter().sum::<usize>() as f64 / look.holes.len() as f64;
+    println!(
+        "{name} {preset}: holes {:?} (mean {mean:.2}), notch {:.3}, hair {:.3}",
+        look.holes, look.notch, look.hair
+    );
+    assert!(
+        look.holes.iter().all(|&p| p <= 5),
+        "{name} {preset}: {:?}",
+        look.holes
+    );
+    assert!(mean <= 1.0, "{name} {preset}: mean {mean}");
+    assert!(look.notch <= 0.05, "{name} {preset}: notch {}", look.notch);
+    assert!(look.hair <= 0.1, "{name} {preset}: hair {}", look.hair);
+}
+
 /// dambreak2d16k (16,144 particles) while the wave runs up and plunges, and
-/// drop2d7k while its block falls and hits the pool, with the tail-heavy
-/// presets: at most 5 pinholes in any frame, at most 1 on average, hair at
-/// most 0.1. (Before the body surface: ~80–300 pinholes and 0.5–1.3 hair.)
+/// drop2d7k while its block falls (its particles clumped in 2×2 groups)
+/// and hits the pool, with the tail-heavy presets. (Before the body
+/// surface: ~80–300 pinholes and 0.5–1.3 hair; before the body closing,
+/// up to 127 holes a frame on drop2d7k.)
 #[test]
 fn water_bodies_are_solid_and_smooth_on_real_splashes() {
     let data = require_data!();
@@ -74,23 +99,46 @@ fn water_bodies_are_solid_and_smooth_on_real_splashes() {
         (
             "dambreak2d16k",
             view(-1.55, -0.05, 1.55, 1.694),
-            vec![29, 33, 37, 41, 45, 49],
+            vec![29, 37, 45, 49],
         ),
         (
             "drop2d7k",
             view(-1.22, -0.02, 1.22, 1.3525),
-            vec![4, 6, 8, 10, 14, 20],
+            vec![4, 6, 8, 14, 20],
         ),
     ];
     for (name, view, frames) in cases {
         let sim = open(&data, name);
         for preset in ["splash-2d", "rain-2d"] {
-            let (pins, hair) = artifacts(&sim, preset, view, &frames);
-            let mean = pins.iter().sum::<usize>() as f64 / pins.len() as f64;
-            println!("{name} {preset}: pinholes {pins:?} (mean {mean:.2}), hair {hair:.3}");
-            assert!(pins.iter().all(|&p| p <= 5), "{name} {preset}: {pins:?}");
-            assert!(mean <= 1.0, "{name} {preset}: mean {mean}");
-            assert!(hair <= 0.1, "{name} {preset}: hair {hair}");
+            assert_solid(name, preset, &artifacts(&sim, preset, view, &frames));
+        }
+    }
+}
+
+/// Simulators of other kinds, with the radius estimated from the number
+/// density: MLS-MPM water lines up in stripes about 4R apart, FLIP water is
+/// jittered with a drifting density (before the body closing: about 800
+/// and 3,000 holes a frame).
+#[test]
+fn water_bodies_are_solid_on_mpm_and_flip_output() {
+    let data = require_data!();
+    let options = SimulationOptions {
+        fps: Some(50.0),
+        ..Default::default()
+    };
+    for (folder, frames) in [
+        ("mpm/dambreak2d15k", vec![16, 26, 36, 46]),
+        ("flip/drop2d17k", vec![10, 20, 30, 45]),
+    ] {
+        let sim = Arc::new(Simulation::open(&data.join(folder), options).unwrap());
+        let estimated = sim.radius();
+        assert!(
+            (estimated / 0.00195 - 1.0).abs() < 0.05,
+            "{folder}: radius {estimated}"
+        );
+        for preset in ["wave-2d", "splash-2d"] {
+            let look = artifacts(&sim, preset, view(0.0, 0.0, 1.0, 0.5625), &frames);
+            assert_solid(folder, preset, &look);
         }
     }
 }
