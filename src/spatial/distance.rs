@@ -129,7 +129,7 @@ mod tests {
         squared_distance_transform(&mut f, [7, 5, 1]);
         for y in 0..5 {
             for x in 0..7 {
-                let want = ((x as f32 - 3.0).powi(2) + (y as f32 - 2.0).powi(2)) as f32;
+                let want = (x as f32 - 3.0).powi(2) + (y as f32 - 2.0).powi(2);
                 assert_eq!(f[y * 7 + x], want, "({x}, {y})");
             }
         }
