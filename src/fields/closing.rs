@@ -33,10 +33,11 @@ use rayon::prelude::*;
 
 use super::body::BodyPoint;
 use crate::sequence::Dimension;
+use crate::spatial::components::Components;
 use crate::spatial::distance::squared_distance_transform;
 
 /// The most grid nodes a closing uses; larger bodies get a coarser grid.
-const MAX_NODES: usize = 24 << 20;
+const MAX_NODES: usize = 16 << 20;
 
 /// Grid spacing of the closing in particle radii.
 pub fn grid_spacing(dimension: Dimension) -> f32 {
@@ -249,58 +250,22 @@ pub fn body_fillers(points: &[Vec3], shape: ClosingShape) -> Vec<BodyPoint> {
 /// The nodes of the components of `open` (face-connected) that do not
 /// touch the grid's border and have at most `most` nodes.
 fn small_enclosed_components(open: &[bool], grid: &Grid, most: usize) -> Vec<bool> {
-    let [nx, ny, nz] = grid.dims;
-    let mut seen = vec![false; open.len()];
-    let mut small = vec![false; open.len()];
-    let mut stack = Vec::new();
-    let mut members = Vec::new();
-    for start in 0..open.len() {
-        if !open[start] || seen[start] {
-            continue;
-        }
-        seen[start] = true;
-        stack.push(start);
-        members.clear();
-        let mut border = false;
-        while let Some(k) = stack.pop() {
-            if members.len() <= most {
-                members.push(k);
-            }
-            let [x, y, z] = grid.coordinates(k);
-            border |= x == 0 || x + 1 == nx || y == 0 || y + 1 == ny;
-            border |= nz > 1 && (z == 0 || z + 1 == nz);
-            let mut visit = |q: usize| {
-                if open[q] && !seen[q] {
-                    seen[q] = true;
-                    stack.push(q);
-                }
-            };
-            if x > 0 {
-                visit(k - 1);
-            }
-            if x + 1 < nx {
-                visit(k + 1);
-            }
-            if y > 0 {
-                visit(k - nx);
-            }
-            if y + 1 < ny {
-                visit(k + nx);
-            }
-            if z > 0 {
-                visit(k - nx * ny);
-            }
-            if z + 1 < nz {
-                visit(k + nx * ny);
-            }
-        }
-        if !border && members.len() <= most {
-            for &k in &members {
-                small[k] = true;
-            }
-        }
-    }
-    small
+    let components = Components::of(open, grid.dims);
+    let border = components.touching_border(grid.dims);
+    let small: Vec<bool> = std::iter::once(false)
+        .chain(
+            components
+                .sizes
+                .iter()
+                .zip(&border[1..])
+                .map(|(&n, &b)| !b && n <= most),
+        )
+        .collect();
+    components
+        .labels
+        .par_iter()
+        .map(|&l| small[l as usize])
+        .collect()
 }
 
 /// The squared distance from each node to the nearest of `points` within

@@ -19,7 +19,7 @@
 use glam::Vec3;
 use serde::Serialize;
 
-use super::mask::{CROSS, Mask};
+use super::mask::{CROSS, Mask, centres};
 use crate::params::{ParamValue, Rgba};
 use crate::render::{RgbaImage, View2D};
 
@@ -98,9 +98,8 @@ pub fn measure_artifacts(
     // Pinholes: background components that do not touch the border.
     let background = water.not();
     let holes = background.components();
-    let border = holes.touching_border(w, h);
-    let pinholes = holes
-        .centres(w)
+    let border = holes.touching_border([w, h, 1]);
+    let pinholes = centres(&holes, w)
         .iter()
         .enumerate()
         .filter(|&(k, _)| !border[k + 1])
@@ -120,7 +119,7 @@ pub fn measure_artifacts(
     // Holes: what the bodies enclose (the rest of the image, 4-connected,
     // not touching its border); small ones are the fill's failures.
     let rest = body.not().components();
-    let border = rest.touching_border(w, h);
+    let border = rest.touching_border([w, h, 1]);
     let small_area = std::f64::consts::PI * (5.0 * r_px).powi(2);
     let mut enclosed = Mask::new(w, h);
     let mut small = Mask::new(w, h);

@@ -37,13 +37,7 @@ pub fn disc_radius(r: f64) -> isize {
 /// The 4-neighbourhood cross with its centre.
 pub const CROSS: [(isize, isize); 5] = [(0, 0), (-1, 0), (1, 0), (0, -1), (0, 1)];
 
-/// Connected components of a mask: a label per pixel (0 outside the mask,
-/// 1.. inside, numbered in scan order) and the pixel count of each label.
-pub struct Components {
-    pub labels: Vec<u32>,
-    /// `sizes[k]` is the number of pixels with label k + 1.
-    pub sizes: Vec<usize>,
-}
+pub use crate::spatial::components::Components;
 
 impl Mask {
     pub fn new(width: usize, height: usize) -> Self {
@@ -197,77 +191,25 @@ impl Mask {
 
     /// 4-connected components, labelled in scan order.
     pub fn components(&self) -> Components {
-        let (w, h) = (self.width, self.height);
-        let mut labels = vec![0u32; w * h];
-        let mut sizes = Vec::new();
-        let mut stack = Vec::new();
-        for start in 0..w * h {
-            if !self.bits[start] || labels[start] != 0 {
-                continue;
-            }
-            let label = sizes.len() as u32 + 1;
-            let mut size = 0;
-            labels[start] = label;
-            stack.push(start);
-            while let Some(p) = stack.pop() {
-                size += 1;
-                let (x, y) = (p % w, p / w);
-                let mut visit = |q: usize| {
-                    if self.bits[q] && labels[q] == 0 {
-                        labels[q] = label;
-                        stack.push(q);
-                    }
-                };
-                if x > 0 {
-                    visit(p - 1);
-                }
-                if x + 1 < w {
-                    visit(p + 1);
-                }
-                if y > 0 {
-                    visit(p - w);
-                }
-                if y + 1 < h {
-                    visit(p + w);
-                }
-            }
-            sizes.push(size);
-        }
-        Components { labels, sizes }
+        Components::of(&self.bits, [self.width, self.height, 1])
     }
 }
 
-impl Components {
-    /// Labels of the components that touch the image border.
-    pub fn touching_border(&self, width: usize, height: usize) -> Vec<bool> {
-        let mut touch = vec![false; self.sizes.len() + 1];
-        let mut mark = |p: usize| touch[self.labels[p] as usize] = true;
-        for x in 0..width {
-            mark(x);
-            mark((height - 1) * width + x);
+/// Centre of mass (x, y) in pixel indices of every component of an image
+/// `width` pixels wide.
+pub fn centres(components: &Components, width: usize) -> Vec<(f64, f64)> {
+    let mut sum = vec![(0.0f64, 0.0f64); components.sizes.len()];
+    for (p, &l) in components.labels.iter().enumerate() {
+        if l > 0 {
+            let s = &mut sum[l as usize - 1];
+            s.0 += (p % width) as f64;
+            s.1 += (p / width) as f64;
         }
-        for y in 0..height {
-            mark(y * width);
-            mark(y * width + width - 1);
-        }
-        touch
     }
-
-    /// Centre of mass (x, y) in pixel indices of every component.
-    pub fn centres(&self, width: usize) -> Vec<(f64, f64)> {
-        let mut sum = vec![(0.0f64, 0.0f64); self.sizes.len()];
-        for (p, &l) in self.labels.iter().enumerate() {
-            if l > 0 {
-                let s = &mut sum[l as usize - 1];
-                s.0 += (p % width) as f64;
-                s.1 += (p / width) as f64;
-            }
-        }
-        sum.iter()
-            .zip(&self.sizes)
-            .map(|(&(x, y), &n)| (x / n as f64, y / n as f64))
-            .collect()
-    }
+    sum.iter()
+        .zip(&components.sizes)
+        .map(|(&(x, y), &n)| (x / n as f64, y / n as f64))
+        .collect()
 }
 
 #[cfg(test)]
@@ -290,7 +232,7 @@ mod tests {
         let c = m.components();
         // The diagonal pair is two components.
         assert_eq!(c.sizes, vec![1, 1, 1, 2, 1]);
-        let border = c.touching_border(4, 4);
+        let border = c.touching_border([4, 4, 1]);
         assert!(!border[3], "the middle pixel does not touch the border");
         assert!(border[1] && border[4]);
     }

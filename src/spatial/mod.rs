@@ -3,6 +3,7 @@
 //! search ([`grid`]) used by the readers (to estimate a particle radius),
 //! kinematics, the fields, the renderers and the solver's twin.
 
+pub mod components;
 pub mod distance;
 pub mod grid;
 
