@@ -14,22 +14,8 @@ pub struct Mask {
     pub bits: Vec<bool>,
 }
 
-/// Offsets of a disc of radius `r` pixels (`max(1, round(r))`, ties to
-/// even as Python rounds): the structuring element of the hair meter.
-pub fn disc_offsets(r: f64) -> Vec<(isize, isize)> {
-    let r = disc_radius(r);
-    let mut out = Vec::new();
-    for dy in -r..=r {
-        for dx in -r..=r {
-            if dx * dx + dy * dy <= r * r {
-                out.push((dx, dy));
-            }
-        }
-    }
-    out
-}
-
-/// The integer radius of a disc of radius `r` pixels, as the meters round it.
+/// The integer radius of a disc of radius `r` pixels, as the meters round
+/// it: `max(1, round(r))`, ties to even as Python rounds.
 pub fn disc_radius(r: f64) -> isize {
     (r.round_ties_even() as isize).max(1)
 }
@@ -88,11 +74,6 @@ impl Mask {
     /// Pixels with any offset of the (symmetric) element in the mask.
     pub fn dilate(&self, element: &[(isize, isize)]) -> Mask {
         self.morph(element, false)
-    }
-
-    /// Erosion then dilation: removes what the element does not fit in.
-    pub fn open(&self, element: &[(isize, isize)]) -> Mask {
-        self.erode(element).dilate(element)
     }
 
     /// The squared distance in pixels from every pixel to the nearest set
@@ -216,6 +197,21 @@ pub fn centres(components: &Components, width: usize) -> Vec<(f64, f64)> {
 mod tests {
     use super::*;
 
+    /// Offsets of a disc of radius `r` pixels: the structuring element
+    /// the disc morphology stands for.
+    fn disc_offsets(r: f64) -> Vec<(isize, isize)> {
+        let r = disc_radius(r);
+        let mut out = Vec::new();
+        for dy in -r..=r {
+            for dx in -r..=r {
+                if dx * dx + dy * dy <= r * r {
+                    out.push((dx, dy));
+                }
+            }
+        }
+        out
+    }
+
     fn from_rows(rows: &[&str]) -> Mask {
         let mut m = Mask::new(rows[0].len(), rows.len());
         for (y, row) in rows.iter().enumerate() {
@@ -247,7 +243,8 @@ mod tests {
         rows[5].replace_range(10..18, "########");
         let refs: Vec<&str> = rows.iter().map(String::as_str).collect();
         let m = from_rows(&refs);
-        let opened = m.open(&disc_offsets(2.0));
+        let element = disc_offsets(2.0);
+        let opened = m.erode(&element).dilate(&element);
         let thin = m.and_not(&opened);
         // The strand goes (all but where it joins the block), the block
         // stays but for a few pixels at its corners.
@@ -273,7 +270,7 @@ mod tests {
             let e = disc_offsets(r);
             assert_eq!(m.dilate_disc(r), m.dilate(&e), "dilate {r}");
             assert_eq!(m.erode_disc(r), m.erode(&e), "erode {r}");
-            assert_eq!(m.open_disc(r), m.open(&e), "open {r}");
+            assert_eq!(m.open_disc(r), m.erode(&e).dilate(&e), "open {r}");
             let pad = 2 * disc_radius(r) as usize + 2;
             let closed = m.padded(pad).dilate(&e).erode(&e).cropped(pad, 40, 30);
             assert_eq!(m.close_disc(r), closed, "close {r}");
