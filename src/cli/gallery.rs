@@ -13,9 +13,9 @@ use std::sync::atomic::AtomicBool;
 use anyhow::Context;
 use clap::Args;
 
-use super::progress;
 use super::render::{FrameRenderer, parse_size};
 use super::stylize::{Job, StylizeArgs};
+use super::{InputOptions, progress};
 use crate::params::BUILTIN_PRESETS;
 use crate::render::RgbaImage;
 use crate::render::image::write_atomically;
@@ -51,23 +51,50 @@ fn sample_frames(n: usize) -> Vec<usize> {
     out
 }
 
-/// Real sequences of this dimension under `data/splishsplash`.
-fn real_sequences(data: &Path, dimension: Dimension) -> Vec<PathBuf> {
-    let root = data.join("splishsplash");
-    let Ok(entries) = std::fs::read_dir(&root) else {
-        return Vec::new();
+/// A real sequence of the data folder and the frame rate it was written at.
+struct RealSequence {
+    path: PathBuf,
+    fps: Option<f32>,
+}
+
+/// Real sequences of this dimension under `data`: SPlisHSPlasH's
+/// (`splishsplash/<name>/partio`, settings from their scene.json), then
+/// the MLS-MPM and FLIP runs of `../shared/tools` (`mpm/<name>`,
+/// `flip/<name>`: written at 50 fps, the radius estimated), each in
+/// alphabetical order.
+fn real_sequences(data: &Path, dimension: Dimension) -> Vec<RealSequence> {
+    // Folders of `kind` (holding `inner`, where given).
+    let folders = |kind: &str, inner: Option<&str>| -> Vec<PathBuf> {
+        let Ok(entries) = std::fs::read_dir(data.join(kind)) else {
+            return Vec::new();
+        };
+        let mut out: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| inner.map_or(p.clone(), |i| p.join(i)).is_dir())
+            .collect();
+        out.sort();
+        out
     };
-    let mut out: Vec<PathBuf> = entries
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.join("partio").is_dir())
-        .filter(|p| {
-            // The dimension as every command sees it (scene.json, else the positions).
-            Simulation::open(&p.join("partio"), SimulationOptions::default())
-                .is_ok_and(|sim| sim.dimension() == dimension)
+    let splish = folders("splishsplash", Some("partio"))
+        .into_iter()
+        .map(|path| RealSequence { path, fps: None });
+    let others = ["mpm", "flip"].into_iter().flat_map(|kind| {
+        folders(kind, None).into_iter().map(|path| RealSequence {
+            path,
+            fps: Some(50.0),
         })
-        .collect();
-    out.sort();
-    out
+    });
+    splish
+        .chain(others)
+        .filter(|s| {
+            // The dimension as every command sees it (scene.json, else the positions).
+            let options = SimulationOptions {
+                fps: s.fps,
+                ..SimulationOptions::default()
+            };
+            Simulation::open(&s.path, options).is_ok_and(|sim| sim.dimension() == dimension)
+        })
+        .collect()
 }
 
 /// Pastes `tile` at (x, y) of `sheet`.
@@ -110,23 +137,29 @@ pub fn run(args: GalleryArgs) -> anyhow::Result<()> {
         )
         .with_context(|| format!("simulating {}", scene.name))?;
         bar.finish_and_clear();
-        let mut inputs = vec![own];
+        let mut inputs = vec![RealSequence {
+            path: own,
+            fps: None,
+        }];
         inputs.extend(real_sequences(&args.data, scene.dimension));
         let mut rows: Vec<Vec<RgbaImage>> = Vec::new();
         for input in &inputs {
             let stylize = StylizeArgs {
-                input: input.display().to_string(),
+                input: input.path.display().to_string(),
                 preset: preset.to_string(),
                 frames: None,
                 overrides: Vec::new(),
                 state: None,
                 state_memory: crate::state::DEFAULT_STATE_BUDGET >> 20,
-                input_options: Default::default(),
+                input_options: InputOptions {
+                    fps: input.fps,
+                    ..Default::default()
+                },
             };
             let job: Job = stylize.open()?;
             let frames = sample_frames(job.sim.len());
             let renderer = FrameRenderer::new(job, tw, th, None, None)?;
-            let bar = progress::bar(frames.len(), format!("{preset}: {}", input.display()));
+            let bar = progress::bar(frames.len(), format!("{preset}: {}", input.path.display()));
             let mut row = Vec::new();
             for &i in &frames {
                 row.push(renderer.render(i)?);
@@ -156,7 +189,8 @@ pub fn run(args: GalleryArgs) -> anyhow::Result<()> {
             .with_context(|| format!("cannot write {}", path.display()))?;
         let names: Vec<String> = inputs
             .iter()
-            .map(|p| {
+            .map(|s| {
+                let p = &s.path;
                 p.file_name()
                     .map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into())
             })

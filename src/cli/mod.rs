@@ -88,7 +88,7 @@ pub struct InputOptions {
     /// Force 2d or 3d (default: 2d when every |z| is below 1e-6 of the extent).
     #[arg(long, value_name = "2d|3d")]
     pub dimension: Option<Dimension>,
-    /// Particle radius (default: from scene.json, else half the median nearest-neighbour distance).
+    /// Particle radius (default: from scene.json, else estimated from the number density in the bulk of the first frame: R = V^(1/d)/2, V the volume per particle).
     #[arg(long, value_name = "R")]
     pub radius: Option<f32>,
     /// Rest density ρ0 (default: from scene.json, else 1000).
