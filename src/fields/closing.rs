@@ -42,7 +42,7 @@ const MAX_NODES: usize = 16 << 20;
 /// Grid spacing of the closing in particle radii.
 pub fn grid_spacing(dimension: Dimension) -> f32 {
     match dimension {
-        Dimension::Two => 0.5,
+        Dimension::Two => 1.0,
         Dimension::Three => 1.0,
     }
 }
@@ -64,12 +64,10 @@ pub struct ClosingShape {
 impl ClosingShape {
     /// Distances from the nearest particle of A between which a filler's
     /// weight rises from 0 to 1 (in R): a lattice of spacing 2R leaves
-    /// every point within √d R of a particle, so a tidy body gets none or
-    /// a few light ones at its cells' centres (2D), which its surface
-    /// does not notice.
+    /// every point within √d R of a particle, so a tidy body gets none.
     fn gap_range(&self) -> (f32, f32) {
         match self.dimension {
-            Dimension::Two => (1.3, 1.8),
+            Dimension::Two => (1.45, 1.95),
             Dimension::Three => (1.75, 2.25),
         }
     }
@@ -77,8 +75,9 @@ impl ClosingShape {
     /// Depth inside the closing (beyond D from its outside) over which a
     /// filler's weight rises from 0 to 1 (in R): fillers reach up to the
     /// closed outline, so that they fill the dips between the beads of a
-    /// sparse surface row too; a filler weighs a quarter of a particle, so
-    /// a few of them alone stay under the iso-value.
+    /// sparse surface row too; a filler weighs (h/2R)^d of a particle (a
+    /// quarter in 2D, an eighth in 3D), so a few of them alone stay under
+    /// the iso-value.
     fn depth_range(&self) -> (f32, f32) {
         (-0.5, 0.5)
     }
@@ -132,12 +131,18 @@ impl Grid {
         }
     }
 
+    /// The world coordinate of node `k` along `axis`.
+    #[inline]
+    fn coordinate(&self, axis: usize, k: usize) -> f32 {
+        (self.origin[axis] + k as i64) as f32 * self.spacing
+    }
+
     fn position(&self, i: [usize; 3]) -> Vec3 {
         Vec3::new(
-            (self.origin[0] + i[0] as i64) as f32 * self.spacing,
-            (self.origin[1] + i[1] as i64) as f32 * self.spacing,
+            self.coordinate(0, i[0]),
+            self.coordinate(1, i[1]),
             if self.dims[2] > 1 {
-                (self.origin[2] + i[2] as i64) as f32 * self.spacing
+                self.coordinate(2, i[2])
             } else {
                 0.0
             },
@@ -285,38 +290,39 @@ fn nearest_squared(points: &[Vec3], grid: &Grid, reach: f32) -> Vec<f32> {
         .for_each(|(chunk, out)| {
             let first = chunk * SLABS;
             let count = out.len() / slab;
-            let world = |k: usize| (grid.origin[axis] + k as i64) as f32 * grid.spacing;
-            let (from, to) = (world(first) - reach, world(first + count - 1) + reach);
+            let (from, to) = (
+                grid.coordinate(axis, first) - reach,
+                grid.coordinate(axis, first + count - 1) + reach,
+            );
             let start = sorted.partition_point(|&c| c < from);
             let end = sorted.partition_point(|&c| c <= to);
             for &i in &order[start..end] {
                 let p = points[i as usize];
-                let (x0, x1) = grid.span(0, p.x, reach);
                 let (y0, y1) = grid.span(1, p.y, reach);
                 let (z0, z1) = grid.span(2, p.z, reach);
                 let (s0, s1) = if axis == 2 { (z0, z1) } else { (y0, y1) };
                 for s in s0.max(first)..s1.min(first + count) {
-                    let local = s - first;
-                    let (ys, z) = if axis == 2 {
-                        (y0..y1, s)
+                    let (ys, z) = if axis == 2 { (y0..y1, s) } else { (s..s + 1, 0) };
+                    let dz2 = if grid.dims[2] > 1 {
+                        (grid.coordinate(2, z) - p.z).powi(2)
                     } else {
-                        (s..s + 1, 0)
+                        0.0
                     };
                     for y in ys {
+                        let dyz2 = (grid.coordinate(1, y) - p.y).powi(2) + dz2;
+                        if dyz2 > reach2 {
+                            continue;
+                        }
+                        // The row's nodes within the disc of `reach` around p.
+                        let (x0, x1) = grid.span(0, p.x, (reach2 - dyz2).sqrt());
                         let row = if axis == 2 {
-                            (local * grid.dims[1] + y) * grid.dims[0]
+                            ((s - first) * grid.dims[1] + y) * grid.dims[0]
                         } else {
-                            local * grid.dims[0]
+                            (s - first) * grid.dims[0]
                         };
-                        for x in x0..x1 {
-                            let q = grid.position([x, y, z]);
-                            let d2 = if grid.dims[2] > 1 {
-                                (q - p).length_squared()
-                            } else {
-                                (q.truncate() - p.truncate()).length_squared()
-                            };
-                            let cell = &mut out[row + x];
-                            if d2 <= reach2 && d2 < *cell {
+                        for (x, cell) in (x0..x1).zip(&mut out[row + x0..row + x1]) {
+                            let d2 = (grid.coordinate(0, x) - p.x).powi(2) + dyz2;
+                            if d2 < *cell {
                                 *cell = d2;
                             }
                         }
@@ -350,9 +356,7 @@ mod tests {
 
     #[test]
     fn a_tidy_block_needs_no_filler() {
-        let share = (0.5f32 / 2.0).powi(2);
-        let fillers = body_fillers(&lattice(20, 10, 2.0), shape(Dimension::Two));
-        assert!(fillers.iter().all(|f| f.weight < 0.15 * share));
+        assert!(body_fillers(&lattice(20, 10, 2.0), shape(Dimension::Two)).is_empty());
         let block: Vec<Vec3> = lattice(8, 8, 2.0)
             .into_iter()
             .flat_map(|p| (0..8).map(move |k| p + Vec3::Z * (2.0 * k as f32)))
@@ -369,7 +373,7 @@ mod tests {
             .collect();
         let fillers = body_fillers(&clumps, shape(Dimension::Two));
         // The centre of every inner gap gets a filler of full weight.
-        let full = (0.5f32 / 2.0).powi(2);
+        let full = (grid_spacing(Dimension::Two) / 2.0).powi(2);
         for (i, j) in [(1, 1), (2, 1), (3, 2)] {
             let gap = Vec3::new(6.0 * i as f32 - 2.0, 6.0 * j as f32 - 2.0, 0.0);
             let w = fillers
