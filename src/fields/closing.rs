@@ -42,7 +42,7 @@ const MAX_NODES: usize = 16 << 20;
 /// Grid spacing of the closing in particle radii.
 pub fn grid_spacing(dimension: Dimension) -> f32 {
     match dimension {
-        Dimension::Two => 1.0,
+        Dimension::Two => 0.5,
         Dimension::Three => 1.0,
     }
 }
@@ -64,10 +64,13 @@ pub struct ClosingShape {
 impl ClosingShape {
     /// Distances from the nearest particle of A between which a filler's
     /// weight rises from 0 to 1 (in R): a lattice of spacing 2R leaves
-    /// every point within √d R of a particle, so a tidy body gets none.
+    /// every point within √d R of a particle, so a tidy body gets none
+    /// (3D) or light ones at its cells' centres (2D: 1.3 R, where 1.45 R
+    /// left MLS-MPM dambreak2d15k with fountain-2d 2.5 holes a frame
+    /// instead of 0.8), which its surface does not notice.
     fn gap_range(&self) -> (f32, f32) {
         match self.dimension {
-            Dimension::Two => (1.45, 1.95),
+            Dimension::Two => (1.3, 1.8),
             Dimension::Three => (1.75, 2.25),
         }
     }
@@ -76,8 +79,8 @@ impl ClosingShape {
     /// filler's weight rises from 0 to 1 (in R): fillers reach up to the
     /// closed outline, so that they fill the dips between the beads of a
     /// sparse surface row too; a filler weighs (h/2R)^d of a particle (a
-    /// quarter in 2D, an eighth in 3D), so a few of them alone stay under
-    /// the iso-value.
+    /// sixteenth in 2D, an eighth in 3D), so a few of them alone stay
+    /// under the iso-value.
     fn depth_range(&self) -> (f32, f32) {
         (-0.5, 0.5)
     }
@@ -302,7 +305,11 @@ fn nearest_squared(points: &[Vec3], grid: &Grid, reach: f32) -> Vec<f32> {
                 let (z0, z1) = grid.span(2, p.z, reach);
                 let (s0, s1) = if axis == 2 { (z0, z1) } else { (y0, y1) };
                 for s in s0.max(first)..s1.min(first + count) {
-                    let (ys, z) = if axis == 2 { (y0..y1, s) } else { (s..s + 1, 0) };
+                    let (ys, z) = if axis == 2 {
+                        (y0..y1, s)
+                    } else {
+                        (s..s + 1, 0)
+                    };
                     let dz2 = if grid.dims[2] > 1 {
                         (grid.coordinate(2, z) - p.z).powi(2)
                     } else {
@@ -356,7 +363,9 @@ mod tests {
 
     #[test]
     fn a_tidy_block_needs_no_filler() {
-        assert!(body_fillers(&lattice(20, 10, 2.0), shape(Dimension::Two)).is_empty());
+        let share = (grid_spacing(Dimension::Two) / 2.0).powi(2);
+        let fillers = body_fillers(&lattice(20, 10, 2.0), shape(Dimension::Two));
+        assert!(fillers.iter().all(|f| f.weight < 0.15 * share));
         let block: Vec<Vec3> = lattice(8, 8, 2.0)
             .into_iter()
             .flat_map(|p| (0..8).map(move |k| p + Vec3::Z * (2.0 * k as f32)))
