@@ -363,6 +363,31 @@ fn main() {
             min,
             target_ms: None,
         });
+        // The same without the body closing (DESIGN §5), for its cost.
+        let open = Params {
+            body_closing: 0.0,
+            ..params.clone()
+        };
+        let (median, min) = time(runs(5), || {
+            let shapes = build_shapes(ShapeInput {
+                frame: now,
+                visual: &visual,
+                history: &history,
+                params: &open,
+                radius,
+                dimension: Dimension::Two,
+                view: None,
+            });
+            let f = FrameField::new(shapes, radius, Dimension::Two);
+            std::hint::black_box(render_2d(&f, &open, 1280, 720, view));
+        });
+        rows.push(Row {
+            case: format!("  the same, closing off, {label}"),
+            particles: n,
+            median,
+            min,
+            target_ms: None,
+        });
         #[cfg(feature = "gpu")]
         if let Some(gpu) = gpu.as_mut() {
             let (median, min) = time(runs(5), || {
@@ -467,26 +492,34 @@ fn real_frame_rows(rows: &mut Vec<Row>, runs: usize) {
         min: Vec2::new(-1.55, -0.05),
         max: Vec2::new(1.55, 1.694),
     };
-    let (median, min) = time(runs, || {
-        let field = frame_field(&sim, index, &visual, &params, None).expect("field");
-        std::hint::black_box(field);
-    });
-    rows.push(Row {
-        case: "shapes + index dambreak2d16k f40".into(),
-        particles: sim.frame(index).expect("frame").len(),
-        median,
-        min,
-        target_ms: None,
-    });
-    let field = frame_field(&sim, index, &visual, &params, None).expect("field");
-    let (median, min) = time(runs, || {
-        std::hint::black_box(render_2d(&field, &params, 1280, 720, view));
-    });
-    rows.push(Row {
-        case: "render 2D 1280×720 dambreak2d16k f40".into(),
-        particles: sim.frame(index).expect("frame").len(),
-        median,
-        min,
-        target_ms: None,
-    });
+    // With the body closing (DESIGN §5) and without, for its cost.
+    let open = kanagawa::params::Params {
+        body_closing: 0.0,
+        ..params.clone()
+    };
+    for (closing, params) in [("", &params), (", closing off", &open)] {
+        let particles = sim.frame(index).expect("frame").len();
+        let (median, min) = time(runs, || {
+            let field = frame_field(&sim, index, &visual, params, None).expect("field");
+            std::hint::black_box(field);
+        });
+        rows.push(Row {
+            case: format!("shapes + index dambreak2d16k f40{closing}"),
+            particles,
+            median,
+            min,
+            target_ms: None,
+        });
+        let field = frame_field(&sim, index, &visual, params, None).expect("field");
+        let (median, min) = time(runs, || {
+            std::hint::black_box(render_2d(&field, params, 1280, 720, view));
+        });
+        rows.push(Row {
+            case: format!("render 2D 1280×720 dambreak2d16k f40{closing}"),
+            particles,
+            median,
+            min,
+            target_ms: None,
+        });
+    }
 }

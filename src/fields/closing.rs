@@ -24,17 +24,22 @@
 //! exports all draw the closed body from the same member list.
 //!
 //! Computed on a grid of spacing [`grid_spacing`]: the distance to the
-//! nearest particle of A by splatting, the distance to the outside of the
-//! dilated set by an exact separable distance transform (Felzenszwalb &
-//! Huttenlocher 2012), both linear in the grid and parallel over rows.
+//! nearest particle of A by splatting; the distance to the outside of the
+//! dilated set by an exact distance transform bounded at the depth the
+//! fillers need (a few nodes: a sweep per row, then the minimum over the
+//! rows within the bound, on bytes); the small openings by the runs of the
+//! closing's outside joined with a union-find, and closed by transforming
+//! each one's neighbourhood alone. All linear in the grid and parallel
+//! over rows: on a real 16K SPH frame (a grid of a million nodes) the
+//! closing takes about 12 ms on 2 cores.
 
 use glam::Vec3;
 use rayon::prelude::*;
 
 use super::body::BodyPoint;
 use crate::sequence::Dimension;
-use crate::spatial::components::Components;
-use crate::spatial::distance::squared_distance_transform;
+use crate::spatial::components::{Run, RunComponents};
+use crate::spatial::distance::bounded_squared_distance_transform;
 
 /// The most grid nodes a closing uses; larger bodies get a coarser grid.
 const MAX_NODES: usize = 16 << 20;
@@ -85,6 +90,13 @@ impl ClosingShape {
         (-0.5, 0.5)
     }
 }
+
+/// The lightest filler kept, as a share of its full weight: the lighter
+/// ones sit at the centres of a tidy lattice's cells, each less than 0.3%
+/// of a particle; on a real SPH frame (dambreak2d16k, frame 40) they are
+/// a third of all fillers and change no hole (look2d_v2 on MPM and FLIP:
+/// the same within 0.1 hole a frame).
+const LIGHTEST: f32 = 0.05;
 
 fn smoothstep(lo: f32, hi: f32, x: f32) -> f32 {
     let t = ((x - lo) / (hi - lo)).clamp(0.0, 1.0);
@@ -152,13 +164,6 @@ impl Grid {
         )
     }
 
-    fn coordinates(&self, flat: usize) -> [usize; 3] {
-        let x = flat % self.dims[0];
-        let y = (flat / self.dims[0]) % self.dims[1];
-        let z = flat / (self.dims[0] * self.dims[1]);
-        [x, y, z]
-    }
-
     /// The range of node indices along `axis` within `reach` of `x`.
     fn span(&self, axis: usize, x: f32, reach: f32) -> (usize, usize) {
         if self.dims[axis] == 1 {
@@ -201,19 +206,20 @@ pub fn body_fillers(points: &[Vec3], shape: ClosingShape) -> Vec<BodyPoint> {
     }
     let reach = dilated + spacing;
     let nearest = nearest_squared(points, &grid, reach);
-    // The outside of the dilated set, then the squared distance to it in
-    // node units.
+    let (gap_lo, gap_hi) = shape.gap_range();
+    let (depth_lo, depth_hi) = shape.depth_range();
+    // The outside of the dilated set (0), then the squared distance to it
+    // in node units, up to where a filler's depth weight is full (beyond
+    // it the distance is not needed: the transform is bounded there).
     let limit = dilated * dilated;
-    let far: Vec<bool> = nearest.par_iter().map(|&n| n > limit).collect();
-    let distance_to = |far: &[bool]| {
-        let mut field: Vec<f32> = far
-            .par_iter()
-            .map(|&f| if f { 0.0 } else { f32::INFINITY })
-            .collect();
-        squared_distance_transform(&mut field, grid.dims);
-        field
-    };
-    let mut outside = distance_to(&far);
+    let far = |k: usize| nearest[k] > limit;
+    // (At most 15 nodes: body_closing's largest value needs 13.)
+    let bound = (((d + depth_hi * r) / spacing).ceil() as usize).min(15);
+    let mut outside: Vec<u8> = nearest
+        .par_iter()
+        .map(|&n| if n > limit { 0 } else { 1 })
+        .collect();
+    bounded_squared_distance_transform(&mut outside, grid.dims, bound);
     // Openings of the closing too small to be an air pocket are closed.
     let axes = dimension.count() as i32;
     if min_pocket > 0.0 {
@@ -223,57 +229,131 @@ pub fn body_fillers(points: &[Vec3], shape: ClosingShape) -> Vec<BodyPoint> {
         };
         let most = (ball / spacing.powi(axes)).ceil() as usize;
         let inner = (d / spacing).powi(2);
-        let open: Vec<bool> = outside.par_iter().map(|&e| e < inner).collect();
-        let small = small_enclosed_components(&open, &grid, most);
-        if small.iter().any(|&s| s) {
-            let far: Vec<bool> = far.iter().zip(&small).map(|(&f, &s)| f && !s).collect();
-            outside = distance_to(&far);
+        let open: Vec<bool> = outside.par_iter().map(|&e| (e as f32) < inner).collect();
+        let small = SmallOpenings::of(&open, &grid, most);
+        if !small.boxes.is_empty() {
+            small.close(far, &mut outside, &grid, bound);
         }
     }
-    let (gap_lo, gap_hi) = shape.gap_range();
-    let (depth_lo, depth_hi) = shape.depth_range();
     // Fillers stand in for particles of volume (2R)^d: a gap filled by
     // nodes of spacing h weighs what the same gap of particles would.
     let share = (spacing / (2.0 * r)).powi(axes).min(1.0);
-    (0..grid.len())
+    let xs: Vec<f32> = (0..grid.dims[0]).map(|x| grid.coordinate(0, x)).collect();
+    let (gap_lo2, nx) = ((gap_lo * r).powi(2), grid.dims[0]);
+    (0..grid.len() / nx)
         .into_par_iter()
-        .filter_map(|flat| {
-            let gap = nearest[flat].sqrt() / r;
-            if gap <= gap_lo {
-                return None;
-            }
-            let depth = (outside[flat].sqrt() * spacing - d) / r;
-            if depth <= depth_lo {
-                return None;
-            }
-            let weight = smoothstep(gap_lo, gap_hi, gap) * smoothstep(depth_lo, depth_hi, depth);
-            (weight > 0.01).then(|| BodyPoint {
-                center: grid.position(grid.coordinates(flat)),
-                weight: weight * share,
+        .flat_map_iter(|row| {
+            let (y, z) = (row % grid.dims[1], row / grid.dims[1]);
+            let yz = grid.position([0, y, z]);
+            let at = row * nx;
+            let (nearest, outside, xs) = (&nearest[at..at + nx], &outside[at..at + nx], &xs);
+            (0..nx).filter_map(move |x| {
+                if nearest[x] <= gap_lo2 || !nearest[x].is_finite() {
+                    return None;
+                }
+                let depth = ((outside[x] as f32).sqrt() * spacing - d) / r;
+                if depth <= depth_lo {
+                    return None;
+                }
+                let gap = nearest[x].sqrt() / r;
+                let weight =
+                    smoothstep(gap_lo, gap_hi, gap) * smoothstep(depth_lo, depth_hi, depth);
+                (weight > LIGHTEST).then(|| BodyPoint {
+                    center: Vec3::new(xs[x], yz.y, yz.z),
+                    weight: weight * share,
+                })
             })
         })
         .collect()
 }
 
-/// The nodes of the components of `open` (face-connected) that do not
-/// touch the grid's border and have at most `most` nodes.
-fn small_enclosed_components(open: &[bool], grid: &Grid, most: usize) -> Vec<bool> {
-    let components = Components::of(open, grid.dims);
-    let border = components.touching_border(grid.dims);
-    let small: Vec<bool> = std::iter::once(false)
-        .chain(
-            components
-                .sizes
-                .iter()
-                .zip(&border[1..])
-                .map(|(&n, &b)| !b && n <= most),
-        )
-        .collect();
-    components
-        .labels
-        .par_iter()
-        .map(|&l| small[l as usize])
-        .collect()
+/// The enclosed openings of the closing too small to be air pockets: the
+/// components of its outside (face-connected) that do not touch the
+/// grid's border and have at most a given number of nodes.
+struct SmallOpenings {
+    /// Their runs along x.
+    runs: Vec<Run>,
+    /// The box of each, as the first and last node along each axis.
+    boxes: Vec<([usize; 3], [usize; 3])>,
+}
+
+impl SmallOpenings {
+    fn of(open: &[bool], grid: &Grid, most: usize) -> Self {
+        let components = RunComponents::of(open, grid.dims);
+        let border = components.touching_border(grid.dims);
+        // Per label, its box's index (or none).
+        let mut index = vec![usize::MAX; components.sizes.len() + 1];
+        let mut boxes = Vec::new();
+        for (k, (&n, &b)) in components.sizes.iter().zip(&border[1..]).enumerate() {
+            if !b && n <= most {
+                index[k + 1] = boxes.len();
+                boxes.push(([usize::MAX; 3], [0; 3]));
+            }
+        }
+        let mut runs = Vec::new();
+        let ny = grid.dims[1];
+        for (run, &l) in components.runs.iter().zip(&components.labels) {
+            let b = index[l as usize];
+            if b == usize::MAX {
+                continue;
+            }
+            runs.push(*run);
+            let (y, z) = (run.line as usize % ny, run.line as usize / ny);
+            let (lo, hi) = &mut boxes[b];
+            for (a, (first, last)) in [(run.start as usize, run.end as usize - 1), (y, y), (z, z)]
+                .into_iter()
+                .enumerate()
+            {
+                lo[a] = lo[a].min(first);
+                hi[a] = hi[a].max(last);
+            }
+        }
+        Self { runs, boxes }
+    }
+
+    /// Recomputes `outside` (the squared distance to the nodes where `far`
+    /// holds, bounded at `bound` nodes) with these openings' nodes no
+    /// longer far. Only nodes within `bound` of an opening can change, and
+    /// far nodes more than `bound` beyond those cannot be their nearest:
+    /// so each opening's box grown by twice the bound is transformed alone.
+    fn close(&self, far: impl Fn(usize) -> bool, outside: &mut [u8], grid: &Grid, bound: usize) {
+        let dims = grid.dims;
+        let mut closed = vec![false; outside.len()];
+        for run in &self.runs {
+            let row = run.line as usize * dims[0];
+            closed[row + run.start as usize..row + run.end as usize].fill(true);
+        }
+        let axes = if dims[2] > 1 { 3 } else { 2 };
+        for &(lo, hi) in &self.boxes {
+            let (mut from, mut to, mut core_from, mut core_to) = ([0; 3], [1; 3], [0; 3], [1; 3]);
+            for a in 0..axes {
+                from[a] = lo[a].saturating_sub(2 * bound + 1);
+                to[a] = (hi[a] + 2 * bound + 2).min(dims[a]);
+                core_from[a] = lo[a].saturating_sub(bound + 1);
+                core_to[a] = (hi[a] + bound + 2).min(dims[a]);
+            }
+            let size = [to[0] - from[0], to[1] - from[1], to[2] - from[2]];
+            let flat = |x: usize, y: usize, z: usize| (z * dims[1] + y) * dims[0] + x;
+            let mut window = Vec::with_capacity(size.iter().product());
+            for z in from[2]..to[2] {
+                for y in from[1]..to[1] {
+                    for x in from[0]..to[0] {
+                        let k = flat(x, y, z);
+                        window.push(u8::from(!far(k) || closed[k]));
+                    }
+                }
+            }
+            bounded_squared_distance_transform(&mut window, size, bound);
+            for z in core_from[2]..core_to[2] {
+                for y in core_from[1]..core_to[1] {
+                    for x in core_from[0]..core_to[0] {
+                        let w = ((z - from[2]) * size[1] + (y - from[1])) * size[0] + (x - from[0]);
+                        outside[flat(x, y, z)] = window[w];
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// The squared distance from each node to the nearest of `points` within
@@ -284,9 +364,13 @@ fn nearest_squared(points: &[Vec3], grid: &Grid, reach: f32) -> Vec<f32> {
     let mut order: Vec<u32> = (0..points.len() as u32).collect();
     order.sort_unstable_by(|&a, &b| points[a as usize][axis].total_cmp(&points[b as usize][axis]));
     let sorted: Vec<f32> = order.iter().map(|&i| points[i as usize][axis]).collect();
+    let coordinates: [Vec<f32>; 3] =
+        std::array::from_fn(|a| (0..grid.dims[a]).map(|k| grid.coordinate(a, k)).collect());
+    let [xs, ys, zs] = &coordinates;
     let mut field = vec![f32::INFINITY; grid.len()];
     const SLABS: usize = 4;
     let reach2 = reach * reach;
+    let (inverse, origin_x) = (1.0 / grid.spacing, grid.origin[0] as f32);
     field
         .par_chunks_mut(slab * SLABS)
         .enumerate()
@@ -305,33 +389,38 @@ fn nearest_squared(points: &[Vec3], grid: &Grid, reach: f32) -> Vec<f32> {
                 let (z0, z1) = grid.span(2, p.z, reach);
                 let (s0, s1) = if axis == 2 { (z0, z1) } else { (y0, y1) };
                 for s in s0.max(first)..s1.min(first + count) {
-                    let (ys, z) = if axis == 2 {
+                    let (ys_range, z) = if axis == 2 {
                         (y0..y1, s)
                     } else {
                         (s..s + 1, 0)
                     };
                     let dz2 = if grid.dims[2] > 1 {
-                        (grid.coordinate(2, z) - p.z).powi(2)
+                        (zs[z] - p.z).powi(2)
                     } else {
                         0.0
                     };
-                    for y in ys {
-                        let dyz2 = (grid.coordinate(1, y) - p.y).powi(2) + dz2;
+                    for y in ys_range {
+                        let dyz2 = (ys[y] - p.y).powi(2) + dz2;
                         if dyz2 > reach2 {
                             continue;
                         }
                         // The row's nodes within the disc of `reach` around p.
-                        let (x0, x1) = grid.span(0, p.x, (reach2 - dyz2).sqrt());
+                        let w = (reach2 - dyz2).sqrt();
+                        let x0 = (((p.x - w) * inverse).ceil() - origin_x).max(0.0) as usize;
+                        let x1 = ((((p.x + w) * inverse).floor() - origin_x + 1.0).max(0.0)
+                            as usize)
+                            .min(grid.dims[0]);
+                        if x0 >= x1 {
+                            continue;
+                        }
                         let row = if axis == 2 {
                             ((s - first) * grid.dims[1] + y) * grid.dims[0]
                         } else {
                             (s - first) * grid.dims[0]
                         };
-                        for (x, cell) in (x0..x1).zip(&mut out[row + x0..row + x1]) {
-                            let d2 = (grid.coordinate(0, x) - p.x).powi(2) + dyz2;
-                            if d2 < *cell {
-                                *cell = d2;
-                            }
+                        for (cell, &x) in out[row + x0..row + x1].iter_mut().zip(&xs[x0..x1]) {
+                            let d2 = (x - p.x) * (x - p.x) + dyz2;
+                            *cell = cell.min(d2);
                         }
                     }
                 }

@@ -17,46 +17,115 @@ pub fn squared_distance_transform(field: &mut [f32], dims: [usize; 3]) {
     field
         .par_chunks_mut(nx)
         .for_each_init(|| Scratch::new(nx), |s, row| s.transform(row));
-    // Along y: within each z slab, columns of stride nx.
+    let plane = nx * ny;
+    // Along y: the lines (z, x) of stride nx.
     if ny > 1 {
-        field.par_chunks_mut(nx * ny).for_each_init(
-            || (Scratch::new(ny), vec![0.0f32; ny]),
-            |(s, line), slab| {
-                for x in 0..nx {
-                    for y in 0..ny {
-                        line[y] = slab[y * nx + x];
-                    }
-                    s.transform(line);
-                    for y in 0..ny {
-                        slab[y * nx + x] = line[y];
-                    }
+        along_strided(field, ny, nx, |line| (line / nx) * plane + line % nx);
+    }
+    // Along z: the lines (y, x) of stride nx·ny.
+    if nz > 1 {
+        along_strided(field, nz, plane, |line| line);
+    }
+}
+
+/// The squared distance in node units from each node of a grid of `dims`
+/// nodes (x fastest) to the nearest node where `field` is 0, bounded at
+/// `bound` nodes (at most 15): min(d², bound²), written over `field`.
+/// Exact, and much cheaper than [`squared_distance_transform`] when the
+/// bound is a few nodes: a sweep per row, then per node the minimum over
+/// the 2·bound + 1 rows (and planes) around it, along whole rows of bytes
+/// at a time.
+pub fn bounded_squared_distance_transform(field: &mut [u8], dims: [usize; 3], bound: usize) {
+    let [nx, ny, nz] = dims;
+    assert_eq!(field.len(), nx * ny * nz);
+    assert!(bound <= 15, "a bound of {bound} nodes does not fit a byte");
+    let most = (bound * bound) as u8;
+    // Along x: the distance to the nearest zero of the row, both ways.
+    field.par_chunks_mut(nx).for_each_init(
+        || vec![0usize; nx],
+        |ahead, row| {
+            let mut last: Option<usize> = None;
+            for (x, v) in row.iter().enumerate().rev() {
+                if *v == 0 {
+                    last = Some(x);
                 }
+                ahead[x] = last.map_or(usize::MAX, |l| l - x);
+            }
+            last = None;
+            for (x, v) in row.iter_mut().enumerate() {
+                if *v == 0 {
+                    last = Some(x);
+                }
+                let d = last.map_or(usize::MAX, |l| x - l).min(ahead[x]);
+                *v = if d >= bound { most } else { (d * d) as u8 };
+            }
+        },
+    );
+    // Along y, then z: the minimum over the lines within the bound.
+    let plane = nx * ny;
+    for (len, stride) in [(ny, nx), (nz, plane)] {
+        if len == 1 {
+            continue;
+        }
+        let source = field.to_vec();
+        field.par_chunks_mut(nx).enumerate().for_each(|(row, out)| {
+            let at = (row * nx / stride) % len;
+            let lo = at.saturating_sub(bound);
+            let hi = (at + bound + 1).min(len);
+            for k in lo..hi {
+                let step = k.abs_diff(at).pow(2);
+                if step >= bound * bound {
+                    continue;
+                }
+                let step = step as u8;
+                let from = row * nx + k * stride - at * stride;
+                for (v, &s) in out.iter_mut().zip(&source[from..from + nx]) {
+                    *v = (*v).min(s.saturating_add(step));
+                }
+            }
+        });
+    }
+}
+
+/// Transforms every line of `len` nodes of stride `stride` that starts at
+/// `start(line)`: gathered into contiguous lines in parallel, transformed,
+/// and written back in parallel by rows of the field.
+fn along_strided(
+    field: &mut [f32],
+    len: usize,
+    stride: usize,
+    start: impl Fn(usize) -> usize + Sync,
+) {
+    let count = field.len() / len;
+    let mut lines = vec![0.0f32; field.len()];
+    {
+        let field = &*field;
+        lines.par_chunks_mut(len).enumerate().for_each_init(
+            || Scratch::new(len),
+            |s, (line, out)| {
+                let base = start(line);
+                for (i, v) in out.iter_mut().enumerate() {
+                    *v = field[base + i * stride];
+                }
+                s.transform(out);
             },
         );
     }
-    // Along z: lines of stride nx·ny, gathered per (x, y) in row blocks.
-    if nz > 1 {
-        let plane = nx * ny;
-        let lines: Vec<Vec<f32>> = (0..plane)
-            .into_par_iter()
-            .map_init(
-                || Scratch::new(nz),
-                |s, xy| {
-                    let mut line: Vec<f32> = (0..nz).map(|z| field[z * plane + xy]).collect();
-                    s.transform(&mut line);
-                    line
-                },
-            )
-            .collect();
-        field
-            .par_chunks_mut(plane)
-            .enumerate()
-            .for_each(|(z, slab)| {
-                for (xy, v) in slab.iter_mut().enumerate() {
-                    *v = lines[xy][z];
-                }
-            });
-    }
+    // Node `base + i·stride` of line `line` goes back; per block of
+    // `stride` consecutive nodes (one row of lines), in parallel.
+    let per_block = stride;
+    field
+        .par_chunks_mut(per_block)
+        .enumerate()
+        .for_each(|(block, out)| {
+            // Block `block` holds step i of the lines starting in its slab.
+            let (slab, i) = (block / len, block % len);
+            for (k, v) in out.iter_mut().enumerate() {
+                let line = slab * per_block + k;
+                *v = lines[line * len + i];
+            }
+        });
+    debug_assert_eq!(count, field.len() / len);
 }
 
 /// The lower envelope of parabolas of one line (Felzenszwalb & Huttenlocher).
@@ -79,6 +148,10 @@ impl Scratch {
         let n = f.len();
         self.values[..n].copy_from_slice(f);
         let g = &self.values;
+        // A constant line (all in the set, or all beyond the bound) stays.
+        if g[..n].iter().all(|&x| x == g[0]) {
+            return;
+        }
         let Some(first) = (0..n).find(|&q| g[q].is_finite()) else {
             return;
         };
@@ -142,6 +215,54 @@ mod tests {
             let a = (x * x + y * y + z * z) as f32;
             let b = ((3 - x).pow(2) + (2 - y).pow(2) + (4 - z).pow(2)) as f32;
             assert_eq!(v, a.min(b));
+        }
+    }
+
+    #[test]
+    fn the_transform_of_a_bounded_field_is_the_clamped_distance() {
+        // Nodes off the set start at b² instead of infinity: the result is
+        // min(distance², b²), what a closing needs near its outline.
+        let (dims, b2) = ([13usize, 7, 6], 5.0f32);
+        let n = dims.iter().product::<usize>();
+        let set: Vec<usize> = (0..n).filter(|k| (k * 37) % 41 == 0).collect();
+        let mut f: Vec<f32> = (0..n)
+            .map(|k| if set.contains(&k) { 0.0 } else { b2 })
+            .collect();
+        squared_distance_transform(&mut f, dims);
+        let at = |k: usize| [k % 13, (k / 13) % 7, k / 91].map(|c| c as f32);
+        for (k, &v) in f.iter().enumerate() {
+            let p = at(k);
+            let want = set
+                .iter()
+                .map(|&q| {
+                    let q = at(q);
+                    (0..3).map(|a| (p[a] - q[a]).powi(2)).sum::<f32>()
+                })
+                .fold(b2, f32::min);
+            assert_eq!(v, want, "{k}");
+        }
+    }
+
+    #[test]
+    fn the_bounded_transform_is_the_clamped_distance() {
+        for (dims, bound) in [
+            ([23usize, 17, 1], 4usize),
+            ([13, 7, 6], 2),
+            ([9, 1, 1], 3),
+            ([61, 40, 1], 15),
+        ] {
+            let n = dims.iter().product::<usize>();
+            let set: Vec<bool> = (0..n).map(|k| (k * 37) % 53 == 0).collect();
+            let mut exact: Vec<f32> = set
+                .iter()
+                .map(|&s| if s { 0.0 } else { f32::INFINITY })
+                .collect();
+            squared_distance_transform(&mut exact, dims);
+            let mut bounded: Vec<u8> = set.iter().map(|&s| if s { 0 } else { 1 }).collect();
+            bounded_squared_distance_transform(&mut bounded, dims, bound);
+            for (k, (&e, &b)) in exact.iter().zip(&bounded).enumerate() {
+                assert_eq!(b as f32, e.min((bound * bound) as f32), "{dims:?} {k}");
+            }
         }
     }
 }
