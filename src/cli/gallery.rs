@@ -118,7 +118,14 @@ pub fn run(args: GalleryArgs) -> anyhow::Result<()> {
     };
     let cancel = AtomicBool::new(false);
     for preset in presets {
-        let Some(scene) = SCENES.iter().find(|s| s.name == preset) else {
+        // A preset shows on the scene of its name; the embedded default's
+        // look on the embedded default's scene.
+        let scene_name = if preset == scenes::DEFAULT_PRESET {
+            scenes::DEFAULT_SCENE
+        } else {
+            preset
+        };
+        let Some(scene) = SCENES.iter().find(|s| s.name == scene_name) else {
             anyhow::bail!("preset {preset} has no built-in scene of its name");
         };
         let particles = match scene.dimension {

@@ -17,7 +17,7 @@ pub struct StylizeArgs {
     /// A simulation: folder, pattern (`ParticleData_Fluid_{}.bgeo`) or file.
     #[arg(value_name = "INPUT")]
     pub input: String,
-    /// A preset file, or the name of a shipped one (wave-2d, fountain-2d, bubbles-2d, rain-2d, splash-2d, wave-3d, fountain-3d, bubbles-3d).
+    /// A preset file, or the name of a shipped one (wave-2d, fountain-2d, bubbles-2d, rain-2d, splash-2d, cartoon-2d, wave-3d, fountain-3d, bubbles-3d).
     #[arg(long, value_name = "PRESET")]
     pub preset: String,
     /// Frames to process, by the numbers in the file names: `A..B` (inclusive), `A..`, `..B` or `A`, with an optional step (`1..100:5`: every 5th file), or a list (`3,7,12`). The visual state is computed from the first frame on either way.

@@ -47,7 +47,7 @@ impl Default for SavedState {
     fn default() -> Self {
         Self {
             input: InputSource::Default,
-            preset: PresetRef::Builtin(scenes::DEFAULT_SCENE.into()),
+            preset: PresetRef::Builtin(scenes::DEFAULT_PRESET.into()),
             values: None,
             playback: Playback::default(),
             overlay: (false, false, false),

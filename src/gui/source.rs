@@ -45,7 +45,10 @@ impl InputSource {
     /// first frame.
     pub fn opening_frame(&self, fps: f32, frames: usize) -> usize {
         let name = match self {
-            InputSource::Default => scenes::DEFAULT_SCENE,
+            InputSource::Default => {
+                let at = (scenes::DEFAULT_OPENING_SECONDS * fps).round() as usize;
+                return at.min(frames.saturating_sub(1));
+            }
             InputSource::Scene { name, .. } => name.as_str(),
             InputSource::Path(_) => return 0,
         };

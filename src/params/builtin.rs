@@ -15,6 +15,7 @@ pub const BUILTIN_PRESETS: &[(&str, &str)] = &[
     ("bubbles-2d", include_str!("../../presets/bubbles-2d.toml")),
     ("rain-2d", include_str!("../../presets/rain-2d.toml")),
     ("splash-2d", include_str!("../../presets/splash-2d.toml")),
+    ("cartoon-2d", include_str!("../../presets/cartoon-2d.toml")),
     ("wave-3d", include_str!("../../presets/wave-3d.toml")),
     (
         "fountain-3d",

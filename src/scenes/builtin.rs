@@ -43,6 +43,12 @@ impl SceneInfo {
 pub const DEFAULT_SCENE: &str = "fountain-2d";
 pub const DEFAULT_PARTICLES: usize = 3000;
 pub const DEFAULT_SECONDS: f32 = 4.0;
+/// The look the embedded default opens with: every effect of the method
+/// at once (fountain-2d's own preset is the paper's, droplets only).
+pub const DEFAULT_PRESET: &str = "cartoon-2d";
+/// When the embedded default opens: its jet a solid arch, droplets with
+/// tails where it lands, bubbles under the water and foam on it.
+pub const DEFAULT_OPENING_SECONDS: f32 = 2.28;
 
 pub static SCENES: &[SceneInfo] = &[
     SceneInfo {

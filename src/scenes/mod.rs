@@ -18,7 +18,10 @@ pub mod splishsplash;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
-pub use builtin::{DEFAULT_PARTICLES, DEFAULT_SCENE, DEFAULT_SECONDS, SCENES, SceneInfo};
+pub use builtin::{
+    DEFAULT_OPENING_SECONDS, DEFAULT_PARTICLES, DEFAULT_PRESET, DEFAULT_SCENE, DEFAULT_SECONDS,
+    SCENES, SceneInfo,
+};
 pub use run::{
     Progress, RunOutcome, RunSummary, SimulateError, cache_key, default_cache_dir, simulate_cached,
     simulate_to_dir,
