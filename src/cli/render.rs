@@ -9,9 +9,11 @@ use glam::Vec2;
 use super::progress;
 use super::stylize::{Job, StylizeArgs};
 use crate::params::{ParamValue, Params, spec};
-use crate::pipeline::{Framing, RenderTarget, VisualSource, particle_bounds, render_frame};
+use crate::pipeline::{
+    Framing, RenderTarget, VisualSource, default_plane_view, particle_bounds, render_frame,
+};
 use crate::render::{RgbaImage, View2D};
-use crate::sequence::{Dimension, bounding_box};
+use crate::sequence::Dimension;
 
 /// How the images of `render` and `export` are framed: size, 2D view, 3D camera.
 #[derive(Args, Debug, Clone)]
@@ -141,22 +143,7 @@ pub(super) fn job_framing(
     } else {
         Framing::Plane(match view {
             Some(text) => parse_view(text)?,
-            None => {
-                let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
-                for i in framed {
-                    let (a, b) = bounding_box(&job.sim.frame(i)?.positions);
-                    lo = lo.min(a.truncate());
-                    hi = hi.max(b.truncate());
-                }
-                let r = job.sim.radius();
-                View2D::fit(
-                    lo - Vec2::splat(2.0 * r),
-                    hi + Vec2::splat(2.0 * r),
-                    0.03,
-                    width,
-                    height,
-                )
-            }
+            None => default_plane_view(&job.sim, framed, width, height)?,
         })
     })
 }

@@ -109,6 +109,10 @@ pub struct EditorApp {
     pub(super) playback: Playback,
     pub(super) view: Option<PlaneView>,
     pub(super) scene_bounds: Option<(WVec2, WVec2)>,
+    /// The view as the editor last fitted it to the scene, and the
+    /// viewport size it was fitted to: while the view is unchanged, a new
+    /// size fits it again.
+    pub(super) fitted_view: Option<(PlaneView, egui::Vec2)>,
     /// 3D: the box the camera frames (all frames' particles).
     pub(super) space_bounds: Option<(glam::Vec3, glam::Vec3)>,
     pub(super) overlay: Overlay,
@@ -224,6 +228,7 @@ impl EditorApp {
             playback: saved.playback.clone(),
             view: None,
             scene_bounds: None,
+            fitted_view: None,
             space_bounds: None,
             overlay,
             texture: None,

@@ -121,8 +121,20 @@ impl eframe::App for EditorApp {
         };
         let mut viewport_rect = None;
         egui::CentralPanel::no_frame().show(ui, |ui| {
-            if let (None, Some((lo, hi))) = (&self.view, self.scene_bounds) {
-                self.view = Some(PlaneView::fit(lo, hi, ui.available_size()));
+            // The opening view fits the scene; it follows the viewport's
+            // size until the user pans or zooms it.
+            if let Some((lo, hi)) = self.scene_bounds {
+                let size = ui.available_size();
+                let automatic = match (&self.view, &self.fitted_view) {
+                    (None, _) => true,
+                    (Some(view), Some((fitted, at))) => view == fitted && *at != size,
+                    _ => false,
+                };
+                if automatic {
+                    let view = PlaneView::fit(lo, hi, size);
+                    self.view = Some(view);
+                    self.fitted_view = Some((view, size));
+                }
             }
             let empty = OverlayData::default();
             let overlay = self.shown.as_ref().map_or(&empty, |s| &s.overlay);

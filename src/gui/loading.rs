@@ -1,8 +1,6 @@
 //! Opening: simulations in the background, presets (files read off the UI
 //! thread), the file dialogs' answers, and pushing values to the session.
 
-use glam::Vec2 as WVec2;
-
 use super::dialogs::DialogPurpose;
 use super::source::{InputSource, LoadError, Loader};
 use crate::params::{Preset, builtin_preset};
@@ -167,13 +165,7 @@ impl EditorApp {
                     self.playback.frame = loaded.source.opening_frame(loaded.sim.fps(), frames);
                 }
                 self.playback.frame = self.playback.frame.min(frames.saturating_sub(1));
-                let r = loaded.sim.radius();
-                self.scene_bounds = loaded.bounds.map(|(lo, hi)| {
-                    (
-                        lo.truncate() - WVec2::splat(4.0 * r),
-                        hi.truncate() + WVec2::splat(4.0 * r),
-                    )
-                });
+                self.scene_bounds = loaded.bounds.map(|(lo, hi)| (lo.truncate(), hi.truncate()));
                 self.space_bounds = if loaded.sim.dimension() == Dimension::Three {
                     loaded.bounds
                 } else {

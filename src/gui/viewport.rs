@@ -18,14 +18,22 @@ pub struct PlaneView {
 }
 
 impl PlaneView {
-    /// Frames a world box in a screen rectangle of `size` points, with a margin.
+    /// Frames a box of particles (grown by 2R, as
+    /// [`crate::pipeline::particle_bounds`] gives it) in a screen rectangle
+    /// of `size` points as `kanagawa render` frames it in an image of that
+    /// size ([`crate::pipeline::plane_view_of`]).
     pub fn fit(min: WVec2, max: WVec2, size: Vec2) -> Self {
-        let extent = (max - min).max(WVec2::splat(1e-6)) * 1.08;
-        let upp = (extent.x / size.x.max(1.0)).max(extent.y / size.y.max(1.0));
-        let c = 0.5 * (min + max);
+        let (w, h) = (size.x.max(1.0), size.y.max(1.0));
+        let view = crate::pipeline::plane_view_of(min, max, w.round() as u32, h.round() as u32);
+        Self::showing(view, w)
+    }
+
+    /// The camera that shows `view` across a width of `width` points.
+    pub fn showing(view: View2D, width: f32) -> Self {
+        let c = 0.5 * (view.min + view.max);
         Self {
             center: [c.x, c.y],
-            units_per_point: upp,
+            units_per_point: (view.max.x - view.min.x) / width.max(1.0),
         }
     }
 
@@ -157,4 +165,29 @@ pub fn viewport_ui(
         ));
     }
     ViewportOutput { rect, refit }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_opening_view_shows_what_render_frames_at_the_same_size() {
+        // A wide tank and a tall column, in viewports of either shape.
+        for (lo, hi) in [
+            (WVec2::new(-1.6, -0.06), WVec2::new(1.6, 1.7)),
+            (WVec2::new(0.0, 0.0), WVec2::new(0.4, 1.3)),
+        ] {
+            for size in [Vec2::new(904.0, 655.0), Vec2::new(1280.0, 720.0)] {
+                let seen = PlaneView::fit(lo, hi, size).world_rect(size);
+                let rendered = crate::pipeline::plane_view_of(lo, hi, size.x as u32, size.y as u32);
+                assert!(
+                    (seen.min - rendered.min).abs().max_element() < 1e-5
+                        && (seen.max - rendered.max).abs().max_element() < 1e-5,
+                    "{seen:?} vs {rendered:?}"
+                );
+                assert!(seen.min.cmple(lo).all() && seen.max.cmpge(hi).all());
+            }
+        }
+    }
 }

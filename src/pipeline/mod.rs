@@ -27,6 +27,7 @@ use glam::Vec3;
 use crate::fields::{FrameField, ShapeInput, ViewRay, build_shapes};
 use crate::formats::ReadError;
 use crate::params::Params;
+use crate::render::View2D;
 use crate::sequence::{ParticleFrame, Simulation, bounding_box};
 use crate::state::VisualFrame;
 
@@ -61,6 +62,28 @@ pub fn frame_field(
         view,
     });
     Ok(FrameField::new(shapes, sim.radius(), sim.dimension()))
+}
+
+/// The default 2D view of the given frames at an image of `width` ×
+/// `height`: their particles' box grown by 2R ([`particle_bounds`]) with
+/// a margin of 3% of its size, widened to the image's aspect about its
+/// centre. `kanagawa render` and `export` frame the frames they render
+/// with it, the editor the frames it samples when it opens a simulation,
+/// so the same frames are framed alike everywhere.
+pub fn default_plane_view(
+    sim: &Simulation,
+    indices: impl IntoIterator<Item = usize>,
+    width: u32,
+    height: u32,
+) -> Result<View2D, ReadError> {
+    let (lo, hi) = particle_bounds(sim, indices)?;
+    Ok(plane_view_of(lo.truncate(), hi.truncate(), width, height))
+}
+
+/// The default 2D view of a box of particles grown by 2R (see
+/// [`default_plane_view`]).
+pub fn plane_view_of(lo: glam::Vec2, hi: glam::Vec2, width: u32, height: u32) -> View2D {
+    View2D::fit(lo, hi, 0.03, width, height)
 }
 
 /// The box around the particles of the given frames, grown by 2R (the
