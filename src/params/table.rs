@@ -213,7 +213,7 @@ define_params! {
     /// Kernel radius of the smooth body surface: particles of a water body are drawn as one surface through their kernel-weighted mean position (no pinholes, no bead per particle) instead of summed discs; 0: summed discs everywhere (the paper's).
     body_smoothing: float { group: Shape, label: "body smoothing", unit: "R", min: 0.0, max: 8.0, default: 3.0, default_3d: 4.0 }
     /// Closing radius of water bodies: gaps, holes and bites of a body that a disc (sphere) of this radius cannot enter are filled, as a closing (dilate, then erode) of the members' discs does — real particle sets clump (SPH), line up (MPM) or jitter (FLIP), and their gaps would be drawn as lace. Air pockets wider than the disc stay open. Needs the body smoothing; 0: off (the 3D default: there it costs about 1.4× the frame and leaves MLS-MPM bodies lumpy, roughness 4.8 → 4.0).
-    body_closing: float { group: Shape, label: "body closing", unit: "R", min: 0.0, max: 6.0, default: 2.5, default_3d: 0.0 }
+    body_closing: float { group: Shape, label: "body closing", unit: "R", min: 0.0, max: 6.0, default: 3.5, default_3d: 0.0 }
     /// The smallest air pocket a closed body keeps open, as the radius of the disc (sphere) of its area (volume): smaller enclosed openings are filled too — a cartoon fill shows trapped air as bubbles, never as small holes in the fill. The simulation's own pockets (farther than R + closing from every particle, and larger) stay open. 0: only the closing.
     body_min_pocket: float { group: Shape, label: "smallest air pocket", unit: "R", min: 0.0, max: 20.0, default: 5.0 }
     /// Slope of the tail radius at its middle, −m r_t per unit length (0.2: bulgy, 1.2: pointed).
