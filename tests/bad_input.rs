@@ -1093,6 +1093,7 @@ fn mutate(original: &[u8], rng: &mut common::Rng, round: usize) -> (Vec<u8>, Str
 }
 
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn random_damage_to_real_frames_never_panics() {
     let data = require_data!();
     let dir = data.join("splishsplash/dambreak2d");

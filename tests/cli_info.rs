@@ -9,6 +9,7 @@ fn kanagawa() -> Command {
 }
 
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn info_json_describes_each_input() {
     let data = require_data!();
     let out = kanagawa()

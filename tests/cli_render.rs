@@ -9,6 +9,7 @@ fn kanagawa() -> Command {
 }
 
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn render_writes_one_png_per_frame_and_never_overwrites_without_asking() {
     let data = require_data!();
     let out = tempfile::tempdir().unwrap();
@@ -69,6 +70,7 @@ fn render_writes_one_png_per_frame_and_never_overwrites_without_asking() {
 /// `--frames` with a step or a list renders just those frames, each the
 /// image a plain range gives it (the visual state runs from frame 1 on).
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn frames_with_a_step_or_a_list_render_those_frames_only() {
     let data = require_data!();
     let render = |frames: &str| {
@@ -131,6 +133,7 @@ fn frames_with_a_step_or_a_list_render_those_frames_only() {
 /// frames of one whole run; a state file of other state parameters is
 /// refused, a look change is not.
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn chunks_rendered_from_a_state_file_are_the_frames_of_one_run() {
     let data = require_data!();
     let input = data.join("splishsplash/dambreak2d");
@@ -218,6 +221,7 @@ fn chunks_rendered_from_a_state_file_are_the_frames_of_one_run() {
 /// layer; laid over the background in linear light in the renderer's
 /// order they give the composite (within the passes' 8-bit rounding).
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn layer_passes_composite_to_the_exported_image() {
     let data = require_data!();
     let dir = tempfile::tempdir().unwrap();
@@ -314,6 +318,7 @@ fn layer_passes_composite_to_the_exported_image() {
 }
 
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn stats_json_reports_states_air_and_water_per_frame() {
     let data = require_data!();
     let out = kanagawa()
@@ -350,6 +355,7 @@ fn stats_json_reports_states_air_and_water_per_frame() {
 }
 
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn bad_presets_and_ranges_are_clear_errors() {
     let data = require_data!();
     let dir = tempfile::tempdir().unwrap();
@@ -381,6 +387,7 @@ fn bad_presets_and_ranges_are_clear_errors() {
 }
 
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn render_draws_3d_simulations_from_a_camera() {
     let data = require_data!();
     let out = tempfile::tempdir().unwrap();
@@ -426,6 +433,7 @@ fn render_draws_3d_simulations_from_a_camera() {
 }
 
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn the_cli_and_the_editor_export_the_same_frames() {
     use glam::Vec2;
     use kanagawa::export::ExportSettings;

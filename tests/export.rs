@@ -82,7 +82,7 @@ fn have(program: &str) -> bool {
     if Command::new(program).arg("-version").output().is_ok() {
         return true;
     }
-    if std::env::var("CI").is_ok_and(|v| v == "true" || v == "1") {
+    if common::ci() {
         panic!("CI=true but `{program}` is not installed (apt-get install ffmpeg)");
     }
     eprintln!("note: `{program}` is not installed; skipping a check that needs it");
@@ -517,6 +517,7 @@ fn the_exporter_can_run_on_a_background_thread() {
 }
 
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn export_command_writes_a_ten_frame_video() {
     let data = require_data!();
     require_ffmpeg!();

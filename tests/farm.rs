@@ -16,7 +16,7 @@ fn compile_job(settings: serde_json::Value) -> Option<serde_json::Value> {
     let out = match Command::new("node").arg(&script).arg(job).output() {
         Ok(out) => out,
         Err(e) => {
-            let ci = std::env::var("CI").is_ok_and(|v| v == "true" || v == "1");
+            let ci = common::ci();
             assert!(
                 !ci,
                 "CI=true but Node is missing ({e}): apt-get install nodejs"
@@ -34,6 +34,7 @@ fn compile_job(settings: serde_json::Value) -> Option<serde_json::Value> {
 }
 
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn the_flamenco_job_renders_in_chunks_the_frames_of_one_run() {
     let data = require_data!();
     let input = data.join("splishsplash/dambreak2d");

@@ -30,10 +30,6 @@ use wgpu::naga;
 const TOLERANCE: u8 = 2;
 const MAX_SHARE: f64 = 0.005;
 
-fn ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| v == "true" || v == "1")
-}
-
 /// One renderer for the whole test binary (opening lavapipe and compiling
 /// the pipeline takes a while); `None`, with a note, when there is no
 /// adapter — a failure under CI=true.
@@ -53,7 +49,7 @@ fn renderer() -> Option<MutexGuard<'static, GpuRenderer2D>> {
                 }
                 Err(e) => {
                     assert!(
-                        !ci(),
+                        !common::ci(),
                         "CI=true but no GPU adapter: {e} (install mesa-vulkan-drivers for lavapipe)"
                     );
                     eprintln!("note: no GPU adapter ({e}); skipping a GPU test");
@@ -561,6 +557,7 @@ fn dambreak2d(data: &Path) -> Arc<Simulation> {
 }
 
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn a_dambreak2d_frame_with_wave_2d_matches_the_cpu_renderer() {
     let data = require_data!();
     if renderer().is_none() {

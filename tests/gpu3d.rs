@@ -29,10 +29,6 @@ use common::scene3d::{R, Scene, frame, slab, small_camera, small_params, small_s
 const TOLERANCE: u8 = 4;
 const MAX_SHARE: f64 = 0.01;
 
-fn ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| v == "true" || v == "1")
-}
-
 /// One renderer for the whole test binary; `None`, with a note, when there
 /// is no adapter — a failure under CI=true.
 fn renderer() -> Option<MutexGuard<'static, GpuRenderer3D>> {
@@ -51,7 +47,7 @@ fn renderer() -> Option<MutexGuard<'static, GpuRenderer3D>> {
                 }
                 Err(e) => {
                     assert!(
-                        !ci(),
+                        !common::ci(),
                         "CI=true but no GPU adapter: {e} (install mesa-vulkan-drivers for lavapipe)"
                     );
                     eprintln!("note: no GPU adapter ({e}); skipping a GPU test");
@@ -273,6 +269,7 @@ fn foam_on_a_pool_matches_the_cpu_renderer() {
 }
 
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn a_dambreak3d_frame_with_wave_3d_matches_the_cpu_renderer() {
     let data = require_data!();
     let (sim, index, visual, params) = common::scene3d::dambreak3d_frame(&data, 20);

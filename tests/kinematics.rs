@@ -71,6 +71,7 @@ fn resting_lattice_has_rest_density_inside() {
 /// attribute, for particles farther than the support radius from the walls
 /// (the file's density also counts the boundary).
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn density_matches_splishsplash_away_from_walls() {
     let data = require_data!();
     // Tank bounds from each scene.json (translation ± scale/2).
@@ -253,6 +254,7 @@ fn curvature_is_positive_on_a_convex_crest_and_grows_with_its_sharpness() {
 /// particle passes the 2D crest threshold κ* = 1.5 before the wave, and tens
 /// do while it runs up and breaks (frames 30–60).
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn crest_counts_on_dambreak2d_match_the_design_measurements() {
     let data = require_data!();
     let sim = Simulation::open(
@@ -347,6 +349,7 @@ fn grid_neighbour_search_equals_brute_force() {
 }
 
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn parallel_kinematics_equal_sequential_bit_for_bit() {
     let data = require_data!();
     for scene in ["dambreak2d", "dambreak3d"] {

@@ -98,6 +98,7 @@ fn assert_solid(name: &str, preset: &str, look: &Look, max_notch: f64) {
 /// surface: ~80–300 pinholes and 0.5–1.3 hair; before the body closing,
 /// up to 127 holes a frame on drop2d7k.)
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn water_bodies_are_solid_and_smooth_on_real_splashes() {
     let data = require_data!();
     let cases = [
@@ -125,6 +126,7 @@ fn water_bodies_are_solid_and_smooth_on_real_splashes() {
 /// jittered with a drifting density (before the body closing: about 800
 /// and 3,000 holes a frame).
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn water_bodies_are_solid_on_mpm_and_flip_output() {
     let data = require_data!();
     let options = SimulationOptions {
@@ -155,6 +157,7 @@ fn water_bodies_are_solid_on_mpm_and_flip_output() {
 /// The body surface at least halves the shading roughness of a 3D body
 /// (Lambert look) against the paper's summed spheres.
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn the_body_surface_halves_the_roughness_of_a_3d_body() {
     let data = require_data!();
     let sim = open(&data, "dambreak3d");

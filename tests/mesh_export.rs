@@ -234,7 +234,7 @@ fn read_back(ply: &Path, obj: &Path, usda: &Path) -> Option<serde_json::Value> {
         eprintln!(
             "note: {} has no `{module}` (pip install {package}){}: its files are not read back",
             python.display(),
-            if std::env::var("CI").is_ok_and(|v| v == "true" || v == "1") {
+            if common::ci() {
                 "; the CI machine may have no pip access, so this is skipped there too"
             } else {
                 ""
@@ -325,6 +325,7 @@ fn independent_readers_read_the_ply_obj_and_usd_files() {
 }
 
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn dambreak3d_frame_meshes_are_closed_with_the_water_volume() {
     let data = require_data!();
     let input = data.join("splishsplash/dambreak3d");
@@ -363,6 +364,7 @@ fn dambreak3d_frame_meshes_are_closed_with_the_water_volume() {
 }
 
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn the_mesh_command_writes_a_usd_stage_and_refuses_2d_and_overwriting() {
     let data = require_data!();
     let exe = env!("CARGO_BIN_EXE_kanagawa");

@@ -18,6 +18,7 @@ fn attribute_names(frame: &RawFrame) -> Vec<(String, usize)> {
 /// The .bgeo and the .vtk of the same frame hold the same values, in the
 /// same particle order.
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn bgeo_and_vtk_of_the_same_frame_agree_value_for_value() {
     let data = require_data!();
     let cases = [
@@ -63,6 +64,7 @@ fn bgeo_and_vtk_of_the_same_frame_agree_value_for_value() {
 
 /// Particle counts, frame counts and attributes as the data README gives them.
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn counts_and_attributes_match_the_data_readme() {
     let data = require_data!();
     let expected = [
@@ -142,6 +144,7 @@ fn counts_and_attributes_match_the_data_readme() {
 /// SPlisHSPlasH re-sorts particles between frames: following them by id must
 /// give continuous trajectories, following them by index must not.
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn ids_are_followed_across_all_frames_of_dambreak2d() {
     let data = require_data!();
     let sim = Simulation::open(
@@ -197,6 +200,7 @@ fn ids_are_followed_across_all_frames_of_dambreak2d() {
 
 /// The emitter adds particles: new ids appear, none vanish.
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn fountain_emitter_adds_particles_by_id() {
     let data = require_data!();
     let sim = Simulation::open(
@@ -222,4 +226,13 @@ fn fountain_emitter_adds_particles_by_id() {
         previous = frame;
     }
     assert_eq!(appeared, 3231 - 1437);
+}
+
+/// On the CI machine the real data must be there: its tests are ignored,
+/// not passed, on a build without it, so a CI run without it fails here.
+#[test]
+fn the_real_data_is_there_on_the_ci_machine() {
+    if common::ci() {
+        assert!(common::shared_data().is_some());
+    }
 }

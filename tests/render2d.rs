@@ -97,7 +97,7 @@ fn golden_path() -> PathBuf {
 fn a_small_frame_matches_its_reviewed_golden_image() {
     let actual = render_small(Execution::Parallel);
     let path = golden_path();
-    if std::env::var("KANAGAWA_BLESS").is_ok() {
+    if common::bless() {
         actual.save_png(&path).unwrap();
         return;
     }

@@ -550,7 +550,7 @@ fn compare(
 fn a_small_frame_matches_its_reviewed_golden_image() {
     let actual = render_small(Execution::Parallel);
     let path = golden_path();
-    if std::env::var("KANAGAWA_BLESS").is_ok() {
+    if common::bless() {
         actual.save_png(&path).unwrap();
         return;
     }
@@ -583,6 +583,7 @@ fn a_small_frame_matches_its_reviewed_golden_image() {
 }
 
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn a_dambreak3d_frame_renders_with_crests() {
     let data = require_data!();
     let (sim, index, visual, mut params) = common::scene3d::dambreak3d_frame(&data, 20);

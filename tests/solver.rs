@@ -227,6 +227,7 @@ fn written_frames_read_back_identically_with_splishsplash_layout() {
 }
 
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn the_writer_reproduces_splishsplash_bytes() {
     let data = require_data!();
     for scene in ["fountain2d", "dambreak2d", "dambreak3d"] {

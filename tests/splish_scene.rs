@@ -11,6 +11,7 @@ use kanagawa::scenes::splishsplash::read_splishsplash_scene;
 use kanagawa::sequence::{Simulation, SimulationOptions};
 
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn the_shared_scene_files_become_scenes_of_the_same_particles() {
     let data = require_data!();
     for (name, expected) in [
@@ -97,6 +98,7 @@ fn front(sim: &Simulation, index: usize) -> f32 {
 }
 
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn dambreak2d_surges_as_in_splishsplash() {
     let data = require_data!();
     let scene = read_splishsplash_scene(&data.join("splishsplash/dambreak2d/scene.json")).unwrap();

@@ -25,6 +25,7 @@ fn dambreak2d(data: &std::path::Path) -> Arc<Simulation> {
 /// Concave particles appear where the wave runs up and breaks, at its
 /// surface, and not while the column is still collapsing.
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn concave_particles_appear_at_the_crest_while_the_wave_breaks() {
     let data = require_data!();
     let sim = dambreak2d(&data);
@@ -98,6 +99,7 @@ fn concave_particles_appear_at_the_crest_while_the_wave_breaks() {
 /// The water layer keeps its area within ±10% of the first frame over the
 /// whole sequence (the particles' own area, N·(2R)², is the scale).
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn the_water_layer_keeps_its_area_on_dambreak2d() {
     let data = require_data!();
     let sim = dambreak2d(&data);

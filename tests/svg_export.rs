@@ -350,6 +350,7 @@ fn export_command_writes_svg_files_of_the_sample() {
 }
 
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn export_command_svg_of_a_real_16k_frame_agrees_with_its_png() {
     let data = require_data!();
     let input = data.join("splishsplash/dambreak2d16k");

@@ -240,7 +240,7 @@ pub fn body_fillers(points: &[Vec3], shape: ClosingShape) -> Vec<BodyPoint> {
     let share = (spacing / (2.0 * r)).powi(axes).min(1.0);
     let xs: Vec<f32> = (0..grid.dims[0]).map(|x| grid.coordinate(0, x)).collect();
     let (gap_lo2, nx) = ((gap_lo * r).powi(2), grid.dims[0]);
-    (0..grid.len() / nx)
+    let fillers: Vec<BodyPoint> = (0..grid.len() / nx)
         .into_par_iter()
         .flat_map_iter(|row| {
             let (y, z) = (row % grid.dims[1], row / grid.dims[1]);
@@ -264,7 +264,38 @@ pub fn body_fillers(points: &[Vec3], shape: ClosingShape) -> Vec<BodyPoint> {
                 })
             })
         })
-        .collect()
+        .collect();
+    match dimension {
+        Dimension::Two => pooled(fillers, spacing),
+        Dimension::Three => fillers,
+    }
+}
+
+/// The fillers of each 2×2 block of a world lattice of `spacing` merged
+/// into one at their weighted centre with their summed weight: a quarter
+/// as many members for the body surface to gather (its kernel, 3 R and
+/// more, does not see the difference of R/2), in the blocks' order.
+fn pooled(mut fillers: Vec<BodyPoint>, spacing: f32) -> Vec<BodyPoint> {
+    let block = |f: &BodyPoint| {
+        let k = (f.center.truncate() / spacing).round().as_ivec2();
+        (k.y.div_euclid(2), k.x.div_euclid(2))
+    };
+    fillers.sort_by_key(block);
+    let mut out: Vec<BodyPoint> = Vec::with_capacity(fillers.len() / 3);
+    let mut last = None;
+    for f in fillers {
+        let key = block(&f);
+        match out.last_mut() {
+            Some(merged) if last == Some(key) => {
+                let weight = merged.weight + f.weight;
+                merged.center = (merged.center * merged.weight + f.center * f.weight) / weight;
+                merged.weight = weight;
+            }
+            _ => out.push(f),
+        }
+        last = Some(key);
+    }
+    out
 }
 
 /// The enclosed openings of the closing too small to be air pockets: the
@@ -470,15 +501,18 @@ mod tests {
             .flat_map(|c| lattice(2, 2, 2.0).into_iter().map(move |p| c + p))
             .collect();
         let fillers = body_fillers(&clumps, shape(Dimension::Two));
-        // The centre of every inner gap gets a filler of full weight.
+        // The centre of every inner gap is filled: the pooled filler of its
+        // lattice block lies within R/2 of it with the weight of the four
+        // nodes of the block, each at (nearly) full weight.
         let full = (grid_spacing(Dimension::Two) / 2.0).powi(2);
         for (i, j) in [(1, 1), (2, 1), (3, 2)] {
             let gap = Vec3::new(6.0 * i as f32 - 2.0, 6.0 * j as f32 - 2.0, 0.0);
             let w = fillers
                 .iter()
-                .find(|f| (f.center - gap).length() < 1e-4)
-                .map_or(0.0, |f| f.weight);
-            assert!((w - full).abs() < 1e-6, "{gap}: {w}");
+                .filter(|f| (f.center - gap).length() < 0.5)
+                .map(|f| f.weight)
+                .sum::<f32>();
+            assert!(w > 3.5 * full && w <= 4.0 * full + 1e-6, "{gap}: {w}");
         }
         // Lines of particles 4R apart: the lines' midlines are filled.
         let lines = lattice(30, 6, 1.0)
@@ -489,7 +523,7 @@ mod tests {
         assert!(
             fillers
                 .iter()
-                .any(|f| (f.center - Vec3::new(15.0, 10.0, 0.0)).length() < 1e-4)
+                .any(|f| (f.center - Vec3::new(15.0, 10.0, 0.0)).length() < 0.5)
         );
     }
 
@@ -511,7 +545,7 @@ mod tests {
         // One of 8R (drawn as a hole of about 5.6R square, smaller than the
         // disc) is filled, though a disc of the closing radius fits in it.
         let fillers = body_fillers(&pocket(8.0), shape(Dimension::Two));
-        assert!(fillers.iter().any(|f| (f.center - centre).length() < 0.1));
+        assert!(fillers.iter().any(|f| (f.center - centre).length() < 0.5));
         let off = ClosingShape {
             min_pocket: 0.0,
             ..shape(Dimension::Two)
@@ -543,5 +577,30 @@ mod tests {
         let fb = body_fillers(&b, shape(Dimension::Two));
         assert!(!fa.is_empty());
         assert_eq!(fa, fb);
+    }
+
+    #[test]
+    fn pooling_keeps_the_weight_and_the_place_of_the_fillers() {
+        // A full block of four nodes becomes one filler at its centre
+        // weighing the four; blocks follow the world lattice.
+        let at = |x: f32, y: f32, weight: f32| BodyPoint {
+            center: Vec3::new(x, y, 0.0),
+            weight,
+        };
+        let nodes = vec![
+            at(0.0, 0.0, 1.0),
+            at(0.5, 0.0, 1.0),
+            at(0.0, 0.5, 1.0),
+            at(0.5, 0.5, 1.0),
+            at(1.0, 0.0, 0.5),
+            at(-0.5, 0.0, 0.25),
+        ];
+        let pooled = pooled(nodes.clone(), 0.5);
+        assert_eq!(pooled.len(), 3);
+        let total: f32 = pooled.iter().map(|f| f.weight).sum();
+        assert!((total - 4.75).abs() < 1e-6);
+        let block = pooled.iter().find(|f| f.weight == 4.0).unwrap();
+        assert!((block.center - Vec3::new(0.25, 0.25, 0.0)).length() < 1e-6);
+        assert!(pooled.iter().any(|f| f.center == Vec3::new(-0.5, 0.0, 0.0)));
     }
 }

@@ -30,15 +30,29 @@ pub fn simulated(spec: &SceneSpec) -> (tempfile::TempDir, Simulation) {
     (dir, sim)
 }
 
+/// Whether the tests run on the CI machine (`CI=true` or `CI=1`): there the
+/// real data, the GPU adapter (lavapipe), ffmpeg and the other tools the
+/// tests use must be present, and a missing one fails instead of skipping.
+pub fn ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| v == "true" || v == "1")
+}
+
+/// Whether golden images are to be written again (`KANAGAWA_BLESS=1`; any
+/// other value compares them).
+pub fn bless() -> bool {
+    std::env::var("KANAGAWA_BLESS").is_ok_and(|v| v == "1")
+}
+
 /// `../shared/data` beside the project, where the real SPlisHSPlasH output
-/// lives. In CI it must exist; elsewhere tests that need it are skipped with
-/// a note when it does not.
+/// lives. In CI it must exist; elsewhere the tests that need it are ignored
+/// (`#[cfg_attr(no_shared_data, ignore = ...)]`, set by build.rs, which
+/// names them in one line).
 pub fn shared_data() -> Option<PathBuf> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
     if dir.is_dir() {
         return Some(dir);
     }
-    if std::env::var("CI").is_ok_and(|v| v == "true" || v == "1") {
+    if ci() {
         panic!("CI=true but the real data is missing at {}", dir.display());
     }
     eprintln!(
@@ -136,10 +150,7 @@ pub fn ffprobe_frames(path: &std::path::Path) -> Option<(usize, u32, u32)> {
     let out = match out {
         Ok(o) => o,
         Err(_) => {
-            assert!(
-                std::env::var("CI").is_err(),
-                "CI=true but ffprobe is missing"
-            );
+            assert!(!ci(), "CI=true but ffprobe is missing");
             return None;
         }
     };
