@@ -94,11 +94,7 @@ impl StylizeArgs {
 impl Job {
     /// The preset's air emitters, or the scene's when the preset has none.
     pub fn emitters(&self) -> Vec<crate::params::AirEmitter> {
-        if self.preset.emitters.is_empty() {
-            self.sim.info().air_emitters.clone()
-        } else {
-            self.preset.emitters.clone()
-        }
+        crate::sequence::emitters_in_use(&self.preset.emitters, &self.sim.info().air_emitters)
     }
 
     pub fn params(&self) -> crate::params::Params {

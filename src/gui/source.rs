@@ -239,11 +239,8 @@ fn load(
     }
     // A folder's scene.json may define air emitters: the same ones
     // `kanagawa render DIR` uses.
-    let scene_emitters = if scene_emitters.is_empty() {
-        sim.info().air_emitters.clone()
-    } else {
-        scene_emitters
-    };
+    let scene_emitters =
+        crate::sequence::emitters_in_use(&scene_emitters, &sim.info().air_emitters);
     let n = sim.len();
     // A frame that cannot be read (its error shows once the visual state
     // reaches it) leaves the box of the others: the first one always reads.

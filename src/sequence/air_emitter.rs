@@ -130,3 +130,31 @@ impl AirEmitter {
         Ok(())
     }
 }
+
+/// The air emitters a run uses: the preset's, or the scene's (its
+/// scene.json, or a built-in scene's) when the preset has none. The CLI,
+/// the editor's document and the editor's loader all take them so.
+pub fn emitters_in_use(preset: &[AirEmitter], scene: &[AirEmitter]) -> Vec<AirEmitter> {
+    if preset.is_empty() {
+        scene.to_vec()
+    } else {
+        preset.to_vec()
+    }
+}
+
+#[cfg(test)]
+mod in_use_tests {
+    use super::*;
+    use glam::Vec3;
+
+    #[test]
+    fn the_presets_emitters_win_over_the_scenes() {
+        let at = |x: f32| AirEmitter {
+            center: Vec3::new(x, 0.0, 0.0),
+            ..AirEmitter::default()
+        };
+        assert_eq!(emitters_in_use(&[at(1.0)], &[at(2.0)]), vec![at(1.0)]);
+        assert_eq!(emitters_in_use(&[], &[at(2.0)]), vec![at(2.0)]);
+        assert!(emitters_in_use(&[], &[]).is_empty());
+    }
+}

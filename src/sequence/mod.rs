@@ -11,7 +11,7 @@ pub mod scene_json;
 pub mod simulation;
 
 pub use crate::spatial::{Dimension, ParseDimensionError};
-pub use air_emitter::{AirEmitter, AirEmitterError};
+pub use air_emitter::{AirEmitter, AirEmitterError, emitters_in_use};
 pub use discover::{Discovered, FrameFile, discover};
 pub use frame_range::{FrameRange, FrameRangeError};
 pub use particle_frame::{ParticleFrame, VelocitySource};

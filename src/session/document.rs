@@ -243,11 +243,7 @@ impl Document {
                 Vec::new(),
             ),
         };
-        self.emitters = if emitters.is_empty() {
-            self.scene_emitters.clone()
-        } else {
-            emitters
-        };
+        self.emitters = crate::sequence::emitters_in_use(&emitters, &self.scene_emitters);
         self.params = params;
         self.preset_name = name;
         self.preset_ref = reference;
