@@ -513,11 +513,12 @@ fn exporting_svg_from_the_dialog_writes_one_svg_per_frame() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     names.sort();
+    // Frames 2..4, named by their frame numbers as `render` names them.
     assert_eq!(
         names,
-        ["frame_0001.svg", "frame_0002.svg", "frame_0003.svg"],
+        ["frame_0002.svg", "frame_0003.svg", "frame_0004.svg"],
         "{message:?}"
     );
-    let svg = std::fs::read_to_string(out.join("frame_0001.svg")).unwrap();
+    let svg = std::fs::read_to_string(out.join("frame_0002.svg")).unwrap();
     assert!(svg.contains("viewBox=\"0 0 160 90\"") && svg.contains("<g id=\"water\""));
 }

@@ -378,7 +378,8 @@ fn export_command_svg_of_a_real_16k_frame_agrees_with_its_png() {
             "{}",
             String::from_utf8_lossy(&run.stderr)
         );
-        results.push(out.join(format!("frame_0001.{format}")));
+        // Frame 40, named by its number as `render` names it.
+        results.push(out.join(format!("frame_0040.{format}")));
     }
     let svg = std::fs::read_to_string(&results[0]).unwrap();
     let png = image::open(&results[1]).unwrap().to_rgba8();

@@ -14,7 +14,7 @@ use crate::pipeline::{ExportRequest, ExportStage, export_sequence};
 pub struct ExportArgs {
     #[command(flatten)]
     pub stylize: StylizeArgs,
-    /// `FILE.mp4` (H.264), `FILE.gif` (animated), or a folder (PNG sequence `frame_0001.png`, … with alpha; with `--format svg`, `frame_0001.svg`, …).
+    /// `FILE.mp4` (H.264), `FILE.gif` (animated), or a folder (PNG sequence `frame_<number>.png` with alpha, numbered by the simulation's frame numbers as `render` names them; with `--format svg`, `frame_<number>.svg`).
     #[arg(long, value_name = "FILE|DIR")]
     pub out: PathBuf,
     /// The format, when not the one `--out` implies: `mp4`, `gif`, `png` (a PNG sequence) or `svg` (an SVG sequence: the 2D layers as vector paths, without the streak; 2D only).

@@ -33,16 +33,16 @@
 //!   [`Exporter`] is dropped unfinished — the temporary file is removed
 //!   (and ffmpeg stopped), and an existing target is left untouched.
 //! - **PNG sequences** go into a folder (created if missing) as
-//!   `frame_0001.png`, `frame_0002.png`, … (numbered from 1 in export
-//!   order; five digits and more past 9999), each written atomically with
+//!   `frame_0001.png`, `frame_0002.png`, … (numbered by
+//!   [`ExportSettings::numbers`], the simulation's frame numbers, else from
+//!   1 in export order; five digits and more past 9999), each written atomically with
 //!   its alpha channel exactly as rendered. Without `overwrite` the export
 //!   refuses to start when the folder holds any `frame_<digits>.png`, so
 //!   that two sequences never mix. On cancel or error the frames completed
 //!   so far stay (whole files only; [`ExportError::Cancelled`] says how
 //!   many). With `overwrite`, frames are replaced one by one and a
-//!   successful finish removes the higher-numbered `frame_<digits>.png`
-//!   left by an earlier, longer export, so the folder then holds exactly
-//!   the new sequence; a cancelled one leaves the new frames followed by
+//!   successful finish removes the other `frame_<digits>.png` left by an
+//!   earlier export, so the folder then holds exactly the new sequence; a cancelled one leaves the new frames followed by
 //!   the old rest.
 //! - **SVG sequences** follow the same rules with `frame_0001.svg`, …:
 //!   each frame's water, bubble and foam layers as closed vector paths
@@ -104,7 +104,7 @@ pub enum ExportFormat {
     Mp4,
     /// An animated, looping GIF.
     Gif,
-    /// A folder of `frame_0001.png`, … with alpha.
+    /// A folder of `frame_<number>.png` with alpha.
     PngSequence,
     /// A folder of `frame_0001.svg`, …: the 2D layers as vector paths.
     SvgSequence,
@@ -229,6 +229,12 @@ pub struct ExportSettings {
     /// The ffmpeg program for [`Mp4Encoder::Ffmpeg`]: `ffmpeg` (looked up
     /// on `PATH`) unless set.
     pub ffmpeg: PathBuf,
+    /// The numbers of a PNG or SVG sequence's files, in the order the
+    /// frames are pushed: the simulation's frame numbers, so that an
+    /// export of frames 20..30 writes `frame_0020.png` … `frame_0030.png`
+    /// as `kanagawa render` does (compositors and farms match sequences by
+    /// frame number). Empty: 1, 2, 3, …
+    pub numbers: Vec<u64>,
 }
 
 impl ExportSettings {
@@ -249,6 +255,7 @@ impl ExportSettings {
             overwrite: false,
             encoder: Mp4Encoder::Auto,
             ffmpeg: PathBuf::from("ffmpeg"),
+            numbers: Vec::new(),
         }
     }
 }

@@ -1,4 +1,4 @@
-//! PNG sequences: `frame_0001.png`, … in a folder, each written atomically;
+//! PNG sequences: `frame_<number>.png` in a folder, each written atomically;
 //! [`FileSequence`], the numbered files of a folder that PNG and SVG
 //! sequences share.
 
@@ -45,12 +45,14 @@ fn existing_frames(dir: &Path, ext: &str) -> Result<Vec<(u64, PathBuf)>, ExportE
     Ok(out)
 }
 
-/// Numbered files `frame_0001.<ext>`, … in a folder (see the module
+/// Numbered files `frame_<number>.<ext>` in a folder (see the module
 /// documentation of `export` for what stays on cancel and overwrite).
 pub(crate) struct FileSequence {
     dir: PathBuf,
     ext: &'static str,
     overwrite: bool,
+    /// The file numbers of the frames in order (empty: 1, 2, …).
+    numbers: Vec<u64>,
     written: usize,
     bytes: u64,
 }
@@ -83,6 +85,7 @@ impl FileSequence {
             dir,
             ext,
             overwrite: settings.overwrite,
+            numbers: settings.numbers.clone(),
             written: 0,
             bytes: 0,
         })
@@ -100,9 +103,15 @@ impl FileSequence {
         self.bytes
     }
 
+    /// The file number of the `k`-th frame (from 0).
+    fn number(&self, k: usize) -> u64 {
+        self.numbers.get(k).copied().unwrap_or(k as u64 + 1)
+    }
+
     /// The path of the next frame.
     pub fn next_path(&self) -> PathBuf {
-        self.dir.join(sequence_name(self.written + 1, self.ext))
+        self.dir
+            .join(sequence_name(self.number(self.written) as usize, self.ext))
     }
 
     /// Writes the next frame through a temporary file.
@@ -124,13 +133,15 @@ impl FileSequence {
         Ok(())
     }
 
-    /// With overwrite, removes the higher-numbered frames of an earlier,
-    /// longer sequence; returns how many.
+    /// With overwrite, removes the frames of an earlier sequence that this
+    /// one did not write; returns how many.
     pub fn finish(&self) -> Result<usize, ExportError> {
         let mut removed = 0;
         if self.overwrite {
+            let written: std::collections::HashSet<u64> =
+                (0..self.written).map(|k| self.number(k)).collect();
             for (n, path) in existing_frames(&self.dir, self.ext)? {
-                if n > self.written as u64 {
+                if !written.contains(&n) {
                     std::fs::remove_file(&path).map_err(|e| ExportError::io(&path, e))?;
                     removed += 1;
                 }
@@ -188,5 +199,39 @@ mod tests {
         assert_eq!(frame_number("frame_.png", "png"), None);
         assert_eq!(frame_number("frame_12a.png", "png"), None);
         assert_eq!(frame_number("frame_0001.png.tmp", "png"), None);
+    }
+
+    #[test]
+    fn a_sequence_takes_the_frames_numbers_and_an_overwrite_leaves_only_its_own() {
+        let dir = tempfile::tempdir().unwrap();
+        let folder = dir.path().join("shot");
+        let names = || {
+            let mut n: Vec<String> = std::fs::read_dir(&folder)
+                .unwrap()
+                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect();
+            n.sort();
+            n
+        };
+        let write = |numbers: Vec<u64>, overwrite: bool| {
+            let settings = ExportSettings {
+                numbers: numbers.clone(),
+                overwrite,
+                ..ExportSettings::with_format(&folder, super::super::ExportFormat::PngSequence)
+            };
+            let mut files = FileSequence::open(&settings, "png", "a PNG sequence").unwrap();
+            for _ in &numbers {
+                files.write(|f| f.write_all(b"x")).unwrap();
+            }
+            files.finish().unwrap()
+        };
+        assert_eq!(write(vec![20, 21, 22], false), 0);
+        assert_eq!(
+            names(),
+            ["frame_0020.png", "frame_0021.png", "frame_0022.png"]
+        );
+        // Another range over it: the old frames it did not write go.
+        assert_eq!(write(vec![21, 30], true), 2);
+        assert_eq!(names(), ["frame_0021.png", "frame_0030.png"]);
     }
 }

@@ -165,8 +165,8 @@ impl ExportDialog {
                 ui.label(match &format {
                     Ok(ExportFormat::Mp4) => "MP4 (H.264) video".to_string(),
                     Ok(ExportFormat::Gif) => "animated GIF".to_string(),
-                    Ok(ExportFormat::PngSequence) => "PNG sequence with alpha (a folder of frame_0001.png …)".to_string(),
-                    Ok(ExportFormat::SvgSequence) => "SVG sequence (a folder of frame_0001.svg …, the streak left out)".to_string(),
+                    Ok(ExportFormat::PngSequence) => "PNG sequence with alpha (a folder of frame_<number>.png, by the frames' numbers)".to_string(),
+                    Ok(ExportFormat::SvgSequence) => "SVG sequence (a folder of frame_<number>.svg, the streak left out)".to_string(),
                     Err(e) => e.to_string(),
                 });
                 let (lo, hi) = (numbers.first().copied().unwrap_or(0), numbers.last().copied().unwrap_or(0));

@@ -99,6 +99,23 @@ pub enum ExportRunError {
     Stopped,
 }
 
+/// The file numbers of an image sequence of the frames `indices`: the
+/// simulation's frame numbers, as `kanagawa render` names its files; 1, 2,
+/// … (empty) when those are not distinct and non-negative.
+fn file_numbers(sim: &Simulation, indices: &[usize]) -> Vec<u64> {
+    let numbers = &sim.info().frame_numbers;
+    let out: Vec<u64> = indices
+        .iter()
+        .filter_map(|&i| numbers.get(i).and_then(|&n| u64::try_from(n).ok()))
+        .collect();
+    let distinct: std::collections::HashSet<u64> = out.iter().copied().collect();
+    if out.len() == indices.len() && distinct.len() == out.len() {
+        out
+    } else {
+        Vec::new()
+    }
+}
+
 /// Exports `request.frames` of `sim`: opens the output first (so a path
 /// that cannot be written fails before any work), computes the visual
 /// state with the request's parameters and emitters, then renders each
@@ -123,7 +140,11 @@ pub fn export_sequence(
             .into());
         }
     };
-    let exporter = Exporter::new(request.settings.clone(), request.width, request.height)?;
+    let settings = ExportSettings {
+        numbers: file_numbers(sim, &request.frames.indices()),
+        ..request.settings.clone()
+    };
+    let exporter = Exporter::new(settings.clone(), request.width, request.height)?;
     // The layer passes' PNG sequences, opened (and checked) before any work.
     let mut layer_exporters = Vec::new();
     if request.layers {
@@ -136,7 +157,7 @@ pub fn export_sequence(
             .into());
         };
         for layer in LAYER_PASSES {
-            let mut settings = request.settings.clone();
+            let mut settings = settings.clone();
             settings.path = layer_folder(&request.settings.path, layer);
             settings.format = ExportFormat::PngSequence;
             match Exporter::new(settings, request.width, request.height) {
