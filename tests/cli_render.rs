@@ -266,12 +266,10 @@ fn layer_passes_composite_to_the_exported_image() {
     };
     // The files carry the simulation's frame numbers, as `render` names
     // them (compositors match sequences by frame number).
-    let mut names: Vec<String> = std::fs::read_dir(&out)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    assert_eq!(names, ["frame_0030.png", "frame_0031.png"]);
+    assert_eq!(
+        common::file_names(&out),
+        ["frame_0030.png", "frame_0031.png"]
+    );
     for k in 30..=31 {
         let composite = load(&out, k);
         let passes: Vec<_> = kanagawa::render::LAYER_PASSES

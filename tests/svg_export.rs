@@ -259,12 +259,10 @@ fn the_exporter_writes_svg_frames_and_refuses_images_and_overwrites() {
     let report = exporter.finish().unwrap();
     assert_eq!((report.frames, report.encoder), (2, "svg"));
     assert_eq!(report.bytes, 2 * svg.len() as u64);
-    let mut names: Vec<_> = std::fs::read_dir(&out)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .collect();
-    names.sort();
-    assert_eq!(names, ["frame_0001.svg", "frame_0002.svg"]);
+    assert_eq!(
+        common::file_names(&out),
+        ["frame_0001.svg", "frame_0002.svg"]
+    );
     // Without overwrite an existing sequence is refused before any frame.
     match Exporter::new(settings.clone(), 4, 4) {
         Err(ExportError::Exists { count, .. }) => assert_eq!(count, 2),
@@ -317,11 +315,7 @@ fn export_command_writes_svg_files_of_the_sample() {
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
-    let mut names: Vec<_> = std::fs::read_dir(&out)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .collect();
-    names.sort();
+    let names = common::file_names(&out);
     assert_eq!(names, ["frame_0001.svg", "frame_0002.svg"]);
     for name in &names {
         let svg = std::fs::read_to_string(out.join(name)).unwrap();

@@ -401,7 +401,6 @@ fn nearest_squared(points: &[Vec3], grid: &Grid, reach: f32) -> Vec<f32> {
     let mut field = vec![f32::INFINITY; grid.len()];
     const SLABS: usize = 4;
     let reach2 = reach * reach;
-    let (inverse, origin_x) = (1.0 / grid.spacing, grid.origin[0] as f32);
     field
         .par_chunks_mut(slab * SLABS)
         .enumerate()
@@ -436,14 +435,7 @@ fn nearest_squared(points: &[Vec3], grid: &Grid, reach: f32) -> Vec<f32> {
                             continue;
                         }
                         // The row's nodes within the disc of `reach` around p.
-                        let w = (reach2 - dyz2).sqrt();
-                        let x0 = (((p.x - w) * inverse).ceil() - origin_x).max(0.0) as usize;
-                        let x1 = ((((p.x + w) * inverse).floor() - origin_x + 1.0).max(0.0)
-                            as usize)
-                            .min(grid.dims[0]);
-                        if x0 >= x1 {
-                            continue;
-                        }
+                        let (x0, x1) = grid.span(0, p.x, (reach2 - dyz2).sqrt());
                         let row = if axis == 2 {
                             ((s - first) * grid.dims[1] + y) * grid.dims[0]
                         } else {

@@ -140,8 +140,9 @@ pub fn export_sequence(
             .into());
         }
     };
+    let indices = request.frames.indices();
     let settings = ExportSettings {
-        numbers: file_numbers(sim, &request.frames.indices()),
+        numbers: file_numbers(sim, &indices),
         ..request.settings.clone()
     };
     let exporter = Exporter::new(settings.clone(), request.width, request.height)?;
@@ -202,7 +203,6 @@ pub fn export_sequence(
     };
     let target = RenderTarget::cpu(request.framing);
     let size = (request.width, request.height);
-    let indices = request.frames.indices();
     let mut layer_error = None;
     let report = exporter.run_frames(
         indices.len(),

@@ -96,7 +96,6 @@ fn along_strided(
     stride: usize,
     start: impl Fn(usize) -> usize + Sync,
 ) {
-    let count = field.len() / len;
     let mut lines = vec![0.0f32; field.len()];
     {
         let field = &*field;
@@ -125,7 +124,6 @@ fn along_strided(
                 *v = lines[line * len + i];
             }
         });
-    debug_assert_eq!(count, field.len() / len);
 }
 
 /// The lower envelope of parabolas of one line (Felzenszwalb & Huttenlocher).

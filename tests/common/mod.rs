@@ -43,6 +43,16 @@ pub fn bless() -> bool {
     std::env::var("KANAGAWA_BLESS").is_ok_and(|v| v == "1")
 }
 
+/// The names of the files in `dir`, sorted.
+pub fn file_names(dir: &std::path::Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
 /// `../shared/data` beside the project, where the real SPlisHSPlasH output
 /// lives. In CI it must exist; elsewhere the tests that need it are ignored
 /// (`#[cfg_attr(no_shared_data, ignore = ...)]`, set by build.rs, which
