@@ -13,7 +13,10 @@ fn main() {
     println!("cargo::rerun-if-changed=build.rs");
     println!("cargo::rerun-if-changed=tests");
     println!("cargo::rerun-if-env-changed=CI");
-    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
+    // Read when the script runs (not `env!`, fixed when it was compiled):
+    // a moved or copied checkout looks beside itself.
+    let root = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_else(|_| ".".into());
+    let data = Path::new(&root).join("../shared/data");
     // A folder that appears or goes makes this run again (its own mtime,
     // not every file under it).
     println!("cargo::rerun-if-changed={}", data.join("..").display());
