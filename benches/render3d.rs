@@ -8,7 +8,8 @@
 //! a note when it is missing) reconstructing a mesh of the same particles
 //! at the CPU renderer's sample spacing. Prints a table.
 //! `cargo bench --bench render3d` (`-- --quick` for fewer runs, `-- --no-gpu`
-//! for no GPU rows). GPU rows include the upload and the read-back; on a
+//! for no GPU rows, `-- --set KEY=VALUE` to change a parameter of the
+//! preset, e.g. `--set body_smoothing=4` for the former 3D body kernel). GPU rows include the upload and the read-back; on a
 //! software adapter (lavapipe) they are a correctness path, not a speed
 //! claim.
 //!
@@ -29,6 +30,9 @@
 //! | dambreak3d f30    | 10032     | 145         | 389          | 159 / 446   | 3576 / 12391                |
 //! | synthetic block   | 190000    | 260         | 578          | 245 / 576   | 4305 / 16329                |
 //! | wave-3d built-in  | 190512    | 315         | 633          | —           | 6345 / 13545                |
+//!
+//! (These rows: the former 4 R body kernel. The 6 R default of 2026-12-20
+//! costs 1.3–1.6× on the real rows: README, "3D bodies".)
 //!
 //! Whole frame of the wave at 1280×720 on the CPU: 718 ms; splashsurf on
 //! the same particles (cube R/2, smoothing length 2 R): 19.7 s. Fields +
@@ -210,7 +214,14 @@ fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
     let runs = |n: usize| if quick { n.div_ceil(3).max(2) } else { n };
     let mut rows = Vec::new();
-    let preset = builtin_preset("wave-3d").expect("shipped preset");
+    let mut preset = builtin_preset("wave-3d").expect("shipped preset");
+    let args: Vec<String> = std::env::args().collect();
+    for pair in args.windows(2).filter(|w| w[0] == "--set") {
+        let (key, value) = kanagawa::params::parse_assignment(&pair[1])
+            .unwrap_or_else(|e| panic!("--set {}: {e}", pair[1]));
+        eprintln!("note: {key} = {value:?}");
+        preset.values.insert(key, value);
+    }
     let gpu = gpu_renderer();
     let gpu = gpu.as_ref();
 

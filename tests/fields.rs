@@ -592,3 +592,38 @@ fn foam_never_grows_past_its_maximum_radius() {
     params.foam_size = 2.0;
     assert!((foam_radius(&params, 1.0, 0.0) - 2.0 * R).abs() < 1e-6);
 }
+
+/// A resting block of members keeps the area (2D) or volume (3D) of its
+/// summed discs (spheres) with the smooth body surface at the kernel radii
+/// the presets use (3 R in 2D, 6 R in 3D) and between: the surface radius
+/// around the members' mean grows with the kernel, which puts the mean of
+/// a point near the surface deeper inside the outer layer.
+#[test]
+fn a_resting_block_keeps_its_area_and_volume_with_the_smooth_body() {
+    for (dimension, positions) in [
+        (Dimension::Two, common::lattice(Vec3::ZERO, 30, 12, 1, R)),
+        (Dimension::Three, common::lattice(Vec3::ZERO, 14, 10, 8, R)),
+    ] {
+        let n = positions.len();
+        let now = frame(&positions, &vec![Vec3::ZERO; n], 0.0, dimension);
+        let mut vis = visual(&vec![ParticleState::Droplet; n], &vec![0.0; n]);
+        vis.body = vec![1.0; n];
+        let measure = |smoothing: f32| {
+            let mut params = Params::defaults(dimension);
+            params.body_smoothing = smoothing;
+            params.body_closing = 0.0;
+            field(&now, &[], &vis, &params, dimension).water_measure(R / 4.0)
+        };
+        let discs = measure(0.0);
+        for smoothing in [3.0, 4.0, 5.0, 6.0] {
+            let share = measure(smoothing) / discs;
+            println!(
+                "{dimension:?} block, body smoothing {smoothing} R: {share:.3} of the summed discs'"
+            );
+            assert!(
+                (0.95..1.05).contains(&share),
+                "{dimension:?}, {smoothing} R: {share}"
+            );
+        }
+    }
+}

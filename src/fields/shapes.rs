@@ -291,17 +291,26 @@ impl BodyClearance {
 
 /// The body surface's kernel for these parameters (`None`: off). The
 /// kernel radius is `body_smoothing` R (at least 1.5 R). The surface radius
-/// around the members' mean is a little over R, because the mean of a
-/// point near the surface lies inside the outer row: 1.2 R for a 3 R
-/// kernel, 1.28 R for 4 R, so that a resting block keeps the area of its
-/// summed discs (measured on a 30 × 12 lattice: within 0.5%).
+/// around the members' mean is over R, because the mean of a point near
+/// the surface lies inside the outer row, the deeper the wider the kernel:
+/// 1.2 R for a 3 R kernel, 1.28 R for 4 R, then 0.23 R more per R of
+/// kernel (1.74 R for the 3D default of 6 R), so that a resting block keeps
+/// the area (volume) of its summed discs (spheres): a 30 × 12 lattice
+/// within 1%, a 14 × 10 × 8 one within 4% (its edges and corners round off
+/// more with a wider kernel; a large face lies 0.2 R outside its summed
+/// spheres' at 4 R and at 6 R).
 pub fn body_kernel(p: &Params, radius: f32) -> Option<BodyKernel> {
     (p.body_smoothing > 0.0).then(|| {
         let r = radius * p.droplet_size;
         let support = p.body_smoothing.max(1.5);
+        let surface = if support <= 4.0 {
+            1.2 + 0.08 * (support - 3.0)
+        } else {
+            1.28 + 0.23 * (support - 4.0)
+        };
         BodyKernel {
             support: r * support,
-            radius: r * (1.2 + 0.08 * (support - 3.0)).clamp(1.0, 1.5),
+            radius: r * surface.clamp(1.0, 2.2),
         }
     })
 }

@@ -2,7 +2,7 @@
 //! "Bodies and droplets", §7's fast path).
 //!
 //! The body surface gathers every member within its kernel radius s
-//! (4 R in 3D: about 30 members, out of some 125 listed per index cell), so
+//! (6 R in 3D: about 110 members, out of some 340 listed per index cell), so
 //! asking it at every point a ray tests costs most of a 3D render. What it
 //! gathers is smooth at the kernel's scale: the weight Σw and the offset
 //! x̄ − q of the members' mean from the query (for a lone member the offset
@@ -39,6 +39,22 @@ use crate::fields::{ShapeIndex, index};
 
 const NONE: u32 = u32::MAX;
 
+/// The lattice's spacing is at least this share of the kernel radius: the
+/// sums are smooth at the kernel's scale, so a wider kernel (a smoother
+/// surface) keeps about as many points per kernel ball, and its cost per
+/// member, instead of the cube of its radius. The spacing divides the
+/// index cell (2 R) into whole intervals: 2 R at the 3D default of 6 R
+/// (the surface within 0.11 R of the gathered one at the 90th percentile,
+/// 0.17 R at the 99th, the test below), R at 4 R (0.06 R, 0.12 R).
+pub const SPACING_PER_SUPPORT: f32 = 1.0 / 3.0;
+
+/// The lattice's intervals per index cell of size `cell` for about
+/// `spacing` between points and `kernel`'s radius (the CPU lattice and
+/// its GPU twin use the same).
+pub fn lattice_intervals(cell: f32, spacing: f32, kernel: &BodyKernel) -> usize {
+    intervals_per_cell(cell, spacing.max(kernel.support * SPACING_PER_SUPPORT))
+}
+
 /// The lattice of one frame's body sums.
 pub struct BodyLattice<'a> {
     field: FieldRef<'a>,
@@ -70,7 +86,7 @@ impl<'a> BodyLattice<'a> {
         }
         let index = &field.index;
         let cell = index.cell_size();
-        let n = intervals_per_cell(cell, spacing);
+        let n = lattice_intervals(cell, spacing, &kernel);
         let dims = index.dims();
         let mut slots = 0u32;
         let cells = index
@@ -317,13 +333,25 @@ mod tests {
     use crate::fields::{FrameField, FrameShapes, ISO};
     use crate::sequence::Dimension;
 
-    /// A jittered block of members, R = 1.
-    fn block_field() -> FrameField {
-        let mut shapes = FrameShapes::default();
-        let kernel = BodyKernel {
+    /// The former 3D kernel (4 R) and the 3D default (6 R), R = 1.
+    const KERNELS: [BodyKernel; 2] = [
+        BodyKernel {
             support: 4.0,
             radius: 1.28,
-        };
+        },
+        BodyKernel {
+            support: 6.0,
+            radius: 1.74,
+        },
+    ];
+
+    /// A jittered block of members, R = 1.
+    fn block_field() -> FrameField {
+        block_field_with(KERNELS[0])
+    }
+
+    fn block_field_with(kernel: BodyKernel) -> FrameField {
+        let mut shapes = FrameShapes::default();
         let mut seed = 7u32;
         let mut jitter = || {
             seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
@@ -347,43 +375,62 @@ mod tests {
 
     #[test]
     fn the_lattice_surface_follows_the_gathered_one() {
-        let field = block_field();
-        // The render's lattice: twice the grid's R/2 spacing.
-        let lattice = BodyLattice::new(&field, 1.0).expect("a body");
-        let mut seed = 3u32;
-        let mut unit = || {
-            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            (seed >> 8) as f32 / (1u32 << 24) as f32
-        };
-        let mut moved = Vec::new();
-        for _ in 0..20_000 {
-            let q = Vec3::new(
-                unit() * 22.0 - 4.0,
-                unit() * 16.0 - 4.0,
-                unit() * 18.0 - 4.0,
-            );
-            let exact = field.surface_values(q)[0];
-            let interpolated = lattice.value(q);
-            // Near the surface, compare positions: value error over slope.
-            if (exact - ISO).abs() < 0.1 {
-                let g = field.evaluate_surfaces(q).water.gradient;
-                moved.push((interpolated - exact).abs() / g.length().max(1e-6));
+        for kernel in KERNELS {
+            let field = block_field_with(kernel);
+            // The render's lattice: twice the grid's R/2 spacing, at least
+            // a third of the kernel radius.
+            let lattice = BodyLattice::new(&field, 1.0).expect("a body");
+            assert_eq!(lattice.spacing, field.index.cell_size() / lattice.n as f32);
+            let mut seed = 3u32;
+            let mut unit = || {
+                seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                (seed >> 8) as f32 / (1u32 << 24) as f32
+            };
+            let mut moved = Vec::new();
+            let mut worst = 0.0f32;
+            for _ in 0..20_000 {
+                let q = Vec3::new(
+                    unit() * 26.0 - 6.0,
+                    unit() * 20.0 - 6.0,
+                    unit() * 22.0 - 6.0,
+                );
+                let exact = field.surface_values(q)[0];
+                let interpolated = lattice.value(q);
+                // Near the surface, compare positions: value error over slope.
+                if (exact - ISO).abs() < 0.1 {
+                    let g = field.evaluate_surfaces(q).water.gradient;
+                    moved.push((interpolated - exact).abs() / g.length().max(1e-6));
+                }
+                // Where either is near the iso-value (within 0.25): 0.066
+                // measured at 4 R. Far out in a 6 R kernel's halo, where
+                // few members reach, the weight interpolates less well
+                // (0.14 at a value of 0.004), far from any surface.
+                if (exact - ISO).abs().min((interpolated - ISO).abs()) < 0.25 {
+                    worst = worst.max((interpolated - exact).abs());
+                }
             }
-            // 0.066 measured.
-            assert!(
-                (interpolated - exact).abs() < 0.08,
-                "{q}: {interpolated} vs {exact}"
+            assert!(moved.len() > 500, "{}", moved.len());
+            moved.sort_by(f32::total_cmp);
+            // At 4 R (lattice spacing R) the iso-surface moves by 0.06 R at
+            // the 90th percentile, 0.12 R at the 99th; at most 0.24 R, where
+            // the block's half-weight face makes the field shallow (its
+            // slope a third of a full face's). At 6 R (spacing 2 R):
+            // 0.11 R, 0.17 R, at most 0.24 R.
+            let at = |share: f32| moved[((moved.len() - 1) as f32 * share) as usize];
+            println!(
+                "kernel {} R, spacing {}: value error near the iso-value {worst:.3}, surface moved {:.3} / {:.3} / {:.3} R (90th / 99th / max)",
+                kernel.support,
+                lattice.spacing,
+                at(0.9),
+                at(0.99),
+                at(1.0)
             );
+            // 4 R: 0.065 measured, 6 R: 0.089.
+            assert!(worst < 0.1, "{worst}");
+            assert!(at(0.9) < 0.13, "{}", at(0.9));
+            assert!(at(0.99) < 0.2, "{}", at(0.99));
+            assert!(at(1.0) < 0.3, "{}", at(1.0));
         }
-        assert!(moved.len() > 500, "{}", moved.len());
-        moved.sort_by(f32::total_cmp);
-        // The iso-surface moves by 0.06 R at the 90th percentile, 0.11 R at
-        // the 99th; at most 0.23 R, where the block's half-weight face
-        // makes the field shallow (its slope a third of a full face's).
-        let at = |share: f32| moved[((moved.len() - 1) as f32 * share) as usize];
-        assert!(at(0.9) < 0.08, "{}", at(0.9));
-        assert!(at(0.99) < 0.15, "{}", at(0.99));
-        assert!(at(1.0) < 0.3, "{}", at(1.0));
     }
 
     #[test]

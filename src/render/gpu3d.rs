@@ -44,6 +44,7 @@
 
 use glam::Vec3;
 
+use super::body_lattice::lattice_intervals;
 use super::camera::Camera;
 use super::cpu2d::View2D;
 use super::cpu3d::{Setup, Style};
@@ -199,7 +200,9 @@ pub fn pack_frame_3d(
     let n = intervals_per_cell(cell, setup.grid_spacing);
     let spacing = cell / n as f32;
     let has_lattice = field.shapes.body_kernel.is_some() && !field.shapes.body.is_empty();
-    let lattice_n = intervals_per_cell(cell, BODY_LATTICE_SPACING * cell / n as f32);
+    let lattice_n = field.shapes.body_kernel.as_ref().map_or(1, |kernel| {
+        lattice_intervals(cell, BODY_LATTICE_SPACING * cell / n as f32, kernel)
+    });
     let lists: Vec<&[u32]> = index.cell_lists().collect();
     let mut tables: Vec<u32> = flat.starts.to_vec();
     let cell_class_base = tables.len() as u32;

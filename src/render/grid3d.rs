@@ -21,7 +21,7 @@
 //! building, which dominates large frames.
 //!
 //! Cells that list only body members (a body's inside and the halo its
-//! members' kernels reach, 4 R beyond its outer row) hold the body surface
+//! members' kernels reach, s = 6 R beyond its outer row) hold the body surface
 //! alone: their bricks are interpolated from the body lattice in one pass,
 //! and where the lattice bounds the surface below the iso-value by more
 //! than [`MARGIN`] the brick holds no samples at all (a ray skips the
@@ -83,8 +83,10 @@ pub enum CellSample {
 /// bricks are skipped only when all their samples are beyond it.
 pub const MARGIN: f32 = 0.1;
 
-/// The body surface's lattice spacing, in grid spacings. Its sums are
-/// smooth at the kernel's scale (4 R), so a lattice of spacing R keeps
+/// The body surface's lattice spacing, in grid spacings (at least a
+/// third of the kernel radius:
+/// [`super::body_lattice::SPACING_PER_SUPPORT`]). Its sums are
+/// smooth at the kernel's scale (measured at 4 R), so a lattice of spacing R keeps
 /// them: on dambreak3d the images differ from those of an R/2 lattice in
 /// 0.15–0.3% of the pixels (by more than 5%: small holes in splashes move
 /// a little), the flat-shading roughness is unchanged (dambreak3d 1.02,
