@@ -382,8 +382,9 @@ fn main() {
         |_| {},
         &never,
     ) {
-        Ok(dir) => {
-            let sim = Arc::new(Simulation::open(&dir, SimulationOptions::default()).expect("wave"));
+        Ok(run) => {
+            let sim =
+                Arc::new(Simulation::open(&run.dir, SimulationOptions::default()).expect("wave"));
             let params = preset.params(Dimension::Three);
             let mut timeline = VisualTimeline::new(sim.clone(), &params, &preset.emitters);
             let last = sim.len() - 1;

@@ -300,6 +300,25 @@ fn simulate_writes_a_splishsplash_sequence_caches_it_and_stops_cleanly() {
     // Nothing is simulated twice.
     let again = simulate_to_dir(&spec, &out, Execution::Parallel, &mut |_| {}, &cancel).unwrap();
     assert_eq!(again.outcome, RunOutcome::Cached);
+    assert_eq!(again.replaced, None);
+    // A manifest that cannot be read: simulated again, and the summary
+    // says why, naming the file.
+    let manifest = out.join(scenes::run::MANIFEST);
+    std::fs::write(&manifest, b"{ not json").unwrap();
+    assert!(matches!(
+        scenes::run::cached_run(&spec, &out),
+        scenes::run::CachedRun::Unreadable(_)
+    ));
+    let redone = simulate_to_dir(&spec, &out, Execution::Parallel, &mut |_| {}, &cancel).unwrap();
+    assert_eq!(redone.outcome, RunOutcome::Simulated);
+    let why = redone.replaced.expect("the reason");
+    assert!(why.contains(scenes::run::MANIFEST), "{why}");
+    assert_eq!(
+        simulate_to_dir(&spec, &out, Execution::Parallel, &mut |_| {}, &cancel)
+            .unwrap()
+            .outcome,
+        RunOutcome::Cached
+    );
     // Another seed in the same folder replaces the run.
     let other = scenes::scene("bubbles-2d", Some(500), 9)
         .unwrap()

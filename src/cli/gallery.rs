@@ -144,6 +144,10 @@ pub fn run(args: GalleryArgs) -> anyhow::Result<()> {
         )
         .with_context(|| format!("simulating {}", scene.name))?;
         bar.finish_and_clear();
+        if let Some(why) = &own.replaced {
+            eprintln!("note: {why}");
+        }
+        let own = own.dir;
         let mut inputs = vec![RealSequence {
             path: own,
             fps: None,

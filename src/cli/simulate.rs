@@ -137,6 +137,9 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let summary =
         summary.with_context(|| format!("simulating {} into {}", spec.name, dir.display()))?;
+    if let Some(why) = &summary.replaced {
+        eprintln!("note: {why}");
+    }
     match summary.outcome {
         RunOutcome::Cached => eprintln!(
             "already simulated: {} ({} frames) — nothing to do",

@@ -105,7 +105,7 @@ pub struct EditorApp {
     pub(super) pending_values: Option<String>,
     /// The user's preset files, listed in the background.
     pub(super) user_presets: Vec<PathBuf>,
-    pub(super) user_presets_scan: Option<std::sync::mpsc::Receiver<Vec<PathBuf>>>,
+    pub(super) user_presets_scan: Option<std::sync::mpsc::Receiver<Result<Vec<PathBuf>, String>>>,
     pub(super) playback: Playback,
     pub(super) view: Option<PlaneView>,
     pub(super) scene_bounds: Option<(WVec2, WVec2)>,

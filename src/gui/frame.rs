@@ -19,9 +19,12 @@ impl eframe::App for EditorApp {
         self.poll_loader(&ctx);
         self.poll_preset();
         if let Some(scan) = &self.user_presets_scan
-            && let Ok(list) = scan.try_recv()
+            && let Ok(listed) = scan.try_recv()
         {
-            self.user_presets = list;
+            match listed {
+                Ok(list) => self.user_presets = list,
+                Err(why) => self.errors.push(why),
+            }
             self.user_presets_scan = None;
         }
         self.poll_dialogs(&ctx);

@@ -140,6 +140,8 @@ impl EditorApp {
         self.loader = None;
         match result {
             Ok(loaded) => {
+                self.errors
+                    .extend(loaded.notes.iter().map(|n| format!("note: {n}")));
                 let same_source = loaded.source == self.saved.input;
                 self.doc = Document::new(loaded.sim.dimension(), loaded.scene_emitters.clone());
                 // The preset: the one asked for, or the scene's namesake.

@@ -15,23 +15,34 @@ pub fn user_preset_dir() -> PathBuf {
     base.join("kanagawa").join("presets")
 }
 
-/// The user's presets, by name.
-pub fn user_presets() -> Vec<PathBuf> {
-    let mut out: Vec<PathBuf> = std::fs::read_dir(user_preset_dir())
-        .map(|d| {
-            d.filter_map(|e| e.ok())
-                .map(|e| e.path())
-                .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-                .collect()
-        })
-        .unwrap_or_default();
+/// The user's presets, by name: none when the folder does not exist yet,
+/// an error that names the folder when it cannot be listed.
+pub fn user_presets() -> Result<Vec<PathBuf>, String> {
+    presets_in(&user_preset_dir())
+}
+
+/// The `.toml` files of `dir`, by name (see [`user_presets`]).
+pub fn presets_in(dir: &std::path::Path) -> Result<Vec<PathBuf>, String> {
+    let entries = match std::fs::read_dir(dir) {
+        Ok(entries) => entries,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(format!("cannot list the presets in {}: {e}", dir.display())),
+    };
+    let mut out: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
     out.sort();
-    out
+    Ok(out)
 }
 
 /// Lists [`user_presets`] on a background thread; the UI is woken when the
 /// list is ready.
-pub fn scan_user_presets(ctx: &egui::Context, workers: &Workers) -> Receiver<Vec<PathBuf>> {
+pub fn scan_user_presets(
+    ctx: &egui::Context,
+    workers: &Workers,
+) -> Receiver<Result<Vec<PathBuf>, String>> {
     let (tx, rx) = channel();
     let ctx = ctx.clone();
     workers
@@ -41,4 +52,25 @@ pub fn scan_user_presets(ctx: &egui::Context, workers: &Workers) -> Receiver<Vec
         })
         .expect("spawn the preset listing thread");
     rx
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_missing_folder_has_no_presets_and_a_file_in_its_place_is_an_error() {
+        let dir = tempfile::tempdir().unwrap();
+        assert_eq!(presets_in(&dir.path().join("not yet")), Ok(Vec::new()));
+        std::fs::write(dir.path().join("b.toml"), "").unwrap();
+        std::fs::write(dir.path().join("a.toml"), "").unwrap();
+        std::fs::write(dir.path().join("notes.txt"), "").unwrap();
+        assert_eq!(
+            presets_in(dir.path()),
+            Ok(vec![dir.path().join("a.toml"), dir.path().join("b.toml")])
+        );
+        // A file where the folder should be cannot be listed: said, with its name.
+        let why = presets_in(&dir.path().join("a.toml")).unwrap_err();
+        assert!(why.contains("a.toml"), "{why}");
+    }
 }

@@ -81,6 +81,9 @@ pub struct Loaded {
     /// (they bound the motion well enough to frame it), read here so the
     /// UI thread never reads a frame; `None` when one cannot be read.
     pub bounds: Option<(glam::Vec3, glam::Vec3)>,
+    /// What the user should know of how it was opened (a cached run
+    /// simulated again because its manifest could not be read).
+    pub notes: Vec<String>,
 }
 
 /// Why a simulation could not be opened.
@@ -197,6 +200,7 @@ fn load(
     message: &Mutex<String>,
     ctx: &egui::Context,
 ) -> Result<Loaded, LoadError> {
+    let mut notes = Vec::new();
     let (path, scene_emitters) = match source {
         InputSource::Path(p) => (p.clone(), Vec::new()),
         InputSource::Default | InputSource::Scene { .. } => {
@@ -211,7 +215,7 @@ fn load(
             *message.lock().unwrap_or_else(|e| e.into_inner()) =
                 format!("simulating {} ({} particles)", spec.name, spec.particles);
             total.store(spec.frames(), Ordering::Relaxed);
-            let dir = scenes::run::simulate_cached(
+            let run = scenes::run::simulate_cached(
                 &spec,
                 cache_dir,
                 |p| {
@@ -220,7 +224,8 @@ fn load(
                 },
                 cancel,
             )?;
-            (dir, spec.air_emitters.clone())
+            notes.extend(run.replaced);
+            (run.dir, spec.air_emitters.clone())
         }
     };
     let cancelled = || {
@@ -256,5 +261,6 @@ fn load(
         sim: Arc::new(sim),
         scene_emitters,
         bounds,
+        notes,
     })
 }

@@ -93,6 +93,10 @@ pub struct RunSummary {
     pub steps: u64,
     /// Wall-clock seconds spent.
     pub wall_seconds: f64,
+    /// Why a run already in the folder was not used though it may have
+    /// been this one (its manifest could not be read), for the caller to
+    /// show.
+    pub replaced: Option<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -169,19 +173,50 @@ fn manifest_for(spec: &SceneSpec, complete: bool) -> Manifest {
     }
 }
 
-fn read_manifest(dir: &Path) -> Option<Manifest> {
-    let text = std::fs::read_to_string(dir.join(MANIFEST)).ok()?;
-    serde_json::from_str(&text).ok()
+/// The manifest in `dir`: `Ok(None)` when there is none, an error that
+/// names the file when it is there but cannot be read or parsed.
+fn read_manifest(dir: &Path) -> Result<Option<Manifest>, String> {
+    let path = dir.join(MANIFEST);
+    let text = match std::fs::read_to_string(&path) {
+        Ok(text) => text,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(format!("{}: {e}", path.display())),
+    };
+    serde_json::from_str(&text)
+        .map(Some)
+        .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// What `dir` holds of a run of `spec`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CachedRun {
+    /// A complete run of exactly this spec.
+    Complete,
+    /// No run, an unfinished one, or one of another spec.
+    Absent,
+    /// A manifest that cannot be read (the reason names the file): the
+    /// run is done again, and the caller says so.
+    Unreadable(String),
+}
+
+/// What `dir` holds of a run of `spec`.
+pub fn cached_run(spec: &SceneSpec, dir: &Path) -> CachedRun {
+    match read_manifest(dir) {
+        Err(why) => CachedRun::Unreadable(why),
+        Ok(Some(m))
+            if m.complete
+                && m == manifest_for(spec, true)
+                && (1..=m.frames).all(|k| dir.join(FRAMES_DIR).join(frame_name(k)).is_file()) =>
+        {
+            CachedRun::Complete
+        }
+        Ok(_) => CachedRun::Absent,
+    }
 }
 
 /// True when `dir` holds a complete run of exactly this spec.
 pub fn is_complete(spec: &SceneSpec, dir: &Path) -> bool {
-    let Some(m) = read_manifest(dir) else {
-        return false;
-    };
-    m.complete
-        && m == manifest_for(spec, true)
-        && (1..=m.frames).all(|k| dir.join(FRAMES_DIR).join(frame_name(k)).is_file())
+    cached_run(spec, dir) == CachedRun::Complete
 }
 
 /// Writes `bytes` to `path` through a temporary name and a rename.
@@ -277,16 +312,23 @@ pub fn simulate_to_dir(
 ) -> Result<RunSummary, SimulateError> {
     let started = Instant::now();
     let frames = spec.frames();
-    if is_complete(spec, dir) {
-        return Ok(RunSummary {
-            dir: dir.to_path_buf(),
-            outcome: RunOutcome::Cached,
-            frames,
-            particles: 0,
-            steps: 0,
-            wall_seconds: started.elapsed().as_secs_f64(),
-        });
-    }
+    let replaced = match cached_run(spec, dir) {
+        CachedRun::Complete => {
+            return Ok(RunSummary {
+                dir: dir.to_path_buf(),
+                outcome: RunOutcome::Cached,
+                frames,
+                particles: 0,
+                steps: 0,
+                wall_seconds: started.elapsed().as_secs_f64(),
+                replaced: None,
+            });
+        }
+        CachedRun::Absent => None,
+        CachedRun::Unreadable(why) => Some(format!(
+            "the earlier run's manifest could not be read ({why}): simulated again"
+        )),
+    };
     spec.validate()?;
     let frames_dir = prepare_dir(dir)?;
     let manifest_path = dir.join(MANIFEST);
@@ -335,20 +377,20 @@ pub fn simulate_to_dir(
         particles,
         steps: solver.steps(),
         wall_seconds: started.elapsed().as_secs_f64(),
+        replaced,
     })
 }
 
 /// Simulates `spec` into its folder under `cache_dir` (see
-/// [`default_cache_dir`]) unless it is there already; returns the folder.
-/// For the editor: call it on a worker thread, show `progress`, set
-/// `cancel` to stop.
+/// [`default_cache_dir`]) unless it is there already; the summary names
+/// the folder. For the editor: call it on a worker thread, show
+/// `progress`, set `cancel` to stop.
 pub fn simulate_cached(
     spec: &SceneSpec,
     cache_dir: &Path,
     mut progress: impl FnMut(&Progress),
     cancel: &AtomicBool,
-) -> Result<PathBuf, SimulateError> {
+) -> Result<RunSummary, SimulateError> {
     let dir = cache_dir.join(cache_key(spec));
-    simulate_to_dir(spec, &dir, Execution::Parallel, &mut progress, cancel)?;
-    Ok(dir)
+    simulate_to_dir(spec, &dir, Execution::Parallel, &mut progress, cancel)
 }
