@@ -43,7 +43,7 @@ fn fountain_frames(n: usize) -> Vec<Arc<ParticleFrame>> {
     let radius = 0.01;
     let pool = kanagawa::synthetic::liquid_block(16_000, radius, Dimension::Two, 3);
     let g = Vec3::new(0.0, -9.81, 0.0);
-    let mut rng = kanagawa::synthetic::XorShift::new(11);
+    let mut rng = kanagawa::util::XorShift::new(11);
     let jet: Vec<(Vec3, Vec3)> = (0..4_000)
         .map(|_| {
             let speed = rng.range(3.0, 5.0);

@@ -24,3 +24,4 @@ pub mod solver;
 pub mod spatial;
 pub mod state;
 pub mod synthetic;
+pub mod util;

@@ -17,10 +17,10 @@ use super::render::{FrameRenderer, parse_size};
 use super::stylize::{Job, StylizeArgs};
 use super::{InputOptions, progress};
 use crate::params::BUILTIN_PRESETS;
-use crate::render::RgbaImage;
-use crate::render::image::write_atomically;
 use crate::scenes::{self, SCENES, default_cache_dir};
 use crate::sequence::{Dimension, Simulation, SimulationOptions};
+use crate::util::RgbaImage;
+use crate::util::write_atomically;
 
 #[derive(Args, Debug)]
 pub struct GalleryArgs {

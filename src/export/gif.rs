@@ -9,7 +9,7 @@ use image::{Delay, Frame};
 
 use super::target::TempFile;
 use super::{ExportError, ExportSettings, Sink, check_file_target, create_parent};
-use crate::render::RgbaImage;
+use crate::util::RgbaImage;
 
 /// NeuQuant sampling (1 best … 30 fastest); 10 is the gif crate's own
 /// default and fine for the flat colours of the renderer.

@@ -95,7 +95,7 @@ use std::path::{Path, PathBuf};
 use std::str::FromStr;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use crate::render::RgbaImage;
+use crate::util::RgbaImage;
 
 /// What to write.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

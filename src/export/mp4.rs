@@ -18,7 +18,7 @@ use openh264::formats::{RgbaSliceU8, YUVBuffer};
 
 use super::target::TempFile;
 use super::{ExportError, ExportSettings, Mp4Encoder, Sink, check_file_target, create_parent};
-use crate::render::RgbaImage;
+use crate::util::RgbaImage;
 
 const BUILT_IN: &str = "openh264";
 const FFMPEG: &str = "ffmpeg/libx264";

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use super::target::TempFile;
 use super::{ExportError, ExportSettings, Sink};
-use crate::render::RgbaImage;
+use crate::util::RgbaImage;
 
 /// `frame_<k>.<ext>`, four digits at least.
 pub fn sequence_name(k: usize, ext: &str) -> String {

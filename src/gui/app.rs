@@ -13,13 +13,13 @@ use super::source::{InputSource, Loader};
 use super::timeline::Playback;
 use super::viewport::PlaneView;
 use crate::params::{AirEmitter, Params};
-use crate::render::RgbaImage;
 use crate::scenes;
 use crate::sequence::Dimension;
 use crate::session::{
     Detail, Document, Framing, GpuPreview, Overlay, PresetLoad, PresetRef, RenderResult, Renderer,
     Session, Workers,
 };
+use crate::util::RgbaImage;
 
 /// What the editor remembers between runs (eframe persistence).
 #[derive(Serialize, Deserialize)]

@@ -8,7 +8,7 @@
 
 use super::mask::{CROSS, Mask};
 use crate::params::{ParamValue, Rgba};
-use crate::render::RgbaImage;
+use crate::util::RgbaImage;
 
 /// The overrides of the flat Lambert look (the same as `look3d.sh`).
 pub fn lambert_look_overrides() -> Vec<(&'static str, ParamValue)> {

@@ -145,12 +145,14 @@ pub fn export_sequence(
         numbers: file_numbers(sim, &indices),
         ..request.settings.clone()
     };
+    // An exporter that is dropped unfinished removes what it opened (its
+    // guard): every early return below cleans up the main output and the
+    // layer passes opened so far.
     let exporter = Exporter::new(settings.clone(), request.width, request.height)?;
     // The layer passes' PNG sequences, opened (and checked) before any work.
     let mut layer_exporters = Vec::new();
     if request.layers {
         let Framing::Plane(_) = request.framing else {
-            let _ = exporter.cancel();
             return Err(ExportError::Invalid {
                 path: request.settings.path.clone(),
                 reason: "layer passes are for 2D simulations".into(),
@@ -163,13 +165,7 @@ pub fn export_sequence(
             settings.format = ExportFormat::PngSequence;
             match Exporter::new(settings, request.width, request.height) {
                 Ok(e) => layer_exporters.push(e),
-                Err(e) => {
-                    let _ = exporter.cancel();
-                    for e in layer_exporters {
-                        let _ = e.cancel();
-                    }
-                    return Err(e.into());
-                }
+                Err(e) => return Err(e.into()),
             }
         }
     }
@@ -189,18 +185,7 @@ pub fn export_sequence(
                 total: first + 1,
             })
         },
-    );
-    let source = match source {
-        Ok(source) => source,
-        Err(e) => {
-            // Removes what the exporters opened.
-            let _ = exporter.cancel();
-            for e in layer_exporters {
-                let _ = e.cancel();
-            }
-            return Err(e.into());
-        }
-    };
+    )?;
     let target = RenderTarget::cpu(request.framing);
     let size = (request.width, request.height);
     let mut layer_error = None;
@@ -241,12 +226,7 @@ pub fn export_sequence(
     );
     let report = match (report, layer_error) {
         (Ok(report), None) => report,
-        (Ok(_), Some(e)) | (Err(e), _) => {
-            for e in layer_exporters {
-                let _ = e.cancel();
-            }
-            return Err(e.into());
-        }
+        (Ok(_), Some(e)) | (Err(e), _) => return Err(e.into()),
     };
     for e in layer_exporters {
         e.finish()?;

@@ -6,10 +6,10 @@
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
-use super::image::RgbaImage;
 use crate::fields::{FrameField, ISO, Layers, Sample};
 use crate::parallel::Execution;
 use crate::params::{Params, Rgba, StreakPlacement};
+use crate::util::RgbaImage;
 
 /// The world rectangle an image shows (y up).
 #[derive(Debug, Clone, Copy, PartialEq)]

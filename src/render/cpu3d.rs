@@ -38,11 +38,11 @@ use super::cpu2d::to_srgb8;
 use super::grid3d::{
     BUBBLES, CellSample, DrawnLayers, FOAM, FieldGrid, FieldRef, LAYERS, MARGIN, WATER,
 };
-use super::image::RgbaImage;
 use super::pattern::{AirIndex, Pattern};
 use crate::fields::{FrameField, ISO, Kind};
 use crate::parallel::{Cancel, Execution};
 use crate::params::{Params, Rgba};
+use crate::util::RgbaImage;
 
 /// Bubble surfaces composited per ray, nearest first.
 const MAX_BUBBLES: usize = 4;

@@ -51,11 +51,11 @@ use glam::Vec3;
 
 use super::cpu2d::{View2D, to_srgb8};
 use super::gpu_data::{self, FrameUniforms};
-use super::image::RgbaImage;
 use crate::fields::index::{INDEX_MASK, KIND_SHIFT, Kind};
 use crate::fields::shapes::BubbleShape;
 use crate::fields::{FrameField, blob::Blob, ring::Ring, streak::StreakSource};
 use crate::params::{BubbleBlend, Params, Rgba, StreakPlacement};
+use crate::util::RgbaImage;
 
 /// The WGSL source of the 2D renderer: the shared fields, then the 2D pass.
 pub const SHADER: &str = concat!(

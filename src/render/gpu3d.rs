@@ -53,10 +53,10 @@ use super::gpu2d::{self, AdapterPreference, GpuError, open_device, read_mapped};
 use super::grid3d::{
     BODY_LATTICE_SPACING, CellKind, cell_kind, empty_distances, intervals_per_cell,
 };
-use super::image::RgbaImage;
 use super::pattern::{AirIndex, horizontal_axes};
 use crate::fields::{FrameField, ShapeIndex};
 use crate::params::Params;
+use crate::util::RgbaImage;
 
 /// The WGSL source of the 3D renderer: the shared fields, then the 3D passes.
 pub const SHADER: &str = concat!(

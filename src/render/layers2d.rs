@@ -9,9 +9,9 @@
 use rayon::prelude::*;
 
 use super::cpu2d::{View2D, layer_coverages, to_srgb8};
-use super::image::RgbaImage;
 use crate::fields::FrameField;
 use crate::params::{Params, StreakPlacement};
+use crate::util::RgbaImage;
 
 /// The passes, in the order [`render_2d_passes`] returns them.
 pub const LAYER_PASSES: [&str; 5] = ["water", "water_line", "bubbles", "foam", "streak"];

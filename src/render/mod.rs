@@ -1,6 +1,6 @@
 //! Turning a frame's fields into pictures: the CPU 2D renderer, the CPU 3D
 //! ray caster with its camera, field grid and surface pattern, the GPU 2D
-//! and 3D renderers (feature `gpu`, the CPU renderers' twins), and images.
+//! and 3D renderers (feature `gpu`, the CPU renderers' twins).
 
 pub mod body_lattice;
 pub mod camera;
@@ -13,10 +13,11 @@ pub mod gpu3d;
 #[cfg(feature = "gpu")]
 pub mod gpu_data;
 pub mod grid3d;
-pub mod image;
 pub mod layers2d;
 pub mod pattern;
 
+/// The image the renderers draw into (it lives in [`crate::util`]).
+pub use crate::util::RgbaImage;
 pub use camera::Camera;
 pub use cpu2d::{View2D, render_2d};
 pub use cpu3d::{KeptGrid, render_3d, render_3d_cancellable, render_3d_kept, render_3d_with};
@@ -24,6 +25,5 @@ pub use cpu3d::{KeptGrid, render_3d, render_3d_cancellable, render_3d_kept, rend
 pub use gpu2d::{GpuError, GpuRenderer2D};
 #[cfg(feature = "gpu")]
 pub use gpu3d::GpuRenderer3D;
-pub use image::RgbaImage;
 pub use layers2d::{LAYER_PASSES, render_2d_passes};
 pub use pattern::AirIndex;

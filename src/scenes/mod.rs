@@ -31,7 +31,7 @@ use crate::parallel::Execution;
 use crate::params::AirEmitter;
 use crate::sequence::{AirEmitterError, Dimension};
 use crate::solver::{Aabb, Boundary, Emitter, Solver, SolverError, SolverParams, Wall};
-use crate::synthetic::XorShift;
+use crate::util::XorShift;
 
 /// A built-in scene that does not exist, or a scene the solver cannot run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

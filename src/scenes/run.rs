@@ -5,7 +5,8 @@
 //! - `partio/ParticleData_Fluid_<k>.bgeo`, k = 1.., frame k at
 //!   t = (k−1)/fps: gzip partio BGEO with position, `id` (int), `velocity`
 //!   (vector), `density` (float), byte for byte the layout SPlisHSPlasH
-//!   writes. Each frame is written to a hidden `.partial` file and renamed,
+//!   writes. Each frame is written to a hidden temporary file
+//!   (`.<name>.<pid>.tmp`, [`crate::util::write_atomically`]) and renamed,
 //!   so an interrupted run leaves only complete frames.
 //! - `scene.json`: a SPlisHSPlasH-style scene (`Configuration`:
 //!   `dataExportFPS`, `particleRadius`, `sim2D`, …; `Materials[0].density0`)
@@ -21,7 +22,6 @@
 //! The cache for built-in scenes is `$XDG_CACHE_HOME/kanagawa/simulations`
 //! (else `~/.cache/kanagawa/simulations`), one folder per key.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -221,12 +221,7 @@ pub fn is_complete(spec: &SceneSpec, dir: &Path) -> bool {
 
 /// Writes `bytes` to `path` through a temporary name and a rename.
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SimulateError> {
-    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("file");
-    let tmp = path.with_file_name(format!(".{name}.partial"));
-    let mut file = std::fs::File::create(&tmp).map_err(io(&tmp))?;
-    file.write_all(bytes).map_err(io(&tmp))?;
-    drop(file);
-    std::fs::rename(&tmp, path).map_err(io(path))
+    crate::util::write_atomically(path, bytes).map_err(io(path))
 }
 
 /// The SPlisHSPlasH-style `scene.json` of a spec.
@@ -279,7 +274,10 @@ fn prepare_dir(dir: &Path) -> Result<PathBuf, SimulateError> {
     let ours = dir.join(MANIFEST).is_file();
     let is_frame = |name: &str| {
         (name.starts_with("ParticleData_Fluid_") && name.ends_with(".bgeo"))
-            || (name.starts_with(".ParticleData_Fluid_") && name.ends_with(".partial"))
+            // Temporary files of an interrupted write (`.partial`: of
+            // runs written before the shared writer).
+            || (name.starts_with(".ParticleData_Fluid_")
+                && (name.ends_with(".tmp") || name.ends_with(".partial")))
     };
     if frames.is_dir() {
         let entries = std::fs::read_dir(&frames).map_err(io(&frames))?;

@@ -9,8 +9,8 @@ use std::sync::mpsc::{Receiver, channel};
 
 use super::Workers;
 use crate::params::{AirEmitter, Params, Preset, PresetError, PresetErrorKind, shipped_preset};
-use crate::render::image::write_atomically;
 use crate::sequence::Dimension;
+use crate::util::write_atomically;
 
 /// A preset by where it lives.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 
 use super::SolverError;
 use crate::sequence::Dimension;
-use crate::synthetic::XorShift;
+use crate::util::XorShift;
 
 /// What an emitter releases.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -251,7 +251,7 @@ mod tests {
     /// The grid finds exactly the pairs a brute-force search finds.
     #[test]
     fn pairs_match_brute_force() {
-        let mut rng = crate::synthetic::XorShift::new(3);
+        let mut rng = crate::util::XorShift::new(3);
         for dimension in [Dimension::Two, Dimension::Three] {
             let pts: Vec<Vec3> = (0..600)
                 .map(|_| {

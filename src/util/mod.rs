@@ -1,0 +1,10 @@
+//! Small pieces every stage uses and none owns: an RGBA image, writing a
+//! file atomically, a seeded random number generator.
+
+pub mod atomic_file;
+pub mod rgba_image;
+pub mod xorshift;
+
+pub use atomic_file::write_atomically;
+pub use rgba_image::RgbaImage;
+pub use xorshift::XorShift;
