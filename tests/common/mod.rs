@@ -83,29 +83,9 @@ macro_rules! require_data {
     };
 }
 
-/// A deterministic pseudo-random generator for test inputs (xorshift).
-pub struct Rng(u64);
-
-impl Rng {
-    pub fn new(seed: u64) -> Self {
-        Self(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
-    }
-    pub fn next_u64(&mut self) -> u64 {
-        let mut x = self.0;
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        self.0 = x;
-        x
-    }
-    /// Uniform in [0, 1).
-    pub fn unit(&mut self) -> f32 {
-        (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
-    }
-    pub fn range(&mut self, lo: f32, hi: f32) -> f32 {
-        lo + (hi - lo) * self.unit()
-    }
-}
+/// A deterministic pseudo-random generator for test inputs (the crate's xorshift).
+#[allow(unused_imports)]
+pub use kanagawa::util::XorShift as Rng;
 
 use glam::Vec3;
 use kanagawa::formats::{Attribute, Format, RawFrame};
