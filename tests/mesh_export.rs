@@ -210,6 +210,10 @@ fn python() -> Option<PathBuf> {
 /// Runs the reader script on the files; `None` (after a note) without Python.
 fn read_back(ply: &Path, obj: &Path, usda: &Path) -> Option<serde_json::Value> {
     let Some(python) = python() else {
+        assert!(
+            std::env::var_os("KANAGAWA_MESH_READERS").is_none(),
+            "KANAGAWA_MESH_READERS is set but there is no Python"
+        );
         eprintln!(
             "note: no Python (set KANAGAWA_PYTHON or install python3): skipping the independent readers"
         );
@@ -228,6 +232,15 @@ fn read_back(ply: &Path, obj: &Path, usda: &Path) -> Option<serde_json::Value> {
         String::from_utf8_lossy(&out.stderr)
     );
     let value: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // .ci/run sets this once it has installed the readers: then every one
+    // must be there and read the files.
+    let required = std::env::var("KANAGAWA_MESH_READERS").is_ok_and(|v| v == "required");
+    assert!(
+        !required || value["missing"].as_array().unwrap().is_empty(),
+        "KANAGAWA_MESH_READERS=required, but {} lacks {}",
+        python.display(),
+        value["missing"]
+    );
     for missing in value["missing"].as_array().unwrap() {
         let module = missing.as_str().unwrap();
         let package = if module == "pxr" { "usd-core" } else { module };

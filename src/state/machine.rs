@@ -62,298 +62,546 @@ enum Decision {
 /// a bubble at a flat surface would skate sideways on jitter and noise.
 const MIN_HOP_PROGRESS: f32 = 0.5;
 
-/// Computes this frame's visual state.
+/// A particle's state carried over from the previous frame by id: state,
+/// air, time in state (advanced by dt) and foam lifetime.
+type Carried = (ParticleState, f32, f32, f32);
+
+/// This frame's per-particle state, before the bubble air moves.
+struct Applied {
+    state: Vec<ParticleState>,
+    air: Vec<f32>,
+    time_in_state: Vec<f32>,
+    foam_lifetime: Vec<f32>,
+    time_below_surface: Vec<f32>,
+    changes: StateChanges,
+    /// Bubble air leaving particle i for j: (id of i, i, j).
+    transfers: Vec<(i64, usize, usize)>,
+}
+
+/// Computes this frame's visual state (DESIGN.md §4; paper §3.3), in named
+/// phases: carry the state over by id → local decisions (droplets,
+/// concave and foam particles; concave ones absorb air) → bubble hops
+/// (Eq. 1) → apply the decisions → move the bubble air in id order → air
+/// emitters → body membership.
 pub fn step(input: StepInput) -> VisualFrame {
-    let StepInput {
-        frame_index,
-        frame,
-        kinematics: kin,
-        previous,
-        dt,
-        radius,
-        rest_density,
-        dimension,
-        params: p,
-        emitters,
-        execution,
-    } = input;
-    let n = frame.len();
-    // Resolution-dependent settings are given for particles of radius R_ref.
-    let scale = p.resolution_scale(radius);
-    let curvature_scale = scale * scale;
-    let emission_scale = match dimension {
-        Dimension::Two => scale * scale,
-        Dimension::Three => scale * scale * scale,
-    };
-    let planar = dimension == Dimension::Two;
-    let seed = p.seed as u64;
+    let step = Step::new(&input);
+    let carried = step.carry();
+    let below = step.time_below_surface();
+    let mut ledger = step.lost_air();
+    let first = step.local_decisions(&carried, &below);
+    let bubble = step.bubble_hops(&carried, &first);
+    let mut applied = step.apply(&carried, &first, &bubble, below, &mut ledger);
+    move_bubble_air(&mut applied);
+    let emitter_carry = step.emit(&mut applied, &mut ledger);
+    let body = step.membership();
+    ledger.total = applied.air.iter().map(|&a| a as f64).sum();
+    VisualFrame {
+        state: applied.state,
+        air: applied.air,
+        time_in_state: applied.time_in_state,
+        foam_lifetime: applied.foam_lifetime,
+        time_below_surface: applied.time_below_surface,
+        mu: step.mu,
+        body,
+        emitter_carry,
+        ledger,
+        changes: applied.changes,
+    }
+}
 
-    // Carry each particle's state over by id; new particles start as droplets.
-    let carried: Vec<(ParticleState, f32, f32, f32)> = map_indices(n, execution, |i| {
-        previous
-            .and_then(|(pf, vf)| {
-                pf.index_of(frame.ids[i]).map(|j| {
-                    (
-                        vf.state[j],
-                        vf.air[j],
-                        vf.time_in_state[j] + dt,
-                        vf.foam_lifetime[j],
-                    )
-                })
-            })
-            .unwrap_or((Droplet, 0.0, 0.0, 0.0))
-    });
-    // Seconds since each particle was last a surface particle (0 at the
-    // surface; a new particle starts its count now).
-    let below: Vec<f32> = map_indices(n, execution, |i| {
-        if kin.surface[i] {
-            return 0.0;
-        }
-        previous
-            .and_then(|(pf, vf)| {
-                pf.index_of(frame.ids[i])
-                    .map(|j| vf.time_below_surface[j] + dt)
-            })
-            .unwrap_or(0.0)
-    });
-    let mut ledger = AirLedger::default();
-    if let Some((pf, vf)) = previous {
-        for (j, &id) in pf.ids.iter().enumerate() {
-            if frame.index_of(id).is_none() {
-                ledger.lost += vf.air[j] as f64;
-            }
+/// One step's input with the settings every phase derives from it.
+struct Step<'a> {
+    frame_index: usize,
+    frame: &'a ParticleFrame,
+    kin: &'a Kinematics,
+    previous: Option<(&'a ParticleFrame, &'a VisualFrame)>,
+    dt: f32,
+    radius: f32,
+    dimension: Dimension,
+    p: &'a Params,
+    emitters: &'a [AirEmitter],
+    execution: Execution,
+    n: usize,
+    /// R_ref / R: resolution-dependent settings are given for particles
+    /// of radius R_ref.
+    scale: f32,
+    curvature_scale: f32,
+    emission_scale: f32,
+    planar: bool,
+    seed: u64,
+    /// Density over the rest density (the file's, else the kinematics').
+    mu: Vec<f32>,
+}
+
+impl<'a> Step<'a> {
+    fn new(input: &StepInput<'a>) -> Self {
+        let p = input.params;
+        let scale = p.resolution_scale(input.radius);
+        let rest_density = input.rest_density;
+        let mu: Vec<f32> = match &input.frame.densities {
+            Some(d) => d.iter().map(|&r| r / rest_density).collect(),
+            None => input
+                .kinematics
+                .density
+                .iter()
+                .map(|&r| r / rest_density)
+                .collect(),
+        };
+        Self {
+            frame_index: input.frame_index,
+            frame: input.frame,
+            kin: input.kinematics,
+            previous: input.previous,
+            dt: input.dt,
+            radius: input.radius,
+            dimension: input.dimension,
+            p,
+            emitters: input.emitters,
+            execution: input.execution,
+            n: input.frame.len(),
+            scale,
+            curvature_scale: scale * scale,
+            emission_scale: match input.dimension {
+                Dimension::Two => scale * scale,
+                Dimension::Three => scale * scale * scale,
+            },
+            planar: input.dimension == Dimension::Two,
+            seed: p.seed as u64,
+            mu,
         }
     }
-    let mu: Vec<f32> = match &frame.densities {
-        Some(d) => d.iter().map(|&r| r / rest_density).collect(),
-        None => kin.density.iter().map(|&r| r / rest_density).collect(),
-    };
 
-    // Pass 1: droplets, concave and foam decide alone; concave particles absorb.
-    let first: Vec<(Decision, f32)> = map_indices(n, execution, |i| {
-        let (state, air, time, lifetime) = carried[i];
-        let v = frame.velocities[i];
-        let speed = v.length();
-        let neighbours = kin.neighbours.count(i);
-        match state {
-            Droplet => {
-                // A crest moves out of its own body, not with it (DESIGN.md
-                // §3): the motion relative to the neighbourhood must point
-                // outward, or the leading face of a falling blob would read
-                // as a crest.
-                let mut relative = v - kin.mean_velocity[i];
-                if planar {
-                    relative.z = 0.0;
-                }
-                let crest = p.concave_enabled
-                    && kin.surface[i]
-                    && kin.curvature[i] * curvature_scale > p.kappa_star
-                    && speed > p.crest_min_speed
-                    && neighbours >= p.spray_neighbours as usize
-                    && relative.dot(kin.unit_normal(i)) > 0.0
-                    && relative.length() > p.crest_relative_speed
-                    && mu[i] < p.crest_max_density;
-                (
-                    if crest {
-                        Decision::ToConcave
-                    } else {
-                        Decision::Stay
-                    },
-                    air,
-                )
-            }
-            Concave => {
-                let n_hat = kin.unit_normal(i);
-                let facing = if speed > 0.0 {
-                    (v / speed).dot(n_hat).max(0.0)
-                } else {
-                    0.0
-                };
-                let absorbed = p.air_absorption * facing * speed * dt / (2.0 * radius);
-                let air = (air + absorbed).min(p.air_max.max(air));
-                let decision = if time < p.min_life_concave {
-                    Decision::Stay
-                } else if neighbours < p.spray_neighbours as usize {
-                    Decision::Spray
-                } else if (kin.velocity_difference[i] < p.vdiff_threshold
-                    && mu[i] > p.density_threshold)
-                    || below[i] >= p.concave_submerged_time
-                {
-                    // Entered dense, homogeneous water, or was carried under
-                    // the water for t_sub.
-                    if p.bubbles_enabled {
-                        Decision::ToBubble
-                    } else {
-                        Decision::Dissolve
-                    }
-                } else {
-                    Decision::Stay
-                };
-                (decision, air)
-            }
-            Bubble | Foam if neighbours < p.spray_neighbours as usize => (Decision::SprayOut, air),
-            Foam => {
-                let burst = time >= p.min_life_foam && time >= lifetime;
-                (
-                    if burst {
-                        Decision::BurstFoam
-                    } else {
-                        Decision::Stay
-                    },
-                    air,
-                )
-            }
-            // Bubbles decide in pass 2.
-            Bubble => (Decision::Stay, air),
-        }
-    });
-    // Bubble air never goes to a concave particle, nor to foam that bursts
-    // now, nor to a bubble or foam particle that flies off as spray now.
-    let ineligible: Vec<bool> = (0..n)
-        .map(|i| {
-            carried[i].0 == Concave
-                || matches!(
-                    first[i].0,
-                    Decision::ToConcave | Decision::BurstFoam | Decision::SprayOut
-                )
+    /// Each particle's state carried over by id; new particles start as
+    /// droplets.
+    fn carry(&self) -> Vec<Carried> {
+        let (frame, previous, dt) = (self.frame, self.previous, self.dt);
+        map_indices(self.n, self.execution, |i| {
+            previous
+                .and_then(|(pf, vf)| {
+                    pf.index_of(frame.ids[i]).map(|j| {
+                        (
+                            vf.state[j],
+                            vf.air[j],
+                            vf.time_in_state[j] + dt,
+                            vf.foam_lifetime[j],
+                        )
+                    })
+                })
+                .unwrap_or((Droplet, 0.0, 0.0, 0.0))
         })
-        .collect();
-
-    // Pass 2: bubbles pick the neighbour their air hops to (Eq. 1). A hop
-    // goes about one support radius, so a bubble would rise at a speed
-    // proportional to R: at a transfer frame the air makes as many hops in
-    // a row as the resolution scale R_ref/R gives (carried over from frame
-    // to frame), each from the last receiver towards its own target.
-    let g = Vec3::from_array(p.gravity);
-    let interval = p.transfer_interval.max(1) as usize;
-    let hops = if frame_index % interval == 0 {
-        let k = (frame_index / interval) as f64;
-        let s = f64::from(scale);
-        ((k + 1.0) * s).floor() as i64 - (k * s).floor() as i64
-    } else {
-        0
-    };
-    let bubble: Vec<Decision> = map_indices(n, execution, |i| {
-        let (state, _, time, _) = carried[i];
-        if state != Bubble
-            || first[i].0 == Decision::SprayOut
-            || time < p.min_life_bubble
-            || hops <= 0
-        {
-            return Decision::Stay;
-        }
-        let mut f_d = -dt * p.buoyancy * g + p.drag * (kin.mean_velocity[i] - frame.velocities[i]);
-        if p.transfer_jitter > 0.0 {
-            f_d += p.transfer_jitter
-                * f_d.length()
-                * random::direction(seed, frame.ids[i], frame_index, planar);
-        }
-        let along = f_d.normalize_or_zero();
-        // The neighbour of `c` nearest to its target, if the air gets on.
-        let hop = |c: usize| {
-            let x = frame.positions[c];
-            let target = x + f_d;
-            kin.neighbours
-                .of(c)
-                .filter(|&j| !ineligible[j] && j != i)
-                .min_by(|&a, &b| {
-                    let da = (frame.positions[a] - target).length_squared();
-                    let db = (frame.positions[b] - target).length_squared();
-                    da.total_cmp(&db).then(frame.ids[a].cmp(&frame.ids[b]))
-                })
-                .filter(|&j| (frame.positions[j] - x).dot(along) > MIN_HOP_PROGRESS * radius)
-        };
-        let Some(mut receiver) = hop(i) else {
-            return if p.foam_enabled {
-                Decision::ToFoam
-            } else {
-                Decision::BurstBubble
-            };
-        };
-        for _ in 1..hops {
-            match hop(receiver) {
-                Some(j) => receiver = j,
-                None => break,
-            }
-        }
-        Decision::Transfer(receiver as u32)
-    });
-
-    // Apply.
-    let mut state = Vec::with_capacity(n);
-    let mut air = Vec::with_capacity(n);
-    let mut time_in_state = Vec::with_capacity(n);
-    let mut foam_lifetime = Vec::with_capacity(n);
-    let mut time_below_surface = below;
-    let mut changes = StateChanges::default();
-    let mut transfers: Vec<(i64, usize, usize)> = Vec::new();
-    for i in 0..n {
-        let (s0, air0, t0, life0) = carried[i];
-        let (d1, air1) = first[i];
-        let decision = if s0 == Bubble && d1 != Decision::SprayOut {
-            bubble[i]
-        } else {
-            d1
-        };
-        let (s, a, t, life) = match decision {
-            Decision::Stay => (s0, air1, t0, life0),
-            Decision::ToConcave => {
-                time_below_surface[i] = 0.0;
-                (Concave, air1, 0.0, 0.0)
-            }
-            Decision::Spray => {
-                ledger.released_spray += air1 as f64;
-                (Droplet, 0.0, 0.0, 0.0)
-            }
-            Decision::Dissolve => {
-                ledger.released_dissolved += air1 as f64;
-                (Droplet, 0.0, 0.0, 0.0)
-            }
-            Decision::SprayOut => {
-                ledger.released_out_of_water += air1 as f64;
-                (Droplet, 0.0, 0.0, 0.0)
-            }
-            Decision::ToBubble => (Bubble, air1, 0.0, 0.0),
-            Decision::Transfer(j) => {
-                transfers.push((frame.ids[i], i, j as usize));
-                // Air and time move with the bubble below.
-                (Droplet, air0, t0, 0.0)
-            }
-            Decision::ToFoam => {
-                let foam_neighbours = kin
-                    .neighbours
-                    .of(i)
-                    .filter(|&j| carried[j].0 == Foam)
-                    .count();
-                let u = random::unit(seed, frame.ids[i], frame_index, Purpose::FoamLifetime, 0);
-                let (lo, hi) = (
-                    p.foam_lifetime_min.min(p.foam_lifetime_max),
-                    p.foam_lifetime_max.max(p.foam_lifetime_min),
-                );
-                let lifetime =
-                    (lo + (hi - lo) * u) * (1.0 + p.foam_crowd_bonus * foam_neighbours as f32);
-                (Foam, air1, 0.0, lifetime)
-            }
-            Decision::BurstBubble | Decision::BurstFoam => {
-                ledger.released_burst += air1 as f64;
-                (Droplet, 0.0, 0.0, 0.0)
-            }
-        };
-        if s != s0 {
-            changes.record(s0, s);
-        }
-        ledger.absorbed += (air1 - air0).max(0.0) as f64 * f64::from(s0 == Concave);
-        state.push(s);
-        air.push(a);
-        time_in_state.push(t);
-        foam_lifetime.push(life);
     }
 
-    // Bubble air hops one neighbour, in id order; what arrives this frame
-    // does not hop again until the next.
+    /// Seconds since each particle was last a surface particle (0 at the
+    /// surface; a new particle starts its count now).
+    fn time_below_surface(&self) -> Vec<f32> {
+        let (frame, kin, previous, dt) = (self.frame, self.kin, self.previous, self.dt);
+        map_indices(self.n, self.execution, |i| {
+            if kin.surface[i] {
+                return 0.0;
+            }
+            previous
+                .and_then(|(pf, vf)| {
+                    pf.index_of(frame.ids[i])
+                        .map(|j| vf.time_below_surface[j] + dt)
+                })
+                .unwrap_or(0.0)
+        })
+    }
+
+    /// The ledger, with the air of the particles that left the simulation.
+    fn lost_air(&self) -> AirLedger {
+        let mut ledger = AirLedger::default();
+        if let Some((pf, vf)) = self.previous {
+            for (j, &id) in pf.ids.iter().enumerate() {
+                if self.frame.index_of(id).is_none() {
+                    ledger.lost += vf.air[j] as f64;
+                }
+            }
+        }
+        ledger
+    }
+
+    /// Pass 1: droplets, concave and foam particles decide alone; concave
+    /// particles absorb air (DESIGN.md §4). Bubbles decide in
+    /// [`bubble_hops`](Self::bubble_hops).
+    fn local_decisions(&self, carried: &[Carried], below: &[f32]) -> Vec<(Decision, f32)> {
+        let Self {
+            frame,
+            kin,
+            dt,
+            radius,
+            p,
+            curvature_scale,
+            planar,
+            ..
+        } = *self;
+        let mu = &self.mu;
+        map_indices(self.n, self.execution, |i| {
+            let (state, air, time, lifetime) = carried[i];
+            let v = frame.velocities[i];
+            let speed = v.length();
+            let neighbours = kin.neighbours.count(i);
+            match state {
+                Droplet => {
+                    // A crest moves out of its own body, not with it (DESIGN.md
+                    // §3): the motion relative to the neighbourhood must point
+                    // outward, or the leading face of a falling blob would read
+                    // as a crest.
+                    let mut relative = v - kin.mean_velocity[i];
+                    if planar {
+                        relative.z = 0.0;
+                    }
+                    let crest = p.concave_enabled
+                        && kin.surface[i]
+                        && kin.curvature[i] * curvature_scale > p.kappa_star
+                        && speed > p.crest_min_speed
+                        && neighbours >= p.spray_neighbours as usize
+                        && relative.dot(kin.unit_normal(i)) > 0.0
+                        && relative.length() > p.crest_relative_speed
+                        && mu[i] < p.crest_max_density;
+                    (
+                        if crest {
+                            Decision::ToConcave
+                        } else {
+                            Decision::Stay
+                        },
+                        air,
+                    )
+                }
+                Concave => {
+                    let n_hat = kin.unit_normal(i);
+                    let facing = if speed > 0.0 {
+                        (v / speed).dot(n_hat).max(0.0)
+                    } else {
+                        0.0
+                    };
+                    let absorbed = p.air_absorption * facing * speed * dt / (2.0 * radius);
+                    let air = (air + absorbed).min(p.air_max.max(air));
+                    let decision = if time < p.min_life_concave {
+                        Decision::Stay
+                    } else if neighbours < p.spray_neighbours as usize {
+                        Decision::Spray
+                    } else if (kin.velocity_difference[i] < p.vdiff_threshold
+                        && mu[i] > p.density_threshold)
+                        || below[i] >= p.concave_submerged_time
+                    {
+                        // Entered dense, homogeneous water, or was carried under
+                        // the water for t_sub.
+                        if p.bubbles_enabled {
+                            Decision::ToBubble
+                        } else {
+                            Decision::Dissolve
+                        }
+                    } else {
+                        Decision::Stay
+                    };
+                    (decision, air)
+                }
+                Bubble | Foam if neighbours < p.spray_neighbours as usize => {
+                    (Decision::SprayOut, air)
+                }
+                Foam => {
+                    let burst = time >= p.min_life_foam && time >= lifetime;
+                    (
+                        if burst {
+                            Decision::BurstFoam
+                        } else {
+                            Decision::Stay
+                        },
+                        air,
+                    )
+                }
+                // Bubbles decide in pass 2.
+                Bubble => (Decision::Stay, air),
+            }
+        })
+    }
+
+    /// Pass 2: bubbles pick the neighbour their air hops to (Eq. 1). A hop
+    /// goes about one support radius, so a bubble would rise at a speed
+    /// proportional to R: at a transfer frame the air makes as many hops in
+    /// a row as the resolution scale R_ref/R gives (carried over from frame
+    /// to frame), each from the last receiver towards its own target.
+    /// Bubble air never goes to a concave particle, nor to foam that bursts
+    /// now, nor to a bubble or foam particle that flies off as spray now.
+    fn bubble_hops(&self, carried: &[Carried], first: &[(Decision, f32)]) -> Vec<Decision> {
+        let Self {
+            frame_index,
+            frame,
+            kin,
+            dt,
+            radius,
+            p,
+            scale,
+            planar,
+            seed,
+            ..
+        } = *self;
+        let ineligible: Vec<bool> = (0..self.n)
+            .map(|i| {
+                carried[i].0 == Concave
+                    || matches!(
+                        first[i].0,
+                        Decision::ToConcave | Decision::BurstFoam | Decision::SprayOut
+                    )
+            })
+            .collect();
+        let g = Vec3::from_array(p.gravity);
+        let interval = p.transfer_interval.max(1) as usize;
+        let hops = if frame_index % interval == 0 {
+            let k = (frame_index / interval) as f64;
+            let s = f64::from(scale);
+            ((k + 1.0) * s).floor() as i64 - (k * s).floor() as i64
+        } else {
+            0
+        };
+        map_indices(self.n, self.execution, |i| {
+            let (state, _, time, _) = carried[i];
+            if state != Bubble
+                || first[i].0 == Decision::SprayOut
+                || time < p.min_life_bubble
+                || hops <= 0
+            {
+                return Decision::Stay;
+            }
+            let mut f_d =
+                -dt * p.buoyancy * g + p.drag * (kin.mean_velocity[i] - frame.velocities[i]);
+            if p.transfer_jitter > 0.0 {
+                f_d += p.transfer_jitter
+                    * f_d.length()
+                    * random::direction(seed, frame.ids[i], frame_index, planar);
+            }
+            let along = f_d.normalize_or_zero();
+            // The neighbour of `c` nearest to its target, if the air gets on.
+            let hop = |c: usize| {
+                let x = frame.positions[c];
+                let target = x + f_d;
+                kin.neighbours
+                    .of(c)
+                    .filter(|&j| !ineligible[j] && j != i)
+                    .min_by(|&a, &b| {
+                        let da = (frame.positions[a] - target).length_squared();
+                        let db = (frame.positions[b] - target).length_squared();
+                        da.total_cmp(&db).then(frame.ids[a].cmp(&frame.ids[b]))
+                    })
+                    .filter(|&j| (frame.positions[j] - x).dot(along) > MIN_HOP_PROGRESS * radius)
+            };
+            let Some(mut receiver) = hop(i) else {
+                return if p.foam_enabled {
+                    Decision::ToFoam
+                } else {
+                    Decision::BurstBubble
+                };
+            };
+            for _ in 1..hops {
+                match hop(receiver) {
+                    Some(j) => receiver = j,
+                    None => break,
+                }
+            }
+            Decision::Transfer(receiver as u32)
+        })
+    }
+
+    /// Applies the decisions: the new states, air and times, the air
+    /// released into the ledger, and the bubble air that moves.
+    fn apply(
+        &self,
+        carried: &[Carried],
+        first: &[(Decision, f32)],
+        bubble: &[Decision],
+        below: Vec<f32>,
+        ledger: &mut AirLedger,
+    ) -> Applied {
+        let Self {
+            frame_index,
+            frame,
+            kin,
+            p,
+            seed,
+            n,
+            ..
+        } = *self;
+        let mut state = Vec::with_capacity(n);
+        let mut air = Vec::with_capacity(n);
+        let mut time_in_state = Vec::with_capacity(n);
+        let mut foam_lifetime = Vec::with_capacity(n);
+        let mut time_below_surface = below;
+        let mut changes = StateChanges::default();
+        let mut transfers: Vec<(i64, usize, usize)> = Vec::new();
+        for i in 0..n {
+            let (s0, air0, t0, life0) = carried[i];
+            let (d1, air1) = first[i];
+            let decision = if s0 == Bubble && d1 != Decision::SprayOut {
+                bubble[i]
+            } else {
+                d1
+            };
+            let (s, a, t, life) = match decision {
+                Decision::Stay => (s0, air1, t0, life0),
+                Decision::ToConcave => {
+                    time_below_surface[i] = 0.0;
+                    (Concave, air1, 0.0, 0.0)
+                }
+                Decision::Spray => {
+                    ledger.released_spray += air1 as f64;
+                    (Droplet, 0.0, 0.0, 0.0)
+                }
+                Decision::Dissolve => {
+                    ledger.released_dissolved += air1 as f64;
+                    (Droplet, 0.0, 0.0, 0.0)
+                }
+                Decision::SprayOut => {
+                    ledger.released_out_of_water += air1 as f64;
+                    (Droplet, 0.0, 0.0, 0.0)
+                }
+                Decision::ToBubble => (Bubble, air1, 0.0, 0.0),
+                Decision::Transfer(j) => {
+                    transfers.push((frame.ids[i], i, j as usize));
+                    // Air and time move with the bubble below.
+                    (Droplet, air0, t0, 0.0)
+                }
+                Decision::ToFoam => {
+                    let foam_neighbours = kin
+                        .neighbours
+                        .of(i)
+                        .filter(|&j| carried[j].0 == Foam)
+                        .count();
+                    let u = random::unit(seed, frame.ids[i], frame_index, Purpose::FoamLifetime, 0);
+                    let (lo, hi) = (
+                        p.foam_lifetime_min.min(p.foam_lifetime_max),
+                        p.foam_lifetime_max.max(p.foam_lifetime_min),
+                    );
+                    let lifetime =
+                        (lo + (hi - lo) * u) * (1.0 + p.foam_crowd_bonus * foam_neighbours as f32);
+                    (Foam, air1, 0.0, lifetime)
+                }
+                Decision::BurstBubble | Decision::BurstFoam => {
+                    ledger.released_burst += air1 as f64;
+                    (Droplet, 0.0, 0.0, 0.0)
+                }
+            };
+            if s != s0 {
+                changes.record(s0, s);
+            }
+            ledger.absorbed += (air1 - air0).max(0.0) as f64 * f64::from(s0 == Concave);
+            state.push(s);
+            air.push(a);
+            time_in_state.push(t);
+            foam_lifetime.push(life);
+        }
+        Applied {
+            state,
+            air,
+            time_in_state,
+            foam_lifetime,
+            time_below_surface,
+            changes,
+            transfers,
+        }
+    }
+
+    /// Air emitters turn droplets inside them into bubbles; returns each
+    /// emitter's carry of fractional bubbles for the next frame.
+    fn emit(&self, applied: &mut Applied, ledger: &mut AirLedger) -> Vec<f32> {
+        let Self {
+            frame_index,
+            frame,
+            previous,
+            dt,
+            p,
+            emitters,
+            n,
+            emission_scale,
+            seed,
+            ..
+        } = *self;
+        let Applied {
+            state,
+            air,
+            time_in_state,
+            changes,
+            ..
+        } = applied;
+        let time_now = frame.time;
+        let mut emitter_carry: Vec<f32> = match previous {
+            Some((_, vf)) if vf.emitter_carry.len() == emitters.len() => vf.emitter_carry.clone(),
+            _ => vec![0.0; emitters.len()],
+        };
+        for (e_index, (emitter, carry)) in emitters.iter().zip(emitter_carry.iter_mut()).enumerate()
+        {
+            // With bubbles switched off there is nothing for an emitter to make.
+            if !p.bubbles_enabled || !emitter.active_at(time_now) || frame_index == 0 {
+                continue;
+            }
+            *carry += emitter.rate * emission_scale * dt;
+            let mut candidates: Vec<usize> = (0..n)
+                .filter(|&i| state[i] == Droplet && emitter.contains(frame.positions[i]))
+                .collect();
+            candidates.sort_unstable_by_key(|&i| frame.ids[i]);
+            let mut emitted = 0u64;
+            while *carry >= 1.0 && !candidates.is_empty() {
+                let pick =
+                    random::hash(seed, e_index as i64, frame_index, Purpose::Emitter, emitted)
+                        as usize
+                        % candidates.len();
+                let i = candidates.swap_remove(pick);
+                state[i] = Bubble;
+                air[i] = emitter.air;
+                time_in_state[i] = 0.0;
+                ledger.emitted += emitter.air as f64;
+                changes.emitted_bubbles += 1;
+                *carry -= 1.0;
+                emitted += 1;
+            }
+            // Nothing to turn into a bubble: do not build up a debt.
+            *carry = carry.min(1.0);
+        }
+        emitter_carry
+    }
+
+    /// Body membership by neighbour count, raised near a body, smoothed by
+    /// id over the frames (DESIGN.md §5, "Bodies and droplets").
+    fn membership(&self) -> Vec<f32> {
+        let Self {
+            frame,
+            kin,
+            previous,
+            dimension,
+            p,
+            execution,
+            n,
+            ..
+        } = *self;
+        let counted: Vec<f32> = map_indices(n, execution, |i| {
+            body::membership(kin.neighbours.count(i), dimension, p.support_factor)
+        });
+        map_indices(n, execution, |i| {
+            let near = kin.neighbours.of(i).map(|j| counted[j]).fold(0.0, f32::max);
+            let now = body::with_neighbours(counted[i], near);
+            let previous = previous.and_then(|(pf, vf)| {
+                pf.index_of(frame.ids[i])
+                    .and_then(|j| vf.body.get(j).copied())
+            });
+            body::smoothed(previous, now)
+        })
+    }
+}
+
+/// Bubble air hops one neighbour, in id order; what arrives this frame
+/// does not hop again until the next.
+fn move_bubble_air(applied: &mut Applied) {
+    let Applied {
+        state,
+        air,
+        time_in_state,
+        changes,
+        transfers,
+        ..
+    } = applied;
     transfers.sort_unstable_by_key(|t| t.0);
     let mut incoming: Vec<(usize, f32, f32)> = Vec::with_capacity(transfers.len());
-    for &(_, i, j) in &transfers {
+    for &(_, i, j) in transfers.iter() {
         incoming.push((j, air[i], time_in_state[i]));
         air[i] = 0.0;
         time_in_state[i] = 0.0;
@@ -373,69 +621,6 @@ pub fn step(input: StepInput) -> VisualFrame {
             Foam => air[j] += a,
             Concave => unreachable!("bubble air never goes to a concave particle"),
         }
-    }
-
-    // Air emitters turn droplets inside them into bubbles.
-    let time_now = frame.time;
-    let mut emitter_carry: Vec<f32> = match previous {
-        Some((_, vf)) if vf.emitter_carry.len() == emitters.len() => vf.emitter_carry.clone(),
-        _ => vec![0.0; emitters.len()],
-    };
-    for (e_index, (emitter, carry)) in emitters.iter().zip(emitter_carry.iter_mut()).enumerate() {
-        // With bubbles switched off there is nothing for an emitter to make.
-        if !p.bubbles_enabled || !emitter.active_at(time_now) || frame_index == 0 {
-            continue;
-        }
-        *carry += emitter.rate * emission_scale * dt;
-        let mut candidates: Vec<usize> = (0..n)
-            .filter(|&i| state[i] == Droplet && emitter.contains(frame.positions[i]))
-            .collect();
-        candidates.sort_unstable_by_key(|&i| frame.ids[i]);
-        let mut emitted = 0u64;
-        while *carry >= 1.0 && !candidates.is_empty() {
-            let pick = random::hash(seed, e_index as i64, frame_index, Purpose::Emitter, emitted)
-                as usize
-                % candidates.len();
-            let i = candidates.swap_remove(pick);
-            state[i] = Bubble;
-            air[i] = emitter.air;
-            time_in_state[i] = 0.0;
-            ledger.emitted += emitter.air as f64;
-            changes.emitted_bubbles += 1;
-            *carry -= 1.0;
-            emitted += 1;
-        }
-        // Nothing to turn into a bubble: do not build up a debt.
-        *carry = carry.min(1.0);
-    }
-
-    // Body membership by neighbour count, raised near a body, smoothed by
-    // id over the frames.
-    let counted: Vec<f32> = map_indices(n, execution, |i| {
-        body::membership(kin.neighbours.count(i), dimension, p.support_factor)
-    });
-    let body: Vec<f32> = map_indices(n, execution, |i| {
-        let near = kin.neighbours.of(i).map(|j| counted[j]).fold(0.0, f32::max);
-        let now = body::with_neighbours(counted[i], near);
-        let previous = previous.and_then(|(pf, vf)| {
-            pf.index_of(frame.ids[i])
-                .and_then(|j| vf.body.get(j).copied())
-        });
-        body::smoothed(previous, now)
-    });
-
-    ledger.total = air.iter().map(|&a| a as f64).sum();
-    VisualFrame {
-        state,
-        air,
-        time_in_state,
-        foam_lifetime,
-        time_below_surface,
-        mu,
-        body,
-        emitter_carry,
-        ledger,
-        changes,
     }
 }
 
