@@ -14,7 +14,7 @@ use crate::sequence::Simulation;
 use crate::state::VisualFrame;
 
 use super::frame_field;
-use super::target::{Device, DeviceImage, Framing, GpuFailure, RenderTarget, Renderer};
+use super::target::{Device, DeviceImage, Framing, Gpu2D, GpuFailure, RenderTarget, Renderer};
 
 /// A rendered frame with what was made on the way.
 pub struct RenderedFrame {
@@ -51,13 +51,61 @@ enum GpuImage {
     OnDevice(DeviceImage),
 }
 
-impl GpuImage {
-    fn split(image: Option<GpuImage>) -> (Option<RgbaImage>, Option<DeviceImage>) {
-        match image {
+/// What the GPU made of a frame: its image, or why it could not draw it
+/// (the CPU draws it then), or nothing asked of it (the CPU target). The
+/// GPU-then-CPU fallback of 2D and 3D, written once.
+struct GpuAttempt {
+    image: Option<GpuImage>,
+    failure: Option<GpuFailure>,
+}
+
+impl GpuAttempt {
+    /// Asks `device`'s GPU for the image (`on_device`: left on the device).
+    fn new(
+        device: Device<'_>,
+        on_device: bool,
+        draw: impl FnOnce(&dyn Gpu2D, bool) -> Result<GpuImage, GpuFailure>,
+    ) -> Self {
+        match device {
+            Device::Cpu => Self {
+                image: None,
+                failure: None,
+            },
+            Device::Gpu(gpu) => match draw(gpu, on_device) {
+                Ok(image) => Self {
+                    image: Some(image),
+                    failure: None,
+                },
+                Err(why) => Self {
+                    image: None,
+                    failure: Some(why),
+                },
+            },
+        }
+    }
+
+    /// The pixels (empty when left on the device; `None`: the CPU must
+    /// draw), the image on the device, who drew it, and why the GPU did
+    /// not.
+    fn split(
+        self,
+    ) -> (
+        Option<RgbaImage>,
+        Option<DeviceImage>,
+        Renderer,
+        Option<GpuFailure>,
+    ) {
+        let (pixels, on_device) = match self.image {
             None => (None, None),
             Some(GpuImage::Pixels(p)) => (Some(p), None),
             Some(GpuImage::OnDevice(d)) => (Some(RgbaImage::new(0, 0)), Some(d)),
-        }
+        };
+        let drawn_by = if pixels.is_some() {
+            Renderer::Gpu
+        } else {
+            Renderer::Cpu
+        };
+        (pixels, on_device, drawn_by, self.failure)
     }
 }
 
@@ -163,28 +211,16 @@ pub fn render_frame_with(
             if cancel.is_cancelled() {
                 return Ok(None);
             }
-            let (gpu_image, gpu_fallback) = match target.device {
-                Device::Cpu => (None, None),
-                Device::Gpu(gpu) => {
-                    let image = if on_device {
-                        gpu.render_2d_on_device(&field, params, width, height, view)
-                            .map(GpuImage::OnDevice)
-                    } else {
-                        gpu.render_2d(&field, params, width, height, view)
-                            .map(GpuImage::Pixels)
-                    };
-                    match image {
-                        Ok(image) => (Some(image), None),
-                        Err(why) => (None, Some(why)),
-                    }
+            let gpu = GpuAttempt::new(target.device, on_device, |gpu, on_device| {
+                if on_device {
+                    gpu.render_2d_on_device(&field, params, width, height, view)
+                        .map(GpuImage::OnDevice)
+                } else {
+                    gpu.render_2d(&field, params, width, height, view)
+                        .map(GpuImage::Pixels)
                 }
-            };
-            let (gpu_image, device_image) = GpuImage::split(gpu_image);
-            let drawn_by = if gpu_image.is_some() {
-                Renderer::Gpu
-            } else {
-                Renderer::Cpu
-            };
+            });
+            let (gpu_image, device_image, drawn_by, gpu_fallback) = gpu.split();
             let image = gpu_image.unwrap_or_else(|| render_2d(&field, params, width, height, view));
             if cancel.is_cancelled() {
                 return Ok(None);
@@ -241,28 +277,16 @@ pub fn render_frame_with(
             if cancel.is_cancelled() {
                 return Ok(None);
             }
-            let (gpu_image, gpu_fallback) = match target.device {
-                Device::Cpu => (None, None),
-                Device::Gpu(gpu) => {
-                    let image = if on_device {
-                        gpu.render_3d_on_device(&field, &air, params, &camera, width, height)
-                            .map(GpuImage::OnDevice)
-                    } else {
-                        gpu.render_3d(&field, &air, params, &camera, width, height)
-                            .map(GpuImage::Pixels)
-                    };
-                    match image {
-                        Ok(image) => (Some(image), None),
-                        Err(why) => (None, Some(why)),
-                    }
+            let gpu = GpuAttempt::new(target.device, on_device, |gpu, on_device| {
+                if on_device {
+                    gpu.render_3d_on_device(&field, &air, params, &camera, width, height)
+                        .map(GpuImage::OnDevice)
+                } else {
+                    gpu.render_3d(&field, &air, params, &camera, width, height)
+                        .map(GpuImage::Pixels)
                 }
-            };
-            let (gpu_image, device_image) = GpuImage::split(gpu_image);
-            let drawn_by = if gpu_image.is_some() {
-                Renderer::Gpu
-            } else {
-                Renderer::Cpu
-            };
+            });
+            let (gpu_image, device_image, drawn_by, gpu_fallback) = gpu.split();
             // (A fresh grid gives the image a kept one does.)
             let image = match gpu_image {
                 Some(image) => Some(image),
