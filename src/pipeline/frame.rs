@@ -14,7 +14,10 @@ use crate::sequence::Simulation;
 use crate::state::VisualFrame;
 
 use super::frame_field;
-use super::target::{Device, DeviceImage, Framing, Gpu2D, GpuFailure, RenderTarget, Renderer};
+use super::target::{
+    Device, DeviceImage, Framing, GpuFailure, GpuFraming, GpuOutput, GpuRequest, RenderTarget,
+    Renderer,
+};
 
 /// A rendered frame with what was made on the way.
 pub struct RenderedFrame {
@@ -45,33 +48,23 @@ pub struct RenderOptions<'a> {
     pub on_device: bool,
 }
 
-/// A GPU image: read back, or left on the device.
-enum GpuImage {
-    Pixels(RgbaImage),
-    OnDevice(DeviceImage),
-}
-
 /// What the GPU made of a frame: its image, or why it could not draw it
 /// (the CPU draws it then), or nothing asked of it (the CPU target). The
 /// GPU-then-CPU fallback of 2D and 3D, written once.
 struct GpuAttempt {
-    image: Option<GpuImage>,
+    image: Option<GpuOutput>,
     failure: Option<GpuFailure>,
 }
 
 impl GpuAttempt {
-    /// Asks `device`'s GPU for the image (`on_device`: left on the device).
-    fn new(
-        device: Device<'_>,
-        on_device: bool,
-        draw: impl FnOnce(&dyn Gpu2D, bool) -> Result<GpuImage, GpuFailure>,
-    ) -> Self {
+    /// Asks `device`'s GPU for the image `request` describes.
+    fn new(device: Device<'_>, request: GpuRequest<'_>) -> Self {
         match device {
             Device::Cpu => Self {
                 image: None,
                 failure: None,
             },
-            Device::Gpu(gpu) => match draw(gpu, on_device) {
+            Device::Gpu(gpu) => match gpu.render(&request) {
                 Ok(image) => Self {
                     image: Some(image),
                     failure: None,
@@ -97,8 +90,8 @@ impl GpuAttempt {
     ) {
         let (pixels, on_device) = match self.image {
             None => (None, None),
-            Some(GpuImage::Pixels(p)) => (Some(p), None),
-            Some(GpuImage::OnDevice(d)) => (Some(RgbaImage::new(0, 0)), Some(d)),
+            Some(GpuOutput::Pixels(p)) => (Some(p), None),
+            Some(GpuOutput::OnDevice(d)) => (Some(RgbaImage::new(0, 0)), Some(d)),
         };
         let drawn_by = if pixels.is_some() {
             Renderer::Gpu
@@ -211,15 +204,15 @@ pub fn render_frame_with(
             if cancel.is_cancelled() {
                 return Ok(None);
             }
-            let gpu = GpuAttempt::new(target.device, on_device, |gpu, on_device| {
-                if on_device {
-                    gpu.render_2d_on_device(&field, params, width, height, view)
-                        .map(GpuImage::OnDevice)
-                } else {
-                    gpu.render_2d(&field, params, width, height, view)
-                        .map(GpuImage::Pixels)
-                }
-            });
+            let request = GpuRequest {
+                field: &field,
+                params,
+                width,
+                height,
+                framing: GpuFraming::Plane(view),
+                on_device,
+            };
+            let gpu = GpuAttempt::new(target.device, request);
             let (gpu_image, device_image, drawn_by, gpu_fallback) = gpu.split();
             let image = gpu_image.unwrap_or_else(|| render_2d(&field, params, width, height, view));
             if cancel.is_cancelled() {
@@ -277,15 +270,18 @@ pub fn render_frame_with(
             if cancel.is_cancelled() {
                 return Ok(None);
             }
-            let gpu = GpuAttempt::new(target.device, on_device, |gpu, on_device| {
-                if on_device {
-                    gpu.render_3d_on_device(&field, &air, params, &camera, width, height)
-                        .map(GpuImage::OnDevice)
-                } else {
-                    gpu.render_3d(&field, &air, params, &camera, width, height)
-                        .map(GpuImage::Pixels)
-                }
-            });
+            let request = GpuRequest {
+                field: &field,
+                params,
+                width,
+                height,
+                framing: GpuFraming::Space {
+                    air: &air,
+                    camera: &camera,
+                },
+                on_device,
+            };
+            let gpu = GpuAttempt::new(target.device, request);
             let (gpu_image, device_image, drawn_by, gpu_fallback) = gpu.split();
             // (A fresh grid gives the image a kept one does.)
             let image = match gpu_image {

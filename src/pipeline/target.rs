@@ -39,50 +39,42 @@ pub type DeviceImage = std::sync::Arc<crate::render::gpu3d::GpuImage>;
 #[derive(Debug, Clone)]
 pub enum DeviceImage {}
 
-/// The GPU twins of the CPU renderers (the editor's preview holds them,
-/// built lazily on its device).
-pub trait Gpu2D: Sync {
-    /// A 2D frame's image, or why the GPU cannot draw it.
-    fn render_2d(
-        &self,
-        field: &FrameField,
-        params: &Params,
-        width: u32,
-        height: u32,
-        view: View2D,
-    ) -> Result<RgbaImage, GpuFailure>;
+/// How a frame the GPU draws is framed: a 2D view, or a 3D camera with
+/// the air index of the surface pattern.
+#[derive(Clone, Copy)]
+pub enum GpuFraming<'a> {
+    Plane(View2D),
+    Space {
+        air: &'a AirIndex,
+        camera: &'a Camera,
+    },
+}
 
-    /// A 3D frame's image as `camera` sees it, or why the GPU cannot draw it.
-    fn render_3d(
-        &self,
-        field: &FrameField,
-        air: &AirIndex,
-        params: &Params,
-        camera: &Camera,
-        width: u32,
-        height: u32,
-    ) -> Result<RgbaImage, GpuFailure>;
+/// One frame for a GPU renderer to draw, 2D or 3D.
+#[derive(Clone, Copy)]
+pub struct GpuRequest<'a> {
+    pub field: &'a FrameField,
+    pub params: &'a Params,
+    pub width: u32,
+    pub height: u32,
+    pub framing: GpuFraming<'a>,
+    /// Leave the image on the device (a texture for the viewport) instead
+    /// of reading its pixels back.
+    pub on_device: bool,
+}
 
-    /// [`render_2d`](Self::render_2d), the image left on the device.
-    fn render_2d_on_device(
-        &self,
-        field: &FrameField,
-        params: &Params,
-        width: u32,
-        height: u32,
-        view: View2D,
-    ) -> Result<DeviceImage, GpuFailure>;
+/// What a GPU renderer drew: the pixels read back, or the image left on
+/// the device.
+pub enum GpuOutput {
+    Pixels(RgbaImage),
+    OnDevice(DeviceImage),
+}
 
-    /// [`render_3d`](Self::render_3d), the image left on the device.
-    fn render_3d_on_device(
-        &self,
-        field: &FrameField,
-        air: &AirIndex,
-        params: &Params,
-        camera: &Camera,
-        width: u32,
-        height: u32,
-    ) -> Result<DeviceImage, GpuFailure>;
+/// The GPU twins of the CPU renderers, 2D and 3D, behind one request (the
+/// editor's preview holds them, built lazily on its device).
+pub trait GpuRenderer: Sync {
+    /// The frame's image, or why the GPU cannot draw it.
+    fn render(&self, request: &GpuRequest<'_>) -> Result<GpuOutput, GpuFailure>;
 }
 
 /// Who draws the image.
@@ -92,7 +84,7 @@ pub enum Device<'a> {
     #[default]
     Cpu,
     /// The GPU renderers; a frame they cannot draw falls back to the CPU.
-    Gpu(&'a dyn Gpu2D),
+    Gpu(&'a dyn GpuRenderer),
 }
 
 impl std::fmt::Debug for Device<'_> {

@@ -14,10 +14,10 @@ use crate::fields::FrameField;
 use crate::parallel::Cancel;
 use crate::params::Params;
 use crate::pipeline::{
-    Device, DeviceImage, FieldCache, FieldReuse, Framing, Gpu2D, GpuFailure, RenderOptions,
-    RenderTarget, Renderer, render_frame_with,
+    Device, DeviceImage, FieldCache, FieldReuse, Framing, GpuFailure, GpuOutput, GpuRenderer,
+    GpuRequest, RenderOptions, RenderTarget, Renderer, render_frame_with,
 };
-use crate::render::{AirIndex, Camera, RgbaImage, View2D};
+use crate::render::{RgbaImage, View2D};
 use crate::sequence::Simulation;
 use crate::state::ParticleState;
 
@@ -297,112 +297,40 @@ impl GpuPreview {
     }
 }
 
-impl Gpu2D for GpuPreview {
+impl GpuRenderer for GpuPreview {
     #[cfg(feature = "gpu")]
-    fn render_2d(
-        &self,
-        field: &FrameField,
-        params: &Params,
-        width: u32,
-        height: u32,
-        view: View2D,
-    ) -> Result<RgbaImage, GpuFailure> {
-        self.with_renderers(|r| r.plane.render(field, params, width, height, view))
-    }
-
-    #[cfg(feature = "gpu")]
-    fn render_3d(
-        &self,
-        field: &FrameField,
-        air: &AirIndex,
-        params: &Params,
-        camera: &Camera,
-        width: u32,
-        height: u32,
-    ) -> Result<RgbaImage, GpuFailure> {
-        self.with_renderers(|r| r.space.render(field, air, params, camera, width, height))
-    }
-
-    #[cfg(feature = "gpu")]
-    fn render_2d_on_device(
-        &self,
-        field: &FrameField,
-        params: &Params,
-        width: u32,
-        height: u32,
-        view: View2D,
-    ) -> Result<DeviceImage, GpuFailure> {
-        self.with_renderers(|r| {
-            r.plane
+    fn render(&self, request: &GpuRequest<'_>) -> Result<GpuOutput, GpuFailure> {
+        use crate::pipeline::GpuFraming;
+        let GpuRequest {
+            field,
+            params,
+            width,
+            height,
+            framing,
+            on_device,
+        } = *request;
+        self.with_renderers(|r| match (framing, on_device) {
+            (GpuFraming::Plane(view), false) => r
+                .plane
+                .render(field, params, width, height, view)
+                .map(GpuOutput::Pixels),
+            (GpuFraming::Plane(view), true) => r
+                .plane
                 .render_to_texture(field, params, width, height, view)
-                .map(Arc::new)
-        })
-    }
-
-    #[cfg(feature = "gpu")]
-    fn render_3d_on_device(
-        &self,
-        field: &FrameField,
-        air: &AirIndex,
-        params: &Params,
-        camera: &Camera,
-        width: u32,
-        height: u32,
-    ) -> Result<DeviceImage, GpuFailure> {
-        self.with_renderers(|r| {
-            r.space
+                .map(|image| GpuOutput::OnDevice(Arc::new(image))),
+            (GpuFraming::Space { air, camera }, false) => r
+                .space
+                .render(field, air, params, camera, width, height)
+                .map(GpuOutput::Pixels),
+            (GpuFraming::Space { air, camera }, true) => r
+                .space
                 .render_to_texture(field, air, params, camera, width, height)
-                .map(Arc::new)
+                .map(|image| GpuOutput::OnDevice(Arc::new(image))),
         })
     }
 
     #[cfg(not(feature = "gpu"))]
-    fn render_2d_on_device(
-        &self,
-        _field: &FrameField,
-        _params: &Params,
-        _width: u32,
-        _height: u32,
-        _view: View2D,
-    ) -> Result<DeviceImage, GpuFailure> {
-        Err(GpuFailure::NotBuilt)
-    }
-
-    #[cfg(not(feature = "gpu"))]
-    fn render_3d_on_device(
-        &self,
-        _field: &FrameField,
-        _air: &AirIndex,
-        _params: &Params,
-        _camera: &Camera,
-        _width: u32,
-        _height: u32,
-    ) -> Result<DeviceImage, GpuFailure> {
-        Err(GpuFailure::NotBuilt)
-    }
-
-    #[cfg(not(feature = "gpu"))]
-    fn render_2d(
-        &self,
-        _field: &FrameField,
-        _params: &Params,
-        _width: u32,
-        _height: u32,
-        _view: View2D,
-    ) -> Result<RgbaImage, GpuFailure> {
-        Err(GpuFailure::NotBuilt)
-    }
-
-    #[cfg(not(feature = "gpu"))]
-    fn render_3d(
-        &self,
-        _field: &FrameField,
-        _air: &AirIndex,
-        _params: &Params,
-        _camera: &Camera,
-        _width: u32,
-        _height: u32,
-    ) -> Result<RgbaImage, GpuFailure> {
+    fn render(&self, _request: &GpuRequest<'_>) -> Result<GpuOutput, GpuFailure> {
         Err(GpuFailure::NotBuilt)
     }
 }
