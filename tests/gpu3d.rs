@@ -17,8 +17,7 @@ use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 use glam::Vec3;
 use kanagawa::fields::{FrameField, ViewRay};
 use kanagawa::params::{Params, Rgba, builtin_preset};
-use kanagawa::render::gpu2d::AdapterPreference;
-use kanagawa::render::gpu3d;
+use kanagawa::render::gpu::{self, AdapterPreference};
 use kanagawa::render::{AirIndex, Camera, GpuRenderer3D, RgbaImage, render_3d};
 use kanagawa::sequence::Dimension;
 use kanagawa::state::ParticleState;
@@ -303,7 +302,7 @@ fn the_image_left_on_the_device_is_the_one_read_back_premultiplied() {
         .render_to_texture(&field, &air, &params, &camera, w, h)
         .unwrap();
     assert_eq!((texture.width, texture.height), (w, h));
-    let read = gpu3d::read_texture(gpu.device(), gpu.queue(), &texture.texture).unwrap();
+    let read = gpu::read_texture(gpu.device(), gpu.queue(), &texture.texture).unwrap();
     let expected: Vec<u8> = image
         .pixels
         .chunks_exact(4)

@@ -314,7 +314,7 @@ impl EditorApp {
         if let (true, Some((_, image)), Some(state)) =
             (self.shows_device_image(), &self.native, &self.wgpu_state)
         {
-            return crate::render::gpu3d::read_texture(&state.device, &state.queue, &image.texture)
+            return crate::render::gpu::read_texture(&state.device, &state.queue, &image.texture)
                 .ok();
         }
         self.displayed.clone()

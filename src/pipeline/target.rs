@@ -32,7 +32,7 @@ pub enum GpuFailure {
 /// An image left on the GPU device: `Rgba8Unorm`, sRGB-encoded values
 /// premultiplied by alpha, as the editor's viewport draws it (no read-back).
 #[cfg(feature = "gpu")]
-pub type DeviceImage = std::sync::Arc<crate::render::gpu3d::GpuImage>;
+pub type DeviceImage = std::sync::Arc<crate::render::gpu::GpuImage>;
 
 /// Without the `gpu` feature no image is ever left on a device.
 #[cfg(not(feature = "gpu"))]

@@ -45,16 +45,12 @@
 //!   editor's, from eframe). With no GPU, Mesa's lavapipe runs it on the CPU
 //!   — slowly: it is a correctness path there, not a fast one.
 
-use std::sync::OnceLock;
-
-use glam::Vec3;
-
-use super::cpu2d::{View2D, to_srgb8};
-use super::gpu_data::{self, FrameUniforms};
-use crate::fields::index::{INDEX_MASK, KIND_SHIFT, Kind};
-use crate::fields::shapes::BubbleShape;
-use crate::fields::{FrameField, blob::Blob, ring::Ring, streak::StreakSource};
-use crate::params::{BubbleBlend, Params, Rgba, StreakPlacement};
+use super::cpu2d::View2D;
+use super::gpu::{AdapterPreference, GpuError, GpuImage, open_device, pixels_texture, read_mapped};
+use super::gpu_data::FrameUniforms;
+use super::gpu_frame::pack_frame;
+use crate::fields::FrameField;
+use crate::params::Params;
 use crate::util::RgbaImage;
 
 /// The WGSL source of the 2D renderer: the shared fields, then the 2D pass.
@@ -68,330 +64,6 @@ pub const SHADER: &str = concat!(
 
 /// Pixels per workgroup side (`@workgroup_size(8, 8, 1)` in the shader).
 const WORKGROUP: u32 = 8;
-
-// The shader hard-codes the entry packing and the kinds.
-const _: () = assert!(KIND_SHIFT == 29 && INDEX_MASK == 0x1fff_ffff);
-const _: () = assert!(
-    Kind::Droplet as u32 == 0
-        && Kind::Concave as u32 == 1
-        && Kind::Bubble as u32 == 2
-        && Kind::Foam as u32 == 3
-        && Kind::Streak as u32 == 4
-        && Kind::Disc as u32 == 5
-        && Kind::Body as u32 == 6
-);
-
-/// What can go wrong on the GPU path.
-#[derive(Debug, thiserror::Error)]
-pub enum GpuError {
-    #[error("no GPU adapter found: {0}")]
-    NoAdapter(String),
-    #[error("could not open the GPU device: {0}")]
-    RequestDevice(#[from] wgpu::RequestDeviceError),
-    #[error(
-        "the {what} need {bytes} bytes, more than this GPU binds in one buffer ({limit} bytes); \
-         render with the CPU renderer, or a smaller image"
-    )]
-    BufferTooLarge {
-        what: &'static str,
-        bytes: u64,
-        limit: u64,
-    },
-    #[error("a {width}×{height} image is beyond this GPU's dispatch limit")]
-    ImageTooLarge { width: u32, height: u32 },
-    #[error("the GPU renderer cannot draw this frame: {0}")]
-    Unsupported(String),
-    #[error("GPU error: {0}")]
-    Device(String),
-    #[error("reading the image back from the GPU failed: {0}")]
-    ReadBack(String),
-}
-
-/// Which adapter [`GpuRenderer2D::with_preference`] asks for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum AdapterPreference {
-    /// wgpu's default choice (`WGPU_ADAPTER_NAME`, `WGPU_POWER_PREF` honoured).
-    #[default]
-    Default,
-    /// A software adapter (lavapipe, `DeviceType::Cpu`) when there is one:
-    /// what tests want, for the same result on every machine.
-    Cpu,
-}
-
-/// Opens an adapter chosen by `preference` (honouring `WGPU_BACKEND`,
-/// `WGPU_ADAPTER_NAME` and `WGPU_POWER_PREF`) and a device with its limits.
-pub fn open_device(
-    preference: AdapterPreference,
-    label: &str,
-) -> Result<(wgpu::Device, wgpu::Queue, wgpu::AdapterInfo), GpuError> {
-    let instance =
-        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-    let adapter = pollster::block_on(async {
-        if preference == AdapterPreference::Cpu {
-            let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
-            let adapters = instance.enumerate_adapters(backends).await;
-            if let Some(a) = adapters
-                .into_iter()
-                .find(|a| a.get_info().device_type == wgpu::DeviceType::Cpu)
-            {
-                return Ok(a);
-            }
-        }
-        wgpu::util::initialize_adapter_from_env_or_default(&instance, None).await
-    })
-    .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
-    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-        label: Some(label),
-        required_limits: adapter.limits(),
-        ..Default::default()
-    }))?;
-    Ok((device, queue, adapter.get_info()))
-}
-
-/// Maps the first `bytes` of a `MAP_READ` buffer once the device is done
-/// with it, hands them to `take` and unmaps it.
-pub(crate) fn read_mapped(
-    device: &wgpu::Device,
-    buffer: &wgpu::Buffer,
-    bytes: u64,
-    take: impl FnOnce(&[u8]),
-) -> Result<(), GpuError> {
-    let slice = buffer.slice(..bytes);
-    let (sender, receiver) = std::sync::mpsc::channel();
-    slice.map_async(wgpu::MapMode::Read, move |result| {
-        let _ = sender.send(result);
-    });
-    device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|e| GpuError::ReadBack(e.to_string()))?;
-    receiver
-        .recv()
-        .map_err(|e| GpuError::ReadBack(e.to_string()))?
-        .map_err(|e| GpuError::ReadBack(e.to_string()))?;
-    {
-        let view = slice
-            .get_mapped_range()
-            .map_err(|e| GpuError::ReadBack(e.to_string()))?;
-        take(&view);
-    }
-    buffer.unmap();
-    Ok(())
-}
-
-/// A frame's primitives and index, packed for the shader.
-pub struct FrameData<'a> {
-    pub uniforms: FrameUniforms,
-    pub starts: &'a [u32],
-    pub entries: &'a [u32],
-    pub points: Vec<gpu_data::Point>,
-    pub chunks: Vec<gpu_data::Chunk>,
-    pub rings: Vec<gpu_data::Ring>,
-    pub blobs: Vec<gpu_data::Blob>,
-    pub streaks: Vec<gpu_data::StreakSource>,
-}
-
-fn linear(c: Rgba) -> [f32; 4] {
-    c.to_linear()
-}
-
-fn ring(r: &Ring) -> gpu_data::Ring {
-    let (along, up, offset) = r
-        .asymmetry
-        .map_or((Vec3::ZERO, Vec3::ZERO, 0.0), |a| (a.along, a.up, a.offset));
-    gpu_data::Ring {
-        center: r.center.to_array(),
-        r_e: r.profile.r_e,
-        along: along.to_array(),
-        r_o: r.profile.r_o,
-        up: up.to_array(),
-        phi_min: r.profile.phi_min,
-        phi_max: r.phi_max,
-        offset,
-        asymmetric: r.asymmetry.is_some() as u32,
-        _pad: 0,
-    }
-}
-
-fn blob(b: &Blob) -> gpu_data::Blob {
-    gpu_data::Blob {
-        center: b.center.to_array(),
-        radius: b.radius,
-        axis: b.axis.to_array(),
-        k: b.k,
-        phi_max: b.phi_max,
-        stretch: b.stretch,
-        _pad0: 0,
-        _pad1: 0,
-    }
-}
-
-fn streak(s: &StreakSource) -> gpu_data::StreakSource {
-    gpu_data::StreakSource {
-        center: s.center.to_array(),
-        air: s.air,
-        axis: s.axis.to_array(),
-        inv_radius: s.inv_radius,
-        stretch: s.stretch,
-        _pad0: 0,
-        _pad1: 0,
-        _pad2: 0,
-    }
-}
-
-/// `thresholds[n]` = the least f32 that [`to_srgb8`] maps to n or more
-/// (n = 1..=255), found by bisection over the bit patterns of [0, 1]
-/// (which order non-negative floats) — computed once.
-pub fn srgb_thresholds() -> &'static [f32; 256] {
-    static TABLE: OnceLock<[f32; 256]> = OnceLock::new();
-    TABLE.get_or_init(|| {
-        let mut table = [0.0f32; 256];
-        for (n, slot) in table.iter_mut().enumerate().skip(1) {
-            let (mut lo, mut hi) = (0u32, 1.0f32.to_bits());
-            while lo < hi {
-                let mid = lo + (hi - lo) / 2;
-                if to_srgb8(f32::from_bits(mid)) as usize >= n {
-                    hi = mid;
-                } else {
-                    lo = mid + 1;
-                }
-            }
-            *slot = f32::from_bits(lo);
-        }
-        table
-    })
-}
-
-/// The shader's `to_srgb8`, the CPU twin: the largest level whose
-/// threshold `linear` reaches (equal to [`to_srgb8`] for every f32).
-pub fn to_srgb8_by_thresholds(linear: f32) -> u8 {
-    let thresholds = srgb_thresholds();
-    let mut n = 0usize;
-    let mut step = 128;
-    while step > 0 {
-        let next = n + step;
-        if next <= 255 && linear >= thresholds[next] {
-            n = next;
-        }
-        step >>= 1;
-    }
-    n as u8
-}
-
-/// Packs a frame for the shader (no GPU needed).
-pub fn pack_frame<'a>(
-    field: &'a FrameField,
-    params: &Params,
-    width: u32,
-    height: u32,
-    view: View2D,
-) -> Result<FrameData<'a>, GpuError> {
-    let shapes = &field.shapes;
-    let index = &field.index;
-    let mut points: Vec<gpu_data::Point> = shapes
-        .nodes
-        .iter()
-        .chain(&shapes.discs)
-        .map(|n| gpu_data::Point {
-            center: n.center.to_array(),
-            reach: n.reach,
-        })
-        .chain(shapes.body.iter().map(|b| gpu_data::Point {
-            center: b.center.to_array(),
-            reach: b.weight,
-        }))
-        .collect();
-    let disc_base = shapes.nodes.len() as u32;
-    let body_base = disc_base + shapes.discs.len() as u32;
-    if points.is_empty() {
-        points.push(bytemuck::Zeroable::zeroed());
-    }
-    let chunks = shapes
-        .chunks
-        .iter()
-        .map(|c| gpu_data::Chunk {
-            min: c.min.to_array(),
-            droplet: c.droplet,
-            max: c.max.to_array(),
-            first_node: c.first_node,
-            node_count: c.node_count,
-            _pad0: 0,
-            _pad1: 0,
-            _pad2: 0,
-        })
-        .collect();
-    let mut rings: Vec<gpu_data::Ring> = shapes.concave.iter().map(|(_, r)| ring(r)).collect();
-    let mut blobs: Vec<gpu_data::Blob> = shapes.foam.iter().map(|(_, b)| blob(b)).collect();
-    let solid = shapes
-        .bubbles
-        .iter()
-        .filter(|(_, b)| matches!(b, BubbleShape::Solid(_)))
-        .count();
-    let bubbles_solid = solid > 0;
-    if bubbles_solid && solid < shapes.bubbles.len() {
-        return Err(GpuError::Unsupported(
-            "a frame mixing ring and solid bubbles".into(),
-        ));
-    }
-    let bubble_base = if bubbles_solid {
-        blobs.len()
-    } else {
-        rings.len()
-    } as u32;
-    for (_, b) in &shapes.bubbles {
-        match b {
-            BubbleShape::Ring(r) => rings.push(ring(r)),
-            BubbleShape::Solid(b) => blobs.push(blob(b)),
-        }
-    }
-    let streaks = shapes.streak.iter().map(|(_, s)| streak(s)).collect();
-    let dims = index.dims();
-    let uniforms = FrameUniforms {
-        origin: index.origin().to_array(),
-        inv_cell: index.inv_cell(),
-        dims: [dims.x as u32, dims.y as u32, dims.z as u32],
-        droplet_phi_max: shapes.droplet_phi_max,
-        view_min: view.min.to_array(),
-        view_max: view.max.to_array(),
-        width,
-        height,
-        pixel: view.pixel_size(width, height),
-        half_width: 0.5 * params.contour_width,
-        disc_base,
-        bubble_base,
-        bubbles_solid: bubbles_solid as u32,
-        bubble_blend: match shapes.bubble_blend {
-            BubbleBlend::Opposing => 0,
-            BubbleBlend::Max => 1,
-        },
-        streak_strength: params.streak_strength,
-        streak_opacity: params.streak_opacity,
-        streak_over: (params.streak_placement == StreakPlacement::Over) as u32,
-        body_base,
-        body_support: shapes.body_kernel.map_or(0.0, |k| k.support),
-        body_radius: shapes.body_kernel.map_or(0.0, |k| k.radius),
-        body_enabled: shapes.body_kernel.is_some() as u32,
-        premultiply: 0,
-        background: linear(params.background),
-        water_fill: linear(params.water_fill),
-        water_line: linear(params.water_line),
-        bubble_fill: linear(params.bubble_fill),
-        bubble_line: linear(params.bubble_line),
-        foam_fill: linear(params.foam_fill),
-        foam_line: linear(params.foam_line),
-        streak_color: linear(params.streak_color),
-        srgb_thresholds: *srgb_thresholds(),
-    };
-    Ok(FrameData {
-        uniforms,
-        starts: index.starts(),
-        entries: index.entries(),
-        points,
-        chunks,
-        rings,
-        blobs,
-        streaks,
-    })
-}
 
 /// A buffer kept between frames, grown when a frame needs more.
 struct Slot {
@@ -579,12 +251,12 @@ impl GpuRenderer2D {
         width: u32,
         height: u32,
         view: View2D,
-    ) -> Result<super::gpu3d::GpuImage, GpuError> {
+    ) -> Result<GpuImage, GpuError> {
         let (width, height) = (width.max(1), height.max(1));
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let mut encoder = self.record(field, params, (width, height), view, true)?;
         let resources = self.resources.as_ref().expect("prepared");
-        let texture = super::gpu3d::pixels_texture(
+        let texture = pixels_texture(
             &self.device,
             &mut encoder,
             &resources.storage[7].buffer,
@@ -595,7 +267,7 @@ impl GpuRenderer2D {
         if let Some(error) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Device(error.to_string()));
         }
-        Ok(super::gpu3d::GpuImage {
+        Ok(GpuImage {
             texture,
             width,
             height,
@@ -752,24 +424,5 @@ impl GpuRenderer2D {
             readback,
             bind_group,
         });
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn threshold_encoding_equals_the_cpu_encoding() {
-        let mut values: Vec<f32> = vec![-1.0, -0.0, 0.0, 1.0, 2.0, f32::NAN, f32::INFINITY];
-        // Every 251st float in [0, 1], and both sides of every threshold.
-        values.extend((0..=1.0f32.to_bits()).step_by(251).map(f32::from_bits));
-        for &t in &srgb_thresholds()[1..] {
-            values.push(t);
-            values.push(f32::from_bits(t.to_bits() - 1));
-        }
-        for x in values {
-            assert_eq!(to_srgb8_by_thresholds(x), to_srgb8(x), "at {x:e}");
-        }
     }
 }

@@ -7,7 +7,7 @@
 //! # Design
 //!
 //! - **What is uploaded.** The frame's primitives and index as the 2D
-//!   renderer uploads them ([`gpu2d::pack_frame`]), and, packed into the
+//!   renderer uploads them ([`gpu_frame::pack_frame`](super::gpu_frame::pack_frame)), and, packed into the
 //!   same buffers so one pass binds no more than WebGPU's 8 storage
 //!   buffers: after the index's cell starts, per cell its [`CellKind`] and
 //!   its body-lattice slot, the cells of the slots, and the air index (cell
@@ -48,8 +48,9 @@ use super::body_lattice::lattice_intervals;
 use super::camera::Camera;
 use super::cpu2d::View2D;
 use super::cpu3d::{Setup, Style};
+use super::gpu::{AdapterPreference, GpuError, GpuImage, open_device, pixels_texture, read_mapped};
 use super::gpu_data::{self, View3D};
-use super::gpu2d::{self, AdapterPreference, GpuError, open_device, read_mapped};
+use super::gpu_frame;
 use super::grid3d::{
     BODY_LATTICE_SPACING, CellKind, cell_kind, empty_distances, intervals_per_cell,
 };
@@ -185,7 +186,7 @@ pub fn pack_frame_3d(
 ) -> Result<FrameData3D, GpuError> {
     let setup = Setup::new(field, params, camera, width, height);
     let style = Style::new(params, field.radius);
-    let flat = gpu2d::pack_frame(
+    let flat = gpu_frame::pack_frame(
         field,
         params,
         width,
@@ -361,17 +362,6 @@ pub struct GpuRenderer3D {
     trace: wgpu::ComputePipeline,
     finish: wgpu::ComputePipeline,
     adapter: Option<wgpu::AdapterInfo>,
-}
-
-/// The pixels of a rendered image, still on the device.
-#[derive(Debug)]
-pub struct GpuImage {
-    /// `Rgba8Unorm` holding sRGB-encoded values premultiplied by alpha (as
-    /// egui's renderer expects of a native texture); `TEXTURE_BINDING |
-    /// COPY_SRC`.
-    pub texture: wgpu::Texture,
-    pub width: u32,
-    pub height: u32,
 }
 
 impl GpuRenderer3D {
@@ -714,107 +704,4 @@ impl GpuRenderer3D {
         }
         Ok((encoder, pixels))
     }
-}
-
-/// Copies RGBA8 pixels (one `u32` each, rows top to bottom) into a new
-/// `Rgba8Unorm` texture on the device (the bytes as they are: sRGB-encoded
-/// values, as egui samples its textures).
-pub fn pixels_texture(
-    device: &wgpu::Device,
-    encoder: &mut wgpu::CommandEncoder,
-    pixels: &wgpu::Buffer,
-    width: u32,
-    height: u32,
-) -> wgpu::Texture {
-    let (width, height) = (width.max(1), height.max(1));
-    let texture = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("rendered image"),
-        size: wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba8Unorm,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING
-            | wgpu::TextureUsages::COPY_DST
-            | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    });
-    // Rows of a buffer-to-texture copy are 256-byte aligned: copy row by
-    // row when the image's rows are not.
-    let row = width * 4;
-    let aligned = row.is_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
-    let (rows_per_copy, copies) = if aligned { (height, 1) } else { (1, height) };
-    for k in 0..copies {
-        let y = k * rows_per_copy;
-        encoder.copy_buffer_to_texture(
-            wgpu::TexelCopyBufferInfo {
-                buffer: pixels,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: y as u64 * row as u64,
-                    bytes_per_row: Some(row).filter(|_| aligned),
-                    rows_per_image: Some(height).filter(|_| aligned),
-                },
-            },
-            wgpu::TexelCopyTextureInfo {
-                texture: &texture,
-                mip_level: 0,
-                origin: wgpu::Origin3d { x: 0, y, z: 0 },
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::Extent3d {
-                width,
-                height: rows_per_copy,
-                depth_or_array_layers: 1,
-            },
-        );
-    }
-    texture
-}
-
-/// Reads an RGBA8 texture back into an image (for tests and screenshots of
-/// what a viewport shows; the viewport itself never reads back).
-pub fn read_texture(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    texture: &wgpu::Texture,
-) -> Result<RgbaImage, GpuError> {
-    let (width, height) = (texture.width(), texture.height());
-    let row = (width * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
-    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("texture read-back"),
-        size: row as u64 * height as u64,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let mut encoder = device.create_command_encoder(&Default::default());
-    encoder.copy_texture_to_buffer(
-        texture.as_image_copy(),
-        wgpu::TexelCopyBufferInfo {
-            buffer: &buffer,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(row),
-                rows_per_image: Some(height),
-            },
-        },
-        wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        },
-    );
-    queue.submit([encoder.finish()]);
-    let mut image = RgbaImage::new(width, height);
-    let row_bytes = width as usize * 4;
-    read_mapped(device, &buffer, row as u64 * height as u64, |view| {
-        for (y, out) in image.pixels.chunks_exact_mut(row_bytes).enumerate() {
-            let from = y * row as usize;
-            out.copy_from_slice(&view[from..from + row_bytes]);
-        }
-    })?;
-    Ok(image)
 }

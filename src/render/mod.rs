@@ -7,11 +7,15 @@ pub mod camera;
 pub mod cpu2d;
 pub mod cpu3d;
 #[cfg(feature = "gpu")]
+pub mod gpu;
+#[cfg(feature = "gpu")]
 pub mod gpu2d;
 #[cfg(feature = "gpu")]
 pub mod gpu3d;
 #[cfg(feature = "gpu")]
 pub mod gpu_data;
+#[cfg(feature = "gpu")]
+pub mod gpu_frame;
 pub mod grid3d;
 pub mod layers2d;
 pub mod pattern;
@@ -22,7 +26,9 @@ pub use camera::Camera;
 pub use cpu2d::{View2D, render_2d};
 pub use cpu3d::{KeptGrid, render_3d, render_3d_cancellable, render_3d_kept, render_3d_with};
 #[cfg(feature = "gpu")]
-pub use gpu2d::{GpuError, GpuRenderer2D};
+pub use gpu::GpuError;
+#[cfg(feature = "gpu")]
+pub use gpu2d::GpuRenderer2D;
 #[cfg(feature = "gpu")]
 pub use gpu3d::GpuRenderer3D;
 pub use layers2d::{LAYER_PASSES, render_2d_passes};
