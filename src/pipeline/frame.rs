@@ -9,7 +9,7 @@ use crate::fields::{FrameField, ViewRay};
 use crate::formats::ReadError;
 use crate::parallel::{Cancel, Execution};
 use crate::params::Params;
-use crate::render::{AirIndex, Camera, KeptGrid, RgbaImage, render_2d, render_3d_kept};
+use crate::render::{AirIndex, Camera, KeptGrid, RgbaImage, View2D, render_2d, render_3d_kept};
 use crate::sequence::Simulation;
 use crate::state::VisualFrame;
 
@@ -193,118 +193,164 @@ pub fn render_frame_with(
     (width, height): (u32, u32),
     options: RenderOptions<'_>,
 ) -> Result<Option<RenderedFrame>, ReadError> {
-    let cancel = options.cancel;
-    let on_device = options.on_device;
-    if cancel.is_cancelled() {
+    if options.cancel.is_cancelled() {
         return Ok(None);
     }
     match target.framing {
-        Framing::Plane(view) => {
-            let field = frame_field(sim, index, visual, params, None)?;
-            if cancel.is_cancelled() {
-                return Ok(None);
-            }
-            let request = GpuRequest {
-                field: &field,
-                params,
-                width,
-                height,
-                framing: GpuFraming::Plane(view),
-                on_device,
-            };
-            let gpu = GpuAttempt::new(target.device, request);
-            let (gpu_image, device_image, drawn_by, gpu_fallback) = gpu.split();
-            let image = gpu_image.unwrap_or_else(|| render_2d(&field, params, width, height, view));
-            if cancel.is_cancelled() {
-                return Ok(None);
-            }
-            Ok(Some(RenderedFrame {
-                image,
-                on_device: device_image,
-                field: Arc::new(field),
-                drawn_by,
-                gpu_fallback,
-            }))
-        }
-        Framing::Space { min, max } => {
-            let camera = Camera::from_params(params, min, max, width, height);
-            let eye = camera.eye();
-            let build = || -> Result<(Arc<FrameField>, Arc<AirIndex>), ReadError> {
-                let field = frame_field(sim, index, visual, params, Some(ViewRay::Eye(eye)))?;
-                let air = AirIndex::new(&*sim.frame(index)?, visual, sim.radius(), params);
-                Ok((Arc::new(field), Arc::new(air)))
-            };
-            // The fields, the air index and the CPU's brick grid: kept ones
-            // where `reuse` allows, else built for this eye.
-            let mut own_grid = None;
-            let (field, air, grid) = match options.reuse {
-                None => {
-                    let (field, air) = build()?;
-                    (field, air, &mut own_grid)
-                }
-                Some(reuse) => {
-                    let look = without_camera(params);
-                    let fits = |c: &CachedField| {
-                        c.index == index
-                            && c.state == reuse.state
-                            && c.params == look
-                            && (reuse.any_eye || c.eye == eye)
-                    };
-                    if !reuse.cache.entry.as_ref().is_some_and(fits) {
-                        reuse.cache.entry = None; // (its memory is free before the new one is built)
-                        let (field, air) = build()?;
-                        reuse.cache.entry = Some(CachedField {
-                            index,
-                            state: reuse.state,
-                            params: look,
-                            eye,
-                            field,
-                            air,
-                            grid: None,
-                        });
-                    }
-                    let kept = reuse.cache.entry.as_mut().expect("filled above");
-                    (kept.field.clone(), kept.air.clone(), &mut kept.grid)
-                }
-            };
-            if cancel.is_cancelled() {
-                return Ok(None);
-            }
-            let request = GpuRequest {
-                field: &field,
-                params,
-                width,
-                height,
-                framing: GpuFraming::Space {
-                    air: &air,
-                    camera: &camera,
-                },
-                on_device,
-            };
-            let gpu = GpuAttempt::new(target.device, request);
-            let (gpu_image, device_image, drawn_by, gpu_fallback) = gpu.split();
-            // (A fresh grid gives the image a kept one does.)
-            let image = match gpu_image {
-                Some(image) => Some(image),
-                None => render_3d_kept(
-                    &field,
-                    &air,
-                    params,
-                    &camera,
-                    width,
-                    height,
-                    Execution::Parallel,
-                    cancel,
-                    grid,
-                ),
-            };
-            Ok(image.map(|image| RenderedFrame {
-                image,
-                on_device: device_image,
-                field,
-                drawn_by,
-                gpu_fallback,
-            }))
-        }
+        Framing::Plane(view) => render_plane(
+            sim,
+            index,
+            visual,
+            params,
+            target,
+            (width, height),
+            view,
+            options,
+        ),
+        Framing::Space { min, max } => render_space(
+            sim,
+            index,
+            visual,
+            params,
+            target,
+            (width, height),
+            (min, max),
+            options,
+        ),
     }
+}
+
+/// [`render_frame_with`] of a 2D view.
+#[allow(clippy::too_many_arguments)]
+fn render_plane(
+    sim: &Simulation,
+    index: usize,
+    visual: &VisualFrame,
+    params: &Params,
+    target: &RenderTarget,
+    (width, height): (u32, u32),
+    view: View2D,
+    options: RenderOptions<'_>,
+) -> Result<Option<RenderedFrame>, ReadError> {
+    let (cancel, on_device) = (options.cancel, options.on_device);
+    let field = frame_field(sim, index, visual, params, None)?;
+    if cancel.is_cancelled() {
+        return Ok(None);
+    }
+    let request = GpuRequest {
+        field: &field,
+        params,
+        width,
+        height,
+        framing: GpuFraming::Plane(view),
+        on_device,
+    };
+    let gpu = GpuAttempt::new(target.device, request);
+    let (gpu_image, device_image, drawn_by, gpu_fallback) = gpu.split();
+    let image = gpu_image.unwrap_or_else(|| render_2d(&field, params, width, height, view));
+    if cancel.is_cancelled() {
+        return Ok(None);
+    }
+    Ok(Some(RenderedFrame {
+        image,
+        on_device: device_image,
+        field: Arc::new(field),
+        drawn_by,
+        gpu_fallback,
+    }))
+}
+
+/// [`render_frame_with`] of a 3D scene in the box (`min`, `max`): the
+/// fields built for the camera's eye or kept from the last render
+/// ([`RenderOptions::reuse`]), then the GPU or the CPU ray caster.
+#[allow(clippy::too_many_arguments)]
+fn render_space(
+    sim: &Simulation,
+    index: usize,
+    visual: &VisualFrame,
+    params: &Params,
+    target: &RenderTarget,
+    (width, height): (u32, u32),
+    (min, max): (Vec3, Vec3),
+    options: RenderOptions<'_>,
+) -> Result<Option<RenderedFrame>, ReadError> {
+    let (cancel, on_device) = (options.cancel, options.on_device);
+    let camera = Camera::from_params(params, min, max, width, height);
+    let eye = camera.eye();
+    let build = || -> Result<(Arc<FrameField>, Arc<AirIndex>), ReadError> {
+        let field = frame_field(sim, index, visual, params, Some(ViewRay::Eye(eye)))?;
+        let air = AirIndex::new(&*sim.frame(index)?, visual, sim.radius(), params);
+        Ok((Arc::new(field), Arc::new(air)))
+    };
+    // The fields, the air index and the CPU's brick grid: kept ones
+    // where `reuse` allows, else built for this eye.
+    let mut own_grid = None;
+    let (field, air, grid) = match options.reuse {
+        None => {
+            let (field, air) = build()?;
+            (field, air, &mut own_grid)
+        }
+        Some(reuse) => {
+            let look = without_camera(params);
+            let fits = |c: &CachedField| {
+                c.index == index
+                    && c.state == reuse.state
+                    && c.params == look
+                    && (reuse.any_eye || c.eye == eye)
+            };
+            if !reuse.cache.entry.as_ref().is_some_and(fits) {
+                reuse.cache.entry = None; // (its memory is free before the new one is built)
+                let (field, air) = build()?;
+                reuse.cache.entry = Some(CachedField {
+                    index,
+                    state: reuse.state,
+                    params: look,
+                    eye,
+                    field,
+                    air,
+                    grid: None,
+                });
+            }
+            let kept = reuse.cache.entry.as_mut().expect("filled above");
+            (kept.field.clone(), kept.air.clone(), &mut kept.grid)
+        }
+    };
+    if cancel.is_cancelled() {
+        return Ok(None);
+    }
+    let request = GpuRequest {
+        field: &field,
+        params,
+        width,
+        height,
+        framing: GpuFraming::Space {
+            air: &air,
+            camera: &camera,
+        },
+        on_device,
+    };
+    let gpu = GpuAttempt::new(target.device, request);
+    let (gpu_image, device_image, drawn_by, gpu_fallback) = gpu.split();
+    // (A fresh grid gives the image a kept one does.)
+    let image = match gpu_image {
+        Some(image) => Some(image),
+        None => render_3d_kept(
+            &field,
+            &air,
+            params,
+            &camera,
+            width,
+            height,
+            Execution::Parallel,
+            cancel,
+            grid,
+        ),
+    };
+    Ok(image.map(|image| RenderedFrame {
+        image,
+        on_device: device_image,
+        field,
+        drawn_by,
+        gpu_fallback,
+    }))
 }
