@@ -57,8 +57,24 @@ struct GpuAttempt {
 }
 
 impl GpuAttempt {
-    /// Asks `device`'s GPU for the image `request` describes.
-    fn new(device: Device<'_>, request: GpuRequest<'_>) -> Self {
+    /// Asks `device`'s GPU for the frame's image, framed by `framing`
+    /// (`on_device`: left on the device).
+    fn new(
+        device: Device<'_>,
+        field: &FrameField,
+        params: &Params,
+        (width, height): (u32, u32),
+        framing: GpuFraming<'_>,
+        on_device: bool,
+    ) -> Self {
+        let request = GpuRequest {
+            field,
+            params,
+            width,
+            height,
+            framing,
+            on_device,
+        };
         match device {
             Device::Cpu => Self {
                 image: None,
@@ -202,7 +218,7 @@ pub fn render_frame_with(
             index,
             visual,
             params,
-            target,
+            target.device,
             (width, height),
             view,
             options,
@@ -212,7 +228,7 @@ pub fn render_frame_with(
             index,
             visual,
             params,
-            target,
+            target.device,
             (width, height),
             (min, max),
             options,
@@ -227,7 +243,7 @@ fn render_plane(
     index: usize,
     visual: &VisualFrame,
     params: &Params,
-    target: &RenderTarget,
+    device: Device<'_>,
     (width, height): (u32, u32),
     view: View2D,
     options: RenderOptions<'_>,
@@ -237,15 +253,14 @@ fn render_plane(
     if cancel.is_cancelled() {
         return Ok(None);
     }
-    let request = GpuRequest {
-        field: &field,
+    let gpu = GpuAttempt::new(
+        device,
+        &field,
         params,
-        width,
-        height,
-        framing: GpuFraming::Plane(view),
+        (width, height),
+        GpuFraming::Plane(view),
         on_device,
-    };
-    let gpu = GpuAttempt::new(target.device, request);
+    );
     let (gpu_image, device_image, drawn_by, gpu_fallback) = gpu.split();
     let image = gpu_image.unwrap_or_else(|| render_2d(&field, params, width, height, view));
     if cancel.is_cancelled() {
@@ -269,7 +284,7 @@ fn render_space(
     index: usize,
     visual: &VisualFrame,
     params: &Params,
-    target: &RenderTarget,
+    device: Device<'_>,
     (width, height): (u32, u32),
     (min, max): (Vec3, Vec3),
     options: RenderOptions<'_>,
@@ -318,18 +333,11 @@ fn render_space(
     if cancel.is_cancelled() {
         return Ok(None);
     }
-    let request = GpuRequest {
-        field: &field,
-        params,
-        width,
-        height,
-        framing: GpuFraming::Space {
-            air: &air,
-            camera: &camera,
-        },
-        on_device,
+    let framing = GpuFraming::Space {
+        air: &air,
+        camera: &camera,
     };
-    let gpu = GpuAttempt::new(target.device, request);
+    let gpu = GpuAttempt::new(device, &field, params, (width, height), framing, on_device);
     let (gpu_image, device_image, drawn_by, gpu_fallback) = gpu.split();
     // (A fresh grid gives the image a kept one does.)
     let image = match gpu_image {
