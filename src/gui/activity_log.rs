@@ -58,12 +58,12 @@ impl EditorApp {
         }
         ctx.request_repaint_after(std::time::Duration::from_secs(1));
         log.last = now;
-        let Some(session) = &self.session else {
+        let Some(session) = self.editor.session() else {
             return;
         };
         let (shown_frame, shown_generation) = self
-            .shown
-            .as_ref()
+            .editor
+            .shown()
             .map_or((-1, -1), |s| (s.shown_frame as i64, s.generation as i64));
         let _ = writeln!(
             log.file,
@@ -72,8 +72,8 @@ impl EditorApp {
             session.ready_frames(),
             session.measured_frames(),
             session.simulation().len(),
-            self.playback.playing as u8,
-            self.playback.frame,
+            self.editor.playback().playing as u8,
+            self.editor.current_frame(),
             session.state_memory().used,
         );
         let _ = log.file.flush();

@@ -232,3 +232,63 @@ impl ExportDialog {
         action
     }
 }
+
+impl super::app::EditorApp {
+    /// The export dialog: its job's outcome, and what the user asked of it
+    /// (a target to browse for, an export to start on the editor's framing).
+    pub(super) fn export_ui(&mut self, ctx: &egui::Context) {
+        let numbers = self
+            .editor
+            .session()
+            .map(|s| s.simulation().info().frame_numbers.clone())
+            .unwrap_or_default();
+        if let Some(job) = &self.saved.export.job
+            && let Some(result) = job.poll()
+        {
+            self.saved.export.job = None;
+            self.saved.export.message = Some(match result {
+                Ok(r) => format!(
+                    "wrote {} frames to {} ({} kB)",
+                    r.frames,
+                    r.path.display(),
+                    r.bytes / 1000
+                ),
+                Err(e) => e.to_string(),
+            });
+        }
+        match self.saved.export.ui(ctx, &numbers) {
+            ExportAction::None => {}
+            ExportAction::Browse => {
+                let start = Some(PathBuf::from(self.saved.export.path.clone()));
+                self.dialogs
+                    .open(super::dialogs::DialogPurpose::ExportTarget, start, ctx);
+            }
+            ExportAction::Start { overwrite } => self.start_export(ctx, &numbers, overwrite),
+        }
+    }
+
+    fn start_export(&mut self, ctx: &egui::Context, numbers: &[i64], overwrite: bool) {
+        let editor = &self.editor;
+        let export = &mut self.saved.export;
+        let (Some(session), Some(target)) = (
+            editor.session(),
+            editor.export_framing(export.width, export.height),
+        ) else {
+            return;
+        };
+        let doc = editor.document();
+        match export.request(numbers, overwrite, &doc.params, &doc.emitters, target) {
+            Ok(mut request) => {
+                request.state_budget = editor.state_memory_mb().max(1) << 20;
+                let wake = ctx.clone();
+                export.job = Some(ExportJob::start_in(
+                    session.simulation().clone(),
+                    request,
+                    move || wake.request_repaint(),
+                    editor.workers(),
+                ));
+            }
+            Err(e) => export.message = Some(e.to_string()),
+        }
+    }
+}

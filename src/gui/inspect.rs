@@ -107,3 +107,48 @@ pub fn plot_ui(
     });
     seek
 }
+
+impl super::app::EditorApp {
+    /// The inspector: overlay toggles, what the simulation is, what the
+    /// reader noted, and the shown frame's particles per state.
+    pub(super) fn inspect_ui(&mut self, ui: &mut egui::Ui) {
+        ui.heading("Inspect");
+        let mut overlay = self.editor.overlay();
+        if overlay_ui(ui, &mut overlay) {
+            self.command(crate::session::Command::SetOverlay(overlay));
+        }
+        let Some(session) = self.editor.session() else {
+            return;
+        };
+        let info = session.simulation().info();
+        ui.separator();
+        ui.label(format!(
+            "{} frames, {} fps",
+            session.simulation().len(),
+            info.fps
+        ));
+        ui.label(format!(
+            "{} · radius {}",
+            info.dimension.name(),
+            info.radius
+        ));
+        // What the reader set aside or guessed (a scene.json it could not
+        // use, frames without ids, the folder it used).
+        for note in &info.warnings {
+            ui.label(egui::RichText::new(format!("note: {note}")).weak());
+        }
+        if let Some(stats) = session.stats().get(self.editor.current_frame()) {
+            ui.separator();
+            for state in ParticleState::ALL {
+                ui.colored_label(
+                    state_colour(state),
+                    format!("{}: {}", state.name(), stats.counts[state.index()]),
+                );
+            }
+            ui.label(format!("air: {:.2}", stats.air));
+            if let Some(w) = stats.water {
+                ui.label(format!("water: {w:.5}"));
+            }
+        }
+    }
+}

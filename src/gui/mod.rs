@@ -1,6 +1,7 @@
-//! The desktop editor (eframe + egui, wgpu): a thin layer over the
-//! headless [`crate::session`] engine. Everything it computes happens in
-//! background threads; the UI only sends requests and shows results.
+//! The desktop editor (eframe + egui, wgpu): widgets over the headless
+//! [`crate::session::Editor`], which holds the policy (opening, presets,
+//! playback, the preview scheduler). Everything it computes happens in
+//! background threads; the UI queues commands and shows results.
 
 mod activity_log;
 mod app;
@@ -8,20 +9,16 @@ mod dialogs;
 mod export_ui;
 mod frame;
 mod inspect;
-mod loading;
 mod menu;
 mod params_ui;
 mod preset_panel;
-mod presets;
 mod preview;
-mod source;
 mod status;
 mod timeline;
 mod viewport;
 
-pub use crate::session::PresetRef;
+pub use crate::session::{InputSource, PresetRef};
 pub use app::{EditorApp, EditorOptions};
-pub use source::InputSource;
 
 /// Opens the editor window on an input (default: the embedded scene).
 pub fn run(options: EditorOptions) -> anyhow::Result<()> {

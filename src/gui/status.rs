@@ -1,84 +1,70 @@
 //! The timeline (playback, scrubber, plot) and the status bar.
 
-use super::timeline::{PlaybackCommand, scrubber_ui};
+use super::timeline::scrubber_ui;
+use crate::session::{Command, PlaybackCommand};
 
 use super::app::EditorApp;
 
 impl EditorApp {
-    pub(super) fn timeline_ui(&mut self, ui: &mut egui::Ui, frames: usize, ready: usize) {
+    pub(super) fn timeline_ui(&mut self, ui: &mut egui::Ui) {
+        let (frames, ready) = (self.editor.frames(), self.editor.ready_frames());
         let numbers: Vec<i64> = self
-            .session
-            .as_ref()
+            .editor
+            .session()
             .map(|s| s.simulation().info().frame_numbers.clone())
             .unwrap_or_default();
+        let playback = self.editor.playback().clone();
+        let mut commands = Vec::new();
         ui.horizontal(|ui| {
-            let mut command = None;
+            for (text, hover, command) in [
+                ("|<", "first frame (Home)", PlaybackCommand::Home),
+                ("<", "previous frame (Left)", PlaybackCommand::Step(-1)),
+                (
+                    if playback.playing { "pause" } else { "play" },
+                    "play / pause (space)",
+                    PlaybackCommand::TogglePlay,
+                ),
+                (">", "next frame (Right)", PlaybackCommand::Step(1)),
+                (">|", "last frame (End)", PlaybackCommand::End),
+            ] {
+                if ui.button(text).on_hover_text(hover).clicked() {
+                    commands.push(command);
+                }
+            }
+            let mut looping = playback.looping;
+            if ui.checkbox(&mut looping, "loop").changed() {
+                commands.push(PlaybackCommand::SetLooping(looping));
+            }
+            let mut fps = playback.fps;
             if ui
-                .button("|<")
-                .on_hover_text("first frame (Home)")
-                .clicked()
+                .add(
+                    egui::DragValue::new(&mut fps)
+                        .range(1.0..=120.0)
+                        .speed(0.2)
+                        .suffix(" fps"),
+                )
+                .changed()
             {
-                command = Some(PlaybackCommand::Home);
+                commands.push(PlaybackCommand::SetFps(fps));
             }
-            if ui
-                .button("<")
-                .on_hover_text("previous frame (Left)")
-                .clicked()
-            {
-                command = Some(PlaybackCommand::Step(-1));
-            }
-            let play = if self.playback.playing {
-                "pause"
-            } else {
-                "play"
-            };
-            if ui
-                .button(play)
-                .on_hover_text("play / pause (space)")
-                .clicked()
-            {
-                command = Some(PlaybackCommand::TogglePlay);
-            }
-            if ui.button(">").on_hover_text("next frame (Right)").clicked() {
-                command = Some(PlaybackCommand::Step(1));
-            }
-            if ui.button(">|").on_hover_text("last frame (End)").clicked() {
-                command = Some(PlaybackCommand::End);
-            }
-            ui.checkbox(&mut self.playback.looping, "loop");
-            ui.add(
-                egui::DragValue::new(&mut self.playback.fps)
-                    .range(1.0..=120.0)
-                    .speed(0.2)
-                    .suffix(" fps"),
-            );
             let number = numbers
-                .get(self.playback.frame)
+                .get(playback.frame)
                 .copied()
-                .unwrap_or(self.playback.frame as i64);
-            ui.label(format!(
-                "frame {number}  ({}/{frames})",
-                self.playback.frame + 1
-            ));
-            if let Some(c) = command {
-                self.playback.apply(c, frames);
-            }
+                .unwrap_or(playback.frame as i64);
+            ui.label(format!("frame {number}  ({}/{frames})", playback.frame + 1));
         });
-        if let Some(c) = scrubber_ui(ui, self.playback.frame, frames, ready, &numbers) {
-            self.playback.apply(c, frames);
+        commands.extend(scrubber_ui(ui, playback.frame, frames, ready, &numbers));
+        for command in commands {
+            self.command(Command::Playback(command));
         }
     }
 
     pub(super) fn status_ui(&mut self, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
             let mut cancel = false;
-            if let Some(loader) = &self.loader {
+            if let Some(loader) = self.editor.loader() {
                 let (done, total) = loader.progress();
-                let message = loader
-                    .message
-                    .lock()
-                    .unwrap_or_else(|e| e.into_inner())
-                    .clone();
+                let message = loader.message();
                 let fraction = if total > 0 {
                     done as f32 / total as f32
                 } else {
@@ -99,11 +85,11 @@ impl EditorApp {
                 }
             }
             if cancel {
-                self.cancel_loading();
-            } else if let Some(notice) = &self.notice {
+                self.command(Command::CancelLoading);
+            } else if let Some(notice) = self.editor.notice() {
                 ui.label(egui::RichText::new(notice).weak());
             }
-            if let Some(session) = &self.session {
+            if let Some(session) = self.editor.session() {
                 let (ready, total, measured) = (
                     session.ready_frames(),
                     session.simulation().len(),
@@ -143,7 +129,7 @@ impl EditorApp {
                 } else {
                     "Every computed frame's visual state is kept.".to_string()
                 });
-                if let Some(shown) = &self.shown {
+                if let Some(shown) = self.editor.shown() {
                     ui.label(
                         egui::RichText::new(format!(
                             "render {:.0} ms at {}×{} ({})",
@@ -165,23 +151,22 @@ impl EditorApp {
     /// The last error, whole (wrapped: a long one is never cut off at the
     /// window's edge), above the status bar while there is one.
     pub(super) fn errors_ui(&mut self, ui: &mut egui::Ui) {
-        let Some(error) = self.errors.last() else {
+        let errors = self.editor.errors();
+        let Some(error) = errors.last() else {
             return;
         };
         let mut dismiss = false;
         ui.horizontal(|ui| {
             dismiss = ui.small_button("dismiss").clicked();
-            if self.errors.len() > 1 {
-                ui.label(
-                    egui::RichText::new(format!("(and {} earlier)", self.errors.len() - 1)).weak(),
-                );
+            if errors.len() > 1 {
+                ui.label(egui::RichText::new(format!("(and {} earlier)", errors.len() - 1)).weak());
             }
             ui.add(
                 egui::Label::new(egui::RichText::new(error).color(egui::Color32::LIGHT_RED)).wrap(),
             );
         });
         if dismiss {
-            self.errors.pop();
+            self.command(Command::DismissError);
         }
     }
 }

@@ -1,92 +1,10 @@
-//! Playback state and the timeline: a scrubber with frame numbers and a
-//! mark of which frames are computed, play / pause / loop, playback fps,
-//! step ±1, Home / End, space to play.
+//! The timeline's scrubber: frame numbers, a mark of which frames are
+//! computed, the current frame. Playback itself is the editor's
+//! ([`crate::session::Playback`]).
 
 use egui::{Color32, Pos2, Rect, Sense, Stroke, StrokeKind, Vec2};
 
-/// Playback is plain data, changed through [`Playback::apply`].
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default)]
-pub struct Playback {
-    /// Index of the frame to show (0-based).
-    pub frame: usize,
-    pub playing: bool,
-    pub looping: bool,
-    pub fps: f32,
-    #[serde(skip)]
-    pub accumulated_secs: f64,
-}
-
-impl Default for Playback {
-    fn default() -> Self {
-        Self {
-            frame: 0,
-            playing: false,
-            looping: true,
-            fps: 25.0,
-            accumulated_secs: 0.0,
-        }
-    }
-}
-
-/// What the user asked of the timeline this frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum PlaybackCommand {
-    TogglePlay,
-    Step(i64),
-    Home,
-    End,
-    Seek(usize),
-}
-
-impl Playback {
-    pub fn apply(&mut self, command: PlaybackCommand, frames: usize) {
-        let last = frames.saturating_sub(1);
-        match command {
-            PlaybackCommand::TogglePlay => {
-                self.playing = !self.playing;
-                if self.playing && self.frame >= last && !self.looping {
-                    self.frame = 0;
-                }
-                self.accumulated_secs = 0.0;
-            }
-            PlaybackCommand::Step(d) => {
-                self.playing = false;
-                self.frame = (self.frame as i64 + d).clamp(0, last as i64) as usize;
-            }
-            PlaybackCommand::Home => self.frame = 0,
-            PlaybackCommand::End => self.frame = last,
-            PlaybackCommand::Seek(k) => self.frame = k.min(last),
-        }
-    }
-
-    /// Advances by the elapsed time while playing; playback waits at the
-    /// last ready frame while the state is still being computed.
-    pub fn advance(&mut self, dt_secs: f64, frames: usize, ready: usize) {
-        if !self.playing || frames == 0 {
-            return;
-        }
-        self.accumulated_secs += dt_secs;
-        let step = 1.0 / self.fps.max(0.1) as f64;
-        while self.accumulated_secs >= step {
-            self.accumulated_secs -= step;
-            if self.frame + 1 >= frames {
-                if self.looping && ready >= frames {
-                    self.frame = 0;
-                } else {
-                    self.playing = self.looping;
-                    self.accumulated_secs = 0.0;
-                    break;
-                }
-            } else if self.frame + 1 < ready.max(1) {
-                self.frame += 1;
-            } else {
-                self.accumulated_secs = 0.0; // wait for the state to catch up
-                break;
-            }
-        }
-    }
-}
+use crate::session::PlaybackCommand;
 
 /// The scrubber: frame numbers, computed frames, the current frame.
 /// Returns a seek command when clicked or dragged.
@@ -178,32 +96,4 @@ pub fn scrubber_ui(
         return Some(PlaybackCommand::Seek(k));
     }
     None
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn playback_steps_loops_and_waits_for_the_state() {
-        let mut p = Playback {
-            fps: 10.0,
-            ..Default::default()
-        };
-        p.apply(PlaybackCommand::TogglePlay, 5);
-        p.advance(0.35, 5, 5);
-        assert_eq!(p.frame, 3);
-        p.advance(0.2, 5, 5);
-        assert_eq!(p.frame, 0, "loops back");
-        p.advance(0.5, 5, 2);
-        assert_eq!(p.frame, 1, "waits at the last ready frame");
-        p.apply(PlaybackCommand::Step(-3), 5);
-        assert_eq!(p.frame, 0);
-        assert!(!p.playing);
-        p.apply(PlaybackCommand::End, 5);
-        assert_eq!(p.frame, 4);
-        p.looping = false;
-        p.apply(PlaybackCommand::TogglePlay, 5);
-        assert_eq!(p.frame, 0, "playing from the end restarts");
-    }
 }

@@ -3,8 +3,11 @@
 //! per-frame statistics the timeline plot shows. The GUI only sends
 //! requests and polls results, so it never waits on computation; a waker
 //! ([`Session::set_waker`]) tells it when there is something new to poll.
+//! Above the session, the [`Editor`] holds the editor's policy (opening,
+//! presets, playback, the preview scheduler), driven by commands.
 
 pub mod document;
+pub mod editor;
 pub mod export_job;
 mod render_worker;
 mod state_worker;
@@ -17,6 +20,7 @@ use std::thread::JoinHandle;
 
 pub use crate::pipeline::{ExportRequest, FrameStats, Framing, Renderer};
 pub use document::{Document, PresetLoad, PresetRef};
+pub use editor::{Command, Editor, EditorConfig, InputSource, Playback, PlaybackCommand};
 pub use export_job::ExportJob;
 pub use render_worker::{Detail, GpuPreview, Overlay, OverlayData, RenderRequest, RenderResult};
 pub use workers::Workers;

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, channel};
 
-use crate::session::Workers;
+use crate::session::{Waker, Workers};
 
 /// `$XDG_CONFIG_HOME/kanagawa/presets` (or `~/.config/kanagawa/presets`).
 pub fn user_preset_dir() -> PathBuf {
@@ -37,18 +37,14 @@ pub fn presets_in(dir: &std::path::Path) -> Result<Vec<PathBuf>, String> {
     Ok(out)
 }
 
-/// Lists [`user_presets`] on a background thread; the UI is woken when the
-/// list is ready.
-pub fn scan_user_presets(
-    ctx: &egui::Context,
-    workers: &Workers,
-) -> Receiver<Result<Vec<PathBuf>, String>> {
+/// Lists [`user_presets`] on a background thread; `wake` is called when
+/// the list is ready.
+pub fn scan_user_presets(wake: Waker, workers: &Workers) -> Receiver<Result<Vec<PathBuf>, String>> {
     let (tx, rx) = channel();
-    let ctx = ctx.clone();
     workers
         .spawn("kanagawa-presets", move || {
             let _ = tx.send(user_presets());
-            ctx.request_repaint();
+            wake();
         })
         .expect("spawn the preset listing thread");
     rx

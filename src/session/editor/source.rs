@@ -1,6 +1,7 @@
 //! Where the editor's simulation comes from — a file, a folder, a pattern
 //! or a built-in scene — and the background job that opens (or first
-//! simulates) it.
+//! simulates) it (DESIGN section 2, Input). Headless: the job tells the
+//! caller it has news through a [`Waker`], not a UI context.
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -12,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use crate::params::AirEmitter;
 use crate::scenes;
 use crate::sequence::{Simulation, SimulationOptions};
-use crate::session::Workers;
+use crate::session::{Waker, Workers};
 
 /// A simulation the editor can open.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -128,12 +129,8 @@ pub struct Loader {
 impl Loader {
     /// Starts opening `source` on a `kanagawa-load` thread of `workers`; a
     /// built-in scene is simulated into `cache_dir` first (unless there).
-    pub fn start(
-        source: InputSource,
-        ctx: &egui::Context,
-        cache_dir: PathBuf,
-        workers: &Workers,
-    ) -> Self {
+    /// `wake` is called when the result is ready and at each simulated frame.
+    pub fn start(source: InputSource, wake: Waker, cache_dir: PathBuf, workers: &Workers) -> Self {
         let describe = source.describe();
         let cancel = Arc::new(AtomicBool::new(false));
         let done = Arc::new(AtomicUsize::new(0));
@@ -141,19 +138,20 @@ impl Loader {
         let message = Arc::new(Mutex::new(String::from("opening")));
         let (tx, rx) = channel();
         {
-            let (source, cancel, done, total, message, ctx) = (
+            let (source, cancel, done, total, message) = (
                 source.clone(),
                 cancel.clone(),
                 done.clone(),
                 total.clone(),
                 message.clone(),
-                ctx.clone(),
             );
             workers
                 .spawn("kanagawa-load", move || {
-                    let result = load(&source, &cache_dir, &cancel, &done, &total, &message, &ctx);
+                    let result = load(
+                        &source, &cache_dir, &cancel, &done, &total, &message, &*wake,
+                    );
                     let _ = tx.send(result);
-                    ctx.request_repaint();
+                    wake();
                 })
                 .expect("spawn the loading thread");
         }
@@ -183,6 +181,14 @@ impl Loader {
         self.result.try_recv().ok()
     }
 
+    /// What the job is doing now ("simulating …", "opening …").
+    pub fn message(&self) -> String {
+        self.message
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone()
+    }
+
     pub fn progress(&self) -> (usize, usize) {
         (
             self.done.load(Ordering::Relaxed),
@@ -198,7 +204,7 @@ fn load(
     done: &AtomicUsize,
     total: &AtomicUsize,
     message: &Mutex<String>,
-    ctx: &egui::Context,
+    wake: &(dyn Fn() + Send + Sync),
 ) -> Result<Loaded, LoadError> {
     let mut notes = Vec::new();
     let (path, scene_emitters) = match source {
@@ -220,7 +226,7 @@ fn load(
                 cache_dir,
                 |p| {
                     done.store(p.frame, Ordering::Relaxed);
-                    ctx.request_repaint();
+                    wake();
                 },
                 cancel,
             )?;
