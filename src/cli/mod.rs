@@ -72,7 +72,7 @@ fn edit(args: EditArgs) -> anyhow::Result<()> {
         input: args
             .input
             .as_deref()
-            .map(crate::gui::InputSource::from_argument),
+            .map(crate::session::InputSource::from_argument),
         preset: args.preset,
         ignore_saved: false,
         simulation_cache: None,
