@@ -1,0 +1,424 @@
+//! The editor's policy, headless: [`kanagawa::session::Editor`] driven by
+//! commands on a small synthetic simulation, with time given explicitly.
+//! No window, no egui, no wgpu (these run with `--no-default-features`
+//! too): opening, resuming, scrubbing and playback, a drag then its
+//! release, cancelling a load.
+
+use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+use glam::{Vec2, Vec3};
+use kanagawa::formats::{Attribute, Format, RawFrame, bgeo};
+use kanagawa::params::Preset;
+use kanagawa::sequence::Dimension;
+use kanagawa::session::editor::{PlaneView, Resume, SETTLE_S};
+use kanagawa::session::{
+    Command, Detail, Document, Editor, EditorConfig, Framing, InputSource, Playback,
+    PlaybackCommand, PresetRef, Renderer,
+};
+
+const R: f32 = 0.01;
+const FRAMES: usize = 12;
+/// The viewport the tests lay out, in points (one pixel each).
+const VIEWPORT: Vec2 = Vec2::new(160.0, 120.0);
+
+/// A 12-frame 2D sequence: a resting pool and a block falling into it.
+fn write_sequence(dir: &Path) {
+    let lattice = |origin: Vec3, nx: usize, ny: usize| -> Vec<Vec3> {
+        (0..ny)
+            .flat_map(|j| (0..nx).map(move |i| (i, j)))
+            .map(|(i, j)| origin + Vec3::new(i as f32, j as f32, 0.0) * 2.0 * R)
+            .collect()
+    };
+    let pool = lattice(Vec3::new(R, R, 0.0), 30, 6);
+    let drop = lattice(Vec3::new(0.3, 0.3, 0.0), 4, 4);
+    for k in 0..FRAMES {
+        let t = k as f32 / 25.0;
+        let mut positions = pool.clone();
+        let mut velocities = vec![Vec3::ZERO; pool.len()];
+        for p in &drop {
+            positions.push(*p + Vec3::new(0.8 * t, -4.9 * t * t, 0.0));
+            velocities.push(Vec3::new(0.8, -9.81 * t, 0.0));
+        }
+        let frame = RawFrame {
+            format: Format::Bgeo,
+            attributes: vec![
+                Attribute::int("id", 1, (0..positions.len() as i64).collect()),
+                Attribute::float(
+                    "velocity",
+                    3,
+                    velocities.iter().flat_map(|v| v.to_array()).collect(),
+                ),
+            ],
+            positions,
+        };
+        let file = dir.join(format!("ParticleData_Fluid_{}.bgeo", k + 1));
+        bgeo::write(std::fs::File::create(file).unwrap(), &frame).unwrap();
+    }
+}
+
+/// A folder with the test sequence (alive as long as the guard).
+fn sequence() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    write_sequence(dir.path());
+    dir
+}
+
+/// A fresh start's configuration on `dir` with `preset`; `wakes` counts
+/// the editor's calls of its waker.
+fn config(dir: &Path, preset: &str, wakes: &Arc<AtomicUsize>) -> EditorConfig {
+    let wakes = wakes.clone();
+    EditorConfig {
+        input: Some(InputSource::Path(dir.to_path_buf())),
+        preset: Some(preset.into()),
+        waker: Arc::new(move || {
+            wakes.fetch_add(1, Ordering::SeqCst);
+        }),
+        ..EditorConfig::new(dir.join("scene-cache"))
+    }
+}
+
+/// Polls (at the fixed time `now`: playback does not move) until `done`
+/// holds; the timeout only guards against a hang.
+fn wait(editor: &mut Editor, now: f64, what: &str, mut done: impl FnMut(&Editor) -> bool) {
+    let start = Instant::now();
+    loop {
+        editor.poll(now);
+        if done(editor) {
+            return;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "timed out waiting for {what}; errors: {:?}",
+            editor.errors()
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+/// Waits until the simulation is open with its preset and every frame's
+/// visual state is ready (then nothing in the background changes what the
+/// scheduler sees).
+fn wait_loaded(editor: &mut Editor) {
+    wait(editor, 0.0, "the simulation and its visual state", |e| {
+        !e.is_loading()
+            && !e.is_loading_preset()
+            && e.session()
+                .is_some_and(|s| s.ready_frames() == s.simulation().len())
+    });
+    assert!(editor.errors().is_empty(), "{:?}", editor.errors());
+}
+
+/// The editor on the test sequence, loaded, its viewport laid out.
+fn loaded(dir: &Path) -> Editor {
+    let mut editor = Editor::new(config(dir, "fountain-2d", &Arc::default()));
+    wait_loaded(&mut editor);
+    editor.apply(Command::Viewport {
+        size: VIEWPORT,
+        pixels_per_point: 1.0,
+    });
+    editor
+}
+
+/// The id, frame and detail of the latest request.
+fn asked(editor: &Editor) -> (u64, usize, Detail) {
+    let r = editor.requested().expect("a render was asked for");
+    (r.id, r.frame, r.detail)
+}
+
+fn shipped(name: &str) -> Preset {
+    PresetRef::Builtin(name.into()).load().unwrap().unwrap()
+}
+
+#[test]
+fn opening_a_folder_takes_its_preset_opens_at_its_first_frame_and_fits_the_view() {
+    let dir = sequence();
+    let wakes = Arc::new(AtomicUsize::new(0));
+    let mut editor = Editor::new(config(dir.path(), "fountain-2d", &wakes));
+    assert!(editor.is_loading());
+    let describe = editor.loader().unwrap().describe().to_string();
+    assert!(
+        describe.contains(&*dir.path().to_string_lossy()),
+        "{describe}"
+    );
+    assert!(editor.session().is_none());
+    wait_loaded(&mut editor);
+    assert!(
+        wakes.load(Ordering::SeqCst) > 0,
+        "the loader woke the caller"
+    );
+    let session = editor.session().unwrap();
+    assert_eq!(session.simulation().len(), FRAMES);
+    assert_eq!(editor.frames(), FRAMES);
+    assert_eq!(editor.document().preset_name(), "fountain-2d");
+    assert_eq!(
+        editor.params(),
+        &shipped("fountain-2d").params(Dimension::Two)
+    );
+    assert!(!editor.document().is_dirty());
+    assert_eq!(
+        editor.current_frame(),
+        0,
+        "a folder opens at its first frame"
+    );
+    assert_eq!(
+        editor.source(),
+        &InputSource::Path(dir.path().to_path_buf())
+    );
+    // Nothing is asked for before the viewport is laid out.
+    assert_eq!(editor.update(0.0), None);
+    assert!(editor.requested().is_none());
+    assert_eq!(editor.view(), None);
+    editor.apply(Command::Viewport {
+        size: VIEWPORT,
+        pixels_per_point: 1.0,
+    });
+    // The opening view fits the scene in the viewport.
+    let view = editor.view().expect("fitted to the laid-out viewport");
+    let seen = view.world_rect(VIEWPORT);
+    let (lo, hi) = editor.scene_bounds().unwrap();
+    assert!(seen.min.cmple(lo).all() && seen.max.cmpge(hi).all());
+    assert!(editor.space_bounds().is_none(), "a 2D scene");
+    // The first render: the first frame, in full, at the viewport's size,
+    // on the CPU (there is no GPU preview).
+    editor.update(0.0);
+    let request = editor.requested().unwrap().clone();
+    assert_eq!((request.frame, request.detail), (0, Detail::Full));
+    assert_eq!((request.width, request.height), (160, 120));
+    assert_eq!(request.renderer, Renderer::Cpu);
+    assert_eq!(request.target, Framing::Plane(seen));
+    // Half the preview resolution on a screen of two pixels per point:
+    // the same pixels.
+    editor.apply(Command::SetPreviewScale(0.5));
+    editor.apply(Command::Viewport {
+        size: VIEWPORT,
+        pixels_per_point: 2.0,
+    });
+    editor.update(0.0);
+    assert_eq!(
+        editor.requested().unwrap().id,
+        request.id,
+        "nothing changed"
+    );
+}
+
+#[test]
+fn the_last_runs_input_comes_back_at_its_frame_with_its_unsaved_values() {
+    let dir = sequence();
+    // What the last run left: this input, at frame 7, droplets resized.
+    let mut doc = Document::new(Dimension::Two, Vec::new());
+    let fountain = shipped("fountain-2d");
+    doc.apply(PresetRef::Builtin("fountain-2d".into()), Some(&fountain));
+    doc.params.droplet_size = 1.5;
+    let resume = Resume {
+        input: InputSource::Path(dir.path().to_path_buf()),
+        preset: PresetRef::Builtin("fountain-2d".into()),
+        values: Some(doc.to_preset("fountain-2d").to_toml()),
+        playback: Playback {
+            frame: 7,
+            ..Playback::default()
+        },
+    };
+    let start = |input: Option<InputSource>| {
+        let mut editor = Editor::new(EditorConfig {
+            resume: Some(resume.clone()),
+            input,
+            ..EditorConfig::new(dir.path().join("scene-cache"))
+        });
+        wait_loaded(&mut editor);
+        editor
+    };
+    let editor = start(None);
+    assert_eq!(editor.current_frame(), 7);
+    assert_eq!(editor.params().droplet_size, 1.5);
+    assert!(editor.document().is_dirty(), "unsaved values of the preset");
+    assert_eq!(editor.document().preset_name(), "fountain-2d");
+    // The same values go on to the next run.
+    let next = editor.resume_point();
+    assert_eq!(next.input, resume.input);
+    assert_eq!(next.playback.frame, 7);
+    assert_eq!(
+        Preset::parse(next.values.as_deref().unwrap())
+            .unwrap()
+            .params(Dimension::Two)
+            .droplet_size,
+        1.5
+    );
+    drop(editor);
+    // Another input: its first frame, the preset's own values.
+    let other = sequence();
+    let editor = start(Some(InputSource::Path(other.path().to_path_buf())));
+    assert_eq!(editor.current_frame(), 0);
+    assert_eq!(editor.params(), &fountain.params(Dimension::Two));
+    assert!(!editor.document().is_dirty());
+}
+
+#[test]
+fn scrubbing_asks_for_the_frame_scrubbed_to_and_playback_follows_the_callers_clock() {
+    let dir = sequence();
+    let mut editor = loaded(dir.path());
+    editor.update(0.0);
+    let (first, frame, detail) = asked(&editor);
+    assert_eq!((frame, detail), (0, Detail::Full));
+    let mut last = first;
+    for k in [5, 11, 3] {
+        editor.apply(Command::Playback(PlaybackCommand::Seek(k)));
+        assert_eq!(editor.current_frame(), k);
+        editor.update(0.0);
+        let (id, frame, detail) = asked(&editor);
+        assert!(id > last, "a new request for frame {k}");
+        // The frame alone is not an edit: scrubbing asks for full images.
+        assert_eq!((frame, detail), (k, Detail::Full));
+        last = id;
+    }
+    // Nothing changed: nothing more is asked for.
+    editor.update(0.0);
+    assert_eq!(asked(&editor).0, last);
+    // Past the end: the last frame.
+    editor.apply(Command::Playback(PlaybackCommand::Seek(99)));
+    assert_eq!(editor.current_frame(), FRAMES - 1);
+    editor.apply(Command::Playback(PlaybackCommand::Seek(3)));
+    editor.update(0.0);
+    // The image that arrives shows it.
+    wait(&mut editor, 0.0, "the render of frame 3", |e| {
+        e.render_settled()
+    });
+    let shown = editor.shown().unwrap();
+    assert_eq!((shown.requested_frame, shown.shown_frame), (3, 3));
+    assert_eq!((shown.image.width, shown.image.height), (160, 120));
+    assert_eq!(shown.detail, Detail::Full);
+    // Playback moves by the time the caller gives: 25 fps, 0.1 s = 2 frames.
+    assert_eq!(editor.playback().fps, 25.0);
+    editor.poll(10.0);
+    assert_eq!(editor.current_frame(), 3, "paused: time moves nothing");
+    editor.apply(Command::Playback(PlaybackCommand::Play));
+    editor.poll(10.0);
+    assert_eq!(editor.current_frame(), 3, "no time has passed");
+    editor.poll(10.1);
+    assert_eq!(editor.current_frame(), 5);
+    assert_eq!(
+        editor.update(10.1),
+        Some(0.03),
+        "playing: called again soon"
+    );
+    editor.apply(Command::Playback(PlaybackCommand::Pause));
+    editor.poll(20.0);
+    assert_eq!(editor.current_frame(), 5, "paused");
+    assert_eq!(editor.update(20.0), None, "nothing to wait for");
+}
+
+#[test]
+fn a_drag_asks_for_coarse_images_and_its_release_for_the_full_one_after_the_settle_time() {
+    let dir = sequence();
+    let mut editor = loaded(dir.path());
+    assert_eq!(editor.update(0.0), None);
+    let (full, _, detail) = asked(&editor);
+    assert_eq!(detail, Detail::Full);
+    let view = editor.view().unwrap();
+    let pan = |by: f32| PlaneView {
+        center: [view.center[0] + by, view.center[1]],
+        ..view
+    };
+    // Dragging: each move of the view asks for a coarse image.
+    editor.apply(Command::BeginDrag);
+    editor.apply(Command::SetView(pan(0.01)));
+    let wake = editor.update(1.0).expect("called again to refine");
+    assert!((wake - (SETTLE_S + 0.01)).abs() < 1e-9, "{wake}");
+    let (coarse, _, detail) = asked(&editor);
+    assert!(coarse > full);
+    assert_eq!(detail, Detail::Coarse);
+    editor.apply(Command::SetView(pan(0.02)));
+    editor.update(1.05);
+    let (moved, frame, detail) = asked(&editor);
+    assert!(moved > coarse);
+    assert_eq!((frame, detail), (0, Detail::Coarse));
+    let target = editor.requested().unwrap().target;
+    assert_eq!(
+        target,
+        Framing::Plane(pan(0.02).world_rect(VIEWPORT)),
+        "the moved view"
+    );
+    // Released: still coarse until it has rested for SETTLE_S.
+    editor.apply(Command::EndDrag);
+    let wake = editor.update(1.1).expect("called again to refine");
+    assert!((wake - (SETTLE_S - 0.05 + 0.01)).abs() < 1e-9, "{wake}");
+    assert_eq!(asked(&editor).0, moved, "nothing new asked for yet");
+    // Rested: the full image of the same view.
+    assert_eq!(editor.update(1.05 + SETTLE_S + 1e-3), None);
+    let (refined, frame, detail) = asked(&editor);
+    assert!(refined > moved);
+    assert_eq!((frame, detail), (0, Detail::Full));
+    assert_eq!(editor.requested().unwrap().target, target);
+    // And not again.
+    editor.update(2.0);
+    assert_eq!(asked(&editor).0, refined);
+    // A new value is input too: coarse at once, full once it rests.
+    let mut params = editor.params().clone();
+    params.droplet_size = 1.6;
+    let emitters = editor.document().emitters.clone();
+    editor.apply(Command::SetValues {
+        params: Box::new(params),
+        emitters,
+    });
+    assert!(editor.document().is_dirty());
+    editor.update(3.0);
+    let (edited, _, detail) = asked(&editor);
+    assert!(edited > refined);
+    assert_eq!(detail, Detail::Coarse);
+    assert_eq!(editor.requested().unwrap().params.droplet_size, 1.6);
+    editor.update(3.0 + SETTLE_S);
+    assert_eq!(asked(&editor).2, Detail::Full);
+    wait(&mut editor, 4.0, "the full image", |e| e.render_settled());
+    assert_eq!(editor.shown_detail(), Some(Detail::Full));
+}
+
+#[test]
+fn cancelling_a_load_says_so_and_opens_nothing() {
+    let dir = sequence();
+    let mut editor = Editor::new(config(dir.path(), "fountain-2d", &Arc::default()));
+    assert!(editor.is_loading());
+    editor.apply(Command::CancelLoading);
+    assert!(!editor.is_loading());
+    let notice = editor.notice().unwrap_or_default().to_string();
+    assert!(notice.starts_with("cancelled opening"), "{notice}");
+    assert!(notice.contains(&*dir.path().to_string_lossy()), "{notice}");
+    // Its thread ends, and nothing is opened.
+    wait(&mut editor, 0.0, "the loading thread to end", |e| {
+        e.workers().count("kanagawa-load") == 0
+    });
+    for _ in 0..20 {
+        editor.poll(0.0);
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert!(editor.session().is_none());
+    assert!(editor.errors().is_empty(), "{:?}", editor.errors());
+    assert_eq!(editor.update(0.0), None);
+    // Cancelling with nothing being opened changes nothing.
+    editor.apply(Command::CancelLoading);
+    assert_eq!(editor.notice(), Some(notice.as_str()));
+    // Opening one while another opens: the first is cancelled, the second
+    // opens (and the notice is gone).
+    let second = sequence();
+    editor.apply(Command::Open(InputSource::Path(dir.path().to_path_buf())));
+    editor.apply(Command::Open(InputSource::Path(
+        second.path().to_path_buf(),
+    )));
+    assert_eq!(editor.notice(), None);
+    wait_loaded(&mut editor);
+    let source = editor.session().unwrap().simulation().info().source.clone();
+    assert!(
+        source.contains(&*second.path().to_string_lossy()),
+        "{source}"
+    );
+    assert_eq!(
+        editor.source(),
+        &InputSource::Path(second.path().to_path_buf())
+    );
+    assert!(
+        editor.shutdown(Duration::from_secs(30)),
+        "{:?}",
+        editor.workers()
+    );
+}
