@@ -307,6 +307,7 @@ impl EditorApp {
         if let Some(s) = self.editor.session() {
             let info = s.simulation().info();
             self.saved.export.show_for(&info.frame_numbers, info.fps);
+            self.editor.apply(Command::ForgetExportOutcome);
         }
         self.saved.export.path = path.display().to_string();
         (self.saved.export.first, self.saved.export.last) = frames;
@@ -314,13 +315,15 @@ impl EditorApp {
     }
     /// The running export's progress (0 to 1; the visual state, then each frame).
     pub fn export_progress(&self) -> Option<f32> {
-        self.saved.export.job.as_ref().map(|j| j.progress())
+        self.editor.export_job().map(|j| j.progress())
     }
-    /// True while an export runs; its last message otherwise.
+    /// True while an export runs; its last message otherwise (why the
+    /// dialog's settings make none, or the last export's outcome).
     pub fn export_status(&self) -> (bool, Option<String>) {
+        let outcome = self.editor.export_outcome().map(String::from);
         (
-            self.saved.export.is_running(),
-            self.saved.export.message.clone(),
+            self.editor.is_exporting(),
+            self.saved.export.message.clone().or(outcome),
         )
     }
 
@@ -363,25 +366,9 @@ impl EditorApp {
 
     /// Stops every background job (a load, an export) and closes the
     /// session, then waits up to `timeout` for their threads to end; true
-    /// when none is left.
+    /// when none is left. (Dropping the editor cancels its load and
+    /// export too; their threads end on their own at their next check.)
     pub fn shutdown(&mut self, timeout: std::time::Duration) -> bool {
-        self.cancel_export();
         self.editor.shutdown(timeout)
-    }
-
-    /// Cancels the export under way, if any (its thread ends at its next
-    /// check and cleans up its output).
-    pub(super) fn cancel_export(&mut self) {
-        if let Some(job) = &self.saved.export.job {
-            job.cancel.store(true, std::sync::atomic::Ordering::Relaxed);
-        }
-    }
-}
-
-/// Dropping the editor (a test's harness, a closed window) cancels its
-/// load and export; their threads end on their own at their next check.
-impl Drop for EditorApp {
-    fn drop(&mut self) {
-        self.cancel_export();
     }
 }

@@ -8,7 +8,8 @@ use crate::export::{ExportFormat, ExportSettings, Mp4Encoder};
 use crate::sequence::FrameRange;
 use crate::session::{ExportJob, ExportRequest, Framing};
 
-/// The dialog's settings (remembered between runs) and its running job.
+/// The dialog's settings (remembered between runs); the export it starts
+/// runs in the editor ([`crate::session::Editor::export_job`]).
 #[derive(serde::Serialize, serde::Deserialize)]
 #[serde(default)]
 pub struct ExportDialog {
@@ -33,8 +34,7 @@ pub struct ExportDialog {
     pub layers: bool,
     #[serde(skip)]
     pub confirm_replace: bool,
-    #[serde(skip)]
-    pub job: Option<ExportJob>,
+    /// Why the settings make no export (the editor tells an export's outcome).
     #[serde(skip)]
     pub message: Option<String>,
 }
@@ -57,7 +57,6 @@ impl Default for ExportDialog {
             svg: false,
             layers: false,
             confirm_replace: false,
-            job: None,
             message: None,
         }
     }
@@ -72,6 +71,8 @@ pub enum ExportAction {
     Start {
         overwrite: bool,
     },
+    /// Stop the export under way.
+    Cancel,
 }
 
 /// Why the dialog's settings make no export.
@@ -86,10 +87,6 @@ pub enum ExportRequestError {
 }
 
 impl ExportDialog {
-    pub fn is_running(&self) -> bool {
-        self.job.is_some()
-    }
-
     /// Opens the dialog for a sequence (frame numbers of the files).
     pub fn show_for(&mut self, numbers: &[i64], fps: f32) {
         if !self.open {
@@ -137,15 +134,22 @@ impl ExportDialog {
         })
     }
 
-    /// Draws the dialog window.
-    pub fn ui(&mut self, ctx: &egui::Context, numbers: &[i64]) -> ExportAction {
+    /// Draws the dialog window, with the export under way (`job`) or the
+    /// last one's `outcome`.
+    pub fn ui(
+        &mut self,
+        ctx: &egui::Context,
+        numbers: &[i64],
+        job: Option<&ExportJob>,
+        outcome: Option<&str>,
+    ) -> ExportAction {
         let mut action = ExportAction::None;
         if !self.open {
             return action;
         }
         let mut open = self.open;
         egui::Window::new("Export").open(&mut open).resizable(false).collapsible(false).show(ctx, |ui| {
-            let running = self.job.is_some();
+            let running = job.is_some();
             ui.add_enabled_ui(!running, |ui| {
                 ui.horizontal(|ui| {
                     let label = ui.label("file");
@@ -199,10 +203,10 @@ impl ExportDialog {
                     .on_hover_text("water, water_line, bubbles, foam and streak, each with alpha, in folders named after the file (kanagawa_water/, …), for a compositor");
             });
             ui.separator();
-            if let Some(job) = &self.job {
+            if let Some(job) = job {
                 ui.add(egui::ProgressBar::new(job.progress()).show_percentage().animate(true));
                 if ui.button("Cancel").clicked() {
-                    job.cancel.store(true, std::sync::atomic::Ordering::Relaxed);
+                    action = ExportAction::Cancel;
                 }
             } else if self.confirm_replace {
                 ui.colored_label(egui::Color32::YELLOW, format!("{} exists. Replace it?", self.path.trim()));
@@ -222,11 +226,11 @@ impl ExportDialog {
                     action = ExportAction::Start { overwrite: false };
                 }
             }
-            if let Some(m) = &self.message {
+            if let Some(m) = self.message.as_deref().or(outcome) {
                 ui.label(m);
             }
         });
-        if !self.is_running() {
+        if job.is_none() {
             self.open = open;
         }
         action
@@ -234,59 +238,43 @@ impl ExportDialog {
 }
 
 impl super::app::EditorApp {
-    /// The export dialog: its job's outcome, and what the user asked of it
-    /// (a target to browse for, an export to start on the editor's framing).
+    /// The export dialog, and what the user asked of it: a target to
+    /// browse for, an export to start on the editor's framing, or to stop.
     pub(super) fn export_ui(&mut self, ctx: &egui::Context) {
         let numbers = self
             .editor
             .session()
             .map(|s| s.simulation().info().frame_numbers.clone())
             .unwrap_or_default();
-        if let Some(job) = &self.saved.export.job
-            && let Some(result) = job.poll()
-        {
-            self.saved.export.job = None;
-            self.saved.export.message = Some(match result {
-                Ok(r) => format!(
-                    "wrote {} frames to {} ({} kB)",
-                    r.frames,
-                    r.path.display(),
-                    r.bytes / 1000
-                ),
-                Err(e) => e.to_string(),
-            });
-        }
-        match self.saved.export.ui(ctx, &numbers) {
+        let (job, outcome) = (self.editor.export_job(), self.editor.export_outcome());
+        match self.saved.export.ui(ctx, &numbers, job, outcome) {
             ExportAction::None => {}
             ExportAction::Browse => {
                 let start = Some(PathBuf::from(self.saved.export.path.clone()));
                 self.dialogs
                     .open(super::dialogs::DialogPurpose::ExportTarget, start, ctx);
             }
-            ExportAction::Start { overwrite } => self.start_export(ctx, &numbers, overwrite),
+            ExportAction::Start { overwrite } => self.start_export(&numbers, overwrite),
+            ExportAction::Cancel => self.command(crate::session::Command::CancelExport),
         }
     }
 
-    fn start_export(&mut self, ctx: &egui::Context, numbers: &[i64], overwrite: bool) {
-        let editor = &self.editor;
+    /// Asks the editor to export what the dialog says, framed as the
+    /// viewport is (or the dialog says why it cannot).
+    fn start_export(&mut self, numbers: &[i64], overwrite: bool) {
         let export = &mut self.saved.export;
-        let (Some(session), Some(target)) = (
-            editor.session(),
-            editor.export_framing(export.width, export.height),
-        ) else {
+        let Some(target) = self.editor.export_framing(export.width, export.height) else {
             return;
         };
-        let doc = editor.document();
+        if self.editor.session().is_none() {
+            return;
+        }
+        let doc = self.editor.document();
         match export.request(numbers, overwrite, &doc.params, &doc.emitters, target) {
-            Ok(mut request) => {
-                request.state_budget = editor.state_memory_mb().max(1) << 20;
-                let wake = ctx.clone();
-                export.job = Some(ExportJob::start_in(
-                    session.simulation().clone(),
-                    request,
-                    move || wake.request_repaint(),
-                    editor.workers(),
-                ));
+            Ok(request) => {
+                export.message = None;
+                self.commands
+                    .push(crate::session::Command::StartExport(Box::new(request)));
             }
             Err(e) => export.message = Some(e.to_string()),
         }

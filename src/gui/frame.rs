@@ -210,17 +210,11 @@ impl EditorApp {
     }
 
     /// The editor asks for the render it needs; the window wakes when the
-    /// editor (a coarse image to refine, a load, playback) or an export
-    /// needs it. The session's workers, the loader, dialogs and a preset
-    /// read wake the UI themselves when they have a result.
+    /// editor needs it (a coarse image to refine, a load's or an export's
+    /// progress, playback). The session's workers, the loader, dialogs and
+    /// a preset read wake the UI themselves when they have a result.
     fn end_frame(&mut self, ctx: &egui::Context, now: f64) {
-        let editor = self.editor.update(now);
-        let export = self.saved.export.is_running().then_some(0.03);
-        let wake = match (editor, export) {
-            (Some(a), Some(b)) => Some(a.min(b)),
-            (a, b) => a.or(b),
-        };
-        if let Some(seconds) = wake {
+        if let Some(seconds) = self.editor.update(now) {
             ctx.request_repaint_after(std::time::Duration::from_secs_f64(seconds));
         }
     }

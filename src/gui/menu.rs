@@ -125,6 +125,7 @@ impl EditorApp {
             if let Some(s) = session {
                 let info = s.simulation().info();
                 self.saved.export.show_for(&info.frame_numbers, info.fps);
+                self.command(Command::ForgetExportOutcome);
             }
             ui.close();
         }

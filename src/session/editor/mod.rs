@@ -2,13 +2,14 @@
 //! widget math. An [`Editor`] owns the simulation being opened (the
 //! loader) and the one open (the [`Session`]), the [`Document`] being
 //! edited, the presets, the opening policy, playback, the preview
-//! scheduler and the framing, the errors and the notice. It is driven by
-//! [`Command`]s and polled: [`Editor::poll`] takes what the background
-//! work finished and advances playback, [`Editor::update`] asks for the
-//! render the viewport needs. Time is always the caller's (seconds on any
-//! clock), so its tests drive it frame by frame; the GUI (the `gui` layer) is
-//! widgets over it.
+//! scheduler and the framing, an export under way, the errors and the
+//! notice. It is driven by [`Command`]s and polled: [`Editor::poll`] takes
+//! what the background work finished and advances playback,
+//! [`Editor::update`] asks for the render the viewport needs. Time is
+//! always the caller's (seconds on any clock), so its tests drive it frame
+//! by frame; the GUI (the `gui` layer) is widgets over it.
 
+mod export;
 mod opening;
 mod playback;
 mod presets;
@@ -31,8 +32,8 @@ pub use user_presets::{presets_in, user_preset_dir, user_presets};
 pub use view::{Orbit, PlaneView};
 
 use super::{
-    Detail, Document, Framing, GpuPreview, Overlay, PresetLoad, PresetRef, RenderRequest,
-    RenderResult, Renderer, Session, Waker, Workers,
+    Detail, Document, ExportJob, ExportRequest, Framing, GpuPreview, Overlay, PresetLoad,
+    PresetRef, RenderRequest, RenderResult, Renderer, Session, Waker, Workers,
 };
 use crate::params::{AirEmitter, Params};
 use crate::sequence::Dimension;
@@ -108,7 +109,7 @@ impl EditorConfig {
 }
 
 /// What the user (or a tool) asks of the editor.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub enum Command {
     /// Opens a simulation in the background, with the preset in use.
     Open(InputSource),
@@ -155,6 +156,12 @@ pub enum Command {
     SetStateMemory(usize),
     /// Forgets the last error.
     DismissError,
+    /// Exports the open simulation (its state budget is the editor's).
+    StartExport(Box<ExportRequest>),
+    /// Stops the export under way; it cleans up its output.
+    CancelExport,
+    /// Forgets the last export's outcome (the dialog opens again).
+    ForgetExportOutcome,
 }
 
 /// What [`Editor::poll`] found.
@@ -167,7 +174,7 @@ pub struct Polled {
 }
 
 /// Seconds between updates while something moves on without input (a
-/// load's progress, playback).
+/// load's or an export's progress, playback).
 const TICK_S: f64 = 0.03;
 
 pub struct Editor {
@@ -207,6 +214,9 @@ pub struct Editor {
     errors: Vec<String>,
     /// The last word that is not an error (a cancelled load).
     notice: Option<String>,
+    /// The export under way, and the last one's outcome.
+    export: Option<ExportJob>,
+    export_message: Option<String>,
 }
 
 impl Editor {
@@ -264,6 +274,8 @@ impl Editor {
             state_memory_mb: config.state_memory_mb,
             errors: Vec::new(),
             notice: None,
+            export: None,
+            export_message: None,
         };
         editor.rescan_user_presets();
         editor
@@ -324,16 +336,21 @@ impl Editor {
             Command::DismissError => {
                 self.errors.pop();
             }
+            Command::StartExport(request) => self.start_export(*request),
+            Command::CancelExport => self.cancel_export(),
+            Command::ForgetExportOutcome => self.export_message = None,
         }
     }
 
     /// Takes what the background work finished (a simulation opened, a
-    /// preset read, the user's presets listed, an image rendered) and
-    /// advances playback to `now` (seconds, on the caller's clock).
+    /// preset read, the user's presets listed, an export, an image
+    /// rendered) and advances playback to `now` (seconds, on the caller's
+    /// clock).
     pub fn poll(&mut self, now: f64) -> Polled {
         let opened = self.poll_loader();
         self.poll_preset();
         self.poll_user_presets();
+        self.poll_export();
         let rendered = match &self.session {
             Some(session) => self.preview.poll(session),
             None => false,
@@ -349,7 +366,7 @@ impl Editor {
     /// for the viewport's render when it changed (see
     /// [`SETTLE_S`]). Returns the seconds after which it wants to be
     /// updated again even without input (to ask for the full image, or
-    /// while loading or playing).
+    /// while loading, exporting or playing).
     pub fn update(&mut self, now: f64) -> Option<f64> {
         self.doc.feed(now);
         let settle = match (self.render_key(), &mut self.session) {
@@ -359,7 +376,8 @@ impl Editor {
             }
             _ => None,
         };
-        let busy = (self.loader.is_some() || self.playback.playing).then_some(TICK_S);
+        let busy = (self.loader.is_some() || self.export.is_some() || self.playback.playing)
+            .then_some(TICK_S);
         match (settle, busy) {
             (Some(a), Some(b)) => Some(a.min(b)),
             (a, b) => a.or(b),
@@ -390,13 +408,14 @@ impl Editor {
         })
     }
 
-    /// Stops every background job of its own (a load) and closes the
-    /// session, then waits up to `timeout` for the threads of
-    /// [`Editor::workers`] to end; true when none is left.
+    /// Stops every background job (a load, an export, which cleans up its
+    /// output) and closes the session, then waits up to `timeout` for the
+    /// threads of [`Editor::workers`] to end; true when none is left.
     pub fn shutdown(&mut self, timeout: std::time::Duration) -> bool {
         if let Some(l) = self.loader.take() {
             l.cancel();
         }
+        self.cancel_export();
         self.session = None;
         let start = std::time::Instant::now();
         while !self.workers.live().is_empty() {
@@ -552,8 +571,7 @@ impl Editor {
     pub fn notice(&self) -> Option<&str> {
         self.notice.as_deref()
     }
-    /// Every background thread the editor started, while it runs (for
-    /// jobs of the caller's, e.g. exports, to join).
+    /// Every background thread the editor started, while it runs.
     pub fn workers(&self) -> &Workers {
         &self.workers
     }
@@ -561,14 +579,26 @@ impl Editor {
     pub fn waker(&self) -> &Waker {
         &self.waker
     }
+    /// The export under way (its progress), if any.
+    pub fn export_job(&self) -> Option<&ExportJob> {
+        self.export.as_ref()
+    }
+    pub fn is_exporting(&self) -> bool {
+        self.export.is_some()
+    }
+    /// The last export's outcome: what it wrote, or why it stopped.
+    pub fn export_outcome(&self) -> Option<&str> {
+        self.export_message.as_deref()
+    }
 }
 
-/// Dropping the editor cancels its load; its thread ends on its own at
-/// its next check.
+/// Dropping the editor cancels its load and export; their threads end on
+/// their own at their next check.
 impl Drop for Editor {
     fn drop(&mut self) {
         if let Some(l) = self.loader.take() {
             l.cancel();
         }
+        self.cancel_export();
     }
 }
