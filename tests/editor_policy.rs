@@ -2,7 +2,7 @@
 //! commands on a small synthetic simulation, with time given explicitly.
 //! No window, no egui, no wgpu (these run with `--no-default-features`
 //! too): opening, resuming, scrubbing and playback, a drag then its
-//! release, cancelling a load.
+//! release, cancelling a load, an export.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -10,12 +10,13 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use glam::{Vec2, Vec3};
+use kanagawa::export::ExportSettings;
 use kanagawa::formats::{Attribute, Format, RawFrame, bgeo};
 use kanagawa::params::Preset;
-use kanagawa::sequence::Dimension;
+use kanagawa::sequence::{Dimension, FrameRange};
 use kanagawa::session::editor::{PlaneView, Resume, SETTLE_S};
 use kanagawa::session::{
-    Command, Detail, Document, Editor, EditorConfig, Framing, InputSource, Playback,
+    Command, Detail, Document, Editor, EditorConfig, ExportRequest, Framing, InputSource, Playback,
     PlaybackCommand, PresetRef, Renderer,
 };
 
@@ -416,6 +417,74 @@ fn cancelling_a_load_says_so_and_opens_nothing() {
         editor.source(),
         &InputSource::Path(second.path().to_path_buf())
     );
+    assert!(
+        editor.shutdown(Duration::from_secs(30)),
+        "{:?}",
+        editor.workers()
+    );
+}
+
+#[test]
+fn an_export_runs_in_the_editor_framed_as_the_viewport_and_tells_its_outcome() {
+    let dir = sequence();
+    let mut editor = loaded(dir.path());
+    let out = dir.path().join("frames");
+    let request = |editor: &Editor| {
+        let numbers = editor
+            .session()
+            .unwrap()
+            .simulation()
+            .info()
+            .frame_numbers
+            .clone();
+        ExportRequest {
+            settings: ExportSettings::new(&out).unwrap(),
+            frames: FrameRange::by_numbers(&numbers, Some(numbers[2]), Some(numbers[4])).unwrap(),
+            width: 64,
+            height: 48,
+            params: editor.params().clone(),
+            emitters: editor.document().emitters.clone(),
+            framing: editor.export_framing(64, 48).unwrap(),
+            state_file: None,
+            layers: false,
+            state_budget: 1,
+        }
+    };
+    // The export frames what the viewport shows, widened to its aspect.
+    let Framing::Plane(framed) = editor.export_framing(64, 48).unwrap() else {
+        panic!("a 2D view");
+    };
+    let seen = editor.view().unwrap().world_rect(VIEWPORT);
+    assert!(framed.min.cmple(seen.min).all() && framed.max.cmpge(seen.max).all());
+    editor.apply(Command::StartExport(Box::new(request(&editor))));
+    assert!(editor.is_exporting());
+    assert_eq!(
+        editor.update(0.0),
+        Some(0.03),
+        "exporting: called again soon"
+    );
+    wait(&mut editor, 0.0, "the export", |e| !e.is_exporting());
+    let outcome = editor.export_outcome().unwrap_or_default().to_string();
+    assert!(outcome.starts_with("wrote 3 frames"), "{outcome}");
+    let mut files: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), 3, "{files:?}");
+    assert_eq!(image::open(out.join(&files[0])).unwrap().width(), 64);
+    // Cancelled at once: its outcome says so; closing leaves no thread.
+    let mut again = request(&editor);
+    again.settings.overwrite = true;
+    editor.apply(Command::StartExport(Box::new(again)));
+    editor.apply(Command::CancelExport);
+    wait(&mut editor, 0.0, "the cancelled export", |e| {
+        !e.is_exporting()
+    });
+    let outcome = editor.export_outcome().unwrap_or_default().to_string();
+    assert!(outcome.contains("cancelled"), "{outcome}");
+    editor.apply(Command::ForgetExportOutcome);
+    assert_eq!(editor.export_outcome(), None);
     assert!(
         editor.shutdown(Duration::from_secs(30)),
         "{:?}",
