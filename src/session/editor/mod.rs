@@ -9,6 +9,8 @@
 //! always the caller's (seconds on any clock), so its tests drive it frame
 //! by frame; the GUI (the `gui` layer) is widgets over it.
 
+mod command;
+mod config;
 mod export;
 mod opening;
 mod playback;
@@ -19,11 +21,12 @@ mod user_presets;
 mod view;
 
 use std::path::PathBuf;
-use std::sync::Arc;
 use std::sync::mpsc::Receiver;
 
 use glam::{Vec2, Vec3};
 
+pub use command::Command;
+pub use config::{EditorConfig, Resume};
 pub use opening::{opening_preset, preset_argument};
 pub use playback::{Playback, PlaybackCommand};
 pub use preview::SETTLE_S;
@@ -32,137 +35,13 @@ pub use user_presets::{presets_in, user_preset_dir, user_presets};
 pub use view::{Orbit, PlaneView};
 
 use super::{
-    Detail, Document, ExportJob, ExportRequest, Framing, GpuPreview, Overlay, PresetLoad,
-    PresetRef, RenderRequest, RenderResult, Renderer, Session, Waker, Workers,
+    Detail, Document, ExportJob, Framing, GpuPreview, Overlay, PresetLoad, PresetRef,
+    RenderRequest, RenderResult, Renderer, Session, Waker, Workers,
 };
-use crate::params::{AirEmitter, Params};
+use crate::params::Params;
 use crate::sequence::Dimension;
 use preview::{Preview, RenderKey};
 use view::Scene;
-
-/// What the last run left, to go on from (the GUI persists it).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Resume {
-    /// The simulation that was open.
-    pub input: InputSource,
-    pub preset: PresetRef,
-    /// The values as preset TOML, so unsaved tweaks survive a restart.
-    pub values: Option<String>,
-    pub playback: Playback,
-}
-
-impl Default for Resume {
-    fn default() -> Self {
-        Self {
-            input: InputSource::Default,
-            preset: PresetRef::Builtin(crate::scenes::DEFAULT_PRESET.into()),
-            values: None,
-            playback: Playback::default(),
-        }
-    }
-}
-
-/// How an editor starts.
-#[derive(Clone)]
-pub struct EditorConfig {
-    /// What the last run left; `None`: a fresh start (the first simulation
-    /// opened starts at its showcase frame).
-    pub resume: Option<Resume>,
-    /// The simulation to open (default: the last one, else the embedded scene).
-    pub input: Option<InputSource>,
-    /// A preset name or file (default: the last one), see [`preset_argument`].
-    pub preset: Option<String>,
-    /// Where built-in scenes are simulated to.
-    pub cache_dir: PathBuf,
-    /// Called from background threads whenever there is something to poll.
-    pub waker: Waker,
-    /// The GPU preview renderers, and their adapter's name and whether it
-    /// is hardware (not a software rasteriser).
-    pub gpu: Option<GpuPreview>,
-    pub gpu_adapter: Option<(String, bool)>,
-    pub overlay: Overlay,
-    /// The preview's resolution relative to the screen's (0.1 to 1).
-    pub preview_scale: f32,
-    /// The preview renderer picked; `None`: automatic.
-    pub renderer: Option<Renderer>,
-    /// The memory budget of the visual state, in MiB.
-    pub state_memory_mb: usize,
-}
-
-impl EditorConfig {
-    /// A fresh start on the default input, simulating scenes into `cache_dir`.
-    pub fn new(cache_dir: PathBuf) -> Self {
-        Self {
-            resume: None,
-            input: None,
-            preset: None,
-            cache_dir,
-            waker: Arc::new(|| {}),
-            gpu: None,
-            gpu_adapter: None,
-            overlay: Overlay::default(),
-            preview_scale: 1.0,
-            renderer: None,
-            state_memory_mb: crate::state::DEFAULT_STATE_BUDGET >> 20,
-        }
-    }
-}
-
-/// What the user (or a tool) asks of the editor.
-#[derive(Debug, Clone)]
-pub enum Command {
-    /// Opens a simulation in the background, with the preset in use.
-    Open(InputSource),
-    /// Opens a simulation with its own preset: a built-in scene's namesake
-    /// (when one is shipped), else the defaults.
-    OpenWithItsPreset(InputSource),
-    /// Stops the load under way (the open simulation stays).
-    CancelLoading,
-    ApplyPreset(PresetRef),
-    /// Saves the values as a preset file, which becomes the preset.
-    SavePreset(PathBuf),
-    /// Back to the preset's values.
-    Revert,
-    Undo,
-    Redo,
-    /// New values (a slider, an emitter): they go to the session.
-    SetValues {
-        params: Box<Params>,
-        emitters: Vec<AirEmitter>,
-    },
-    Playback(PlaybackCommand),
-    /// The viewport is laid out at `size` points, `pixels_per_point`
-    /// pixels each: the view follows it until the user moves it.
-    Viewport {
-        size: Vec2,
-        pixels_per_point: f32,
-    },
-    /// The user panned or zoomed the 2D view.
-    SetView(PlaneView),
-    /// Fits the 2D view to the scene again.
-    FitView,
-    /// Moves the 3D camera.
-    Orbit(Orbit),
-    /// A drag (or a pointer held down) starts or ends: the preview is
-    /// coarse while one lasts and until [`SETTLE_S`] after it.
-    BeginDrag,
-    EndDrag,
-    SetOverlay(Overlay),
-    SetPreviewScale(f32),
-    /// The preview renderer (`None`: automatic).
-    SetRenderer(Option<Renderer>),
-    /// The visual state's memory budget in MiB (for the next simulation
-    /// opened, and exports).
-    SetStateMemory(usize),
-    /// Forgets the last error.
-    DismissError,
-    /// Exports the open simulation (its state budget is the editor's).
-    StartExport(Box<ExportRequest>),
-    /// Stops the export under way; it cleans up its output.
-    CancelExport,
-    /// Forgets the last export's outcome (the dialog opens again).
-    ForgetExportOutcome,
-}
 
 /// What [`Editor::poll`] found.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -279,67 +158,6 @@ impl Editor {
         };
         editor.rescan_user_presets();
         editor
-    }
-
-    /// Does what `command` asks.
-    pub fn apply(&mut self, command: Command) {
-        match command {
-            Command::Open(source) => self.open(source),
-            Command::OpenWithItsPreset(source) => {
-                self.wanted_preset = PresetRef::Defaults;
-                self.open(source);
-            }
-            Command::CancelLoading => self.cancel_loading(),
-            Command::ApplyPreset(reference) => self.apply_preset(reference),
-            Command::SavePreset(path) => self.save_preset(path),
-            Command::Revert => {
-                self.doc.revert();
-                self.push_params();
-            }
-            Command::Undo => {
-                if self.doc.undo() {
-                    self.push_params();
-                }
-            }
-            Command::Redo => {
-                if self.doc.redo() {
-                    self.push_params();
-                }
-            }
-            Command::SetValues { params, emitters } => {
-                self.doc.params = *params;
-                self.doc.emitters = emitters;
-                self.push_params();
-            }
-            Command::Playback(command) => self.playback.apply(command, self.frames()),
-            Command::Viewport {
-                size,
-                pixels_per_point,
-            } => {
-                self.scene.resize(size);
-                self.pixels_per_point = pixels_per_point;
-            }
-            Command::SetView(view) => self.scene.view = Some(view),
-            Command::FitView => {
-                self.scene.view = None;
-                if let Some(size) = self.scene.viewport {
-                    self.scene.resize(size);
-                }
-            }
-            Command::Orbit(orbit) => orbit.apply_to(&mut self.doc.params),
-            Command::BeginDrag => self.preview.dragging = true,
-            Command::EndDrag => self.preview.dragging = false,
-            Command::SetOverlay(overlay) => self.overlay = overlay,
-            Command::SetPreviewScale(scale) => self.preview_scale = scale,
-            Command::SetRenderer(renderer) => self.renderer = renderer,
-            Command::SetStateMemory(mb) => self.state_memory_mb = mb,
-            Command::DismissError => {
-                self.errors.pop();
-            }
-            Command::StartExport(request) => self.start_export(*request),
-            Command::CancelExport => self.cancel_export(),
-            Command::ForgetExportOutcome => self.export_message = None,
-        }
     }
 
     /// Takes what the background work finished (a simulation opened, a
