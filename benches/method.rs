@@ -4,7 +4,8 @@
 //! and read-back included, on the adapter `GpuRenderer2D::new` picks
 //! (lavapipe where there is no GPU: slow, that is expected), and the CPU
 //! 2D render of a real 16K SPlisHSPlasH frame when `../shared/data` is
-//! there. Prints a table. `cargo bench --bench method` (`-- --quick` for fewer runs).
+//! there. Prints a table. `cargo bench --bench method` (`-- --quick` for fewer runs,
+//! `-- --real-only` for the real-frame rows alone).
 
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -137,6 +138,13 @@ fn main() {
     let mut rows = Vec::new();
 
     let profiling = std::env::args().any(|a| a == "--profile-render");
+    // Only the real-frame rows (for profiling the body closing).
+    let real_only = std::env::args().any(|a| a == "--real-only");
+    if real_only {
+        real_frame_rows(&mut rows, runs(10));
+        print_rows(&rows);
+        return;
+    }
     #[cfg(feature = "gpu")]
     let mut gpu = if profiling {
         None
@@ -429,13 +437,27 @@ fn main() {
         return;
     }
     real_frame_rows(&mut rows, runs(10));
+    print_rows(&rows);
+    #[cfg(feature = "gpu")]
+    if let Some(info) = gpu.as_ref().and_then(|g| g.adapter_info()) {
+        println!(
+            "GPU: {} ({:?}, {:?})",
+            info.name, info.device_type, info.backend
+        );
+        for note in &gpu_notes {
+            println!("{note}");
+        }
+    }
+}
 
+/// The table of rows, and the thread count they ran on.
+fn print_rows(rows: &[Row]) {
     println!(
         "\n{:<38} {:>10} {:>12} {:>10} {:>10}  status",
         "case", "particles", "median ms", "min ms", "target"
     );
     println!("{}", "-".repeat(92));
-    for r in &rows {
+    for r in rows {
         let (target, status) = match r.target_ms {
             Some(t) => (
                 format!("≤ {t:.0}"),
@@ -453,16 +475,6 @@ fn main() {
         );
     }
     println!("\n{} threads", rayon::current_num_threads());
-    #[cfg(feature = "gpu")]
-    if let Some(info) = gpu.as_ref().and_then(|g| g.adapter_info()) {
-        println!(
-            "GPU: {} ({:?}, {:?})",
-            info.name, info.device_type, info.backend
-        );
-        for note in &gpu_notes {
-            println!("{note}");
-        }
-    }
 }
 
 /// The CPU 2D render of a real SPlisHSPlasH frame at the paper's resolution
