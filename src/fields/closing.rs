@@ -30,8 +30,8 @@
 //! rows within the bound, on bytes); the small openings by the runs of the
 //! closing's outside joined with a union-find, and closed by transforming
 //! each one's neighbourhood alone. All linear in the grid and parallel
-//! over rows: on a real 16K SPH frame (a grid of 460,000 nodes) the
-//! closing takes 14–17 ms of CPU time.
+//! over rows: on a real 16K SPH frame (a grid of a million nodes) the
+//! closing takes about 25 ms of CPU time on one thread.
 
 use glam::Vec3;
 use rayon::prelude::*;
@@ -44,14 +44,15 @@ use crate::spatial::distance::bounded_squared_distance_transform;
 /// The most grid nodes a closing uses; larger bodies get a coarser grid.
 const MAX_NODES: usize = 16 << 20;
 
-/// Grid spacing of the closing in particle radii. 2D: 0.75 R, a node
-/// per filler (weighing (0.75/2)² of a particle). 0.5 R with 2×2 blocks
-/// pooled into one filler drew MLS-MPM dambreak2d15k with 0.3–0.6 holes a
-/// frame (0.3–0.8 at 0.75 R, FLIP drop2d17k 0.1–0.4 against 0.0–0.4)
-/// at 2.2× the nodes; 1 R missed the narrower gaps (MPM 0.5–1.0, max 6).
+/// Grid spacing of the closing in particle radii. 2D: R/2, the fillers
+/// of each 2×2 block pooled into one. 0.75 R (2.2× fewer nodes, a closing
+/// about half as costly) drew the embedded default fountain's jet with 3
+/// holes a frame around its opening frame instead of at most 1 (MPM
+/// dambreak2d15k 0.3–0.8 against 0.3–0.6); R missed the narrower gaps
+/// (MPM 0.5–1.0 holes a frame, max 6).
 pub fn grid_spacing(dimension: Dimension) -> f32 {
     match dimension {
-        Dimension::Two => 0.75,
+        Dimension::Two => 0.5,
         Dimension::Three => 1.0,
     }
 }
@@ -88,7 +89,7 @@ impl ClosingShape {
     /// filler's weight rises from 0 to 1 (in R): fillers reach up to the
     /// closed outline, so that they fill the dips between the beads of a
     /// sparse surface row too; a filler weighs (h/2R)^d of a particle (a
-    /// seventh in 2D, an eighth in 3D), so a few of them alone stay
+    /// sixteenth in 2D, an eighth in 3D), so a few of them alone stay
     /// under the iso-value.
     fn depth_range(&self) -> (f32, f32) {
         (-0.5, 0.5)
@@ -292,7 +293,37 @@ pub fn body_fillers(points: &[Vec3], shape: ClosingShape) -> Vec<BodyPoint> {
             })
         })
         .collect();
-    fillers
+    match dimension {
+        Dimension::Two => pooled(fillers, spacing),
+        Dimension::Three => fillers,
+    }
+}
+
+/// The fillers of each 2×2 block of a world lattice of `spacing` merged
+/// into one at their weighted centre with their summed weight: a quarter
+/// as many members for the body surface to gather (its kernel, 3 R and
+/// more, does not see the difference of R/2), in the blocks' order.
+fn pooled(mut fillers: Vec<BodyPoint>, spacing: f32) -> Vec<BodyPoint> {
+    let block = |f: &BodyPoint| {
+        let k = (f.center.truncate() / spacing).round().as_ivec2();
+        (k.y.div_euclid(2), k.x.div_euclid(2))
+    };
+    fillers.sort_by_key(block);
+    let mut out: Vec<BodyPoint> = Vec::with_capacity(fillers.len() / 3);
+    let mut last = None;
+    for f in fillers {
+        let key = block(&f);
+        match out.last_mut() {
+            Some(merged) if last == Some(key) => {
+                let weight = merged.weight + f.weight;
+                merged.center = (merged.center * merged.weight + f.center * f.weight) / weight;
+                merged.weight = weight;
+            }
+            _ => out.push(f),
+        }
+        last = Some(key);
+    }
+    out
 }
 
 /// The enclosed openings of the closing too small to be air pockets: the
@@ -474,10 +505,7 @@ mod tests {
     fn a_tidy_block_needs_no_filler() {
         let share = (grid_spacing(Dimension::Two) / 2.0).powi(2);
         let fillers = body_fillers(&lattice(20, 10, 2.0), shape(Dimension::Two));
-        // (The lightest are at the cells' centres; the heaviest, 1.5 R
-        // beyond the outline where the grid's depth is a node too deep,
-        // weigh 2% of a particle.)
-        assert!(fillers.iter().all(|f| f.weight < 0.16 * share));
+        assert!(fillers.iter().all(|f| f.weight < 0.15 * share));
         let block: Vec<Vec3> = lattice(8, 8, 2.0)
             .into_iter()
             .flat_map(|p| (0..8).map(move |k| p + Vec3::Z * (2.0 * k as f32)))
@@ -493,18 +521,18 @@ mod tests {
             .flat_map(|c| lattice(2, 2, 2.0).into_iter().map(move |p| c + p))
             .collect();
         let fillers = body_fillers(&clumps, shape(Dimension::Two));
-        // The centre of every inner gap is filled: the node nearest it is
-        // a filler of (nearly) full weight.
-        let h = grid_spacing(Dimension::Two);
-        let full = (h / 2.0).powi(2);
+        // The centre of every inner gap is filled: the pooled filler of its
+        // lattice block lies within R/2 of it with the weight of the four
+        // nodes of the block, each at (nearly) full weight.
+        let full = (grid_spacing(Dimension::Two) / 2.0).powi(2);
         for (i, j) in [(1, 1), (2, 1), (3, 2)] {
             let gap = Vec3::new(6.0 * i as f32 - 2.0, 6.0 * j as f32 - 2.0, 0.0);
             let w = fillers
                 .iter()
-                .filter(|f| (f.center - gap).length() < 0.75 * h)
+                .filter(|f| (f.center - gap).length() < 0.5)
                 .map(|f| f.weight)
-                .fold(0.0f32, f32::max);
-            assert!(w > 0.9 * full && w <= full + 1e-6, "{gap}: {w}");
+                .sum::<f32>();
+            assert!(w > 3.5 * full && w <= 4.0 * full + 1e-6, "{gap}: {w}");
         }
         // Lines of particles 4R apart: the lines' midlines are filled.
         let lines = lattice(30, 6, 1.0)
@@ -568,8 +596,31 @@ mod tests {
         let fa = body_fillers(&a, shape(Dimension::Two));
         let fb = body_fillers(&b, shape(Dimension::Two));
         assert!(!fa.is_empty());
-        // (The far point has its own light ring.)
-        let fb: Vec<BodyPoint> = fb.into_iter().filter(|f| f.center.x > -20.0).collect();
         assert_eq!(fa, fb);
+    }
+
+    #[test]
+    fn pooling_keeps_the_weight_and_the_place_of_the_fillers() {
+        // A full block of four nodes becomes one filler at its centre
+        // weighing the four; blocks follow the world lattice.
+        let at = |x: f32, y: f32, weight: f32| BodyPoint {
+            center: Vec3::new(x, y, 0.0),
+            weight,
+        };
+        let nodes = vec![
+            at(0.0, 0.0, 1.0),
+            at(0.5, 0.0, 1.0),
+            at(0.0, 0.5, 1.0),
+            at(0.5, 0.5, 1.0),
+            at(1.0, 0.0, 0.5),
+            at(-0.5, 0.0, 0.25),
+        ];
+        let pooled = pooled(nodes.clone(), 0.5);
+        assert_eq!(pooled.len(), 3);
+        let total: f32 = pooled.iter().map(|f| f.weight).sum();
+        assert!((total - 4.75).abs() < 1e-6);
+        let block = pooled.iter().find(|f| f.weight == 4.0).unwrap();
+        assert!((block.center - Vec3::new(0.25, 0.25, 0.0)).length() < 1e-6);
+        assert!(pooled.iter().any(|f| f.center == Vec3::new(-0.5, 0.0, 0.0)));
     }
 }
