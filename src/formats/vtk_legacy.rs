@@ -243,23 +243,50 @@ fn parse_type(
     })
 }
 
-/// Parses a legacy VTK file's bytes.
+/// Parses a legacy VTK file's bytes (DESIGN.md §2, Input), in phases: the
+/// magic line, the header (title, ASCII or BINARY), then section after
+/// section ([`Dataset::read_section`]), and the points and point data
+/// gathered from them.
 pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
-    if !has_magic(bytes) {
-        let found: String = String::from_utf8_lossy(&bytes[..bytes.len().min(24)]).into();
-        return Err(FormatError::at_byte(
-            0,
-            ReadErrorKind::BadMagic {
-                expected: "legacy VTK",
-                found: format!("{found:?}"),
-            },
-        ));
-    }
+    check_magic(bytes)?;
     let mut p = Parser {
         data: bytes,
         pos: 0,
         encoding: Encoding::Ascii,
     };
+    p.encoding = read_header(&mut p)?;
+    let mut dataset = Dataset {
+        positions: None,
+        attributes: Vec::new(),
+        section: Section::None,
+        section_count: 0,
+        dataset_seen: false,
+    };
+    while !p.at_end() {
+        let (at, tokens) = p.header_line("a section")?;
+        dataset.read_section(&mut p, at, &tokens)?;
+    }
+    dataset.finish()
+}
+
+/// The file must start with `# vtk DataFile Version`.
+fn check_magic(bytes: &[u8]) -> Result<(), FormatError> {
+    if has_magic(bytes) {
+        return Ok(());
+    }
+    let found: String = String::from_utf8_lossy(&bytes[..bytes.len().min(24)]).into();
+    Err(FormatError::at_byte(
+        0,
+        ReadErrorKind::BadMagic {
+            expected: "legacy VTK",
+            found: format!("{found:?}"),
+        },
+    ))
+}
+
+/// The three header lines: the version, the title, and the encoding of
+/// the rest (ASCII or BINARY), which is returned.
+fn read_header(p: &mut Parser) -> Result<Encoding, FormatError> {
     p.raw_line(); // "# vtk DataFile Version x.y"
     p.raw_line().ok_or_else(|| {
         p.error(
@@ -271,210 +298,51 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
         )
     })?;
     let (at, tokens) = p.header_line("the ASCII/BINARY line")?;
-    p.encoding = match tokens.first().map(|t| t.to_ascii_uppercase()).as_deref() {
-        Some("ASCII") => Encoding::Ascii,
-        Some("BINARY") => Encoding::Binary,
-        _ => return Err(p.malformed(at, "the third line must be ASCII or BINARY")),
-    };
+    match tokens.first().map(|t| t.to_ascii_uppercase()).as_deref() {
+        Some("ASCII") => Ok(Encoding::Ascii),
+        Some("BINARY") => Ok(Encoding::Binary),
+        _ => Err(p.malformed(at, "the third line must be ASCII or BINARY")),
+    }
+}
 
-    let mut positions: Option<Vec<Vec3>> = None;
-    let mut attributes: Vec<Attribute> = Vec::new();
-    let mut section = Section::None;
-    let mut section_count = 0usize;
-    let mut dataset_seen = false;
+/// What the sections read so far gave: the points, the point data, and
+/// the data section (`POINT_DATA` or `CELL_DATA`) the arrays belong to.
+struct Dataset {
+    positions: Option<Vec<Vec3>>,
+    attributes: Vec<Attribute>,
+    section: Section,
+    /// Entries of the current data section.
+    section_count: usize,
+    dataset_seen: bool,
+}
 
-    while !p.at_end() {
-        let (at, tokens) = p.header_line("a section")?;
+impl Dataset {
+    /// Reads the section whose header line (at `at`) is `tokens`.
+    fn read_section(
+        &mut self,
+        p: &mut Parser,
+        at: usize,
+        tokens: &[&str],
+    ) -> Result<(), FormatError> {
         let keyword = tokens[0].to_ascii_uppercase();
         match keyword.as_str() {
-            "DATASET" => {
-                let kind = tokens
-                    .get(1)
-                    .map(|t| t.to_ascii_uppercase())
-                    .unwrap_or_default();
-                match kind.as_str() {
-                    "UNSTRUCTURED_GRID" | "POLYDATA" | "STRUCTURED_GRID" => dataset_seen = true,
-                    _ => {
-                        return Err(p.error(
-                            at,
-                            ReadErrorKind::Unsupported(format!(
-                                "DATASET {kind} (particles need UNSTRUCTURED_GRID or POLYDATA)"
-                            )),
-                        ));
-                    }
-                }
-            }
-            "POINTS" => {
-                let n = parse_count(&p, at, tokens.get(1), "the point count")?;
-                let ty = parse_type(&p, at, tokens.get(2), "POINTS")?;
-                let values = p.product(at, n, 3, "the POINTS coordinates")?;
-                let mut coords = Vec::with_capacity(p.capacity(values));
-                p.values(ty, values, "the POINTS coordinates", |v| {
-                    coords.push(v.as_f64() as f32)
-                })?;
-                positions = Some(
-                    coords
-                        .chunks_exact(3)
-                        .map(|c| Vec3::new(c[0], c[1], c[2]))
-                        .collect(),
-                );
-            }
+            "DATASET" => self.dataset(p, at, tokens),
+            "POINTS" => self.points(p, at, tokens),
             "CELLS" | "VERTICES" | "LINES" | "POLYGONS" | "TRIANGLE_STRIPS" => {
-                let cells = parse_count(&p, at, tokens.get(1), &format!("the {keyword} count"))?;
-                let size = parse_count(&p, at, tokens.get(2), &format!("the {keyword} size"))?;
-                // VTK 5.1 writes OFFSETS and CONNECTIVITY arrays instead of one block.
-                let save = p.pos;
-                let (at2, next) = p.header_line("cells")?;
-                if next[0].eq_ignore_ascii_case("OFFSETS") {
-                    let ty = parse_type(&p, at2, next.get(1), "OFFSETS")?;
-                    p.skip_values(ty, cells, "the cell offsets")?;
-                    let (at3, conn) = p.header_line("the cell connectivity")?;
-                    if !conn[0].eq_ignore_ascii_case("CONNECTIVITY") {
-                        return Err(p.malformed(at3, "expected CONNECTIVITY after OFFSETS"));
-                    }
-                    let ty = parse_type(&p, at3, conn.get(1), "CONNECTIVITY")?;
-                    p.skip_values(ty, size, "the cell connectivity")?;
-                } else {
-                    p.pos = save;
-                    p.skip_values(ScalarType::I32, size, &format!("the {keyword} block"))?;
-                }
+                skip_cells(p, at, tokens, &keyword)
             }
             "CELL_TYPES" => {
-                let n = parse_count(&p, at, tokens.get(1), "the cell type count")?;
-                p.skip_values(ScalarType::I32, n, "the cell types")?;
+                let n = parse_count(p, at, tokens.get(1), "the cell type count")?;
+                p.skip_values(ScalarType::I32, n, "the cell types")
             }
-            "POINT_DATA" | "CELL_DATA" => {
-                section_count =
-                    parse_count(&p, at, tokens.get(1), &format!("the {keyword} count"))?;
-                section = if keyword == "POINT_DATA" {
-                    Section::Points
-                } else {
-                    Section::Cells
-                };
-                if section == Section::Points {
-                    let n = positions.as_ref().map_or(0, Vec::len);
-                    if section_count != n {
-                        return Err(p.error(
-                            at,
-                            ReadErrorKind::CountMismatch {
-                                what: "POINT_DATA entries".into(),
-                                declared: section_count as u64,
-                                found: n as u64,
-                            },
-                        ));
-                    }
-                }
-            }
-            "SCALARS" => {
-                let name = tokens.get(1).copied().unwrap_or("scalars").to_string();
-                let ty = parse_type(&p, at, tokens.get(2), &format!("SCALARS {name}"))?;
-                let components = match tokens.get(3) {
-                    Some(t) => t.parse::<usize>().map_err(|_| {
-                        p.malformed(at, format!("SCALARS {name}: bad component count `{t}`"))
-                    })?,
-                    None => 1,
-                };
-                // LOOKUP_TABLE line (required by the format; tolerated when missing).
-                let save = p.pos;
-                let (_, next) = p.header_line("LOOKUP_TABLE")?;
-                if !next[0].eq_ignore_ascii_case("LOOKUP_TABLE") {
-                    p.pos = save;
-                }
-                let what = format!("SCALARS {name}");
-                let values = p.product(at, section_count, components, &what)?;
-                let data = p.column(ty, values, &what)?;
-                if section == Section::Points {
-                    attributes.push(Attribute {
-                        name,
-                        components,
-                        data: data.into_data(),
-                    });
-                }
-            }
+            "POINT_DATA" | "CELL_DATA" => self.data_section(p, at, tokens, &keyword),
+            "SCALARS" => self.scalars(p, at, tokens),
             "VECTORS" | "NORMALS" | "TENSORS" | "TEXTURE_COORDINATES" => {
-                let name = tokens.get(1).copied().unwrap_or("vectors").to_string();
-                let (components, type_token) = match keyword.as_str() {
-                    "TENSORS" => (9, tokens.get(2)),
-                    "TEXTURE_COORDINATES" => (
-                        parse_count(&p, at, tokens.get(2), "the texture dimension")?,
-                        tokens.get(3),
-                    ),
-                    _ => (3, tokens.get(2)),
-                };
-                let ty = parse_type(&p, at, type_token, &format!("{keyword} {name}"))?;
-                let what = format!("{keyword} {name}");
-                let values = p.product(at, section_count, components, &what)?;
-                let data = p.column(ty, values, &what)?;
-                if section == Section::Points {
-                    attributes.push(Attribute {
-                        name,
-                        components,
-                        data: data.into_data(),
-                    });
-                }
+                self.vectors(p, at, tokens, &keyword)
             }
-            "COLOR_SCALARS" => {
-                let name = tokens.get(1).copied().unwrap_or("colors").to_string();
-                let components = parse_count(&p, at, tokens.get(2), "the colour component count")?;
-                let ty = if p.encoding == Encoding::Binary {
-                    ScalarType::U8
-                } else {
-                    ScalarType::F32
-                };
-                let what = format!("COLOR_SCALARS {name}");
-                let values = p.product(at, section_count, components, &what)?;
-                p.skip_values(ty, values, &what)?;
-            }
-            "LOOKUP_TABLE" => {
-                let n = parse_count(&p, at, tokens.get(2), "the lookup table size")?;
-                let ty = if p.encoding == Encoding::Binary {
-                    ScalarType::U8
-                } else {
-                    ScalarType::F32
-                };
-                let values = p.product(at, n, 4, "the lookup table")?;
-                p.skip_values(ty, values, "the lookup table")?;
-            }
-            "FIELD" => {
-                let arrays = parse_count(&p, at, tokens.get(2), "the FIELD array count")?;
-                for _ in 0..arrays {
-                    let (at, head) = p.header_line("a FIELD array")?;
-                    let name = head[0].to_string();
-                    let components = parse_count(
-                        &p,
-                        at,
-                        head.get(1),
-                        &format!("the component count of FIELD array {name}"),
-                    )?;
-                    let tuples = parse_count(
-                        &p,
-                        at,
-                        head.get(2),
-                        &format!("the tuple count of FIELD array {name}"),
-                    )?;
-                    let ty = parse_type(&p, at, head.get(3), &format!("FIELD array {name}"))?;
-                    let what = format!("FIELD array {name}");
-                    let values = p.product(at, components, tuples, &what)?;
-                    let data = p.column(ty, values, &what)?;
-                    if section == Section::Points {
-                        if tuples != section_count {
-                            return Err(p.error(
-                                at,
-                                ReadErrorKind::CountMismatch {
-                                    what: format!("tuples of FIELD array `{name}`"),
-                                    declared: tuples as u64,
-                                    found: section_count as u64,
-                                },
-                            ));
-                        }
-                        attributes.push(Attribute {
-                            name,
-                            components,
-                            data: data.into_data(),
-                        });
-                    }
-                }
-            }
+            "COLOR_SCALARS" => self.color_scalars(p, at, tokens),
+            "LOOKUP_TABLE" => skip_lookup_table(p, at, tokens),
+            "FIELD" => self.field(p, at, tokens),
             "METADATA" => {
                 // Skip the metadata block: it ends at an empty line.
                 while let Some((_, line)) = p.raw_line() {
@@ -482,25 +350,254 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
                         break;
                     }
                 }
+                Ok(())
             }
-            "ORIGIN" | "SPACING" | "DIMENSIONS" => {}
-            other => {
-                return Err(p.malformed(at, format!("unknown section `{other}`")));
-            }
+            "ORIGIN" | "SPACING" | "DIMENSIONS" => Ok(()),
+            other => Err(p.malformed(at, format!("unknown section `{other}`"))),
         }
     }
-    if !dataset_seen {
-        return Err(FormatError::new(ReadErrorKind::Malformed(
-            "no DATASET section".into(),
-        )));
+
+    /// `DATASET kind`: particles need an unstructured grid or poly data
+    /// (a structured grid's points are read too).
+    fn dataset(&mut self, p: &Parser, at: usize, tokens: &[&str]) -> Result<(), FormatError> {
+        let kind = tokens
+            .get(1)
+            .map(|t| t.to_ascii_uppercase())
+            .unwrap_or_default();
+        match kind.as_str() {
+            "UNSTRUCTURED_GRID" | "POLYDATA" | "STRUCTURED_GRID" => {
+                self.dataset_seen = true;
+                Ok(())
+            }
+            _ => Err(p.error(
+                at,
+                ReadErrorKind::Unsupported(format!(
+                    "DATASET {kind} (particles need UNSTRUCTURED_GRID or POLYDATA)"
+                )),
+            )),
+        }
     }
-    let positions = positions
-        .ok_or_else(|| FormatError::new(ReadErrorKind::Malformed("no POINTS section".into())))?;
-    Ok(RawFrame {
-        format: Format::VtkLegacy,
-        positions,
-        attributes,
-    })
+
+    /// `POINTS n type` and the coordinates.
+    fn points(&mut self, p: &mut Parser, at: usize, tokens: &[&str]) -> Result<(), FormatError> {
+        let n = parse_count(p, at, tokens.get(1), "the point count")?;
+        let ty = parse_type(p, at, tokens.get(2), "POINTS")?;
+        let values = p.product(at, n, 3, "the POINTS coordinates")?;
+        let mut coords = Vec::with_capacity(p.capacity(values));
+        p.values(ty, values, "the POINTS coordinates", |v| {
+            coords.push(v.as_f64() as f32)
+        })?;
+        self.positions = Some(
+            coords
+                .chunks_exact(3)
+                .map(|c| Vec3::new(c[0], c[1], c[2]))
+                .collect(),
+        );
+        Ok(())
+    }
+
+    /// `POINT_DATA n` (which must match the points) or `CELL_DATA n`: the
+    /// arrays that follow belong to it.
+    fn data_section(
+        &mut self,
+        p: &Parser,
+        at: usize,
+        tokens: &[&str],
+        keyword: &str,
+    ) -> Result<(), FormatError> {
+        self.section_count = parse_count(p, at, tokens.get(1), &format!("the {keyword} count"))?;
+        self.section = if keyword == "POINT_DATA" {
+            Section::Points
+        } else {
+            Section::Cells
+        };
+        if self.section == Section::Points {
+            let n = self.positions.as_ref().map_or(0, Vec::len);
+            if self.section_count != n {
+                return Err(p.error(
+                    at,
+                    ReadErrorKind::CountMismatch {
+                        what: "POINT_DATA entries".into(),
+                        declared: self.section_count as u64,
+                        found: n as u64,
+                    },
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// An array of the current data section, kept as an attribute when it
+    /// is point data.
+    fn keep(&mut self, name: String, components: usize, data: ScalarColumn) {
+        if self.section == Section::Points {
+            self.attributes.push(Attribute {
+                name,
+                components,
+                data: data.into_data(),
+            });
+        }
+    }
+
+    /// `SCALARS name type [components]`, an optional `LOOKUP_TABLE` line,
+    /// and the values.
+    fn scalars(&mut self, p: &mut Parser, at: usize, tokens: &[&str]) -> Result<(), FormatError> {
+        let name = tokens.get(1).copied().unwrap_or("scalars").to_string();
+        let ty = parse_type(p, at, tokens.get(2), &format!("SCALARS {name}"))?;
+        let components = match tokens.get(3) {
+            Some(t) => t.parse::<usize>().map_err(|_| {
+                p.malformed(at, format!("SCALARS {name}: bad component count `{t}`"))
+            })?,
+            None => 1,
+        };
+        // LOOKUP_TABLE line (required by the format; tolerated when missing).
+        let save = p.pos;
+        let (_, next) = p.header_line("LOOKUP_TABLE")?;
+        if !next[0].eq_ignore_ascii_case("LOOKUP_TABLE") {
+            p.pos = save;
+        }
+        let what = format!("SCALARS {name}");
+        let values = p.product(at, self.section_count, components, &what)?;
+        let data = p.column(ty, values, &what)?;
+        self.keep(name, components, data);
+        Ok(())
+    }
+
+    /// `VECTORS`, `NORMALS` (3 components), `TENSORS` (9) or
+    /// `TEXTURE_COORDINATES` (as many as it says) and the values.
+    fn vectors(
+        &mut self,
+        p: &mut Parser,
+        at: usize,
+        tokens: &[&str],
+        keyword: &str,
+    ) -> Result<(), FormatError> {
+        let name = tokens.get(1).copied().unwrap_or("vectors").to_string();
+        let (components, type_token) = match keyword {
+            "TENSORS" => (9, tokens.get(2)),
+            "TEXTURE_COORDINATES" => (
+                parse_count(p, at, tokens.get(2), "the texture dimension")?,
+                tokens.get(3),
+            ),
+            _ => (3, tokens.get(2)),
+        };
+        let ty = parse_type(p, at, type_token, &format!("{keyword} {name}"))?;
+        let what = format!("{keyword} {name}");
+        let values = p.product(at, self.section_count, components, &what)?;
+        let data = p.column(ty, values, &what)?;
+        self.keep(name, components, data);
+        Ok(())
+    }
+
+    /// `COLOR_SCALARS name components`: read past.
+    fn color_scalars(&self, p: &mut Parser, at: usize, tokens: &[&str]) -> Result<(), FormatError> {
+        let name = tokens.get(1).copied().unwrap_or("colors").to_string();
+        let components = parse_count(p, at, tokens.get(2), "the colour component count")?;
+        let ty = if p.encoding == Encoding::Binary {
+            ScalarType::U8
+        } else {
+            ScalarType::F32
+        };
+        let what = format!("COLOR_SCALARS {name}");
+        let values = p.product(at, self.section_count, components, &what)?;
+        p.skip_values(ty, values, &what)
+    }
+
+    /// `FIELD name arrays` and its arrays, each `name components tuples
+    /// type` and its values; a point-data array needs a tuple per point.
+    fn field(&mut self, p: &mut Parser, at: usize, tokens: &[&str]) -> Result<(), FormatError> {
+        let arrays = parse_count(p, at, tokens.get(2), "the FIELD array count")?;
+        for _ in 0..arrays {
+            let (at, head) = p.header_line("a FIELD array")?;
+            let name = head[0].to_string();
+            let components = parse_count(
+                p,
+                at,
+                head.get(1),
+                &format!("the component count of FIELD array {name}"),
+            )?;
+            let tuples = parse_count(
+                p,
+                at,
+                head.get(2),
+                &format!("the tuple count of FIELD array {name}"),
+            )?;
+            let ty = parse_type(p, at, head.get(3), &format!("FIELD array {name}"))?;
+            let what = format!("FIELD array {name}");
+            let values = p.product(at, components, tuples, &what)?;
+            let data = p.column(ty, values, &what)?;
+            if self.section == Section::Points && tuples != self.section_count {
+                return Err(p.error(
+                    at,
+                    ReadErrorKind::CountMismatch {
+                        what: format!("tuples of FIELD array `{name}`"),
+                        declared: tuples as u64,
+                        found: self.section_count as u64,
+                    },
+                ));
+            }
+            self.keep(name, components, data);
+        }
+        Ok(())
+    }
+
+    /// The frame: the file needs a DATASET and a POINTS section.
+    fn finish(self) -> Result<RawFrame, FormatError> {
+        if !self.dataset_seen {
+            return Err(FormatError::new(ReadErrorKind::Malformed(
+                "no DATASET section".into(),
+            )));
+        }
+        let positions = self.positions.ok_or_else(|| {
+            FormatError::new(ReadErrorKind::Malformed("no POINTS section".into()))
+        })?;
+        Ok(RawFrame {
+            format: Format::VtkLegacy,
+            positions,
+            attributes: self.attributes,
+        })
+    }
+}
+
+/// `CELLS n size` (or `VERTICES`, `LINES`, ...): read past, in the classic
+/// layout (one block of `size` integers) or VTK 5.1's (`OFFSETS` and
+/// `CONNECTIVITY` arrays).
+fn skip_cells(
+    p: &mut Parser,
+    at: usize,
+    tokens: &[&str],
+    keyword: &str,
+) -> Result<(), FormatError> {
+    let cells = parse_count(p, at, tokens.get(1), &format!("the {keyword} count"))?;
+    let size = parse_count(p, at, tokens.get(2), &format!("the {keyword} size"))?;
+    // VTK 5.1 writes OFFSETS and CONNECTIVITY arrays instead of one block.
+    let save = p.pos;
+    let (at2, next) = p.header_line("cells")?;
+    if next[0].eq_ignore_ascii_case("OFFSETS") {
+        let ty = parse_type(p, at2, next.get(1), "OFFSETS")?;
+        p.skip_values(ty, cells, "the cell offsets")?;
+        let (at3, conn) = p.header_line("the cell connectivity")?;
+        if !conn[0].eq_ignore_ascii_case("CONNECTIVITY") {
+            return Err(p.malformed(at3, "expected CONNECTIVITY after OFFSETS"));
+        }
+        let ty = parse_type(p, at3, conn.get(1), "CONNECTIVITY")?;
+        p.skip_values(ty, size, "the cell connectivity")
+    } else {
+        p.pos = save;
+        p.skip_values(ScalarType::I32, size, &format!("the {keyword} block"))
+    }
+}
+
+/// `LOOKUP_TABLE name n`: read past.
+fn skip_lookup_table(p: &mut Parser, at: usize, tokens: &[&str]) -> Result<(), FormatError> {
+    let n = parse_count(p, at, tokens.get(2), "the lookup table size")?;
+    let ty = if p.encoding == Encoding::Binary {
+        ScalarType::U8
+    } else {
+        ScalarType::F32
+    };
+    let values = p.product(at, n, 4, "the lookup table")?;
+    p.skip_values(ty, values, "the lookup table")
 }
 
 /// Writes particles as legacy VTK, BINARY big-endian, one vertex cell per
