@@ -315,261 +315,372 @@ pub fn body_kernel(p: &Params, radius: f32) -> Option<BodyKernel> {
     })
 }
 
-/// Builds the primitives of a frame.
+/// Builds the primitives of a frame (DESIGN.md §5, and its "Bodies and
+/// droplets" rules), in phases: the particles in id order, the droplets'
+/// skeletons (in parallel, the costly part), the primitive of every
+/// particle by its state, then the fillers that close the water bodies.
 pub fn build_shapes(input: ShapeInput) -> FrameShapes {
-    let ShapeInput {
-        frame,
-        visual,
-        history,
-        params: p,
-        radius: r,
-        dimension,
-        view,
-    } = input;
-    let up = {
-        let g = Vec3::from_array(p.gravity);
-        if g.length_squared() > 0.0 {
-            -g.normalize()
-        } else {
-            Vec3::Y
-        }
-    };
+    let builder = ShapeBuilder::new(input);
+    let frame = builder.frame;
     let mut order: Vec<usize> = (0..frame.len()).collect();
     order.sort_unstable_by_key(|&i| frame.ids[i]);
-
-    let body_kernel = body_kernel(p, r);
-    let membership = |i: usize| visual.body.get(i).copied().unwrap_or(0.0);
-    // Members of a body draw no droplet of their own: the body surface is theirs.
-    let draws_droplet = |i: usize| {
-        visual.state[i] == ParticleState::Droplet
-            && !(body_kernel.is_some() && membership(i) >= 1.0)
-    };
+    let droplet_nodes = builder.droplet_skeletons(&order);
     let mut shapes = FrameShapes {
-        body_kernel,
-        droplet_phi_max: p.droplet_phi_max,
-        bubble_blend: p.bubble_blend,
+        body_kernel: builder.body_kernel,
+        droplet_phi_max: builder.p.droplet_phi_max,
+        bubble_blend: builder.p.bubble_blend,
         ..Default::default()
     };
-    let droplet_k = contour_scale(p.droplet_phi_max);
-    let r_d = r * p.droplet_size;
-    let table = head_radius_table(p.tail_mid_tangent, dimension);
-    let history_len = (p.history_frames as usize).min(history.len());
-    let clearance = BodyClearance::new(frame, visual, p, r_d, body_kernel.is_some(), dimension);
-    // The droplets' skeleton nodes, in parallel (the costly part).
-    let droplet_nodes: Vec<Vec<SkeletonNode>> = order
-        .par_iter()
-        .map(|&i| {
-            if !draws_droplet(i) {
-                return Vec::new();
-            }
-            let (id, x, v) = (frame.ids[i], frame.positions[i], frame.velocities[i]);
-            let mut trail = Vec::with_capacity(history_len + 1);
-            trail.push(x);
-            if p.droplet_tails {
-                // Walk back by id; a jump no motion explains (an emitter
-                // reusing ids) ends the trail.
-                let (mut last, mut last_time, mut last_speed) = (x, frame.time, v.length());
-                for f in &history[..history_len] {
-                    let Some(j) = f.index_of(id) else { break };
-                    let q = f.positions[j];
-                    let speed = f.velocities.get(j).map_or(last_speed, |w| w.length());
-                    let dt = (last_time - f.time).abs();
-                    if (q - last).length() > 3.0 * last_speed.max(speed) * dt + 2.0 * r {
-                        break;
-                    }
-                    trail.push(q);
-                    (last, last_time, last_speed) = (q, f.time, speed);
-                }
-            }
-            if let Some(clearance) = &clearance {
-                clearance.clip(&mut trail, i);
-            }
-            let max_length = p.max_tail_length * r_d * body_tail_share(p.body_tail, membership(i));
-            let joints = skeleton(&trail, p.joint_spacing * r_d, max_length);
-            let length: f32 = joints.windows(2).map(|w| (w[1] - w[0]).length()).sum();
-            let head = r_d * table.head_radius(length / r_d);
-            let mut nodes = Vec::with_capacity(if joints.len() > 1 { 16 } else { 1 });
-            skeleton_nodes(&joints, head, p.tail_mid_tangent, droplet_k, &mut nodes);
-            nodes
-        })
-        .collect();
-
     for (rank, &i) in order.iter().enumerate() {
-        let id = frame.ids[i];
-        let x = frame.positions[i];
-        let v = frame.velocities[i];
-        let air = visual.air[i];
-        match visual.state[i] {
+        builder.push_particle(&mut shapes, i, &droplet_nodes[rank]);
+    }
+    builder.close_bodies(&mut shapes);
+    shapes
+}
+
+/// What building a frame's shapes shares between its phases: the input,
+/// and the settings derived from it once.
+struct ShapeBuilder<'a> {
+    frame: &'a ParticleFrame,
+    visual: &'a VisualFrame,
+    history: &'a [Arc<ParticleFrame>],
+    p: &'a Params,
+    /// The particle radius R.
+    r: f32,
+    dimension: Dimension,
+    view: Option<ViewRay>,
+    /// Against gravity (+y without gravity).
+    up: Vec3,
+    body_kernel: Option<BodyKernel>,
+    /// The droplets' contour scale k (DESIGN.md §5, droplet).
+    droplet_k: f32,
+    /// The droplets' radius, R × droplet size.
+    r_d: f32,
+    table: Arc<HeadRadiusTable>,
+    /// Earlier frames a trail walks back through.
+    history_len: usize,
+    clearance: Option<BodyClearance>,
+}
+
+impl<'a> ShapeBuilder<'a> {
+    fn new(input: ShapeInput<'a>) -> Self {
+        let ShapeInput {
+            frame,
+            visual,
+            history,
+            params: p,
+            radius: r,
+            dimension,
+            view,
+        } = input;
+        let up = {
+            let g = Vec3::from_array(p.gravity);
+            if g.length_squared() > 0.0 {
+                -g.normalize()
+            } else {
+                Vec3::Y
+            }
+        };
+        let body_kernel = body_kernel(p, r);
+        let r_d = r * p.droplet_size;
+        let clearance = BodyClearance::new(frame, visual, p, r_d, body_kernel.is_some(), dimension);
+        Self {
+            frame,
+            visual,
+            history,
+            p,
+            r,
+            dimension,
+            view,
+            up,
+            body_kernel,
+            droplet_k: contour_scale(p.droplet_phi_max),
+            r_d,
+            table: head_radius_table(p.tail_mid_tangent, dimension),
+            history_len: (p.history_frames as usize).min(history.len()),
+            clearance,
+        }
+    }
+
+    /// Particle `i`'s membership of a water body.
+    fn membership(&self, i: usize) -> f32 {
+        self.visual.body.get(i).copied().unwrap_or(0.0)
+    }
+
+    /// Whether particle `i` draws a droplet: members of a body draw no
+    /// droplet of their own, the body surface is theirs.
+    fn draws_droplet(&self, i: usize) -> bool {
+        self.visual.state[i] == ParticleState::Droplet
+            && !(self.body_kernel.is_some() && self.membership(i) >= 1.0)
+    }
+
+    /// Phase 2: the skeleton nodes of every droplet, in `order`, in
+    /// parallel (empty for particles that draw none).
+    fn droplet_skeletons(&self, order: &[usize]) -> Vec<Vec<SkeletonNode>> {
+        order
+            .par_iter()
+            .map(|&i| {
+                if !self.draws_droplet(i) {
+                    return Vec::new();
+                }
+                self.droplet_skeleton(i)
+            })
+            .collect()
+    }
+
+    /// The skeleton nodes of particle `i`'s droplet (DESIGN.md §5,
+    /// droplet): its trail back through the history, cut where it runs
+    /// into a body, its joints within the tail length it keeps, and the
+    /// head radius that keeps its area.
+    fn droplet_skeleton(&self, i: usize) -> Vec<SkeletonNode> {
+        let (frame, p, r, r_d) = (self.frame, self.p, self.r, self.r_d);
+        let (id, x, v) = (frame.ids[i], frame.positions[i], frame.velocities[i]);
+        let mut trail = Vec::with_capacity(self.history_len + 1);
+        trail.push(x);
+        if p.droplet_tails {
+            // Walk back by id; a jump no motion explains (an emitter
+            // reusing ids) ends the trail.
+            let (mut last, mut last_time, mut last_speed) = (x, frame.time, v.length());
+            for f in &self.history[..self.history_len] {
+                let Some(j) = f.index_of(id) else { break };
+                let q = f.positions[j];
+                let speed = f.velocities.get(j).map_or(last_speed, |w| w.length());
+                let dt = (last_time - f.time).abs();
+                if (q - last).length() > 3.0 * last_speed.max(speed) * dt + 2.0 * r {
+                    break;
+                }
+                trail.push(q);
+                (last, last_time, last_speed) = (q, f.time, speed);
+            }
+        }
+        if let Some(clearance) = &self.clearance {
+            clearance.clip(&mut trail, i);
+        }
+        let max_length = p.max_tail_length * r_d * body_tail_share(p.body_tail, self.membership(i));
+        let joints = skeleton(&trail, p.joint_spacing * r_d, max_length);
+        let length: f32 = joints.windows(2).map(|w| (w[1] - w[0]).length()).sum();
+        let head = r_d * self.table.head_radius(length / r_d);
+        let mut nodes = Vec::with_capacity(if joints.len() > 1 { 16 } else { 1 });
+        skeleton_nodes(
+            &joints,
+            head,
+            p.tail_mid_tangent,
+            self.droplet_k,
+            &mut nodes,
+        );
+        nodes
+    }
+
+    /// Phase 3: particle `i`'s primitive by its state (DESIGN.md §5),
+    /// with its streak source where its state makes one; `nodes` is its
+    /// droplet's skeleton.
+    fn push_particle(&self, shapes: &mut FrameShapes, i: usize, nodes: &[SkeletonNode]) {
+        let (p, r) = (self.p, self.r);
+        let id = self.frame.ids[i];
+        let x = self.frame.positions[i];
+        let v = self.frame.velocities[i];
+        let air = self.visual.air[i];
+        match self.visual.state[i] {
             ParticleState::Droplet => {
-                let g = membership(i);
+                let g = self.membership(i);
                 if shapes.body_kernel.is_some() && g > 0.0 {
                     shapes.body.push(BodyPoint {
                         center: x,
                         weight: g.min(1.0),
                     });
                 }
-                if !draws_droplet(i) {
-                    continue;
+                if self.draws_droplet(i) {
+                    push_droplet(shapes, id, nodes);
                 }
-                let first = shapes.nodes.len() as u32;
-                shapes.nodes.extend_from_slice(&droplet_nodes[rank]);
-                let count = shapes.nodes.len() as u32 - first;
-                let droplet = shapes.droplets.len() as u32;
-                let bounds = |nodes: &[SkeletonNode]| {
-                    nodes.iter().fold(
-                        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
-                        |(lo, hi), n| {
-                            (
-                                lo.min(n.center - Vec3::splat(n.reach)),
-                                hi.max(n.center + Vec3::splat(n.reach)),
-                            )
-                        },
-                    )
-                };
-                let mut start = first as usize;
-                let end = (first + count) as usize;
-                if count == 1 {
-                    shapes.discs.push(shapes.nodes[start]);
-                }
-                // A tail is indexed in chunks that share their end nodes.
-                while start + 1 < end {
-                    let stop = (start + CHUNK_SEGMENTS + 1).min(end);
-                    let (lo, hi) = bounds(&shapes.nodes[start..stop]);
-                    shapes.chunks.push(DropletChunk {
-                        droplet,
-                        first_node: start as u32,
-                        node_count: (stop - start) as u32,
-                        min: lo,
-                        max: hi,
-                    });
-                    start = stop - 1;
-                }
-                let (lo, hi) = bounds(&shapes.nodes[first as usize..end]);
-                shapes.droplets.push(Droplet {
-                    id,
-                    first_node: first,
-                    node_count: count,
-                    min: lo,
-                    max: hi,
-                });
             }
             ParticleState::Concave => {
-                let (r_e, r_o) = air_radii(r * p.concave_size, air, dimension);
-                let asymmetry = p.concave_asymmetry.then(|| {
-                    let along = match (dimension, view) {
-                        (Dimension::Three, Some(view)) => {
-                            // Eq. 8: the velocity projected on the image plane.
-                            let r_dir = view.towards(x);
-                            let v_perp = v.cross(r_dir);
-                            r_dir.cross(v_perp).normalize_or_zero()
-                        }
-                        _ => v.normalize_or_zero(),
-                    };
-                    let plane_up = match (dimension, view) {
-                        // The upward perpendicular within the image plane.
-                        (Dimension::Three, Some(view)) => {
-                            let r_dir = view.towards(x);
-                            perpendicular_towards(r_dir, up)
-                        }
-                        _ => up,
-                    };
-                    Asymmetry {
-                        along,
-                        up: perpendicular_towards(along, plane_up),
-                        offset: p.psi_offset,
-                    }
-                });
-                let ring = Ring {
-                    center: x,
-                    profile: RingProfile {
-                        r_e,
-                        r_o,
-                        phi_min: p.concave_phi_min,
-                    },
-                    phi_max: p.concave_phi_max,
-                    asymmetry,
-                };
-                shapes.concave.push((id, ring));
+                shapes.concave.push((id, self.concave_ring(x, v, air)));
                 if p.streak_from_concave {
-                    push_streak(&mut shapes, p, r, id, x, v, air);
+                    push_streak(shapes, p, r, id, x, v, air);
                 }
             }
             ParticleState::Bubble => {
-                let (r_e, r_o) = air_radii(r * p.bubble_size, air, dimension);
-                let (r_e, r_o) = (
-                    r_e * (1.0 - 0.25 * p.bubble_gamma),
-                    r_o * (1.0 + 0.25 * p.bubble_gamma),
-                );
-                let shape = match dimension {
-                    Dimension::Two => BubbleShape::Ring(Ring {
-                        center: x,
-                        profile: RingProfile {
-                            r_e: r_e.max(0.0),
-                            r_o: r_o.max(1e-6),
-                            phi_min: p.concave_phi_min,
-                        },
-                        phi_max: p.bubble_phi_max,
-                        asymmetry: None,
-                    }),
-                    Dimension::Three => {
-                        // Eq. 11: solid, stretched along fast motion.
-                        let speed = v.length();
-                        let excess = (speed - p.bubble_v_star).clamp(0.0, 2.0);
-                        let stretch = if p.bubble_elongation {
-                            1.0 + 0.5 * excess
-                        } else {
-                            1.0
-                        };
-                        BubbleShape::Solid(Blob {
-                            center: x,
-                            radius: r_o.max(1e-6),
-                            k: contour_scale(p.bubble_phi_max),
-                            phi_max: p.bubble_phi_max,
-                            axis: v.normalize_or_zero(),
-                            stretch,
-                        })
-                    }
-                };
-                shapes.bubbles.push((id, shape));
+                shapes.bubbles.push((id, self.bubble(x, v, air)));
                 if p.streak_from_bubbles {
-                    push_streak(&mut shapes, p, r, id, x, v, air);
+                    push_streak(shapes, p, r, id, x, v, air);
                 }
             }
             ParticleState::Foam => {
-                let mu = visual.mu[i].clamp(p.foam_mu_min, p.foam_mu_max);
-                // Foam size applies before the cap: foam_max_radius bounds the blob.
-                let radius = ((1.0 / mu).powi(2) * (1.0 + p.foam_alpha * air) * p.foam_size)
-                    .min(p.foam_max_radius)
-                    * r;
-                let center = x + up * (p.foam_raise * r);
-                let blob = Blob {
-                    center,
-                    radius,
-                    k: contour_scale(p.foam_phi_max),
-                    phi_max: p.foam_phi_max,
-                    axis: Vec3::ZERO,
-                    stretch: 1.0,
-                };
+                let blob = self.foam_blob(i, x, air);
                 shapes.foam.push((id, blob));
                 if p.streak_from_foam {
-                    push_streak(&mut shapes, p, r, id, center, v, air);
+                    push_streak(shapes, p, r, id, blob.center, v, air);
                 }
             }
         }
     }
-    if shapes.body_kernel.is_some() && p.body_closing > 0.0 {
-        let closed = closed_particles(frame, visual);
-        shapes.body.extend(body_fillers(
-            &closed,
-            ClosingShape {
-                radius: r_d,
-                closing: p.body_closing * r_d,
-                min_pocket: p.body_min_pocket * r_d,
-                dimension,
+
+    /// A concave particle's ring (DESIGN.md §5, concave: Eq. 5–8), its
+    /// asymmetry seen from the camera in 3D.
+    fn concave_ring(&self, x: Vec3, v: Vec3, air: f32) -> Ring {
+        let (p, dimension, view) = (self.p, self.dimension, self.view);
+        let (r_e, r_o) = air_radii(self.r * p.concave_size, air, dimension);
+        let asymmetry = p.concave_asymmetry.then(|| {
+            let along = match (dimension, view) {
+                (Dimension::Three, Some(view)) => {
+                    // Eq. 8: the velocity projected on the image plane.
+                    let r_dir = view.towards(x);
+                    let v_perp = v.cross(r_dir);
+                    r_dir.cross(v_perp).normalize_or_zero()
+                }
+                _ => v.normalize_or_zero(),
+            };
+            let plane_up = match (dimension, view) {
+                // The upward perpendicular within the image plane.
+                (Dimension::Three, Some(view)) => {
+                    let r_dir = view.towards(x);
+                    perpendicular_towards(r_dir, self.up)
+                }
+                _ => self.up,
+            };
+            Asymmetry {
+                along,
+                up: perpendicular_towards(along, plane_up),
+                offset: p.psi_offset,
+            }
+        });
+        Ring {
+            center: x,
+            profile: RingProfile {
+                r_e,
+                r_o,
+                phi_min: p.concave_phi_min,
             },
-        ));
+            phi_max: p.concave_phi_max,
+            asymmetry,
+        }
     }
-    shapes
+
+    /// A bubble (DESIGN.md §5, bubble: Eq. 9): a ring in 2D, a solid blob
+    /// stretched along fast motion in 3D (Eq. 11).
+    fn bubble(&self, x: Vec3, v: Vec3, air: f32) -> BubbleShape {
+        let p = self.p;
+        let (r_e, r_o) = air_radii(self.r * p.bubble_size, air, self.dimension);
+        let (r_e, r_o) = (
+            r_e * (1.0 - 0.25 * p.bubble_gamma),
+            r_o * (1.0 + 0.25 * p.bubble_gamma),
+        );
+        match self.dimension {
+            Dimension::Two => BubbleShape::Ring(Ring {
+                center: x,
+                profile: RingProfile {
+                    r_e: r_e.max(0.0),
+                    r_o: r_o.max(1e-6),
+                    phi_min: p.concave_phi_min,
+                },
+                phi_max: p.bubble_phi_max,
+                asymmetry: None,
+            }),
+            Dimension::Three => {
+                // Eq. 11: solid, stretched along fast motion.
+                let speed = v.length();
+                let excess = (speed - p.bubble_v_star).clamp(0.0, 2.0);
+                let stretch = if p.bubble_elongation {
+                    1.0 + 0.5 * excess
+                } else {
+                    1.0
+                };
+                BubbleShape::Solid(Blob {
+                    center: x,
+                    radius: r_o.max(1e-6),
+                    k: contour_scale(p.bubble_phi_max),
+                    phi_max: p.bubble_phi_max,
+                    axis: v.normalize_or_zero(),
+                    stretch,
+                })
+            }
+        }
+    }
+
+    /// Particle `i`'s foam blob (DESIGN.md §5, foam): its size from its
+    /// clamped density and air, capped, raised against gravity.
+    fn foam_blob(&self, i: usize, x: Vec3, air: f32) -> Blob {
+        let (p, r) = (self.p, self.r);
+        let mu = self.visual.mu[i].clamp(p.foam_mu_min, p.foam_mu_max);
+        // Foam size applies before the cap: foam_max_radius bounds the blob.
+        let radius = ((1.0 / mu).powi(2) * (1.0 + p.foam_alpha * air) * p.foam_size)
+            .min(p.foam_max_radius)
+            * r;
+        Blob {
+            center: x + self.up * (p.foam_raise * r),
+            radius,
+            k: contour_scale(p.foam_phi_max),
+            phi_max: p.foam_phi_max,
+            axis: Vec3::ZERO,
+            stretch: 1.0,
+        }
+    }
+
+    /// Phase 4: the fillers that close the water bodies' holes and slits
+    /// (DESIGN.md §5, "Bodies and droplets"), when the body surface and
+    /// its closing are on.
+    fn close_bodies(&self, shapes: &mut FrameShapes) {
+        let p = self.p;
+        if shapes.body_kernel.is_some() && p.body_closing > 0.0 {
+            let closed = closed_particles(self.frame, self.visual);
+            shapes.body.extend(body_fillers(
+                &closed,
+                ClosingShape {
+                    radius: self.r_d,
+                    closing: p.body_closing * self.r_d,
+                    min_pocket: p.body_min_pocket * self.r_d,
+                    dimension: self.dimension,
+                },
+            ));
+        }
+    }
+}
+
+/// A droplet of skeleton `nodes` into the shapes: a disc when it has no
+/// tail, its tail indexed in chunks that share their end nodes, and the
+/// droplet with its bounds.
+fn push_droplet(shapes: &mut FrameShapes, id: i64, nodes: &[SkeletonNode]) {
+    let first = shapes.nodes.len() as u32;
+    shapes.nodes.extend_from_slice(nodes);
+    let count = shapes.nodes.len() as u32 - first;
+    let droplet = shapes.droplets.len() as u32;
+    let bounds = |nodes: &[SkeletonNode]| {
+        nodes.iter().fold(
+            (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+            |(lo, hi), n| {
+                (
+                    lo.min(n.center - Vec3::splat(n.reach)),
+                    hi.max(n.center + Vec3::splat(n.reach)),
+                )
+            },
+        )
+    };
+    let mut start = first as usize;
+    let end = (first + count) as usize;
+    if count == 1 {
+        shapes.discs.push(shapes.nodes[start]);
+    }
+    // A tail is indexed in chunks that share their end nodes.
+    while start + 1 < end {
+        let stop = (start + CHUNK_SEGMENTS + 1).min(end);
+        let (lo, hi) = bounds(&shapes.nodes[start..stop]);
+        shapes.chunks.push(DropletChunk {
+            droplet,
+            first_node: start as u32,
+            node_count: (stop - start) as u32,
+            min: lo,
+            max: hi,
+        });
+        start = stop - 1;
+    }
+    let (lo, hi) = bounds(&shapes.nodes[first as usize..end]);
+    shapes.droplets.push(Droplet {
+        id,
+        first_node: first,
+        node_count: count,
+        min: lo,
+        max: hi,
+    });
 }
 
 /// The membership from which a droplet's disc belongs to the body that
