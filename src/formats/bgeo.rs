@@ -126,8 +126,37 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
     }
 }
 
+/// Parses classic BGEO (DESIGN.md §2, Input), in phases: the header, the
+/// point attributes' headers, the point records (checked against the
+/// bytes there before anything is allocated), their decoding, and the end
+/// of the file.
 fn parse_plain(bytes: &[u8]) -> Result<RawFrame, FormatError> {
     let mut r = ByteReader::new(bytes);
+    let header = read_header(&mut r, bytes)?;
+    let columns = read_attribute_headers(&mut r, header.point_attributes)?;
+    let words_per_point = 4 + columns.iter().map(Column::components).sum::<usize>();
+    let record_bytes = 4 * words_per_point;
+    let body = point_records(&mut r, header.points, record_bytes)?;
+    let (positions, data) = decode_points(body, record_bytes, header.points, &columns);
+    check_end(&r, &header, record_bytes)?;
+    Ok(RawFrame {
+        format: Format::Bgeo,
+        positions,
+        attributes: attributes(columns, data),
+    })
+}
+
+/// The counts of the header that the reader uses.
+struct Header {
+    points: usize,
+    primitives: usize,
+    point_attributes: usize,
+    detail_attributes: usize,
+}
+
+/// The magic (classic BGEO, not Houdini's newer format), the version (5)
+/// and the nine counts.
+fn read_header(r: &mut ByteReader, bytes: &[u8]) -> Result<Header, FormatError> {
     if bytes.starts_with(&NEW_BGEO_MAGIC) {
         return Err(FormatError::at_byte(
             0,
@@ -164,19 +193,29 @@ fn parse_plain(bytes: &[u8]) -> Result<RawFrame, FormatError> {
             ReadErrorKind::Unsupported(format!("BGEO version {version} (only version 5 is read)")),
         ));
     }
-    let n_points = r.be_count("the point count")?;
-    let n_prims = r.be_count("the primitive count")?;
-    let _n_point_groups = r.be_count("the point group count")?;
-    let _n_prim_groups = r.be_count("the primitive group count")?;
-    let n_point_attrib = r.be_count("the point attribute count")?;
-    let _n_vertex_attrib = r.be_count("the vertex attribute count")?;
-    let _n_prim_attrib = r.be_count("the primitive attribute count")?;
-    let n_detail_attrib = r.be_count("the detail attribute count")?;
+    let points = r.be_count("the point count")?;
+    let primitives = r.be_count("the primitive count")?;
+    let _point_groups = r.be_count("the point group count")?;
+    let _primitive_groups = r.be_count("the primitive group count")?;
+    let point_attributes = r.be_count("the point attribute count")?;
+    let _vertex_attributes = r.be_count("the vertex attribute count")?;
+    let _primitive_attributes = r.be_count("the primitive attribute count")?;
+    let detail_attributes = r.be_count("the detail attribute count")?;
+    Ok(Header {
+        points,
+        primitives,
+        point_attributes,
+        detail_attributes,
+    })
+}
 
+/// The headers of the `count` point attributes: name, components, type
+/// and defaults (or, for indexed strings, the string table, read past).
+fn read_attribute_headers(r: &mut ByteReader, count: usize) -> Result<Vec<Column>, FormatError> {
     // Each attribute header takes at least 8 bytes: don't trust the count
     // further than the file can hold.
-    let mut columns = Vec::with_capacity(n_point_attrib.min(r.remaining().len() / 8));
-    for index in 0..n_point_attrib {
+    let mut columns = Vec::with_capacity(count.min(r.remaining().len() / 8));
+    for index in 0..count {
         let what = format!("the header of point attribute {index}");
         let name_len = r.be_u16(&what)? as usize;
         let name = r.string(name_len, &what)?;
@@ -214,13 +253,20 @@ fn parse_plain(bytes: &[u8]) -> Result<RawFrame, FormatError> {
             }
         }
     }
+    Ok(columns)
+}
 
-    let words_per_point = 4 + columns.iter().map(Column::components).sum::<usize>();
-    let record_bytes = 4 * words_per_point;
+/// The bytes of the `points` records of `record_bytes` each, which the
+/// file must hold.
+fn point_records<'a>(
+    r: &mut ByteReader<'a>,
+    points: usize,
+    record_bytes: usize,
+) -> Result<&'a [u8], FormatError> {
     let points_at = r.offset();
-    let available = bytes.len() - points_at;
-    let needed = n_points.checked_mul(record_bytes).ok_or_else(|| {
-        FormatError::malformed_at_byte(points_at, format!("point count {n_points} is absurd"))
+    let available = r.remaining().len();
+    let needed = points.checked_mul(record_bytes).ok_or_else(|| {
+        FormatError::malformed_at_byte(points_at, format!("point count {points} is absurd"))
     })?;
     if needed > available {
         let complete = available / record_bytes;
@@ -228,22 +274,31 @@ fn parse_plain(bytes: &[u8]) -> Result<RawFrame, FormatError> {
             points_at + complete * record_bytes,
             ReadErrorKind::CountMismatch {
                 what: "points".into(),
-                declared: n_points as u64,
+                declared: points as u64,
                 found: complete as u64,
             },
         ));
     }
-    let body = r.take(needed, "the point records")?;
+    r.take(needed, "the point records")
+}
 
-    let mut positions = Vec::with_capacity(n_points);
+/// The interleaved point records as positions (x, y, z of the first four
+/// words) and one column of data per attribute.
+fn decode_points(
+    body: &[u8],
+    record_bytes: usize,
+    points: usize,
+    columns: &[Column],
+) -> (Vec<Vec3>, Vec<AttributeData>) {
+    let mut positions = Vec::with_capacity(points);
     let mut data: Vec<AttributeData> = columns
         .iter()
         .map(|c| match c {
             Column::Float { components, .. } => {
-                AttributeData::Float(Vec::with_capacity(n_points * components))
+                AttributeData::Float(Vec::with_capacity(points * components))
             }
             Column::Int { components, .. } => {
-                AttributeData::Int(Vec::with_capacity(n_points * components))
+                AttributeData::Int(Vec::with_capacity(points * components))
             }
             Column::Skipped { .. } => AttributeData::Int(Vec::new()),
         })
@@ -281,11 +336,15 @@ fn parse_plain(bytes: &[u8]) -> Result<RawFrame, FormatError> {
             w += k;
         }
     }
+    (positions, data)
+}
 
-    // A file with nothing after the points must end with the trailer; other
-    // bytes there mean the point count in the header is wrong.
+/// A file with nothing after the points must end with the trailer; other
+/// bytes there mean the point count in the header is wrong.
+fn check_end(r: &ByteReader, header: &Header, record_bytes: usize) -> Result<(), FormatError> {
     let rest = r.remaining();
-    if n_prims == 0 && n_detail_attrib == 0 && rest != TRAILER {
+    let n_points = header.points;
+    if header.primitives == 0 && header.detail_attributes == 0 && rest != TRAILER {
         let extra = rest.len().saturating_sub(TRAILER.len());
         if rest.len() > TRAILER.len() && extra.is_multiple_of(record_bytes) {
             return Err(FormatError::at_byte(
@@ -308,8 +367,12 @@ fn parse_plain(bytes: &[u8]) -> Result<RawFrame, FormatError> {
         }
         // A missing trailer alone is tolerated: some writers omit it.
     }
+    Ok(())
+}
 
-    let attributes = columns
+/// The attributes of the decoded columns (indexed strings are dropped).
+fn attributes(columns: Vec<Column>, data: Vec<AttributeData>) -> Vec<Attribute> {
+    columns
         .into_iter()
         .zip(data)
         .filter_map(|(column, data)| match column {
@@ -322,12 +385,7 @@ fn parse_plain(bytes: &[u8]) -> Result<RawFrame, FormatError> {
             }
             Column::Skipped { .. } => None,
         })
-        .collect();
-    Ok(RawFrame {
-        format: Format::Bgeo,
-        positions,
-        attributes,
-    })
+        .collect()
 }
 
 fn hex_prefix(bytes: &[u8]) -> String {
