@@ -175,7 +175,10 @@ pub struct FrameData3D {
     pub lattice_len: usize,
 }
 
-/// Packs a 3D frame seen by `camera` for the shader.
+/// Packs a 3D frame seen by `camera` for the shader (DESIGN.md §7, the 3D
+/// fast path), in phases: the 2D renderer's buffers, the index cells'
+/// tables ([`CellTables`]), the air index ([`AirTables`]), then the view's
+/// uniforms ([`view_3d`]).
 pub fn pack_frame_3d(
     field: &FrameField,
     air: &AirIndex,
@@ -196,71 +199,177 @@ pub fn pack_frame_3d(
             max: glam::Vec2::ONE,
         },
     )?;
-    let index = &field.index;
-    let cell = index.cell_size();
-    let n = intervals_per_cell(cell, setup.grid_spacing);
-    let spacing = cell / n as f32;
-    let has_lattice = field.shapes.body_kernel.is_some() && !field.shapes.body.is_empty();
-    let lattice_n = field.shapes.body_kernel.as_ref().map_or(1, |kernel| {
-        lattice_intervals(cell, BODY_LATTICE_SPACING * cell / n as f32, kernel)
-    });
-    let lists: Vec<&[u32]> = index.cell_lists().collect();
     let mut tables: Vec<u32> = flat.starts.to_vec();
-    let cell_class_base = tables.len() as u32;
-    let kinds: Vec<u32> = lists
-        .iter()
-        .map(|list| match cell_kind(list, setup.drawn) {
-            CellKind::Empty => 0,
-            CellKind::Exact => 1,
-            CellKind::Bricked { body_only } if body_only && has_lattice => 3,
-            CellKind::Bricked { .. } => 2,
-        })
-        .collect();
-    // The kind in the low byte, the distance to the nearest cell that is
-    // not empty above it.
-    let reach = empty_distances(&kinds, index.dims(), |k| k == 0);
-    tables.extend(
-        kinds
-            .iter()
-            .zip(&reach)
-            .map(|(&kind, &reach)| kind | (reach as u32) << 8),
+    let cells = CellTables::pack(field, &setup, &mut tables);
+    let mut points = flat.points;
+    let air_tables = AirTables::pack(air, &mut tables, &mut points);
+    let view = view_3d(
+        &setup,
+        &style,
+        params,
+        camera,
+        (width, height),
+        &cells,
+        &air_tables,
     );
-    let lattice_slot_base = tables.len() as u32;
-    let mut lattice_cells = Vec::new();
-    for (flat_index, list) in lists.iter().enumerate() {
-        if has_lattice && !ShapeIndex::body_entries(list).is_empty() {
-            tables.push(lattice_cells.len() as u32);
-            lattice_cells.push(flat_index as u32);
-        } else {
-            tables.push(NONE);
+    Ok(FrameData3D {
+        frame: flat.uniforms,
+        view,
+        tables,
+        entries: flat.entries.to_vec(),
+        points,
+        chunks: flat.chunks,
+        rings: flat.rings,
+        blobs: flat.blobs,
+        lattice_len: cells.lattice_len,
+    })
+}
+
+/// Where the index cells' tables lie in `tables`, and the grid they
+/// describe: per cell its [`CellKind`] (with the distance to the nearest
+/// cell that is not empty), per cell its body-lattice slot, and the cells
+/// of the slots.
+struct CellTables {
+    origin: Vec3,
+    cell: f32,
+    grid_max: Vec3,
+    /// The march's step: the cell over the intervals per cell.
+    spacing: f32,
+    has_lattice: bool,
+    /// Lattice intervals per cell side.
+    lattice_n: usize,
+    lattice_slots: usize,
+    /// Lattice points per slot, (n + 1)³.
+    block: usize,
+    /// vec4s of the body lattice: blocks, then one bound per slot.
+    lattice_len: usize,
+    cell_class_base: u32,
+    lattice_slot_base: u32,
+    lattice_cells_base: u32,
+}
+
+impl CellTables {
+    /// Appends the cells' tables to `tables` (after the index's cell starts).
+    fn pack(field: &FrameField, setup: &Setup, tables: &mut Vec<u32>) -> Self {
+        let index = &field.index;
+        let cell = index.cell_size();
+        let n = intervals_per_cell(cell, setup.grid_spacing);
+        let spacing = cell / n as f32;
+        let has_lattice = field.shapes.body_kernel.is_some() && !field.shapes.body.is_empty();
+        let lattice_n = field.shapes.body_kernel.as_ref().map_or(1, |kernel| {
+            lattice_intervals(cell, BODY_LATTICE_SPACING * cell / n as f32, kernel)
+        });
+        let lists: Vec<&[u32]> = index.cell_lists().collect();
+        let cell_class_base = tables.len() as u32;
+        let kinds: Vec<u32> = lists
+            .iter()
+            .map(|list| match cell_kind(list, setup.drawn) {
+                CellKind::Empty => 0,
+                CellKind::Exact => 1,
+                CellKind::Bricked { body_only } if body_only && has_lattice => 3,
+                CellKind::Bricked { .. } => 2,
+            })
+            .collect();
+        // The kind in the low byte, the distance to the nearest cell that is
+        // not empty above it.
+        let reach = empty_distances(&kinds, index.dims(), |k| k == 0);
+        tables.extend(
+            kinds
+                .iter()
+                .zip(&reach)
+                .map(|(&kind, &reach)| kind | (reach as u32) << 8),
+        );
+        let lattice_slot_base = tables.len() as u32;
+        let mut lattice_cells = Vec::new();
+        for (flat_index, list) in lists.iter().enumerate() {
+            if has_lattice && !ShapeIndex::body_entries(list).is_empty() {
+                tables.push(lattice_cells.len() as u32);
+                lattice_cells.push(flat_index as u32);
+            } else {
+                tables.push(NONE);
+            }
+        }
+        let lattice_cells_base = tables.len() as u32;
+        let lattice_slots = lattice_cells.len();
+        tables.extend(&lattice_cells);
+        let m = lattice_n + 1;
+        let block = m * m * m;
+        let origin = index.origin();
+        Self {
+            origin,
+            cell,
+            grid_max: origin + index.dims().as_vec3() * cell,
+            spacing,
+            has_lattice,
+            lattice_n,
+            lattice_slots,
+            block,
+            lattice_len: lattice_slots * block + lattice_slots,
+            cell_class_base,
+            lattice_slot_base,
+            lattice_cells_base,
         }
     }
-    let lattice_cells_base = tables.len() as u32;
-    let lattice_slots = lattice_cells.len();
-    tables.extend(&lattice_cells);
-    let m = lattice_n + 1;
-    let block = m * m * m;
-    let lattice_len = lattice_slots * block + lattice_slots;
+}
 
-    let grid = AirGrid::new(air);
-    let air_starts_base = tables.len() as u32;
-    tables.extend(&grid.starts);
-    let air_state_base = tables.len() as u32;
-    tables.extend(&grid.states);
-    let mut points = flat.points;
-    let air_base = points.len() as u32;
-    points.extend(&grid.points);
-    let (air_reach, _, weights) = air.settings();
+/// Where the air index lies: its cell starts and its particles' states in
+/// `tables`, its particles in `points`; and its settings.
+struct AirTables {
+    reach: f32,
+    weights: [f32; 3],
+    origin: Vec3,
+    inv_cell: f32,
+    dims: [u32; 3],
+    count: u32,
+    starts_base: u32,
+    state_base: u32,
+    points_base: u32,
+}
 
+impl AirTables {
+    /// Appends the air index, sorted by cell ([`AirGrid`]), to `tables`
+    /// and `points`.
+    fn pack(air: &AirIndex, tables: &mut Vec<u32>, points: &mut Vec<gpu_data::Point>) -> Self {
+        let grid = AirGrid::new(air);
+        let starts_base = tables.len() as u32;
+        tables.extend(&grid.starts);
+        let state_base = tables.len() as u32;
+        tables.extend(&grid.states);
+        let points_base = points.len() as u32;
+        points.extend(&grid.points);
+        let (reach, _, weights) = air.settings();
+        Self {
+            reach,
+            weights,
+            origin: grid.origin,
+            inv_cell: grid.inv_cell,
+            dims: grid.dims,
+            count: grid.points.len() as u32,
+            starts_base,
+            state_base,
+            points_base,
+        }
+    }
+}
+
+/// The view's uniforms: the camera, the sampling, the grid and lattice,
+/// the air index, the surface pattern (DESIGN.md §7, section 5.3 of the
+/// paper) and the style.
+fn view_3d(
+    setup: &Setup,
+    style: &Style,
+    params: &Params,
+    camera: &Camera,
+    (width, height): (u32, u32),
+    cells: &CellTables,
+    air_tables: &AirTables,
+) -> View3D {
     let (right, up, backward) = camera.axes();
-    let origin = index.origin();
-    let dims = index.dims();
-    let grid_max = origin + dims.as_vec3() * cell;
     let pattern = style.pattern;
     let (e1, e2) = horizontal_axes(pattern.map_or(Vec3::Y, |p| p.up));
     let bit = |l: [bool; 3]| l[0] as u32 | (l[1] as u32) << 1 | (l[2] as u32) << 2;
     let drawn = [setup.drawn.water, setup.drawn.foam, setup.drawn.bubbles];
-    let view = View3D {
+    View3D {
         eye: camera.eye().to_array(),
         pixel_angle: setup.pixel_angle,
         right: right.to_array(),
@@ -277,30 +386,30 @@ pub fn pack_frame_3d(
         drawn: bit(drawn),
         start_inside: bit(setup.start_inside),
         under_water: setup.under_water as u32,
-        grid_min: origin.to_array(),
-        cell,
-        grid_max: grid_max.to_array(),
-        spacing,
-        grid_inv_cell: 1.0 / cell,
-        cell_class_base,
-        lattice_slot_base,
-        lattice_cells_base,
-        lattice_n: lattice_n as u32,
-        lattice_slots: lattice_slots as u32,
-        lattice_bound_base: (lattice_slots * block) as u32,
-        lattice_spacing: cell / lattice_n as f32,
-        body_lattice: has_lattice as u32,
-        air_base,
-        air_starts_base,
-        air_state_base,
-        air_count: grid.points.len() as u32,
+        grid_min: cells.origin.to_array(),
+        cell: cells.cell,
+        grid_max: cells.grid_max.to_array(),
+        spacing: cells.spacing,
+        grid_inv_cell: 1.0 / cells.cell,
+        cell_class_base: cells.cell_class_base,
+        lattice_slot_base: cells.lattice_slot_base,
+        lattice_cells_base: cells.lattice_cells_base,
+        lattice_n: cells.lattice_n as u32,
+        lattice_slots: cells.lattice_slots as u32,
+        lattice_bound_base: (cells.lattice_slots * cells.block) as u32,
+        lattice_spacing: cells.cell / cells.lattice_n as f32,
+        body_lattice: cells.has_lattice as u32,
+        air_base: air_tables.points_base,
+        air_starts_base: air_tables.starts_base,
+        air_state_base: air_tables.state_base,
+        air_count: air_tables.count,
         _pad0: 0,
         _pad1: 0,
         _pad2: 0,
-        air_origin: grid.origin.to_array(),
-        air_inv_cell: grid.inv_cell,
-        air_dims: grid.dims,
-        air_reach,
+        air_origin: air_tables.origin.to_array(),
+        air_inv_cell: air_tables.inv_cell,
+        air_dims: air_tables.dims,
+        air_reach: air_tables.reach,
         pattern_up: pattern.map_or(Vec3::Y, |p| p.up).to_array(),
         pattern_ce: pattern.map_or(0.0, |p| p.ce),
         pattern_e1: e1.to_array(),
@@ -309,7 +418,7 @@ pub fn pack_frame_3d(
         crest_falloff: pattern.map_or(1.0, |p| p.crest_falloff),
         band_axis: pattern.map_or(Vec3::Z, |p| p.band_axis).to_array(),
         band_frequency: pattern.map_or(0.0, |p| p.band_frequency),
-        pattern_weights: weights,
+        pattern_weights: air_tables.weights,
         hard_cutoff: pattern.is_some_and(|p| p.hard_cutoff) as u32,
         pattern_water: pattern.map_or(style.water, |p| p.water),
         pattern: pattern.is_some() as u32,
@@ -338,18 +447,7 @@ pub fn pack_frame_3d(
         _pad3: 0,
         _pad4: 0,
         _pad5: 0,
-    };
-    Ok(FrameData3D {
-        frame: flat.uniforms,
-        view,
-        tables,
-        entries: flat.entries.to_vec(),
-        points,
-        chunks: flat.chunks,
-        rings: flat.rings,
-        blobs: flat.blobs,
-        lattice_len,
-    })
+    }
 }
 
 /// The GPU 3D renderer: a device and its four compute pipelines. Create it
