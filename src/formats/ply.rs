@@ -45,20 +45,65 @@ fn scalar_type(name: &str) -> Option<ScalarType> {
     })
 }
 
-/// Parses a PLY file's bytes.
+/// Parses a PLY file's bytes (DESIGN.md §2, Input), in phases: the magic,
+/// the header (its format line and elements), then the body, read past up
+/// to the vertex element, whose vertices are the frame.
 pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
-    if !has_magic(bytes) {
-        return Err(FormatError::at_byte(
-            0,
-            ReadErrorKind::BadMagic {
-                expected: "PLY",
-                found: format!(
-                    "{:?}",
-                    String::from_utf8_lossy(&bytes[..bytes.len().min(8)])
-                ),
-            },
-        ));
+    check_magic(bytes)?;
+    let (header, body_start) = split_header(bytes)?;
+    let (encoding, elements) = read_header(header)?;
+    let vertex_index = elements
+        .iter()
+        .position(|e| e.name == "vertex")
+        .ok_or_else(|| FormatError::malformed_at_line(1, "the PLY file has no vertex element"))?;
+    let mut body = Body {
+        data: bytes,
+        pos: body_start,
+        encoding,
+        // The body starts on the line after `end_header`.
+        line: header.lines().count() + 2,
+    };
+    let mut result = None;
+    for (index, element) in elements.iter().enumerate() {
+        if index == vertex_index {
+            result = Some(read_vertices(&mut body, element)?);
+            break; // nothing after the vertices is needed
+        }
+        body.skip_element(element)?;
     }
+    let Some((positions, attributes)) = result else {
+        return Err(FormatError::malformed_at_line(
+            1,
+            "the PLY file has no vertex element",
+        ));
+    };
+    Ok(RawFrame {
+        format: Format::Ply,
+        positions,
+        attributes,
+    })
+}
+
+/// The file must start with a `ply` line.
+fn check_magic(bytes: &[u8]) -> Result<(), FormatError> {
+    if has_magic(bytes) {
+        return Ok(());
+    }
+    Err(FormatError::at_byte(
+        0,
+        ReadErrorKind::BadMagic {
+            expected: "PLY",
+            found: format!(
+                "{:?}",
+                String::from_utf8_lossy(&bytes[..bytes.len().min(8)])
+            ),
+        },
+    ))
+}
+
+/// The header's text (up to `end_header`) and where the body starts (the
+/// line after it).
+fn split_header(bytes: &[u8]) -> Result<(&str, usize), FormatError> {
     let header_end = bytes
         .windows(10)
         .position(|w| w == b"end_header")
@@ -77,7 +122,12 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
         .map_or(bytes.len(), |i| header_end + i + 1);
     let header = std::str::from_utf8(&bytes[..header_end])
         .map_err(|_| FormatError::malformed_at_byte(0, "the PLY header is not text"))?;
+    Ok((header, body_start))
+}
 
+/// The header's `format` line (required) and its elements with their
+/// properties, in file order.
+fn read_header(header: &str) -> Result<(Encoding, Vec<Element>), FormatError> {
     let mut encoding = None;
     let mut elements: Vec<Element> = Vec::new();
     for (index, line) in header.lines().enumerate() {
@@ -119,70 +169,38 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
                 let element = elements.last_mut().ok_or_else(|| {
                     FormatError::malformed_at_line(line_no, "property before any element")
                 })?;
-                let property = if tokens.get(1) == Some(&"list") {
-                    let count = tokens.get(2).and_then(|t| scalar_type(t));
-                    let item = tokens.get(3).and_then(|t| scalar_type(t));
-                    match (count, item) {
-                        (Some(count), Some(item)) => Property::List { count, item },
-                        _ => {
-                            return Err(FormatError::malformed_at_line(
-                                line_no,
-                                format!("bad list property `{line}`"),
-                            ));
-                        }
-                    }
-                } else {
-                    let ty = tokens.get(1).and_then(|t| scalar_type(t)).ok_or_else(|| {
-                        FormatError::malformed_at_line(
-                            line_no,
-                            format!("unknown property type in `{line}`"),
-                        )
-                    })?;
-                    let name = tokens.get(2).ok_or_else(|| {
-                        FormatError::malformed_at_line(line_no, "property without a name")
-                    })?;
-                    Property::Scalar {
-                        name: name.to_string(),
-                        ty,
-                    }
-                };
-                element.properties.push(property);
+                element.properties.push(property(&tokens, line, line_no)?);
             }
             _ => {} // ply, comment, obj_info, blank
         }
     }
     let encoding = encoding
         .ok_or_else(|| FormatError::malformed_at_line(2, "the PLY header has no format line"))?;
-    let vertex_index = elements
-        .iter()
-        .position(|e| e.name == "vertex")
-        .ok_or_else(|| FormatError::malformed_at_line(1, "the PLY file has no vertex element"))?;
+    Ok((encoding, elements))
+}
 
-    let mut body = Body {
-        data: bytes,
-        pos: body_start,
-        encoding,
-        // The body starts on the line after `end_header`.
-        line: header.lines().count() + 2,
-    };
-    let mut result = None;
-    for (index, element) in elements.iter().enumerate() {
-        if index == vertex_index {
-            result = Some(read_vertices(&mut body, element)?);
-            break; // nothing after the vertices is needed
-        }
-        body.skip_element(element)?;
+/// A `property` line (`tokens`, at `line_no`): a scalar or a list.
+fn property(tokens: &[&str], line: &str, line_no: usize) -> Result<Property, FormatError> {
+    if tokens.get(1) == Some(&"list") {
+        let count = tokens.get(2).and_then(|t| scalar_type(t));
+        let item = tokens.get(3).and_then(|t| scalar_type(t));
+        return match (count, item) {
+            (Some(count), Some(item)) => Ok(Property::List { count, item }),
+            _ => Err(FormatError::malformed_at_line(
+                line_no,
+                format!("bad list property `{line}`"),
+            )),
+        };
     }
-    let Some((positions, attributes)) = result else {
-        return Err(FormatError::malformed_at_line(
-            1,
-            "the PLY file has no vertex element",
-        ));
-    };
-    Ok(RawFrame {
-        format: Format::Ply,
-        positions,
-        attributes,
+    let ty = tokens.get(1).and_then(|t| scalar_type(t)).ok_or_else(|| {
+        FormatError::malformed_at_line(line_no, format!("unknown property type in `{line}`"))
+    })?;
+    let name = tokens
+        .get(2)
+        .ok_or_else(|| FormatError::malformed_at_line(line_no, "property without a name"))?;
+    Ok(Property::Scalar {
+        name: name.to_string(),
+        ty,
     })
 }
 
