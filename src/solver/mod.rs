@@ -569,21 +569,47 @@ impl Solver {
         self.step_limited(Some(time))
     }
 
+    /// One step (steps 2 to 4 of the module's list), in phases: the
+    /// divergence solver, the accelerations, the time step, the velocity
+    /// update with the density solver, the move, then the clock and the
+    /// emitters.
     fn step_limited(&mut self, until: Option<f64>) -> StepStats {
         self.prepare();
-        let params = self.params;
         let exec = self.execution();
         let cur = self.current.take().expect("prepared");
         let hood = Hood {
             fluid: &cur.fluid,
             wall_grad: &cur.wall_grad,
-            volume: params.particle_volume(),
+            volume: self.params.particle_volume(),
             rest: self.rest,
             execution: exec,
         };
-        let divergence = if params.divergence_solver {
+        let divergence = self.divergence_step(&hood, &cur);
+        self.accelerations(&hood, &cur);
+        let (dt, land) = self.time_step(exec, until);
+        let density = self.pressure_step(&hood, &cur, dt);
+        self.move_particles(exec, dt);
+        self.time = land.unwrap_or(self.time + dt as f64);
+        self.dt = dt;
+        self.steps += 1;
+        let pairs = cur.fluid.pair_count();
+        let emitted = self.emit(&cur.fluid_start);
+        StepStats {
+            dt,
+            particles: self.x.len(),
+            pairs,
+            density,
+            divergence,
+            emitted,
+        }
+    }
+
+    /// Step 2: the divergence solver (when on), with the last step's Δt.
+    fn divergence_step(&mut self, hood: &Hood, cur: &Current) -> SolveStats {
+        let params = self.params;
+        if params.divergence_solver {
             dfsph::divergence_solve(
-                &hood,
+                hood,
                 &cur.alpha,
                 &cur.full,
                 &mut self.v,
@@ -593,11 +619,15 @@ impl Solver {
             )
         } else {
             SolveStats::default()
-        };
-        let n = self.x.len();
-        self.accel.resize(n, Vec3::ZERO);
+        }
+    }
+
+    /// Step 3: gravity and viscosity into `accel`.
+    fn accelerations(&mut self, hood: &Hood, cur: &Current) {
+        let params = self.params;
+        self.accel.resize(self.x.len(), Vec3::ZERO);
         viscosity::accelerations(
-            &hood,
+            hood,
             &self.x,
             &self.v,
             &cur.density,
@@ -605,9 +635,14 @@ impl Solver {
             self.kernel.support(),
             &mut self.accel,
         );
+    }
 
-        // Time step: CFL on v + aΔt (previous Δt), the viscous and gravity
-        // limits, the emitters' speeds, then landing on `until`.
+    /// Step 3: the time step: CFL on v + aΔt (previous Δt), the viscous and
+    /// gravity limits, the emitters' speeds, then landing on `until`.
+    /// Returns Δt and the time the step lands on exactly, if it does.
+    fn time_step(&self, exec: Execution, until: Option<f64>) -> (f32, Option<f64>) {
+        let params = self.params;
+        let n = self.x.len();
         let prev = self.dt;
         let (v, a) = (&self.v, &self.accel);
         let speed2 = match exec {
@@ -652,8 +687,15 @@ impl Solver {
                 dt = 0.5 * remaining;
             }
         }
+        (dt, land)
+    }
 
-        // Predicted velocities, the density solver, positions.
+    /// Step 4: predicted velocities, the walls' hydrostatic term, the
+    /// density solver.
+    fn pressure_step(&mut self, hood: &Hood, cur: &Current, dt: f32) -> SolveStats {
+        let params = self.params;
+        let exec = hood.execution;
+        let a = &self.accel;
         update(exec, &mut self.v, |i, vi| *vi += a[i] * dt);
         // The walls' hydrostatic pressure (see `boundary`), for particles
         // in the bulk (a droplet touching a wall is not held up by it).
@@ -664,8 +706,8 @@ impl Solver {
                 *vi -= hydro[i] * (dt * w);
             });
         }
-        let density = dfsph::pressure_solve(
-            &hood,
+        dfsph::pressure_solve(
+            hood,
             &cur.alpha,
             &cur.density,
             &mut self.stiffness,
@@ -673,7 +715,11 @@ impl Solver {
             dt,
             &params,
             &mut self.scratch,
-        );
+        )
+    }
+
+    /// Step 4: the positions, clamped to the domain.
+    fn move_particles(&mut self, exec: Execution, dt: f32) {
         let boundary = &self.boundary;
         let v = &mut self.v;
         let x = &mut self.x;
@@ -690,19 +736,6 @@ impl Solver {
                 *p += *u * dt;
                 boundary.clamp(p, u);
             }),
-        }
-        self.time = land.unwrap_or(self.time + dt as f64);
-        self.dt = dt;
-        self.steps += 1;
-        let pairs = cur.fluid.pair_count();
-        let emitted = self.emit(&cur.fluid_start);
-        StepStats {
-            dt,
-            particles: self.x.len(),
-            pairs,
-            density,
-            divergence,
-            emitted,
         }
     }
 
