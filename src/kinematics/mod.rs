@@ -91,6 +91,10 @@ impl Kinematics {
         Self::compute_with(input, params, Execution::Sequential)
     }
 
+    /// Computes every quantity (DESIGN.md §3) in named passes over the
+    /// particles in the neighbour lists' rank order: the neighbours, the
+    /// SPH density with the flow measures (pass 1), the colour-field
+    /// normals (pass 2), the curvature (pass 3), then back to input order.
     pub fn compute_with(
         input: KinematicsInput,
         params: &KinematicsParams,
@@ -102,6 +106,59 @@ impl Kinematics {
             "one velocity per particle"
         );
         let h = params.support_factor * input.radius;
+        let neighbours = NeighbourLists::build(input.positions, h, input.dimension, execution);
+        let ranked = Ranked::new(&input, &neighbours, h);
+        let flow = ranked.density_and_flow(execution);
+        let density_r: Vec<f32> = flow.iter().map(|p| p.density).collect();
+        let normal_r = ranked.normals(&density_r, execution);
+        let unit_r: Vec<Vec3> = normal_r.iter().map(|n| n.normalize_or_zero()).collect();
+        let surface_r: Vec<bool> = normal_r
+            .iter()
+            .map(|n| n.length() > params.surface_threshold)
+            .collect();
+        let curvature_r = ranked.curvature(&unit_r, &surface_r, params.crest_alignment, execution);
+        let ranks = RankedKinematics {
+            flow: &flow,
+            normal: &normal_r,
+            surface: &surface_r,
+            curvature: &curvature_r,
+        };
+        ranks.in_input_order(h, neighbours)
+    }
+
+    pub fn len(&self) -> usize {
+        self.density.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.density.is_empty()
+    }
+    /// Unit normal of particle `i` (zero where the normal vanishes).
+    pub fn unit_normal(&self, i: usize) -> Vec3 {
+        self.normal[i].normalize_or_zero()
+    }
+}
+
+/// The particles in the neighbour lists' rank order (copies, for
+/// locality), flattened to z = 0 in 2D, with the kernel and the mass the
+/// passes share.
+struct Ranked<'a> {
+    neighbours: &'a NeighbourLists,
+    x: Vec<Vec3>,
+    v: Vec<Vec3>,
+    kernel: CubicSpline,
+    h: f32,
+    mass: f32,
+}
+
+/// Pass 1's result for one particle.
+struct Flow {
+    density: f32,
+    velocity_difference: f32,
+    mean_velocity: Vec3,
+}
+
+impl<'a> Ranked<'a> {
+    fn new(input: &KinematicsInput, neighbours: &'a NeighbourLists, h: f32) -> Self {
         let dimension = input.dimension;
         let flatten = |p: Vec3| {
             if dimension == Dimension::Two {
@@ -110,10 +167,7 @@ impl Kinematics {
                 p
             }
         };
-        let neighbours = NeighbourLists::build(input.positions, h, dimension, execution);
         let order = neighbours.order();
-        let n = order.len();
-        // Rank-ordered copies for locality.
         let x: Vec<Vec3> = order
             .iter()
             .map(|&i| flatten(input.positions[i as usize]))
@@ -122,18 +176,28 @@ impl Kinematics {
             .iter()
             .map(|&i| flatten(input.velocities[i as usize]))
             .collect();
-        let kernel = CubicSpline::new(h, dimension);
-        let mass = Self::particle_mass(input.radius, input.rest_density, dimension);
-        let w0 = kernel.value(0.0);
+        Self {
+            neighbours,
+            x,
+            v,
+            kernel: CubicSpline::new(h, dimension),
+            h,
+            mass: Kinematics::particle_mass(input.radius, input.rest_density, dimension),
+        }
+    }
 
-        // Pass 1: density, velocity difference, mean velocity.
-        let pass1 = map_indices(n, execution, |r| {
+    /// Pass 1: the SPH density, Ihmsen's velocity difference and the local
+    /// mean velocity, per rank.
+    fn density_and_flow(&self, execution: Execution) -> Vec<Flow> {
+        let (x, v, h, mass, kernel) = (&self.x, &self.v, self.h, self.mass, &self.kernel);
+        let w0 = kernel.value(0.0);
+        map_indices(x.len(), execution, |r| {
             let (xi, vi) = (x[r], v[r]);
             let mut rho = mass * w0;
             let mut v_diff = 0.0f32;
             let mut weight_sum = 1.0f32; // self, W̃(0) = 1
             let mut v_sum = vi;
-            let (ranks, distances) = neighbours.neighbour_ranks_and_distances(r);
+            let (ranks, distances) = self.neighbours.neighbour_ranks_and_distances(r);
             for (&s, &dist) in ranks.iter().zip(distances) {
                 let s = s as usize;
                 let x_ij = xi - x[s];
@@ -147,40 +211,51 @@ impl Kinematics {
                     v_diff += (v_ij.length() - v_ij.dot(x_ij) / dist) * wt;
                 }
             }
-            (rho, v_diff, v_sum / weight_sum)
-        });
-        let density_r: Vec<f32> = pass1.iter().map(|p| p.0).collect();
+            Flow {
+                density: rho,
+                velocity_difference: v_diff,
+                mean_velocity: v_sum / weight_sum,
+            }
+        })
+    }
 
-        // Pass 2: colour-field normals.
-        let normal_r: Vec<Vec3> = map_indices(n, execution, |r| {
+    /// Pass 2: the colour-field normals n = −h Σ (m/ρ) ∇W, per rank.
+    fn normals(&self, density_r: &[f32], execution: Execution) -> Vec<Vec3> {
+        let (x, h, mass, kernel) = (&self.x, self.h, self.mass, &self.kernel);
+        map_indices(x.len(), execution, |r| {
             let xi = x[r];
             let mut acc = Vec3::ZERO;
-            let (ranks, distances) = neighbours.neighbour_ranks_and_distances(r);
+            let (ranks, distances) = self.neighbours.neighbour_ranks_and_distances(r);
             for (&s, &dist) in ranks.iter().zip(distances) {
                 let s = s as usize;
                 acc += (mass / density_r[s]) * kernel.gradient(xi - x[s], dist);
             }
             -h * acc
-        });
-        let unit_r: Vec<Vec3> = normal_r.iter().map(|n| n.normalize_or_zero()).collect();
-        let surface_r: Vec<bool> = normal_r
-            .iter()
-            .map(|n| n.length() > params.surface_threshold)
-            .collect();
+        })
+    }
 
-        // Pass 3: curvature on convex surface particles moving outward.
-        let curvature_r: Vec<f32> = map_indices(n, execution, |r| {
+    /// Pass 3: the curvature on convex surface particles moving outward
+    /// (v̂·n̂ at least `crest_alignment`), per rank.
+    fn curvature(
+        &self,
+        unit_r: &[Vec3],
+        surface_r: &[bool],
+        crest_alignment: f32,
+        execution: Execution,
+    ) -> Vec<f32> {
+        let (x, v, h) = (&self.x, &self.v, self.h);
+        map_indices(x.len(), execution, |r| {
             if !surface_r[r] {
                 return 0.0;
             }
             let n_i = unit_r[r];
             let speed = v[r].length();
-            if speed <= 1e-9 || (v[r] / speed).dot(n_i) < params.crest_alignment {
+            if speed <= 1e-9 || (v[r] / speed).dot(n_i) < crest_alignment {
                 return 0.0;
             }
             let xi = x[r];
             let mut kappa = 0.0;
-            let (ranks, distances) = neighbours.neighbour_ranks_and_distances(r);
+            let (ranks, distances) = self.neighbours.neighbour_ranks_and_distances(r);
             for (&s, &dist) in ranks.iter().zip(distances) {
                 let s = s as usize;
                 // Only surface neighbours have a meaningful normal direction:
@@ -190,9 +265,23 @@ impl Kinematics {
                 }
             }
             kappa
-        });
+        })
+    }
+}
 
-        // Back to input order.
+/// The passes' results, per rank.
+struct RankedKinematics<'a> {
+    flow: &'a [Flow],
+    normal: &'a [Vec3],
+    surface: &'a [bool],
+    curvature: &'a [f32],
+}
+
+impl RankedKinematics<'_> {
+    /// The last phase: every quantity back in input order.
+    fn in_input_order(&self, support: f32, neighbours: NeighbourLists) -> Kinematics {
+        let order = neighbours.order();
+        let n = order.len();
         let mut density = vec![0.0; n];
         let mut normal = vec![Vec3::ZERO; n];
         let mut surface = vec![false; n];
@@ -201,15 +290,15 @@ impl Kinematics {
         let mut mean_velocity = vec![Vec3::ZERO; n];
         for (r, &i) in order.iter().enumerate() {
             let i = i as usize;
-            density[i] = pass1[r].0;
-            velocity_difference[i] = pass1[r].1;
-            mean_velocity[i] = pass1[r].2;
-            normal[i] = normal_r[r];
-            surface[i] = surface_r[r];
-            curvature[i] = curvature_r[r];
+            density[i] = self.flow[r].density;
+            velocity_difference[i] = self.flow[r].velocity_difference;
+            mean_velocity[i] = self.flow[r].mean_velocity;
+            normal[i] = self.normal[r];
+            surface[i] = self.surface[r];
+            curvature[i] = self.curvature[r];
         }
-        Self {
-            support: h,
+        Kinematics {
+            support,
             neighbours,
             density,
             normal,
@@ -218,16 +307,5 @@ impl Kinematics {
             velocity_difference,
             mean_velocity,
         }
-    }
-
-    pub fn len(&self) -> usize {
-        self.density.len()
-    }
-    pub fn is_empty(&self) -> bool {
-        self.density.is_empty()
-    }
-    /// Unit normal of particle `i` (zero where the normal vanishes).
-    pub fn unit_normal(&self, i: usize) -> Vec3 {
-        self.normal[i].normalize_or_zero()
     }
 }
