@@ -149,7 +149,11 @@ const NONE: u32 = u32::MAX;
 
 /// The closed 0.5 contours of `values` (`nx`×`ny`, row-major, the border
 /// samples below 0.5), mapped from grid to pixel coordinates by `to_pixel`
-/// and simplified to `tolerance`.
+/// and simplified to `tolerance` (the contours of DESIGN.md §7, 2D, as
+/// vector paths). In phases: the crossed cell edges linked
+/// into rings by marching squares ([`link_crossings`]), then the rings
+/// walked and each edge placed where the values cross 0.5
+/// ([`walk_rings`]).
 pub fn trace(
     values: &[f32],
     nx: usize,
@@ -161,9 +165,16 @@ pub fn trace(
     if nx < 2 || ny < 2 {
         return Vec::new();
     }
+    let links = link_crossings(values, nx, ny);
+    let point = |e: u32| to_pixel(edge_crossing(values, nx, e));
+    walk_rings(&links, point, tolerance)
+}
+
+/// Marching squares: per edge (2·(j·nx + i) from (i, j) to (i+1, j), + 1
+/// to (i, j+1)) its two neighbours on the ring through it, `NONE` where
+/// it is not crossed. Each crossed edge touches two segments.
+fn link_crossings(values: &[f32], nx: usize, ny: usize) -> Vec<[u32; 2]> {
     let inside = |i: usize, j: usize| values[j * nx + i] >= ISO;
-    // Edges: 2·(j·nx + i) from (i, j) to (i+1, j), + 1 to (i, j+1).
-    // Each crossed edge touches two segments: its two neighbours on the ring.
     let mut links: Vec<[u32; 2]> = vec![[NONE; 2]; 2 * nx * ny];
     let mut link = |a: u32, b: u32| {
         for (from, to) in [(a, b), (b, a)] {
@@ -217,25 +228,34 @@ pub fn trace(
             }
         }
     }
-    let point = |e: u32| -> Vec2 {
-        let cell = (e / 2) as usize;
-        let (i, j) = (cell % nx, cell / nx);
-        let (i1, j1) = if e.is_multiple_of(2) {
-            (i + 1, j)
-        } else {
-            (i, j + 1)
-        };
-        let v0 = values[j * nx + i];
-        let v1 = values[j1 * nx + i1];
-        let t = if v1 != v0 {
-            ((ISO - v0) / (v1 - v0)).clamp(0.0, 1.0)
-        } else {
-            0.5
-        };
-        let p0 = Vec2::new(i as f32, j as f32);
-        let p1 = Vec2::new(i1 as f32, j1 as f32);
-        to_pixel(p0 + (p1 - p0) * t)
+    links
+}
+
+/// Where on edge `e` the values cross 0.5, in grid coordinates.
+fn edge_crossing(values: &[f32], nx: usize, e: u32) -> Vec2 {
+    let cell = (e / 2) as usize;
+    let (i, j) = (cell % nx, cell / nx);
+    let (i1, j1) = if e.is_multiple_of(2) {
+        (i + 1, j)
+    } else {
+        (i, j + 1)
     };
+    let v0 = values[j * nx + i];
+    let v1 = values[j1 * nx + i1];
+    let t = if v1 != v0 {
+        ((ISO - v0) / (v1 - v0)).clamp(0.0, 1.0)
+    } else {
+        0.5
+    };
+    let p0 = Vec2::new(i as f32, j as f32);
+    let p1 = Vec2::new(i1 as f32, j1 as f32);
+    p0 + (p1 - p0) * t
+}
+
+/// Follows the links from every edge not yet visited; each ring that
+/// closes (at least 3 points, `point` placing each edge) is simplified to
+/// `tolerance`.
+fn walk_rings(links: &[[u32; 2]], point: impl Fn(u32) -> Vec2, tolerance: f32) -> Vec<Ring> {
     let mut visited = vec![false; links.len()];
     let mut rings = Vec::new();
     for start in 0..links.len() {
