@@ -605,8 +605,11 @@ impl GpuRenderer3D {
         })
     }
 
-    /// Records the four passes; returns the encoder and the pixel buffer
-    /// (premultiplied by alpha when asked: what egui expects of a texture).
+    /// Records the four passes (DESIGN.md §7, the 3D fast path); returns
+    /// the encoder and the pixel buffer (premultiplied by alpha when asked:
+    /// what egui expects of a texture). In phases: the frame packed
+    /// ([`pack_frame_3d`]), its sizes checked against the device's limits,
+    /// the buffers uploaded, the bind groups made, the passes recorded.
     fn encode(
         &self,
         field: &FrameField,
@@ -618,6 +621,20 @@ impl GpuRenderer3D {
     ) -> Result<(wgpu::CommandEncoder, wgpu::Buffer), GpuError> {
         let mut data = pack_frame_3d(field, air, params, camera, width, height)?;
         data.frame.premultiply = premultiply as u32;
+        let sizes = self.buffer_sizes(&data, (width, height))?;
+        let buffers = self.upload(&data, &sizes);
+        let groups = self.bind_groups(&buffers);
+        let encoder = self.record_passes(&data, &groups, (width, height))?;
+        Ok((encoder, buffers.pixels))
+    }
+
+    /// The storage buffers' labels and sizes, each within the device's
+    /// limits, as is the trace pass's workgroup grid.
+    fn buffer_sizes(
+        &self,
+        data: &FrameData3D,
+        (width, height): (u32, u32),
+    ) -> Result<[(&'static str, u64); 9], GpuError> {
         let limits = self.device.limits();
         let limit = limits
             .max_storage_buffer_binding_size
@@ -645,6 +662,13 @@ impl GpuRenderer3D {
                 return Err(GpuError::BufferTooLarge { what, bytes, limit });
             }
         }
+        Ok(sizes)
+    }
+
+    /// The uniforms and the storage buffers in `sizes` order: uploaded,
+    /// then written on the device (the lattice, the samples, the pixels —
+    /// copied out).
+    fn upload(&self, data: &FrameData3D, sizes: &[(&'static str, u64); 9]) -> FrameBuffers {
         let device = &self.device;
         let storage = |label: &str, contents: &[u8], size: u64, usage: wgpu::BufferUsages| {
             let size = size.max(MIN_BUFFER).next_multiple_of(16);
@@ -671,8 +695,6 @@ impl GpuRenderer3D {
         };
         let frame = uniform("render3d frame", bytemuck::bytes_of(&data.frame));
         let view = uniform("render3d view", bytemuck::bytes_of(&data.view));
-        // The storage buffers in `sizes` order: uploaded, then written on
-        // the device (the lattice, the samples, the pixels — copied out).
         let contents: [&[u8]; 9] = [
             bytemuck::cast_slice(&data.tables),
             bytemuck::cast_slice(&data.entries),
@@ -706,13 +728,30 @@ impl GpuRenderer3D {
                 rings,
                 blobs,
                 lattice,
-                sample_buffer,
+                samples,
                 pixels,
             ],
         ) = buffers.try_into()
         else {
             unreachable!("nine sizes, nine buffers")
         };
+        FrameBuffers {
+            frame,
+            view,
+            tables,
+            entries,
+            points,
+            chunks,
+            rings,
+            blobs,
+            lattice,
+            samples,
+            pixels,
+        }
+    }
+
+    /// The bind groups of the four passes, in pass order.
+    fn bind_groups(&self, b: &FrameBuffers) -> [wgpu::BindGroup; 4] {
         let bind = |pipeline: &wgpu::ComputePipeline, bindings: &[(u32, &wgpu::Buffer)]| {
             let entries: Vec<wgpu::BindGroupEntry> = bindings
                 .iter()
@@ -721,7 +760,7 @@ impl GpuRenderer3D {
                     resource: buffer.as_entire_binding(),
                 })
                 .collect();
-            device.create_bind_group(&wgpu::BindGroupDescriptor {
+            self.device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: None,
                 layout: &pipeline.get_bind_group_layout(0),
                 entries: &entries,
@@ -730,37 +769,59 @@ impl GpuRenderer3D {
         let lattice_group = bind(
             &self.lattice,
             &[
-                (0, &frame),
-                (1, &tables),
-                (2, &entries),
-                (3, &points),
-                (9, &view),
-                (12, &lattice),
+                (0, &b.frame),
+                (1, &b.tables),
+                (2, &b.entries),
+                (3, &b.points),
+                (9, &b.view),
+                (12, &b.lattice),
             ],
         );
-        let bounds_group = bind(&self.bounds, &[(0, &frame), (9, &view), (12, &lattice)]);
+        let bounds_group = bind(
+            &self.bounds,
+            &[(0, &b.frame), (9, &b.view), (12, &b.lattice)],
+        );
         let trace_group = bind(
             &self.trace,
             &[
-                (0, &frame),
-                (1, &tables),
-                (2, &entries),
-                (3, &points),
-                (4, &chunks),
-                (5, &rings),
-                (6, &blobs),
-                (7, &lattice),
-                (8, &sample_buffer),
-                (9, &view),
+                (0, &b.frame),
+                (1, &b.tables),
+                (2, &b.entries),
+                (3, &b.points),
+                (4, &b.chunks),
+                (5, &b.rings),
+                (6, &b.blobs),
+                (7, &b.lattice),
+                (8, &b.samples),
+                (9, &b.view),
             ],
         );
         let finish_group = bind(
             &self.finish,
-            &[(0, &frame), (9, &view), (10, &sample_buffer), (11, &pixels)],
+            &[
+                (0, &b.frame),
+                (9, &b.view),
+                (10, &b.samples),
+                (11, &b.pixels),
+            ],
         );
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("render3d"),
-        });
+        [lattice_group, bounds_group, trace_group, finish_group]
+    }
+
+    /// Records the passes: the body lattice and its bounds (when the frame
+    /// has lattice slots), the samples' trace, the pixels' finish.
+    fn record_passes(
+        &self,
+        data: &FrameData3D,
+        groups: &[wgpu::BindGroup; 4],
+        (width, height): (u32, u32),
+    ) -> Result<wgpu::CommandEncoder, GpuError> {
+        let max_groups = self.device.limits().max_compute_workgroups_per_dimension;
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("render3d"),
+            });
         let linear = |count: u64| {
             let groups = count.div_ceil(LINEAR_GROUP as u64).max(1);
             let x = groups.min(max_groups as u64);
@@ -768,24 +829,22 @@ impl GpuRenderer3D {
         };
         let slots = data.view.lattice_slots as u64;
         let points_count = slots * (data.view.lattice_n as u64 + 1).pow(3);
-        let passes: [(&wgpu::ComputePipeline, &wgpu::BindGroup, (u32, u32)); 4] = [
-            (&self.lattice, &lattice_group, linear(points_count)),
-            (&self.bounds, &bounds_group, linear(slots)),
+        let pipelines = [&self.lattice, &self.bounds, &self.trace, &self.finish];
+        let dispatches = [
+            linear(points_count),
+            linear(slots),
             (
-                &self.trace,
-                &trace_group,
-                (
-                    data.view.samples_x.div_ceil(WORKGROUP),
-                    data.view.samples_y.div_ceil(WORKGROUP),
-                ),
+                data.view.samples_x.div_ceil(WORKGROUP),
+                data.view.samples_y.div_ceil(WORKGROUP),
             ),
-            (
-                &self.finish,
-                &finish_group,
-                (width.div_ceil(WORKGROUP), height.div_ceil(WORKGROUP)),
-            ),
+            (width.div_ceil(WORKGROUP), height.div_ceil(WORKGROUP)),
         ];
-        for (k, (pipeline, group, (x, y))) in passes.into_iter().enumerate() {
+        for (k, ((pipeline, group), (x, y))) in pipelines
+            .into_iter()
+            .zip(groups)
+            .zip(dispatches)
+            .enumerate()
+        {
             if k < 2 && slots == 0 {
                 continue;
             }
@@ -800,6 +859,21 @@ impl GpuRenderer3D {
             pass.set_bind_group(0, group, &[]);
             pass.dispatch_workgroups(x, y, 1);
         }
-        Ok((encoder, pixels))
+        Ok(encoder)
     }
+}
+
+/// The buffers of one frame on the device.
+struct FrameBuffers {
+    frame: wgpu::Buffer,
+    view: wgpu::Buffer,
+    tables: wgpu::Buffer,
+    entries: wgpu::Buffer,
+    points: wgpu::Buffer,
+    chunks: wgpu::Buffer,
+    rings: wgpu::Buffer,
+    blobs: wgpu::Buffer,
+    lattice: wgpu::Buffer,
+    samples: wgpu::Buffer,
+    pixels: wgpu::Buffer,
 }
