@@ -301,8 +301,8 @@ pub fn parse(bytes: &[u8]) -> Result<RawFrame, FormatError> {
 
 /// Phase 1: cuts off the appended data, raw bytes rather than XML. Returns
 /// the XML part (up to the end of the `<AppendedData>` tag) and, when there
-/// is one, where that tag starts and where its data starts (after the `_`).
-fn split_appended(bytes: &[u8]) -> Result<(&[u8], Option<(usize, usize)>), FormatError> {
+/// is one, where its data starts (after the `_`).
+fn split_appended(bytes: &[u8]) -> Result<(&[u8], Option<usize>), FormatError> {
     let Some(start) = find(bytes, b"<AppendedData") else {
         return Ok((bytes, None));
     };
@@ -318,7 +318,7 @@ fn split_appended(bytes: &[u8]) -> Result<(&[u8], Option<(usize, usize)>), Forma
         .ok_or_else(|| {
             FormatError::malformed_at_byte(open_end, "<AppendedData> must start with `_`")
         })?;
-    Ok((&bytes[..open_end], Some((start, underscore))))
+    Ok((&bytes[..open_end], Some(underscore)))
 }
 
 /// What the XML part of a file says: how its binary data is encoded, the
@@ -557,14 +557,9 @@ struct Appended<'a> {
 }
 
 impl<'a> Appended<'a> {
-    fn new(
-        bytes: &'a [u8],
-        appended: Option<(usize, usize)>,
-        base64: bool,
-        arrays: &[ArraySpec],
-    ) -> Self {
+    fn new(bytes: &'a [u8], appended: Option<usize>, base64: bool, arrays: &[ArraySpec]) -> Self {
         let data: &[u8] = match appended {
-            Some((_, start)) => {
+            Some(start) => {
                 let end =
                     find(&bytes[start..], b"</AppendedData>").map_or(bytes.len(), |i| start + i);
                 &bytes[start..end]
