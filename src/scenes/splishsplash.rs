@@ -106,17 +106,12 @@ fn at_most(x: f64, most: f64) -> bool {
 /// another type, kept as written for the message that names it. Reading
 /// one never fails, so the reader's checks, not the deserializer, decide
 /// which mistake of a file is reported first.
-#[derive(Debug, Clone)]
+#[derive(Debug, Default)]
 enum Entry<T> {
+    #[default]
     Absent,
     Typed(T),
     Other(Value),
-}
-
-impl<T> Default for Entry<T> {
-    fn default() -> Self {
-        Entry::Absent
-    }
 }
 
 impl<'de, T: DeserializeOwned> Deserialize<'de> for Entry<T> {
@@ -166,7 +161,7 @@ impl<T> Entry<Vec<T>> {
 
 /// An object of the file read as `T`; any other value reads as `T`'s
 /// default, as if its keys were all absent.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Default)]
 struct Object<T>(T);
 
 impl<'de, T: DeserializeOwned + Default> Deserialize<'de> for Object<T> {
