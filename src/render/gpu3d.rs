@@ -175,7 +175,10 @@ pub struct FrameData3D {
     pub lattice_len: usize,
 }
 
-/// Packs a 3D frame seen by `camera` for the shader.
+/// Packs a 3D frame seen by `camera` for the shader (DESIGN.md §7, the 3D
+/// fast path), in phases: the 2D renderer's buffers, the index cells'
+/// tables ([`CellTables`]), the air index ([`AirTables`]), then the view's
+/// uniforms ([`view_3d`]).
 pub fn pack_frame_3d(
     field: &FrameField,
     air: &AirIndex,
@@ -196,71 +199,177 @@ pub fn pack_frame_3d(
             max: glam::Vec2::ONE,
         },
     )?;
-    let index = &field.index;
-    let cell = index.cell_size();
-    let n = intervals_per_cell(cell, setup.grid_spacing);
-    let spacing = cell / n as f32;
-    let has_lattice = field.shapes.body_kernel.is_some() && !field.shapes.body.is_empty();
-    let lattice_n = field.shapes.body_kernel.as_ref().map_or(1, |kernel| {
-        lattice_intervals(cell, BODY_LATTICE_SPACING * cell / n as f32, kernel)
-    });
-    let lists: Vec<&[u32]> = index.cell_lists().collect();
     let mut tables: Vec<u32> = flat.starts.to_vec();
-    let cell_class_base = tables.len() as u32;
-    let kinds: Vec<u32> = lists
-        .iter()
-        .map(|list| match cell_kind(list, setup.drawn) {
-            CellKind::Empty => 0,
-            CellKind::Exact => 1,
-            CellKind::Bricked { body_only } if body_only && has_lattice => 3,
-            CellKind::Bricked { .. } => 2,
-        })
-        .collect();
-    // The kind in the low byte, the distance to the nearest cell that is
-    // not empty above it.
-    let reach = empty_distances(&kinds, index.dims(), |k| k == 0);
-    tables.extend(
-        kinds
-            .iter()
-            .zip(&reach)
-            .map(|(&kind, &reach)| kind | (reach as u32) << 8),
+    let cells = CellTables::pack(field, &setup, &mut tables);
+    let mut points = flat.points;
+    let air_tables = AirTables::pack(air, &mut tables, &mut points);
+    let view = view_3d(
+        &setup,
+        &style,
+        params,
+        camera,
+        (width, height),
+        &cells,
+        &air_tables,
     );
-    let lattice_slot_base = tables.len() as u32;
-    let mut lattice_cells = Vec::new();
-    for (flat_index, list) in lists.iter().enumerate() {
-        if has_lattice && !ShapeIndex::body_entries(list).is_empty() {
-            tables.push(lattice_cells.len() as u32);
-            lattice_cells.push(flat_index as u32);
-        } else {
-            tables.push(NONE);
+    Ok(FrameData3D {
+        frame: flat.uniforms,
+        view,
+        tables,
+        entries: flat.entries.to_vec(),
+        points,
+        chunks: flat.chunks,
+        rings: flat.rings,
+        blobs: flat.blobs,
+        lattice_len: cells.lattice_len,
+    })
+}
+
+/// Where the index cells' tables lie in `tables`, and the grid they
+/// describe: per cell its [`CellKind`] (with the distance to the nearest
+/// cell that is not empty), per cell its body-lattice slot, and the cells
+/// of the slots.
+struct CellTables {
+    origin: Vec3,
+    cell: f32,
+    grid_max: Vec3,
+    /// The march's step: the cell over the intervals per cell.
+    spacing: f32,
+    has_lattice: bool,
+    /// Lattice intervals per cell side.
+    lattice_n: usize,
+    lattice_slots: usize,
+    /// Lattice points per slot, (n + 1)³.
+    block: usize,
+    /// vec4s of the body lattice: blocks, then one bound per slot.
+    lattice_len: usize,
+    cell_class_base: u32,
+    lattice_slot_base: u32,
+    lattice_cells_base: u32,
+}
+
+impl CellTables {
+    /// Appends the cells' tables to `tables` (after the index's cell starts).
+    fn pack(field: &FrameField, setup: &Setup, tables: &mut Vec<u32>) -> Self {
+        let index = &field.index;
+        let cell = index.cell_size();
+        let n = intervals_per_cell(cell, setup.grid_spacing);
+        let spacing = cell / n as f32;
+        let has_lattice = field.shapes.body_kernel.is_some() && !field.shapes.body.is_empty();
+        let lattice_n = field.shapes.body_kernel.as_ref().map_or(1, |kernel| {
+            lattice_intervals(cell, BODY_LATTICE_SPACING * cell / n as f32, kernel)
+        });
+        let lists: Vec<&[u32]> = index.cell_lists().collect();
+        let cell_class_base = tables.len() as u32;
+        let kinds: Vec<u32> = lists
+            .iter()
+            .map(|list| match cell_kind(list, setup.drawn) {
+                CellKind::Empty => 0,
+                CellKind::Exact => 1,
+                CellKind::Bricked { body_only } if body_only && has_lattice => 3,
+                CellKind::Bricked { .. } => 2,
+            })
+            .collect();
+        // The kind in the low byte, the distance to the nearest cell that is
+        // not empty above it.
+        let reach = empty_distances(&kinds, index.dims(), |k| k == 0);
+        tables.extend(
+            kinds
+                .iter()
+                .zip(&reach)
+                .map(|(&kind, &reach)| kind | (reach as u32) << 8),
+        );
+        let lattice_slot_base = tables.len() as u32;
+        let mut lattice_cells = Vec::new();
+        for (flat_index, list) in lists.iter().enumerate() {
+            if has_lattice && !ShapeIndex::body_entries(list).is_empty() {
+                tables.push(lattice_cells.len() as u32);
+                lattice_cells.push(flat_index as u32);
+            } else {
+                tables.push(NONE);
+            }
+        }
+        let lattice_cells_base = tables.len() as u32;
+        let lattice_slots = lattice_cells.len();
+        tables.extend(&lattice_cells);
+        let m = lattice_n + 1;
+        let block = m * m * m;
+        let origin = index.origin();
+        Self {
+            origin,
+            cell,
+            grid_max: origin + index.dims().as_vec3() * cell,
+            spacing,
+            has_lattice,
+            lattice_n,
+            lattice_slots,
+            block,
+            lattice_len: lattice_slots * block + lattice_slots,
+            cell_class_base,
+            lattice_slot_base,
+            lattice_cells_base,
         }
     }
-    let lattice_cells_base = tables.len() as u32;
-    let lattice_slots = lattice_cells.len();
-    tables.extend(&lattice_cells);
-    let m = lattice_n + 1;
-    let block = m * m * m;
-    let lattice_len = lattice_slots * block + lattice_slots;
+}
 
-    let grid = AirGrid::new(air);
-    let air_starts_base = tables.len() as u32;
-    tables.extend(&grid.starts);
-    let air_state_base = tables.len() as u32;
-    tables.extend(&grid.states);
-    let mut points = flat.points;
-    let air_base = points.len() as u32;
-    points.extend(&grid.points);
-    let (air_reach, _, weights) = air.settings();
+/// Where the air index lies: its cell starts and its particles' states in
+/// `tables`, its particles in `points`; and its settings.
+struct AirTables {
+    reach: f32,
+    weights: [f32; 3],
+    origin: Vec3,
+    inv_cell: f32,
+    dims: [u32; 3],
+    count: u32,
+    starts_base: u32,
+    state_base: u32,
+    points_base: u32,
+}
 
+impl AirTables {
+    /// Appends the air index, sorted by cell ([`AirGrid`]), to `tables`
+    /// and `points`.
+    fn pack(air: &AirIndex, tables: &mut Vec<u32>, points: &mut Vec<gpu_data::Point>) -> Self {
+        let grid = AirGrid::new(air);
+        let starts_base = tables.len() as u32;
+        tables.extend(&grid.starts);
+        let state_base = tables.len() as u32;
+        tables.extend(&grid.states);
+        let points_base = points.len() as u32;
+        points.extend(&grid.points);
+        let (reach, _, weights) = air.settings();
+        Self {
+            reach,
+            weights,
+            origin: grid.origin,
+            inv_cell: grid.inv_cell,
+            dims: grid.dims,
+            count: grid.points.len() as u32,
+            starts_base,
+            state_base,
+            points_base,
+        }
+    }
+}
+
+/// The view's uniforms: the camera, the sampling, the grid and lattice,
+/// the air index, the surface pattern (DESIGN.md §7, section 5.3 of the
+/// paper) and the style.
+fn view_3d(
+    setup: &Setup,
+    style: &Style,
+    params: &Params,
+    camera: &Camera,
+    (width, height): (u32, u32),
+    cells: &CellTables,
+    air_tables: &AirTables,
+) -> View3D {
     let (right, up, backward) = camera.axes();
-    let origin = index.origin();
-    let dims = index.dims();
-    let grid_max = origin + dims.as_vec3() * cell;
     let pattern = style.pattern;
     let (e1, e2) = horizontal_axes(pattern.map_or(Vec3::Y, |p| p.up));
     let bit = |l: [bool; 3]| l[0] as u32 | (l[1] as u32) << 1 | (l[2] as u32) << 2;
     let drawn = [setup.drawn.water, setup.drawn.foam, setup.drawn.bubbles];
-    let view = View3D {
+    View3D {
         eye: camera.eye().to_array(),
         pixel_angle: setup.pixel_angle,
         right: right.to_array(),
@@ -277,30 +386,30 @@ pub fn pack_frame_3d(
         drawn: bit(drawn),
         start_inside: bit(setup.start_inside),
         under_water: setup.under_water as u32,
-        grid_min: origin.to_array(),
-        cell,
-        grid_max: grid_max.to_array(),
-        spacing,
-        grid_inv_cell: 1.0 / cell,
-        cell_class_base,
-        lattice_slot_base,
-        lattice_cells_base,
-        lattice_n: lattice_n as u32,
-        lattice_slots: lattice_slots as u32,
-        lattice_bound_base: (lattice_slots * block) as u32,
-        lattice_spacing: cell / lattice_n as f32,
-        body_lattice: has_lattice as u32,
-        air_base,
-        air_starts_base,
-        air_state_base,
-        air_count: grid.points.len() as u32,
+        grid_min: cells.origin.to_array(),
+        cell: cells.cell,
+        grid_max: cells.grid_max.to_array(),
+        spacing: cells.spacing,
+        grid_inv_cell: 1.0 / cells.cell,
+        cell_class_base: cells.cell_class_base,
+        lattice_slot_base: cells.lattice_slot_base,
+        lattice_cells_base: cells.lattice_cells_base,
+        lattice_n: cells.lattice_n as u32,
+        lattice_slots: cells.lattice_slots as u32,
+        lattice_bound_base: (cells.lattice_slots * cells.block) as u32,
+        lattice_spacing: cells.cell / cells.lattice_n as f32,
+        body_lattice: cells.has_lattice as u32,
+        air_base: air_tables.points_base,
+        air_starts_base: air_tables.starts_base,
+        air_state_base: air_tables.state_base,
+        air_count: air_tables.count,
         _pad0: 0,
         _pad1: 0,
         _pad2: 0,
-        air_origin: grid.origin.to_array(),
-        air_inv_cell: grid.inv_cell,
-        air_dims: grid.dims,
-        air_reach,
+        air_origin: air_tables.origin.to_array(),
+        air_inv_cell: air_tables.inv_cell,
+        air_dims: air_tables.dims,
+        air_reach: air_tables.reach,
         pattern_up: pattern.map_or(Vec3::Y, |p| p.up).to_array(),
         pattern_ce: pattern.map_or(0.0, |p| p.ce),
         pattern_e1: e1.to_array(),
@@ -309,7 +418,7 @@ pub fn pack_frame_3d(
         crest_falloff: pattern.map_or(1.0, |p| p.crest_falloff),
         band_axis: pattern.map_or(Vec3::Z, |p| p.band_axis).to_array(),
         band_frequency: pattern.map_or(0.0, |p| p.band_frequency),
-        pattern_weights: weights,
+        pattern_weights: air_tables.weights,
         hard_cutoff: pattern.is_some_and(|p| p.hard_cutoff) as u32,
         pattern_water: pattern.map_or(style.water, |p| p.water),
         pattern: pattern.is_some() as u32,
@@ -338,18 +447,7 @@ pub fn pack_frame_3d(
         _pad3: 0,
         _pad4: 0,
         _pad5: 0,
-    };
-    Ok(FrameData3D {
-        frame: flat.uniforms,
-        view,
-        tables,
-        entries: flat.entries.to_vec(),
-        points,
-        chunks: flat.chunks,
-        rings: flat.rings,
-        blobs: flat.blobs,
-        lattice_len,
-    })
+    }
 }
 
 /// The GPU 3D renderer: a device and its four compute pipelines. Create it
@@ -507,8 +605,11 @@ impl GpuRenderer3D {
         })
     }
 
-    /// Records the four passes; returns the encoder and the pixel buffer
-    /// (premultiplied by alpha when asked: what egui expects of a texture).
+    /// Records the four passes (DESIGN.md §7, the 3D fast path); returns
+    /// the encoder and the pixel buffer (premultiplied by alpha when asked:
+    /// what egui expects of a texture). In phases: the frame packed
+    /// ([`pack_frame_3d`]), its sizes checked against the device's limits,
+    /// the buffers uploaded, the bind groups made, the passes recorded.
     fn encode(
         &self,
         field: &FrameField,
@@ -520,6 +621,20 @@ impl GpuRenderer3D {
     ) -> Result<(wgpu::CommandEncoder, wgpu::Buffer), GpuError> {
         let mut data = pack_frame_3d(field, air, params, camera, width, height)?;
         data.frame.premultiply = premultiply as u32;
+        let sizes = self.buffer_sizes(&data, (width, height))?;
+        let buffers = self.upload(&data, &sizes);
+        let groups = self.bind_groups(&buffers);
+        let encoder = self.record_passes(&data, &groups, (width, height))?;
+        Ok((encoder, buffers.pixels))
+    }
+
+    /// The storage buffers' labels and sizes, each within the device's
+    /// limits, as is the trace pass's workgroup grid.
+    fn buffer_sizes(
+        &self,
+        data: &FrameData3D,
+        (width, height): (u32, u32),
+    ) -> Result<[(&'static str, u64); 9], GpuError> {
         let limits = self.device.limits();
         let limit = limits
             .max_storage_buffer_binding_size
@@ -547,6 +662,13 @@ impl GpuRenderer3D {
                 return Err(GpuError::BufferTooLarge { what, bytes, limit });
             }
         }
+        Ok(sizes)
+    }
+
+    /// The uniforms and the storage buffers in `sizes` order: uploaded,
+    /// then written on the device (the lattice, the samples, the pixels —
+    /// copied out).
+    fn upload(&self, data: &FrameData3D, sizes: &[(&'static str, u64); 9]) -> FrameBuffers {
         let device = &self.device;
         let storage = |label: &str, contents: &[u8], size: u64, usage: wgpu::BufferUsages| {
             let size = size.max(MIN_BUFFER).next_multiple_of(16);
@@ -573,8 +695,6 @@ impl GpuRenderer3D {
         };
         let frame = uniform("render3d frame", bytemuck::bytes_of(&data.frame));
         let view = uniform("render3d view", bytemuck::bytes_of(&data.view));
-        // The storage buffers in `sizes` order: uploaded, then written on
-        // the device (the lattice, the samples, the pixels — copied out).
         let contents: [&[u8]; 9] = [
             bytemuck::cast_slice(&data.tables),
             bytemuck::cast_slice(&data.entries),
@@ -608,13 +728,30 @@ impl GpuRenderer3D {
                 rings,
                 blobs,
                 lattice,
-                sample_buffer,
+                samples,
                 pixels,
             ],
         ) = buffers.try_into()
         else {
             unreachable!("nine sizes, nine buffers")
         };
+        FrameBuffers {
+            frame,
+            view,
+            tables,
+            entries,
+            points,
+            chunks,
+            rings,
+            blobs,
+            lattice,
+            samples,
+            pixels,
+        }
+    }
+
+    /// The bind groups of the four passes, in pass order.
+    fn bind_groups(&self, b: &FrameBuffers) -> [wgpu::BindGroup; 4] {
         let bind = |pipeline: &wgpu::ComputePipeline, bindings: &[(u32, &wgpu::Buffer)]| {
             let entries: Vec<wgpu::BindGroupEntry> = bindings
                 .iter()
@@ -623,7 +760,7 @@ impl GpuRenderer3D {
                     resource: buffer.as_entire_binding(),
                 })
                 .collect();
-            device.create_bind_group(&wgpu::BindGroupDescriptor {
+            self.device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: None,
                 layout: &pipeline.get_bind_group_layout(0),
                 entries: &entries,
@@ -632,37 +769,59 @@ impl GpuRenderer3D {
         let lattice_group = bind(
             &self.lattice,
             &[
-                (0, &frame),
-                (1, &tables),
-                (2, &entries),
-                (3, &points),
-                (9, &view),
-                (12, &lattice),
+                (0, &b.frame),
+                (1, &b.tables),
+                (2, &b.entries),
+                (3, &b.points),
+                (9, &b.view),
+                (12, &b.lattice),
             ],
         );
-        let bounds_group = bind(&self.bounds, &[(0, &frame), (9, &view), (12, &lattice)]);
+        let bounds_group = bind(
+            &self.bounds,
+            &[(0, &b.frame), (9, &b.view), (12, &b.lattice)],
+        );
         let trace_group = bind(
             &self.trace,
             &[
-                (0, &frame),
-                (1, &tables),
-                (2, &entries),
-                (3, &points),
-                (4, &chunks),
-                (5, &rings),
-                (6, &blobs),
-                (7, &lattice),
-                (8, &sample_buffer),
-                (9, &view),
+                (0, &b.frame),
+                (1, &b.tables),
+                (2, &b.entries),
+                (3, &b.points),
+                (4, &b.chunks),
+                (5, &b.rings),
+                (6, &b.blobs),
+                (7, &b.lattice),
+                (8, &b.samples),
+                (9, &b.view),
             ],
         );
         let finish_group = bind(
             &self.finish,
-            &[(0, &frame), (9, &view), (10, &sample_buffer), (11, &pixels)],
+            &[
+                (0, &b.frame),
+                (9, &b.view),
+                (10, &b.samples),
+                (11, &b.pixels),
+            ],
         );
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("render3d"),
-        });
+        [lattice_group, bounds_group, trace_group, finish_group]
+    }
+
+    /// Records the passes: the body lattice and its bounds (when the frame
+    /// has lattice slots), the samples' trace, the pixels' finish.
+    fn record_passes(
+        &self,
+        data: &FrameData3D,
+        groups: &[wgpu::BindGroup; 4],
+        (width, height): (u32, u32),
+    ) -> Result<wgpu::CommandEncoder, GpuError> {
+        let max_groups = self.device.limits().max_compute_workgroups_per_dimension;
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("render3d"),
+            });
         let linear = |count: u64| {
             let groups = count.div_ceil(LINEAR_GROUP as u64).max(1);
             let x = groups.min(max_groups as u64);
@@ -670,24 +829,22 @@ impl GpuRenderer3D {
         };
         let slots = data.view.lattice_slots as u64;
         let points_count = slots * (data.view.lattice_n as u64 + 1).pow(3);
-        let passes: [(&wgpu::ComputePipeline, &wgpu::BindGroup, (u32, u32)); 4] = [
-            (&self.lattice, &lattice_group, linear(points_count)),
-            (&self.bounds, &bounds_group, linear(slots)),
+        let pipelines = [&self.lattice, &self.bounds, &self.trace, &self.finish];
+        let dispatches = [
+            linear(points_count),
+            linear(slots),
             (
-                &self.trace,
-                &trace_group,
-                (
-                    data.view.samples_x.div_ceil(WORKGROUP),
-                    data.view.samples_y.div_ceil(WORKGROUP),
-                ),
+                data.view.samples_x.div_ceil(WORKGROUP),
+                data.view.samples_y.div_ceil(WORKGROUP),
             ),
-            (
-                &self.finish,
-                &finish_group,
-                (width.div_ceil(WORKGROUP), height.div_ceil(WORKGROUP)),
-            ),
+            (width.div_ceil(WORKGROUP), height.div_ceil(WORKGROUP)),
         ];
-        for (k, (pipeline, group, (x, y))) in passes.into_iter().enumerate() {
+        for (k, ((pipeline, group), (x, y))) in pipelines
+            .into_iter()
+            .zip(groups)
+            .zip(dispatches)
+            .enumerate()
+        {
             if k < 2 && slots == 0 {
                 continue;
             }
@@ -702,6 +859,21 @@ impl GpuRenderer3D {
             pass.set_bind_group(0, group, &[]);
             pass.dispatch_workgroups(x, y, 1);
         }
-        Ok((encoder, pixels))
+        Ok(encoder)
     }
+}
+
+/// The buffers of one frame on the device.
+struct FrameBuffers {
+    frame: wgpu::Buffer,
+    view: wgpu::Buffer,
+    tables: wgpu::Buffer,
+    entries: wgpu::Buffer,
+    points: wgpu::Buffer,
+    chunks: wgpu::Buffer,
+    rings: wgpu::Buffer,
+    blobs: wgpu::Buffer,
+    lattice: wgpu::Buffer,
+    samples: wgpu::Buffer,
+    pixels: wgpu::Buffer,
 }
