@@ -12,6 +12,20 @@ use crate::params::{ParamGroup, Params};
 use crate::pipeline::water_measure;
 use crate::sequence::Simulation;
 
+/// The next command: waits for one when there is nothing else to do
+/// (`done`), else takes one if any is pending (`Some(None)`: none);
+/// `None` once the session is gone.
+fn next_command(commands: &Receiver<StateCommand>, done: bool) -> Option<Option<StateCommand>> {
+    if done {
+        return commands.recv().ok().map(Some);
+    }
+    match commands.try_recv() {
+        Ok(c) => Some(Some(c)),
+        Err(TryRecvError::Empty) => Some(None),
+        Err(TryRecvError::Disconnected) => None,
+    }
+}
+
 pub(crate) fn run(
     sim: Arc<Simulation>,
     shared: Arc<Shared>,
@@ -24,19 +38,9 @@ pub(crate) fn run(
             return;
         }
         let ready = shared.ready.load(Ordering::Relaxed);
-        // Take every pending command; block only when there is nothing to do.
         let done = ready >= sim.len() && shared.measured.load(Ordering::Relaxed) >= sim.len();
-        let command = if done {
-            match commands.recv() {
-                Ok(c) => Some(c),
-                Err(_) => return,
-            }
-        } else {
-            match commands.try_recv() {
-                Ok(c) => Some(c),
-                Err(TryRecvError::Empty) => None,
-                Err(TryRecvError::Disconnected) => return,
-            }
+        let Some(command) = next_command(&commands, done) else {
+            return;
         };
         if let Some(StateCommand::SetParams(new, new_emitters)) = command {
             let groups = params.changed_groups(&new);
