@@ -20,18 +20,8 @@ const R: f32 = 0.01;
 
 /// A 12-frame 2D sequence: a resting pool and a block falling into it.
 fn write_sequence(dir: &Path) {
-    let pool = common::lattice(Vec3::new(R, R, 0.0), 60, 12, 1, R);
-    let drop = common::lattice(Vec3::new(0.5, 0.5, 0.0), 8, 8, 1, R);
     for k in 0..12 {
-        let t = k as f32 / 25.0;
-        let mut positions = pool.clone();
-        let mut velocities = vec![Vec3::ZERO; pool.len()];
-        for p in &drop {
-            positions.push(*p + Vec3::new(0.8 * t, -4.9 * t * t, 0.0));
-            velocities.push(Vec3::new(0.8, -9.81 * t, 0.0));
-        }
-        let ids: Vec<i64> = (0..positions.len() as i64).collect();
-        let frame = common::raw_frame(&positions, &velocities, &ids);
+        let frame = common::falling_block(k, R, (60, 12), 8, Vec3::new(0.5, 0.5, 0.0));
         bgeo::write(
             std::fs::File::create(dir.join(format!("ParticleData_Fluid_{}.bgeo", k + 1))).unwrap(),
             &frame,

@@ -4,6 +4,8 @@
 //! too): opening, resuming, scrubbing and playback, a drag then its
 //! release, cancelling a load, an export.
 
+mod common;
+
 use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -11,7 +13,7 @@ use std::time::{Duration, Instant};
 
 use glam::{Vec2, Vec3};
 use kanagawa::export::ExportSettings;
-use kanagawa::formats::{Attribute, Format, RawFrame, bgeo};
+use kanagawa::formats::bgeo;
 use kanagawa::params::Preset;
 use kanagawa::sequence::{Dimension, FrameRange};
 use kanagawa::session::editor::{PlaneView, Resume, SETTLE_S};
@@ -27,34 +29,8 @@ const VIEWPORT: Vec2 = Vec2::new(160.0, 120.0);
 
 /// A 12-frame 2D sequence: a resting pool and a block falling into it.
 fn write_sequence(dir: &Path) {
-    let lattice = |origin: Vec3, nx: usize, ny: usize| -> Vec<Vec3> {
-        (0..ny)
-            .flat_map(|j| (0..nx).map(move |i| (i, j)))
-            .map(|(i, j)| origin + Vec3::new(i as f32, j as f32, 0.0) * 2.0 * R)
-            .collect()
-    };
-    let pool = lattice(Vec3::new(R, R, 0.0), 30, 6);
-    let drop = lattice(Vec3::new(0.3, 0.3, 0.0), 4, 4);
     for k in 0..FRAMES {
-        let t = k as f32 / 25.0;
-        let mut positions = pool.clone();
-        let mut velocities = vec![Vec3::ZERO; pool.len()];
-        for p in &drop {
-            positions.push(*p + Vec3::new(0.8 * t, -4.9 * t * t, 0.0));
-            velocities.push(Vec3::new(0.8, -9.81 * t, 0.0));
-        }
-        let frame = RawFrame {
-            format: Format::Bgeo,
-            attributes: vec![
-                Attribute::int("id", 1, (0..positions.len() as i64).collect()),
-                Attribute::float(
-                    "velocity",
-                    3,
-                    velocities.iter().flat_map(|v| v.to_array()).collect(),
-                ),
-            ],
-            positions,
-        };
+        let frame = common::falling_block(k, R, (30, 6), 4, Vec3::new(0.3, 0.3, 0.0));
         let file = dir.join(format!("ParticleData_Fluid_{}.bgeo", k + 1));
         bgeo::write(std::fs::File::create(file).unwrap(), &frame).unwrap();
     }

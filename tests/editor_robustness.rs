@@ -28,17 +28,7 @@ const SESSION: [&str; 2] = ["kanagawa-render", "kanagawa-state"];
 /// The particles of frame `k` of a small 2D scene: a resting pool and a
 /// block of `block`² particles falling into it.
 fn frame_at(k: usize, block: usize) -> kanagawa::formats::RawFrame {
-    let pool = common::lattice(Vec3::new(R, R, 0.0), 60, 12, 1, R);
-    let drop = common::lattice(Vec3::new(0.5, 0.5, 0.0), block, block, 1, R);
-    let t = k as f32 / 25.0;
-    let mut positions = pool.clone();
-    let mut velocities = vec![Vec3::ZERO; pool.len()];
-    for p in &drop {
-        positions.push(*p + Vec3::new(0.8 * t, -4.9 * t * t, 0.0));
-        velocities.push(Vec3::new(0.8, -9.81 * t, 0.0));
-    }
-    let ids: Vec<i64> = (0..positions.len() as i64).collect();
-    common::raw_frame(&positions, &velocities, &ids)
+    common::falling_block(k, R, (60, 12), block, Vec3::new(0.5, 0.5, 0.0))
 }
 
 /// Writes frames 1..=`frames` as SPlisHSPlasH names them.

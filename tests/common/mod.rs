@@ -120,6 +120,29 @@ pub fn lattice(origin: Vec3, nx: usize, ny: usize, nz: usize, r: f32) -> Vec<Vec
     out
 }
 
+/// Frame `k` (at 25 fps) of a small 2D scene of particles of radius `r`:
+/// a resting pool of `pool.0` × `pool.1` particles in the corner and a
+/// block of `block`² particles from `block_origin` falling into it.
+pub fn falling_block(
+    k: usize,
+    r: f32,
+    pool: (usize, usize),
+    block: usize,
+    block_origin: Vec3,
+) -> RawFrame {
+    let resting = lattice(Vec3::new(r, r, 0.0), pool.0, pool.1, 1, r);
+    let drop = lattice(block_origin, block, block, 1, r);
+    let t = k as f32 / 25.0;
+    let mut positions = resting.clone();
+    let mut velocities = vec![Vec3::ZERO; resting.len()];
+    for p in &drop {
+        positions.push(*p + Vec3::new(0.8 * t, -4.9 * t * t, 0.0));
+        velocities.push(Vec3::new(0.8, -9.81 * t, 0.0));
+    }
+    let ids: Vec<i64> = (0..positions.len() as i64).collect();
+    raw_frame(&positions, &velocities, &ids)
+}
+
 /// Frames, width and height of a video by ffprobe; `None` when ffprobe is
 /// missing (then CI=true fails the test).
 pub fn ffprobe_frames(path: &std::path::Path) -> Option<(usize, u32, u32)> {
