@@ -401,8 +401,7 @@ fn scene(seed: u64) -> InputSource {
 }
 
 fn open(harness: &mut Harness<'_, EditorApp>, source: InputSource) {
-    let ctx = harness.ctx.clone();
-    harness.state_mut().open(source, &ctx);
+    harness.state_mut().open(source);
     harness.step();
 }
 

@@ -329,9 +329,9 @@ impl EditorApp {
 
     /// Opens another simulation (in the background). One still being
     /// opened or simulated is cancelled; the open one stays until the new
-    /// one is ready (and stays if it fails). (The context is not needed:
-    /// the editor wakes the window it was created with.)
-    pub fn open(&mut self, source: InputSource, _ctx: &egui::Context) {
+    /// one is ready (and stays if it fails). The editor wakes the window
+    /// it was created with.
+    pub fn open(&mut self, source: InputSource) {
         self.editor.apply(Command::Open(source));
     }
 
