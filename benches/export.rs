@@ -12,7 +12,9 @@ use glam::Vec2;
 use kanagawa::export::{ExportSettings, Mp4Encoder, export_frames};
 use kanagawa::params::resolve_preset;
 use kanagawa::pipeline::frame_field;
-use kanagawa::render::{RgbaImage, View2D, render_2d};
+use kanagawa::render::{
+    CpuRenderer, FrameRenderer, RenderOutput, RenderRequest, RgbaImage, View2D,
+};
 use kanagawa::sequence::{Simulation, SimulationOptions, bounding_box};
 use kanagawa::state::VisualTimeline;
 
@@ -50,7 +52,13 @@ fn real_frames(sizes: &[(u32, u32)]) -> Option<Vec<Vec<RgbaImage>>> {
                 let view = View2D::fit(lo - r, hi + r, 0.03, w, h);
                 fields
                     .iter()
-                    .map(|f| render_2d(f, &params, w, h, view))
+                    .map(|f| {
+                        CpuRenderer
+                            .render(&RenderRequest::plane(f, &params, (w, h), view))
+                            .ok()
+                            .and_then(RenderOutput::into_pixels)
+                            .expect("the CPU draws every frame")
+                    })
                     .collect()
             })
             .collect(),

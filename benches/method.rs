@@ -16,10 +16,21 @@ use kanagawa::formats::{Attribute, RawFrame};
 use kanagawa::kinematics::{Kinematics, KinematicsInput};
 use kanagawa::parallel::Execution;
 use kanagawa::params::Params;
-use kanagawa::render::{View2D, render_2d};
+use kanagawa::render::{
+    CpuRenderer, FrameRenderer, RenderOutput, RenderRequest, RgbaImage, View2D,
+};
 use kanagawa::sequence::{Dimension, ParticleFrame, bounding_box};
 use kanagawa::state::{ParticleState, StepInput, VisualFrame, step};
 use kanagawa::synthetic::liquid_block;
+
+/// The CPU renderer's image of a 2D frame of `size` seen through `view`.
+fn cpu_2d(field: &FrameField, params: &Params, size: (u32, u32), view: View2D) -> RgbaImage {
+    CpuRenderer
+        .render(&RenderRequest::plane(field, params, size, view))
+        .ok()
+        .and_then(RenderOutput::into_pixels)
+        .expect("the CPU draws every frame")
+}
 
 fn time(runs: usize, mut f: impl FnMut()) -> (Duration, Duration) {
     f();
@@ -146,7 +157,7 @@ fn main() {
         return;
     }
     #[cfg(feature = "gpu")]
-    let mut gpu = if profiling {
+    let gpu = if profiling {
         None
     } else {
         match kanagawa::render::GpuRenderer2D::new() {
@@ -334,7 +345,7 @@ fn main() {
                 field.shapes.chunks.len(),
                 field.shapes.nodes.len()
             );
-            let image = render_2d(&field, &params, 1280, 720, view);
+            let image = cpu_2d(&field, &params, (1280, 720), view);
             if let Ok(dir) = std::env::var("KANAGAWA_BENCH_IMAGES") {
                 image
                     .save_png(
@@ -351,7 +362,7 @@ fn main() {
             None
         };
         let (median, min) = time(runs(10), || {
-            std::hint::black_box(render_2d(&field, &params, 1280, 720, view));
+            std::hint::black_box(cpu_2d(&field, &params, (1280, 720), view));
         });
         rows.push(Row {
             case: format!("render 2D 1280×720 {label}"),
@@ -362,7 +373,7 @@ fn main() {
         });
         let (median, min) = time(runs(5), || {
             let f = build();
-            std::hint::black_box(render_2d(&f, &params, 1280, 720, view));
+            std::hint::black_box(cpu_2d(&f, &params, (1280, 720), view));
         });
         rows.push(Row {
             case: format!("  shapes + render, {label}"),
@@ -387,7 +398,7 @@ fn main() {
                 view: None,
             });
             let f = FrameField::new(shapes, radius, Dimension::Two);
-            std::hint::black_box(render_2d(&f, &open, 1280, 720, view));
+            std::hint::black_box(cpu_2d(&f, &open, (1280, 720), view));
         });
         rows.push(Row {
             case: format!("  the same, closing off, {label}"),
@@ -397,12 +408,10 @@ fn main() {
             target_ms: None,
         });
         #[cfg(feature = "gpu")]
-        if let Some(gpu) = gpu.as_mut() {
+        if let Some(gpu) = gpu.as_ref() {
+            let request = RenderRequest::plane(&field, &params, (1280, 720), view);
             let (median, min) = time(runs(5), || {
-                std::hint::black_box(
-                    gpu.render(&field, &params, 1280, 720, view)
-                        .expect("GPU render"),
-                );
+                std::hint::black_box(gpu.render(&request).expect("GPU render"));
             });
             rows.push(Row {
                 case: format!("GPU render 2D 1280×720 {label}"),
@@ -412,9 +421,11 @@ fn main() {
                 target_ms: None,
             });
             // How far the preview is from the reference, for the record.
-            let cpu = render_2d(&field, &params, 1280, 720, view);
+            let cpu = cpu_2d(&field, &params, (1280, 720), view);
             let image = gpu
-                .render(&field, &params, 1280, 720, view)
+                .render(&request)
+                .ok()
+                .and_then(RenderOutput::into_pixels)
                 .expect("GPU render");
             let (mut most, mut differing) = (0u8, 0usize);
             for (a, b) in cpu.pixels.chunks_exact(4).zip(image.pixels.chunks_exact(4)) {
@@ -524,7 +535,7 @@ fn real_frame_rows(rows: &mut Vec<Row>, runs: usize) {
         });
         let field = frame_field(&sim, index, &visual, params, None).expect("field");
         let (median, min) = time(runs, || {
-            std::hint::black_box(render_2d(&field, params, 1280, 720, view));
+            std::hint::black_box(cpu_2d(&field, params, (1280, 720), view));
         });
         rows.push(Row {
             case: format!("render 2D 1280×720 dambreak2d16k f40{closing}"),

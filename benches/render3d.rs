@@ -48,7 +48,9 @@ use glam::Vec3;
 use kanagawa::fields::{FrameField, ShapeInput, ViewRay, build_shapes};
 use kanagawa::params::builtin_preset;
 use kanagawa::pipeline::{frame_field, particle_bounds};
-use kanagawa::render::{AirIndex, Camera, GpuRenderer3D, render_3d};
+use kanagawa::render::{
+    AirIndex, Camera, CpuRenderer, FrameRenderer, GpuRenderer3D, RenderOutput, RenderRequest,
+};
 use kanagawa::sequence::{Dimension, ParticleFrame, Simulation, SimulationOptions};
 use kanagawa::state::{ParticleState, VisualFrame, VisualTimeline};
 use kanagawa::synthetic::liquid_block;
@@ -183,8 +185,9 @@ fn render_rows(
     (w, h): (u32, u32),
     runs: usize,
 ) {
+    let request = RenderRequest::space(field, params, (w, h), camera, air);
     let (median, min) = time(runs, || {
-        std::hint::black_box(render_3d(field, air, params, camera, w, h));
+        std::hint::black_box(CpuRenderer.render(&request).expect("CPU render"));
     });
     rows.push(Row {
         case: format!("{case} render {w}×{h} CPU"),
@@ -194,10 +197,7 @@ fn render_rows(
     });
     if let Some(gpu) = gpu {
         let (median, min) = time(runs, || {
-            std::hint::black_box(
-                gpu.render(field, air, params, camera, w, h)
-                    .expect("GPU render"),
-            );
+            std::hint::black_box(gpu.render(&request).expect("GPU render"));
         });
         rows.push(Row {
             case: format!("{case} render {w}×{h} GPU"),
@@ -283,7 +283,8 @@ fn main() {
                     discs.body_smoothing = 0.0;
                     let field = frame_field(&sim, i, &visual, &discs, view).expect("field");
                     let (median, min) = time(runs(5), || {
-                        std::hint::black_box(render_3d(&field, &air, &discs, &camera, w, h));
+                        let request = RenderRequest::space(&field, &discs, (w, h), &camera, &air);
+                        std::hint::black_box(CpuRenderer.render(&request).expect("CPU render"));
                     });
                     rows.push(Row {
                         case: "  same, body surface off (summed discs)".into(),
@@ -362,7 +363,17 @@ fn main() {
             runs(3),
         );
         if let Ok(dir) = std::env::var("KANAGAWA_BENCH_IMAGES") {
-            render_3d(&field, &air, &params, &camera, w, h)
+            CpuRenderer
+                .render(&RenderRequest::space(
+                    &field,
+                    &params,
+                    (w, h),
+                    &camera,
+                    &air,
+                ))
+                .ok()
+                .and_then(RenderOutput::into_pixels)
+                .expect("CPU render")
                 .save_png(&std::path::Path::new(&dir).join(format!("block190k_{w}x{h}.png")))
                 .expect("write image");
         }
@@ -416,7 +427,8 @@ fn main() {
                 if (w, h) == SIZES[1] {
                     let (median, min) = time(runs(3), || {
                         let (field, air) = build();
-                        std::hint::black_box(render_3d(&field, &air, &params, &camera, w, h));
+                        let request = RenderRequest::space(&field, &params, (w, h), &camera, &air);
+                        std::hint::black_box(CpuRenderer.render(&request).expect("CPU render"));
                     });
                     rows.push(Row {
                         case: format!("wave-3d 190K whole frame {w}×{h} CPU"),

@@ -12,7 +12,7 @@ use std::sync::atomic::AtomicBool;
 use kanagawa::measure::{flat_look_overrides, measure_artifacts};
 use kanagawa::params::builtin_preset;
 use kanagawa::pipeline::{frame_field, particle_bounds};
-use kanagawa::render::{View2D, render_2d};
+use kanagawa::render::{RenderRequest, View2D};
 use kanagawa::scenes::{self, DEFAULT_OPENING_SECONDS, DEFAULT_PRESET};
 use kanagawa::state::VisualTimeline;
 
@@ -56,7 +56,8 @@ fn the_default_opens_on_every_effect_with_a_solid_jet() {
     for &i in &frames {
         let visual = flat_timeline.get(i).unwrap();
         let field = frame_field(&sim, i, &visual, &flat_params, None).unwrap();
-        let image = render_2d(&field, &flat_params, 1280, 720, view);
+        let request = RenderRequest::plane(&field, &flat_params, (1280, 720), view);
+        let image = common::cpu_image(&request);
         let a = measure_artifacts(&image, &sim.frame(i).unwrap().positions, view, sim.radius());
         println!(
             "frame {i}: holes {}, notch {:.3}, hair {:.3}",

@@ -19,7 +19,9 @@ use kanagawa::params::{BubbleBlend, Params, StreakPlacement, builtin_preset};
 use kanagawa::pipeline::frame_field;
 use kanagawa::render::gpu::{AdapterPreference, GpuError};
 use kanagawa::render::gpu2d::GpuRenderer2D;
-use kanagawa::render::{RgbaImage, View2D, gpu_data, render_2d};
+use kanagawa::render::{
+    FrameRenderer, GpuFailure, RenderFailure, RenderRequest, RgbaImage, View2D, gpu_data,
+};
 use kanagawa::render::{gpu2d, gpu3d};
 use kanagawa::sequence::{Dimension, ParticleFrame, Simulation, SimulationOptions, bounding_box};
 use kanagawa::state::{ParticleState, VisualTimeline};
@@ -72,12 +74,13 @@ fn assert_gpu_matches_cpu(
     height: u32,
     view: View2D,
 ) {
-    let Some(mut gpu) = renderer() else { return };
+    let Some(gpu) = renderer() else { return };
     let t = std::time::Instant::now();
-    let expected = render_2d(field, params, width, height, view);
+    let request = RenderRequest::plane(field, params, (width, height), view);
+    let expected = common::cpu_image(&request);
     let cpu_time = t.elapsed();
     let t = std::time::Instant::now();
-    let actual = gpu.render(field, params, width, height, view).unwrap();
+    let actual = common::pixels(gpu.render(&request));
     let gpu_time = t.elapsed();
     let d = common::images::difference(&expected, &actual, TOLERANCE);
     println!(
@@ -598,26 +601,28 @@ fn a_dambreak2d_frame_with_wave_2d_matches_the_cpu_renderer() {
 
 #[test]
 fn buffers_are_reused_and_regrown_between_frames() {
-    let Some(mut gpu) = renderer() else { return };
+    let Some(gpu) = renderer() else { return };
     let (small, params) = small_field();
     let (fountain, fountain_params) = fountain_field();
     let view = View2D::fit(Vec2::new(-0.22, -0.17), Vec2::new(0.22, 0.17), 0.02, 96, 64);
     // Small, then larger (buffers grow), then small again (kept, not stale).
-    let a = gpu.render(&small, &params, 96, 64, view).unwrap();
+    let small_request = RenderRequest::plane(&small, &params, (96, 64), view);
+    let a = common::pixels(gpu.render(&small_request));
     let centres: Vec<Vec3> = fountain.shapes.nodes.iter().map(|n| n.center).collect();
     let big_view = view_around(&centres, 320, 180);
-    let b = gpu
-        .render(&fountain, &fountain_params, 320, 180, big_view)
-        .unwrap();
-    let c = gpu.render(&small, &params, 96, 64, view).unwrap();
+    let big_request = RenderRequest::plane(&fountain, &fountain_params, (320, 180), big_view);
+    let b = common::pixels(gpu.render(&big_request));
+    let c = common::pixels(gpu.render(&small_request));
     assert_eq!(a, c);
-    let expected = render_2d(&fountain, &fountain_params, 320, 180, big_view);
+    let expected = common::cpu_image(&big_request);
     common::images::compare(&expected, &b, TOLERANCE, MAX_SHARE).unwrap();
     // An empty frame is the background.
     let empty = FrameField::new(Default::default(), R, Dimension::Two);
-    let image = gpu.render(&empty, &params, 8, 8, view).unwrap();
-    assert_eq!(image, render_2d(&empty, &params, 8, 8, view));
-    assert_eq!(gpu.render(&small, &params, 0, 5, view).unwrap().width, 0);
+    let empty_request = RenderRequest::plane(&empty, &params, (8, 8), view);
+    let image = common::pixels(gpu.render(&empty_request));
+    assert_eq!(image, common::cpu_image(&empty_request));
+    let no_width = RenderRequest::plane(&small, &params, (0, 5), view);
+    assert_eq!(common::pixels(gpu.render(&no_width)).width, 0);
 }
 
 #[test]
@@ -642,21 +647,25 @@ fn a_frame_beyond_the_binding_limit_is_a_clear_error() {
         ..Default::default()
     }))
     .unwrap();
-    let mut gpu = GpuRenderer2D::from_device(device, queue).unwrap();
+    let gpu = GpuRenderer2D::from_device(device, queue).unwrap();
     let (field, params) = small_field();
     let view = View2D::fit(Vec2::splat(-0.2), Vec2::splat(0.2), 0.0, 1280, 720);
-    match gpu.render(&field, &params, 1280, 720, view) {
-        Err(e @ GpuError::BufferTooLarge { what, bytes, limit }) => {
-            assert_eq!(what, "output pixels");
-            assert_eq!(bytes, 1280 * 720 * 4);
-            assert_eq!(limit, 1 << 20);
-            let message = e.to_string();
+    let too_large = GpuError::BufferTooLarge {
+        what: "output pixels",
+        bytes: 1280 * 720 * 4,
+        limit: 1 << 20,
+    };
+    match gpu.render(&RenderRequest::plane(&field, &params, (1280, 720), view)) {
+        Err(RenderFailure::Gpu(GpuFailure::Gpu(message))) => {
+            assert_eq!(message, too_large.to_string());
             assert!(message.contains("output pixels"), "{message}");
         }
-        other => panic!("expected BufferTooLarge, got {:?}", other.map(|i| i.width)),
+        Err(other) => panic!("expected BufferTooLarge, got {other}"),
+        Ok(_) => panic!("expected BufferTooLarge, got an image"),
     }
     // Within the limit the same renderer works.
     let small_view = View2D::fit(Vec2::splat(-0.2), Vec2::splat(0.2), 0.0, 160, 120);
-    let image: RgbaImage = gpu.render(&field, &params, 160, 120, small_view).unwrap();
+    let small_request = RenderRequest::plane(&field, &params, (160, 120), small_view);
+    let image: RgbaImage = common::pixels(gpu.render(&small_request));
     assert_eq!(image.width, 160);
 }

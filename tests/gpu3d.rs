@@ -18,7 +18,9 @@ use glam::Vec3;
 use kanagawa::fields::{FrameField, ViewRay};
 use kanagawa::params::{Params, Rgba, builtin_preset};
 use kanagawa::render::gpu::{self, AdapterPreference};
-use kanagawa::render::{AirIndex, Camera, GpuRenderer3D, RgbaImage, render_3d};
+use kanagawa::render::{
+    AirIndex, Camera, FrameRenderer, GpuRenderer3D, RenderOutput, RenderRequest, RgbaImage,
+};
 use kanagawa::sequence::Dimension;
 use kanagawa::state::ParticleState;
 
@@ -70,12 +72,11 @@ fn assert_gpu_matches_cpu(
 ) -> Option<RgbaImage> {
     let gpu = renderer()?;
     let t = std::time::Instant::now();
-    let expected = render_3d(field, air, params, camera, width, height);
+    let request = RenderRequest::space(field, params, (width, height), camera, air);
+    let expected = common::cpu_image(&request);
     let cpu_time = t.elapsed();
     let t = std::time::Instant::now();
-    let actual = gpu
-        .render(field, air, params, camera, width, height)
-        .unwrap();
+    let actual = common::pixels(gpu.render(&request));
     let gpu_time = t.elapsed();
     let d = common::images::difference(&expected, &actual, TOLERANCE);
     println!(
@@ -297,10 +298,15 @@ fn the_image_left_on_the_device_is_the_one_read_back_premultiplied() {
     let (field, air) = scene.field(&params, &camera);
     // An odd width: rows are copied one by one into the texture.
     let (w, h) = (101, 37);
-    let image = gpu.render(&field, &air, &params, &camera, w, h).unwrap();
-    let texture = gpu
-        .render_to_texture(&field, &air, &params, &camera, w, h)
-        .unwrap();
+    let request = RenderRequest::space(&field, &params, (w, h), &camera, &air);
+    let image = common::pixels(gpu.render(&request));
+    let on_device = RenderRequest {
+        on_device: true,
+        ..request
+    };
+    let Ok(RenderOutput::OnDevice(texture)) = gpu.render(&on_device) else {
+        panic!("the image is left on the device");
+    };
     assert_eq!((texture.width, texture.height), (w, h));
     let read = gpu::read_texture(gpu.device(), gpu.queue(), &texture.texture).unwrap();
     let expected: Vec<u8> = image

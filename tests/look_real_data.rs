@@ -13,7 +13,7 @@ use kanagawa::measure::{
 };
 use kanagawa::params::{ParamValue, builtin_preset};
 use kanagawa::pipeline::{Framing, RenderTarget, frame_field, particle_bounds, render_frame};
-use kanagawa::render::{View2D, render_2d};
+use kanagawa::render::{RenderRequest, View2D};
 use kanagawa::sequence::{Simulation, SimulationOptions};
 use kanagawa::state::VisualTimeline;
 
@@ -53,7 +53,7 @@ fn artifacts(sim: &Arc<Simulation>, preset: &str, view: View2D, indices: &[usize
     for &i in indices {
         let visual = timeline.get(i).unwrap();
         let field = frame_field(sim, i, &visual, &params, None).unwrap();
-        let image = render_2d(&field, &params, 1280, 720, view);
+        let image = common::cpu_image(&RenderRequest::plane(&field, &params, (1280, 720), view));
         let a = measure_artifacts(&image, &sim.frame(i).unwrap().positions, view, sim.radius());
         look.holes.push(a.holes);
         look.notch += a.notch / indices.len() as f64;

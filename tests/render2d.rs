@@ -10,8 +10,7 @@ use glam::{Vec2, Vec3};
 use kanagawa::fields::{FrameField, ShapeInput, build_shapes};
 use kanagawa::parallel::Execution;
 use kanagawa::params::{Params, Rgba};
-use kanagawa::render::cpu2d::render_2d_with;
-use kanagawa::render::{RgbaImage, View2D, render_2d};
+use kanagawa::render::{RenderRequest, RgbaImage, View2D};
 use kanagawa::sequence::Dimension;
 use kanagawa::state::ParticleState;
 
@@ -37,16 +36,11 @@ fn a_resting_particle_renders_as_a_disc_of_the_expected_area() {
     // 25 px per radius.
     let (w, h) = (200u32, 160u32);
     let half = Vec2::new(w as f32, h as f32) * 0.5 * R / 25.0;
-    let image = render_2d(
-        &field,
-        &params,
-        w,
-        h,
-        View2D {
-            min: -half,
-            max: half,
-        },
-    );
+    let view = View2D {
+        min: -half,
+        max: half,
+    };
+    let image = common::cpu_image(&RenderRequest::plane(&field, &params, (w, h), view));
     // Coverage from the grey level (linear light blends black over white).
     let covered: f64 = (0..h)
         .flat_map(|y| (0..w).map(move |x| (x, y)))
@@ -86,7 +80,10 @@ fn render_small(execution: Execution) -> RgbaImage {
         160,
         120,
     );
-    render_2d_with(&field, &params, 160, 120, view, execution)
+    common::cpu_image(&RenderRequest {
+        execution,
+        ..RenderRequest::plane(&field, &params, (160, 120), view)
+    })
 }
 
 fn golden_path() -> PathBuf {

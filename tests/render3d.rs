@@ -21,7 +21,7 @@ use kanagawa::pipeline::{
     FieldCache, FieldReuse, Framing, RenderOptions, RenderTarget, render_frame, render_frame_with,
 };
 use kanagawa::render::{
-    AirIndex, Camera, RgbaImage, render_3d, render_3d_cancellable, render_3d_kept, render_3d_with,
+    AirIndex, Camera, CpuRenderer, FrameRenderer, KeptGrid, RenderFailure, RenderRequest, RgbaImage,
 };
 use kanagawa::sequence::{Dimension, Simulation, SimulationOptions};
 use kanagawa::state::{ParticleState, VisualTimeline};
@@ -393,26 +393,29 @@ fn rendering_is_deterministic_and_independent_of_threads() {
 }
 
 /// A cancelled render gives no image, whether cancelled before it starts
-/// or while its rows are traced; uncancelled, the same bytes as
-/// `render_3d_with`.
+/// or while its rows are traced; uncancelled, the same bytes as a render
+/// that cannot be cancelled.
 #[test]
 fn a_cancelled_render_gives_no_image_and_an_uncancelled_one_the_same_bytes() {
     let (scene, params, camera) = (small_scene(), small_params(), small_camera());
     let (field, air) = scene.field(&params, &camera);
     let (w, h) = (160, 120);
     for execution in [Execution::Sequential, Execution::Parallel] {
-        let reference = render_3d_with(&field, &air, &params, &camera, w, h, execution);
-        let render =
-            |cancel| render_3d_cancellable(&field, &air, &params, &camera, w, h, execution, cancel);
-        assert_eq!(render(Cancel::NEVER).as_ref(), Some(&reference));
+        let request = RenderRequest {
+            execution,
+            ..RenderRequest::space(&field, &params, (w, h), &camera, &air)
+        };
+        let reference = common::cpu_image(&request);
+        let render = |cancel| CpuRenderer.render(&RenderRequest { cancel, ..request });
+        let cancelled = |cancel| matches!(render(cancel), Err(RenderFailure::Cancelled));
         let unset = AtomicBool::new(false);
         let flag = || unset.load(std::sync::atomic::Ordering::Relaxed);
-        assert_eq!(render(Cancel::when(&flag)).as_ref(), Some(&reference));
-        assert!(render(Cancel::when(&|| true)).is_none(), "{execution:?}");
+        assert_eq!(common::pixels(render(Cancel::when(&flag))), reference);
+        assert!(cancelled(Cancel::when(&|| true)), "{execution:?}");
         // Set after 20 checks: part of the rows are traced, none is shown.
         let checks = std::sync::atomic::AtomicUsize::new(0);
         let midway = || checks.fetch_add(1, std::sync::atomic::Ordering::Relaxed) >= 20;
-        assert!(render(Cancel::when(&midway)).is_none(), "{execution:?}");
+        assert!(cancelled(Cancel::when(&midway)), "{execution:?}");
         assert!(checks.into_inner() > 20);
     }
 }
@@ -427,21 +430,15 @@ fn a_kept_grid_gives_the_images_of_a_fresh_grid() {
     let mut turned = small_camera();
     turned.yaw_deg += 40.0;
     turned.pitch_deg -= 15.0;
-    let mut kept = None;
+    let kept = KeptGrid::new(field.clone());
     for camera in [small_camera(), turned, small_camera()] {
-        let fresh = render_3d_with(&field, &air, &params, &camera, 96, 72, Execution::Parallel);
-        let from_kept = render_3d_kept(
-            &field,
-            &air,
-            &params,
-            &camera,
-            96,
-            72,
-            Execution::Parallel,
-            Cancel::NEVER,
-            &mut kept,
-        );
-        assert_eq!(from_kept, Some(fresh));
+        let request = RenderRequest::space(&field, &params, (96, 72), &camera, &air);
+        let fresh = common::cpu_image(&request);
+        let from_kept = common::cpu_image(&RenderRequest {
+            kept_grid: Some(&kept),
+            ..request
+        });
+        assert_eq!(from_kept, fresh);
     }
 }
 
@@ -623,7 +620,13 @@ fn a_dambreak3d_frame_renders_with_crests() {
     )
     .unwrap();
     let air = AirIndex::new(&sim.frame(index).unwrap(), &visual, sim.radius(), &params);
-    let flat = render_3d(&field, &air, &params, &camera, w, h);
+    let flat = common::cpu_image(&RenderRequest::space(
+        &field,
+        &params,
+        (w, h),
+        &camera,
+        &air,
+    ));
     let crest = flat
         .pixels
         .chunks_exact(4)

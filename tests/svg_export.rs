@@ -18,7 +18,7 @@ use glam::{Vec2, Vec3};
 use kanagawa::export::{ExportError, ExportFormat, ExportSettings, Exporter, render_svg};
 use kanagawa::fields::{FrameField, ShapeInput, build_shapes};
 use kanagawa::params::{Params, Rgba};
-use kanagawa::render::{RgbaImage, View2D, render_2d};
+use kanagawa::render::{RenderRequest, RgbaImage, View2D};
 use kanagawa::sequence::Dimension;
 use kanagawa::state::ParticleState;
 
@@ -142,7 +142,7 @@ fn both(
     h: u32,
     view: View2D,
 ) -> (RgbaImage, RgbaImage, String) {
-    let cpu = render_2d(field, params, w, h, view);
+    let cpu = common::cpu_image(&RenderRequest::plane(field, params, (w, h), view));
     let svg = render_svg(field, params, w, h, view);
     let raster = rasterise(&svg, w, h);
     (cpu, raster, svg)

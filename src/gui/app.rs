@@ -110,7 +110,7 @@ pub struct EditorApp {
     pub(super) texture: Option<egui::TextureHandle>,
     /// The GPU's last image, registered with egui's wgpu renderer as it is
     /// on the device (no read-back), and the texture it names.
-    pub(super) native: Option<(egui::TextureId, crate::pipeline::DeviceImage)>,
+    pub(super) native: Option<(egui::TextureId, crate::render::DeviceImage)>,
     /// eframe's wgpu state (device, egui's renderer), for native textures.
     pub(super) wgpu_state: Option<eframe::egui_wgpu::RenderState>,
     /// `KANAGAWA_EDITOR_LOG`: a line of activity a second.

@@ -49,7 +49,7 @@ impl EditorApp {
     /// Points the native texture at the GPU's new image (registering it
     /// with egui's wgpu renderer the first time); the image is not copied.
     #[cfg(feature = "gpu")]
-    fn show_native_texture(&mut self, image: &crate::pipeline::DeviceImage) {
+    fn show_native_texture(&mut self, image: &crate::render::DeviceImage) {
         let Some(state) = &self.wgpu_state else {
             return;
         };
@@ -69,7 +69,7 @@ impl EditorApp {
     }
 
     #[cfg(not(feature = "gpu"))]
-    fn show_native_texture(&mut self, image: &crate::pipeline::DeviceImage) {
+    fn show_native_texture(&mut self, image: &crate::render::DeviceImage) {
         match *image {}
     }
 

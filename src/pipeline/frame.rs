@@ -7,17 +7,17 @@ use glam::Vec3;
 
 use crate::fields::{FrameField, ViewRay};
 use crate::formats::ReadError;
-use crate::parallel::{Cancel, Execution};
+use crate::parallel::Cancel;
 use crate::params::Params;
-use crate::render::{AirIndex, Camera, KeptGrid, RgbaImage, View2D, render_2d, render_3d_kept};
+use crate::render::{
+    AirIndex, Camera, CpuRenderer, DeviceImage, FrameRenderer, GpuFailure, KeptGrid, RenderFailure,
+    RenderOutput, RenderRequest, RgbaImage, View2D,
+};
 use crate::sequence::Simulation;
 use crate::state::VisualFrame;
 
 use super::frame_field;
-use super::target::{
-    Device, DeviceImage, Framing, GpuFailure, GpuFraming, GpuOutput, GpuRequest, RenderTarget,
-    Renderer,
-};
+use super::target::{Device, Framing, RenderTarget, Renderer};
 
 /// A rendered frame with what was made on the way.
 pub struct RenderedFrame {
@@ -48,74 +48,42 @@ pub struct RenderOptions<'a> {
     pub on_device: bool,
 }
 
-/// What the GPU made of a frame: its image, or why it could not draw it
-/// (the CPU draws it then), or nothing asked of it (the CPU target). The
-/// GPU-then-CPU fallback of 2D and 3D, written once.
-struct GpuAttempt {
-    image: Option<GpuOutput>,
-    failure: Option<GpuFailure>,
+/// A frame drawn by its target's device: the pixels (empty, 0×0, when
+/// the image was left on the device), the image on the device, who drew
+/// it, and why the GPU was asked for and the CPU drew it.
+struct Drawn {
+    image: RgbaImage,
+    on_device: Option<DeviceImage>,
+    drawn_by: Renderer,
+    gpu_fallback: Option<GpuFailure>,
 }
 
-impl GpuAttempt {
-    /// Asks `device`'s GPU for the frame's image, framed by `framing`
-    /// (`on_device`: left on the device).
-    fn new(
-        device: Device<'_>,
-        field: &FrameField,
-        params: &Params,
-        (width, height): (u32, u32),
-        framing: GpuFraming<'_>,
-        on_device: bool,
-    ) -> Self {
-        let request = GpuRequest {
-            field,
-            params,
-            width,
-            height,
-            framing,
-            on_device,
-        };
-        match device {
-            Device::Cpu => Self {
-                image: None,
-                failure: None,
-            },
-            Device::Gpu(gpu) => match gpu.render(&request) {
-                Ok(image) => Self {
-                    image: Some(image),
-                    failure: None,
-                },
-                Err(why) => Self {
-                    image: None,
-                    failure: Some(why),
-                },
-            },
+/// The GPU-then-CPU fallback of 2D and 3D, written once over
+/// [`FrameRenderer`]: `device`'s GPU draws the request, or the CPU where
+/// the GPU cannot (or where the target is the CPU). `None` when cancelled.
+fn draw(device: Device<'_>, request: &RenderRequest<'_>) -> Option<Drawn> {
+    let gpu = match device {
+        Device::Cpu => None,
+        Device::Gpu(gpu) => Some(gpu.render(request)),
+    };
+    let (output, drawn_by, gpu_fallback) = match gpu {
+        Some(Ok(output)) => (output, Renderer::Gpu, None),
+        Some(Err(RenderFailure::Cancelled)) => return None,
+        Some(Err(RenderFailure::Gpu(why))) => {
+            (CpuRenderer.render(request).ok()?, Renderer::Cpu, Some(why))
         }
-    }
-
-    /// The pixels (empty when left on the device; `None`: the CPU must
-    /// draw), the image on the device, who drew it, and why the GPU did
-    /// not.
-    fn split(
-        self,
-    ) -> (
-        Option<RgbaImage>,
-        Option<DeviceImage>,
-        Renderer,
-        Option<GpuFailure>,
-    ) {
-        let (pixels, on_device) = match self.image {
-            None => (None, None),
-            Some(GpuOutput::Pixels(p)) => (Some(p), None),
-            Some(GpuOutput::OnDevice(d)) => (Some(RgbaImage::new(0, 0)), Some(d)),
-        };
-        let drawn_by = if pixels.is_some() {
-            Renderer::Gpu
-        } else {
-            Renderer::Cpu
-        };
-        (pixels, on_device, drawn_by, self.failure)
-    }
+        None => (CpuRenderer.render(request).ok()?, Renderer::Cpu, None),
+    };
+    let (image, on_device) = match output {
+        RenderOutput::Pixels(pixels) => (pixels, None),
+        RenderOutput::OnDevice(image) => (RgbaImage::new(0, 0), Some(image)),
+    };
+    Some(Drawn {
+        image,
+        on_device,
+        drawn_by,
+        gpu_fallback,
+    })
 }
 
 /// The fields of the last 3D frame rendered, its air index and brick grid
@@ -136,7 +104,7 @@ struct CachedField {
     field: Arc<FrameField>,
     air: Arc<AirIndex>,
     /// The brick grid over `field`, with the bricks sampled so far.
-    grid: Option<KeptGrid>,
+    grid: KeptGrid,
 }
 
 impl FieldCache {
@@ -253,25 +221,23 @@ fn render_plane(
     if cancel.is_cancelled() {
         return Ok(None);
     }
-    let gpu = GpuAttempt::new(
-        device,
-        &field,
-        params,
-        (width, height),
-        GpuFraming::Plane(view),
+    let request = RenderRequest {
+        cancel,
         on_device,
-    );
-    let (gpu_image, device_image, drawn_by, gpu_fallback) = gpu.split();
-    let image = gpu_image.unwrap_or_else(|| render_2d(&field, params, width, height, view));
+        ..RenderRequest::plane(&field, params, (width, height), view)
+    };
+    let Some(drawn) = draw(device, &request) else {
+        return Ok(None);
+    };
     if cancel.is_cancelled() {
         return Ok(None);
     }
     Ok(Some(RenderedFrame {
-        image,
-        on_device: device_image,
+        image: drawn.image,
+        on_device: drawn.on_device,
         field: Arc::new(field),
-        drawn_by,
-        gpu_fallback,
+        drawn_by: drawn.drawn_by,
+        gpu_fallback: drawn.gpu_fallback,
     }))
 }
 
@@ -299,11 +265,10 @@ fn render_space(
     };
     // The fields, the air index and the CPU's brick grid: kept ones
     // where `reuse` allows, else built for this eye.
-    let mut own_grid = None;
-    let (field, air, grid) = match options.reuse {
+    let (field, air, kept_grid) = match options.reuse {
         None => {
             let (field, air) = build()?;
-            (field, air, &mut own_grid)
+            (field, air, None)
         }
         Some(reuse) => {
             let look = without_camera(params);
@@ -321,44 +286,30 @@ fn render_space(
                     state: reuse.state,
                     params: look,
                     eye,
+                    grid: KeptGrid::new(field.clone()),
                     field,
                     air,
-                    grid: None,
                 });
             }
-            let kept = reuse.cache.entry.as_mut().expect("filled above");
-            (kept.field.clone(), kept.air.clone(), &mut kept.grid)
+            let kept = reuse.cache.entry.as_ref().expect("filled above");
+            (kept.field.clone(), kept.air.clone(), Some(&kept.grid))
         }
     };
     if cancel.is_cancelled() {
         return Ok(None);
     }
-    let framing = GpuFraming::Space {
-        air: &air,
-        camera: &camera,
-    };
-    let gpu = GpuAttempt::new(device, &field, params, (width, height), framing, on_device);
-    let (gpu_image, device_image, drawn_by, gpu_fallback) = gpu.split();
     // (A fresh grid gives the image a kept one does.)
-    let image = match gpu_image {
-        Some(image) => Some(image),
-        None => render_3d_kept(
-            &field,
-            &air,
-            params,
-            &camera,
-            width,
-            height,
-            Execution::Parallel,
-            cancel,
-            grid,
-        ),
+    let request = RenderRequest {
+        cancel,
+        on_device,
+        kept_grid,
+        ..RenderRequest::space(&field, params, (width, height), &camera, &air)
     };
-    Ok(image.map(|image| RenderedFrame {
-        image,
-        on_device: device_image,
-        field,
-        drawn_by,
-        gpu_fallback,
+    Ok(draw(device, &request).map(|drawn| RenderedFrame {
+        image: drawn.image,
+        on_device: drawn.on_device,
+        field: field.clone(),
+        drawn_by: drawn.drawn_by,
+        gpu_fallback: drawn.gpu_fallback,
     }))
 }

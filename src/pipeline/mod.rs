@@ -17,10 +17,7 @@ pub use frame::{
 };
 pub use mesh::frame_meshes_of;
 pub use stats::{FrameStats, frame_stats, water_measure};
-pub use target::{
-    Device, DeviceImage, Framing, GpuFailure, GpuFraming, GpuOutput, GpuRenderer, GpuRequest,
-    RenderTarget, Renderer,
-};
+pub use target::{Device, Framing, RenderTarget, Renderer};
 pub use visual_source::{VisualSource, VisualSourceError};
 
 use std::sync::Arc;

@@ -3,9 +3,7 @@
 
 use glam::Vec3;
 
-use crate::fields::FrameField;
-use crate::params::Params;
-use crate::render::{AirIndex, Camera, RgbaImage, View2D};
+use crate::render::{FrameRenderer, View2D};
 
 /// What the image shows of the world.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -17,74 +15,15 @@ pub enum Framing {
     Space { min: Vec3, max: Vec3 },
 }
 
-/// Why a GPU renderer did not draw a frame.
-#[derive(Debug, Clone, thiserror::Error)]
-pub enum GpuFailure {
-    /// This build has no GPU renderers.
-    #[error("built without the `gpu` feature")]
-    NotBuilt,
-    /// The renderer could not be built on the device, or failed on this
-    /// frame (the GPU error's message).
-    #[error("{0}")]
-    Gpu(String),
-}
-
-/// An image left on the GPU device: `Rgba8Unorm`, sRGB-encoded values
-/// premultiplied by alpha, as the editor's viewport draws it (no read-back).
-#[cfg(feature = "gpu")]
-pub type DeviceImage = std::sync::Arc<crate::render::gpu::GpuImage>;
-
-/// Without the `gpu` feature no image is ever left on a device.
-#[cfg(not(feature = "gpu"))]
-#[derive(Debug, Clone)]
-pub enum DeviceImage {}
-
-/// How a frame the GPU draws is framed: a 2D view, or a 3D camera with
-/// the air index of the surface pattern.
-#[derive(Clone, Copy)]
-pub enum GpuFraming<'a> {
-    Plane(View2D),
-    Space {
-        air: &'a AirIndex,
-        camera: &'a Camera,
-    },
-}
-
-/// One frame for a GPU renderer to draw, 2D or 3D.
-#[derive(Clone, Copy)]
-pub struct GpuRequest<'a> {
-    pub field: &'a FrameField,
-    pub params: &'a Params,
-    pub width: u32,
-    pub height: u32,
-    pub framing: GpuFraming<'a>,
-    /// Leave the image on the device (a texture for the viewport) instead
-    /// of reading its pixels back.
-    pub on_device: bool,
-}
-
-/// What a GPU renderer drew: the pixels read back, or the image left on
-/// the device.
-pub enum GpuOutput {
-    Pixels(RgbaImage),
-    OnDevice(DeviceImage),
-}
-
-/// The GPU twins of the CPU renderers, 2D and 3D, behind one request (the
-/// editor's preview holds them, built lazily on its device).
-pub trait GpuRenderer: Sync {
-    /// The frame's image, or why the GPU cannot draw it.
-    fn render(&self, request: &GpuRequest<'_>) -> Result<GpuOutput, GpuFailure>;
-}
-
 /// Who draws the image.
 #[derive(Clone, Copy, Default)]
 pub enum Device<'a> {
     /// The CPU renderers: the reference, and what export uses.
     #[default]
     Cpu,
-    /// The GPU renderers; a frame they cannot draw falls back to the CPU.
-    Gpu(&'a dyn GpuRenderer),
+    /// The GPU renderers (2D and 3D behind one [`FrameRenderer`]); a
+    /// frame they cannot draw falls back to the CPU.
+    Gpu(&'a dyn FrameRenderer),
 }
 
 impl std::fmt::Debug for Device<'_> {

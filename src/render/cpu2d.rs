@@ -11,6 +11,8 @@ use crate::parallel::Execution;
 use crate::params::{Params, Rgba, StreakPlacement};
 use crate::util::RgbaImage;
 
+use super::request::RenderRequest;
+
 /// The world rectangle an image shows (y up).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct View2D {
@@ -196,25 +198,18 @@ pub(crate) fn to_srgb8(linear: f32) -> u8 {
     (s * 255.0 + 0.5) as u8
 }
 
-/// Renders a frame's layers into an image.
-pub fn render_2d(
-    field: &FrameField,
-    params: &Params,
-    width: u32,
-    height: u32,
-    view: View2D,
-) -> RgbaImage {
-    render_2d_with(field, params, width, height, view, Execution::Parallel)
-}
-
-pub fn render_2d_with(
-    field: &FrameField,
-    params: &Params,
-    width: u32,
-    height: u32,
-    view: View2D,
-    execution: Execution,
-) -> RgbaImage {
+/// Renders a frame's layers into an image seen through `view`, as
+/// `request` asks (its size and execution): the 2D half of
+/// [`CpuRenderer`](super::CpuRenderer), the door to it.
+pub(super) fn render_2d(request: &RenderRequest<'_>, view: View2D) -> RgbaImage {
+    let RenderRequest {
+        field,
+        params,
+        width,
+        height,
+        execution,
+        ..
+    } = *request;
     let style = Style::new(params);
     let pixel = view.pixel_size(width, height);
     let mut image = RgbaImage::new(width, height);

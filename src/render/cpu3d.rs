@@ -27,8 +27,8 @@
 //! Every sample is computed on its own, so the image does not depend on
 //! threads: [`Execution::Sequential`] gives the same bytes.
 
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 
 use glam::Vec3;
 use rayon::prelude::*;
@@ -39,8 +39,9 @@ use super::grid3d::{
     BUBBLES, CellSample, DrawnLayers, FOAM, FieldGrid, FieldRef, LAYERS, MARGIN, WATER,
 };
 use super::pattern::{AirIndex, Pattern};
+use super::request::RenderRequest;
 use crate::fields::{FrameField, ISO, Kind};
-use crate::parallel::{Cancel, Execution};
+use crate::parallel::Execution;
 use crate::params::{Params, Rgba};
 use crate::util::RgbaImage;
 
@@ -579,136 +580,112 @@ impl Setup {
     }
 }
 
-/// Renders a 3D frame's fields as seen by `camera`. `air` holds the
-/// particles' states and air for the surface pattern ([`AirIndex::new`]).
-pub fn render_3d(
-    field: &FrameField,
-    air: &AirIndex,
-    params: &Params,
+/// Renders a 3D frame's fields as `request` asks (its size, execution,
+/// cancel and kept grid), seen by `camera`; `air` holds the particles'
+/// states and air for the surface pattern ([`AirIndex::new`]): the 3D half
+/// of [`CpuRenderer`](super::CpuRenderer), the door to it. Stops early
+/// once the request's cancel is set (checked per row of samples and
+/// between the passes): `None` then, never a partial image. A kept grid
+/// gives the image a fresh one does (a brick is the same whichever render
+/// sampled it).
+pub(super) fn render_3d(
+    request: &RenderRequest<'_>,
     camera: &Camera,
-    width: u32,
-    height: u32,
-) -> RgbaImage {
-    render_3d_with(
+    air: &AirIndex,
+) -> Option<RgbaImage> {
+    let RenderRequest {
         field,
-        air,
         params,
-        camera,
         width,
         height,
-        Execution::Parallel,
-    )
-}
-
-/// [`render_3d`] on all cores or on one; both give the same image.
-pub fn render_3d_with(
-    field: &FrameField,
-    air: &AirIndex,
-    params: &Params,
-    camera: &Camera,
-    width: u32,
-    height: u32,
-    execution: Execution,
-) -> RgbaImage {
-    render_3d_cancellable(
-        field,
-        air,
-        params,
-        camera,
-        width,
-        height,
-        execution,
-        Cancel::NEVER,
-    )
-    .expect("never cancelled")
-}
-
-/// [`render_3d_with`] that stops early once `cancel` is set (checked per
-/// row of samples and between the passes): `None` then, never a partial
-/// image. Uncancelled, the same image as [`render_3d_with`].
-#[allow(clippy::too_many_arguments)]
-pub fn render_3d_cancellable(
-    field: &FrameField,
-    air: &AirIndex,
-    params: &Params,
-    camera: &Camera,
-    width: u32,
-    height: u32,
-    execution: Execution,
-    cancel: Cancel<'_>,
-) -> Option<RgbaImage> {
-    if cancel.is_cancelled() {
-        return None;
-    }
-    let setup = Setup::new(field, params, camera, width, height);
-    let grid = FieldGrid::new(field, setup.grid_spacing, setup.drawn);
-    render_on(
-        &grid, setup, field, air, params, camera, width, height, execution, cancel,
-    )
-}
-
-/// A brick grid kept between renders of one frame's fields (the editor's
-/// preview while the camera moves): the bricks one render sampled are there
-/// for the next, whose rays mostly cross the same ones.
-pub struct KeptGrid {
-    field: Arc<FrameField>,
-    spacing: f32,
-    drawn: DrawnLayers,
-    grid: FieldGrid<'static>,
-}
-
-/// [`render_3d_cancellable`] drawing from the grid in `kept` when it was
-/// built for these fields, spacing and layers, else from a new grid left
-/// in `kept`. The same image as [`render_3d_cancellable`] (a brick is the
-/// same whichever render sampled it).
-#[allow(clippy::too_many_arguments)]
-pub fn render_3d_kept(
-    field: &Arc<FrameField>,
-    air: &AirIndex,
-    params: &Params,
-    camera: &Camera,
-    width: u32,
-    height: u32,
-    execution: Execution,
-    cancel: Cancel<'_>,
-    kept: &mut Option<KeptGrid>,
-) -> Option<RgbaImage> {
+        cancel,
+        kept_grid,
+        ..
+    } = *request;
     if cancel.is_cancelled() {
         return None;
     }
     let setup = Setup::new(field, params, camera, width, height);
     let (spacing, drawn) = (setup.grid_spacing, setup.drawn);
-    let fits =
-        |k: &KeptGrid| Arc::ptr_eq(&k.field, field) && k.spacing == spacing && k.drawn == drawn;
-    if !kept.as_ref().is_some_and(fits) {
-        *kept = Some(KeptGrid {
-            field: field.clone(),
-            spacing,
-            drawn,
-            grid: FieldGrid::new(FieldRef::Shared(field.clone()), spacing, drawn),
-        });
-    }
-    let grid = &kept.as_ref().expect("kept above").grid;
-    render_on(
-        grid, setup, field, air, params, camera, width, height, execution, cancel,
-    )
+    let kept = kept_grid.and_then(|kept| kept.grid_for(field, spacing, drawn));
+    let fresh;
+    let grid = match &kept {
+        Some(kept) => &kept.grid,
+        None => {
+            fresh = FieldGrid::new(field, spacing, drawn);
+            &fresh
+        }
+    };
+    render_on(grid, setup, request, camera, air)
 }
 
-/// The render from `grid`, built over `field` for `setup`'s spacing and
-/// layers.
-#[allow(clippy::too_many_arguments)]
+/// A brick grid kept between renders of one frame's fields (the editor's
+/// preview while the camera moves): the bricks one render sampled are there
+/// for the next, whose rays mostly cross the same ones. Renders of other
+/// fields ([`RenderRequest::field`]) draw from a fresh grid.
+pub struct KeptGrid {
+    field: Arc<FrameField>,
+    grid: Mutex<Option<Arc<SpacedGrid>>>,
+}
+
+/// A grid with the spacing and layers it was built for.
+struct SpacedGrid {
+    spacing: f32,
+    drawn: DrawnLayers,
+    grid: FieldGrid<'static>,
+}
+
+impl KeptGrid {
+    /// No grid yet, for renders of `field`.
+    pub fn new(field: Arc<FrameField>) -> Self {
+        Self {
+            field,
+            grid: Mutex::new(None),
+        }
+    }
+
+    /// The kept grid when it was built for this spacing and these layers,
+    /// else a new one, kept; `None` for fields other than the kept ones.
+    fn grid_for(
+        &self,
+        field: &FrameField,
+        spacing: f32,
+        drawn: DrawnLayers,
+    ) -> Option<Arc<SpacedGrid>> {
+        if !std::ptr::eq(&*self.field, field) {
+            return None;
+        }
+        let mut kept = self.grid.lock().unwrap_or_else(|e| e.into_inner());
+        let fits = |k: &SpacedGrid| k.spacing == spacing && k.drawn == drawn;
+        if !kept.as_deref().is_some_and(fits) {
+            *kept = Some(Arc::new(SpacedGrid {
+                spacing,
+                drawn,
+                grid: FieldGrid::new(FieldRef::Shared(self.field.clone()), spacing, drawn),
+            }));
+        }
+        kept.clone()
+    }
+}
+
+/// The render from `grid`, built over the request's fields for `setup`'s
+/// spacing and layers.
 fn render_on(
     grid: &FieldGrid<'_>,
     setup: Setup,
-    field: &FrameField,
-    air: &AirIndex,
-    params: &Params,
+    request: &RenderRequest<'_>,
     camera: &Camera,
-    width: u32,
-    height: u32,
-    execution: Execution,
-    cancel: Cancel<'_>,
+    air: &AirIndex,
 ) -> Option<RgbaImage> {
+    let RenderRequest {
+        field,
+        params,
+        width,
+        height,
+        execution,
+        cancel,
+        ..
+    } = *request;
     let Setup {
         aa,
         samples: (sw, sh),

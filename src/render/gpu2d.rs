@@ -1,5 +1,6 @@
 //! The GPU 2D renderer (DESIGN.md §7): a wgpu compute shader,
-//! `shaders/render2d.wgsl`, that is the twin of [`render_2d`](super::render_2d).
+//! `shaders/render2d.wgsl`, that is the twin of the CPU 2D renderer
+//! ([`CpuRenderer`](super::CpuRenderer) given a 2D view).
 //! The CPU path is the reference, this is the preview; `tests/gpu2d.rs`
 //! renders the same frames on both and compares them within a tolerance.
 //!
@@ -36,19 +37,27 @@
 //!   [`GpuError::BufferTooLarge`], never a wgpu panic.
 //! - **Read-back, or not.** The pixels (one RGBA8 `u32` each, rows top to
 //!   bottom) are copied to a mappable buffer and returned as an
-//!   [`RgbaImage`] ([`GpuRenderer2D::render`]: export, tests), or copied
-//!   into a texture that stays on the device
-//!   ([`GpuRenderer2D::render_to_texture`]: the editor's viewport).
+//!   [`RgbaImage`] (export, tests), or, when the request asks for it
+//!   ([`RenderRequest::on_device`]), copied into a texture that stays on
+//!   the device (the editor's viewport).
+//! - **One door.** [`GpuRenderer2D`] is a [`FrameRenderer`]: it draws the
+//!   requests of a 2D view (a 3D one is a [`GpuFailure`]); its buffers sit
+//!   behind a mutex, so one renderer serves every thread.
 //! - **Devices.** [`GpuRenderer2D::new`] picks an adapter honouring
 //!   `WGPU_BACKEND` (and `WGPU_ADAPTER_NAME`, `WGPU_POWER_PREF`);
 //!   [`GpuRenderer2D::from_device`] takes an existing device and queue (the
 //!   editor's, from eframe). With no GPU, Mesa's lavapipe runs it on the CPU
 //!   — slowly: it is a correctness path there, not a fast one.
 
+use std::sync::{Arc, Mutex};
+
 use super::cpu2d::View2D;
 use super::gpu::{AdapterPreference, GpuError, GpuImage, open_device, pixels_texture, read_mapped};
 use super::gpu_data::FrameUniforms;
 use super::gpu_frame::pack_frame;
+use super::request::{
+    FrameRenderer, FrameView, GpuFailure, RenderFailure, RenderOutput, RenderRequest,
+};
 use crate::fields::FrameField;
 use crate::params::Params;
 use crate::util::RgbaImage;
@@ -94,13 +103,13 @@ struct FrameResources {
 }
 
 /// The GPU 2D renderer: a device, a long-lived pipeline and the per-frame
-/// buffers it reuses. Create it once; [`render`](Self::render) each frame.
+/// buffers it reuses. Create it once; [`FrameRenderer::render`] each frame.
 pub struct GpuRenderer2D {
     device: wgpu::Device,
     queue: wgpu::Queue,
     pipeline: wgpu::ComputePipeline,
     layout: wgpu::BindGroupLayout,
-    resources: Option<FrameResources>,
+    resources: Mutex<Option<FrameResources>>,
     adapter: Option<wgpu::AdapterInfo>,
 }
 
@@ -190,7 +199,7 @@ impl GpuRenderer2D {
             queue,
             pipeline,
             layout,
-            resources: None,
+            resources: Mutex::new(None),
             adapter: None,
         })
     }
@@ -204,22 +213,22 @@ impl GpuRenderer2D {
         &self.device
     }
 
-    /// Renders a frame's layers into an image, as [`render_2d`](super::render_2d) does.
-    pub fn render(
-        &mut self,
+    /// Renders a frame's layers into an image and reads it back.
+    fn read_back(
+        &self,
         field: &FrameField,
         params: &Params,
-        width: u32,
-        height: u32,
+        (width, height): (u32, u32),
         view: View2D,
     ) -> Result<RgbaImage, GpuError> {
         if width == 0 || height == 0 {
             return Ok(RgbaImage::new(width, height));
         }
+        let mut kept = self.resources.lock().unwrap_or_else(|e| e.into_inner());
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let mut encoder = self.record(field, params, (width, height), view, false)?;
+        let mut encoder = self.record(&mut kept, field, params, (width, height), view, false)?;
         let pixel_bytes = width as u64 * height as u64 * 4;
-        let resources = self.resources.as_ref().expect("prepared");
+        let resources = kept.as_ref().expect("prepared");
         encoder.copy_buffer_to_buffer(
             &resources.storage[7].buffer,
             0,
@@ -241,21 +250,21 @@ impl GpuRenderer2D {
         Ok(image)
     }
 
-    /// Like [`render`](Self::render), leaving the image in a texture on
-    /// the device (no read-back), its colours premultiplied by alpha as
+    /// Like [`read_back`](Self::read_back), leaving the image in a texture
+    /// on the device (no read-back), its colours premultiplied by alpha as
     /// egui expects: what a viewport on the same device draws.
-    pub fn render_to_texture(
-        &mut self,
+    fn to_texture(
+        &self,
         field: &FrameField,
         params: &Params,
-        width: u32,
-        height: u32,
+        (width, height): (u32, u32),
         view: View2D,
     ) -> Result<GpuImage, GpuError> {
         let (width, height) = (width.max(1), height.max(1));
+        let mut kept = self.resources.lock().unwrap_or_else(|e| e.into_inner());
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let mut encoder = self.record(field, params, (width, height), view, true)?;
-        let resources = self.resources.as_ref().expect("prepared");
+        let mut encoder = self.record(&mut kept, field, params, (width, height), view, true)?;
+        let resources = kept.as_ref().expect("prepared");
         let texture = pixels_texture(
             &self.device,
             &mut encoder,
@@ -276,7 +285,8 @@ impl GpuRenderer2D {
 
     /// Uploads a frame and records its pass (pixels premultiplied when asked).
     fn record(
-        &mut self,
+        &self,
+        kept: &mut Option<FrameResources>,
         field: &FrameField,
         params: &Params,
         (width, height): (u32, u32),
@@ -313,8 +323,8 @@ impl GpuRenderer2D {
                 return Err(GpuError::BufferTooLarge { what, bytes, limit });
             }
         }
-        self.prepare(&sizes, limit);
-        let resources = self.resources.as_ref().expect("prepared");
+        self.prepare(kept, &sizes, limit);
+        let resources = kept.as_ref().expect("prepared");
         self.queue
             .write_buffer(&resources.uniforms, 0, bytemuck::bytes_of(&data.uniforms));
         for (slot, bytes) in resources.storage.iter().zip(contents) {
@@ -342,7 +352,7 @@ impl GpuRenderer2D {
     /// Makes every buffer at least as large as `sizes` needs (and the
     /// read-back as large as the pixels), rebuilding the bind group when one
     /// was reallocated.
-    fn prepare(&mut self, sizes: &[u64; 8], limit: u64) {
+    fn prepare(&self, kept: &mut Option<FrameResources>, sizes: &[u64; 8], limit: u64) {
         let device = &self.device;
         let grown = |needed: u64| {
             needed
@@ -371,7 +381,7 @@ impl GpuRenderer2D {
             }
         };
         let readback_usage = wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST;
-        let (uniforms, mut storage, mut readback, mut bind_group) = match self.resources.take() {
+        let (uniforms, mut storage, mut readback, mut bind_group) = match kept.take() {
             Some(r) => (r.uniforms, r.storage, r.readback, Some(r.bind_group)),
             None => {
                 let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
@@ -418,11 +428,31 @@ impl GpuRenderer2D {
                 })
             }
         };
-        self.resources = Some(FrameResources {
+        *kept = Some(FrameResources {
             uniforms,
             storage,
             readback,
             bind_group,
         });
+    }
+}
+
+impl FrameRenderer for GpuRenderer2D {
+    /// Draws a 2D view as the CPU 2D renderer does: its pixels read back,
+    /// or left on the device when the request asks.
+    fn render(&self, request: &RenderRequest<'_>) -> Result<RenderOutput, RenderFailure> {
+        if request.cancel.is_cancelled() {
+            return Err(RenderFailure::Cancelled);
+        }
+        let FrameView::Plane(view) = request.view else {
+            return Err(GpuFailure::Gpu("the 2D GPU renderer draws 2D views only".into()).into());
+        };
+        let (field, params) = (request.field, request.params);
+        let size = (request.width, request.height);
+        Ok(if request.on_device {
+            RenderOutput::OnDevice(Arc::new(self.to_texture(field, params, size, view)?))
+        } else {
+            RenderOutput::Pixels(self.read_back(field, params, size, view)?)
+        })
     }
 }

@@ -1,6 +1,7 @@
 //! The GPU 3D renderer (DESIGN.md §7): wgpu compute passes,
 //! `shaders/render3d.wgsl` after the shared `shaders/fields.wgsl`, the twin
-//! of the CPU ray caster [`render_3d`](super::render_3d). The CPU path is
+//! of the CPU ray caster ([`CpuRenderer`](super::CpuRenderer) given a 3D
+//! camera). The CPU path is
 //! the reference; `tests/gpu3d.rs` renders the same frames on both and
 //! compares them (per channel within 4 levels on 99% of the pixels).
 //!
@@ -36,11 +37,15 @@
 //!   halves, the depth and the surface), `finish` (per pixel: silhouettes
 //!   from the samples' surface and depth jumps, the average of its
 //!   antialias² samples, the CPU's exact sRGB encoding).
-//! - **Output.** [`GpuRenderer3D::render`] reads the pixels back (export,
-//!   tests); [`GpuRenderer3D::render_to_texture`] leaves them in a texture
-//!   on the device, for a viewport that draws it as it is.
+//! - **Output.** [`GpuRenderer3D`] is a [`FrameRenderer`] for requests of
+//!   a 3D camera (a 2D view is a [`GpuFailure`]): it reads the pixels back
+//!   (export, tests), or leaves them in a texture on the device when the
+//!   request asks ([`RenderRequest::on_device`]), for a viewport that draws
+//!   it as it is.
 //! - With no GPU, Mesa's lavapipe runs it on the CPU: a correctness path
 //!   there, not a fast one.
+
+use std::sync::Arc;
 
 use glam::Vec3;
 
@@ -55,6 +60,9 @@ use super::grid3d::{
     BODY_LATTICE_SPACING, CellKind, cell_kind, empty_distances, intervals_per_cell,
 };
 use super::pattern::{AirIndex, horizontal_axes};
+use super::request::{
+    FrameRenderer, FrameView, GpuFailure, RenderFailure, RenderOutput, RenderRequest,
+};
 use crate::fields::{FrameField, ShapeIndex};
 use crate::params::Params;
 use crate::util::RgbaImage;
@@ -451,7 +459,7 @@ fn view_3d(
 }
 
 /// The GPU 3D renderer: a device and its four compute pipelines. Create it
-/// once; [`render`](Self::render) each frame.
+/// once; [`FrameRenderer::render`] each frame.
 pub struct GpuRenderer3D {
     device: wgpu::Device,
     queue: wgpu::Queue,
@@ -541,16 +549,15 @@ impl GpuRenderer3D {
         &self.queue
     }
 
-    /// Renders a frame's fields as seen by `camera`, as
-    /// [`render_3d`](super::render_3d) does, and reads the image back.
-    pub fn render(
+    /// Renders a frame's fields as seen by `camera`, as the CPU ray caster
+    /// does, and reads the image back.
+    fn read_back(
         &self,
         field: &FrameField,
         air: &AirIndex,
         params: &Params,
         camera: &Camera,
-        width: u32,
-        height: u32,
+        (width, height): (u32, u32),
     ) -> Result<RgbaImage, GpuError> {
         if width == 0 || height == 0 {
             return Ok(RgbaImage::new(width, height));
@@ -577,17 +584,16 @@ impl GpuRenderer3D {
         Ok(image)
     }
 
-    /// Like [`render`](Self::render), leaving the image in a texture on
-    /// the device (no read-back): what a viewport on the same device draws,
-    /// its colours premultiplied by alpha as egui expects.
-    pub fn render_to_texture(
+    /// Like [`read_back`](Self::read_back), leaving the image in a texture
+    /// on the device (no read-back): what a viewport on the same device
+    /// draws, its colours premultiplied by alpha as egui expects.
+    fn to_texture(
         &self,
         field: &FrameField,
         air: &AirIndex,
         params: &Params,
         camera: &Camera,
-        width: u32,
-        height: u32,
+        (width, height): (u32, u32),
     ) -> Result<GpuImage, GpuError> {
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let (width, height) = (width.max(1), height.max(1));
@@ -860,6 +866,26 @@ impl GpuRenderer3D {
             pass.dispatch_workgroups(x, y, 1);
         }
         Ok(encoder)
+    }
+}
+
+impl FrameRenderer for GpuRenderer3D {
+    /// Draws a 3D camera's view as the CPU ray caster does: its pixels read
+    /// back, or left on the device when the request asks.
+    fn render(&self, request: &RenderRequest<'_>) -> Result<RenderOutput, RenderFailure> {
+        if request.cancel.is_cancelled() {
+            return Err(RenderFailure::Cancelled);
+        }
+        let FrameView::Space { camera, air } = request.view else {
+            return Err(GpuFailure::Gpu("the 3D GPU renderer draws 3D cameras only".into()).into());
+        };
+        let (field, params) = (request.field, request.params);
+        let size = (request.width, request.height);
+        Ok(if request.on_device {
+            RenderOutput::OnDevice(Arc::new(self.to_texture(field, air, params, camera, size)?))
+        } else {
+            RenderOutput::Pixels(self.read_back(field, air, params, camera, size)?)
+        })
     }
 }
 

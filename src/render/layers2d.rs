@@ -1,6 +1,6 @@
 //! The 2D layers as separate passes for a compositor: each layer alone,
 //! straight alpha on transparent, in the colours and coverages the CPU 2D
-//! renderer composites ([`super::render_2d`]): the water fill, the water
+//! renderer composites ([`super::CpuRenderer`]): the water fill, the water
 //! line, the bubbles (fill and line), the foam (fill and line) and the
 //! streak. Laid "over" each other in linear light on the background, in
 //! the renderer's order (the streak first or last, as `streak_placement`

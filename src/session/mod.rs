@@ -65,7 +65,7 @@ pub enum SessionError {
     State(#[from] crate::state::TimelineError),
     /// The GPU preview was asked for and the CPU drew the frame.
     #[error("GPU preview failed, drawing on the CPU: {0}")]
-    GpuFallback(crate::pipeline::GpuFailure),
+    GpuFallback(crate::render::GpuFailure),
 }
 
 /// What the workers call when they have a result (the editor asks egui to

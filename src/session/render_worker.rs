@@ -14,10 +14,10 @@ use crate::fields::FrameField;
 use crate::parallel::Cancel;
 use crate::params::Params;
 use crate::pipeline::{
-    Device, DeviceImage, FieldCache, FieldReuse, Framing, GpuFailure, GpuOutput, GpuRenderer,
-    GpuRequest, RenderOptions, RenderTarget, Renderer, render_frame_with,
+    Device, FieldCache, FieldReuse, Framing, RenderOptions, RenderTarget, Renderer,
+    render_frame_with,
 };
-use crate::render::{RgbaImage, View2D};
+use crate::render::{DeviceImage, FrameRenderer, RenderFailure, RenderOutput, RgbaImage, View2D};
 use crate::sequence::Simulation;
 use crate::state::ParticleState;
 
@@ -268,8 +268,8 @@ impl GpuPreview {
     #[cfg(feature = "gpu")]
     fn with_renderers<T>(
         &self,
-        draw: impl FnOnce(&mut GpuRenderers) -> Result<T, crate::render::GpuError>,
-    ) -> Result<T, GpuFailure> {
+        draw: impl FnOnce(&GpuRenderers) -> Result<T, RenderFailure>,
+    ) -> Result<T, RenderFailure> {
         let mut slot = self.slot.lock().unwrap_or_else(|e| e.into_inner());
         let built = match &*slot {
             GpuSlot::Device(device, queue) => Some(
@@ -287,51 +287,34 @@ impl GpuPreview {
             Some(Err(e)) => *slot = GpuSlot::Failed(e.to_string()),
             None => {}
         }
-        match &mut *slot {
-            GpuSlot::Ready(renderers) => {
-                draw(renderers).map_err(|e| GpuFailure::Gpu(e.to_string()))
-            }
-            GpuSlot::Failed(why) => Err(GpuFailure::Gpu(why.clone())),
+        match &*slot {
+            GpuSlot::Ready(renderers) => draw(renderers),
+            GpuSlot::Failed(why) => Err(crate::render::GpuFailure::Gpu(why.clone()).into()),
             GpuSlot::Device(..) => unreachable!("replaced above"),
         }
     }
 }
 
-impl GpuRenderer for GpuPreview {
+impl FrameRenderer for GpuPreview {
+    /// The 2D or the 3D GPU renderer, as the request's view asks.
     #[cfg(feature = "gpu")]
-    fn render(&self, request: &GpuRequest<'_>) -> Result<GpuOutput, GpuFailure> {
-        use crate::pipeline::GpuFraming;
-        let GpuRequest {
-            field,
-            params,
-            width,
-            height,
-            framing,
-            on_device,
-        } = *request;
-        self.with_renderers(|r| match (framing, on_device) {
-            (GpuFraming::Plane(view), false) => r
-                .plane
-                .render(field, params, width, height, view)
-                .map(GpuOutput::Pixels),
-            (GpuFraming::Plane(view), true) => r
-                .plane
-                .render_to_texture(field, params, width, height, view)
-                .map(|image| GpuOutput::OnDevice(Arc::new(image))),
-            (GpuFraming::Space { air, camera }, false) => r
-                .space
-                .render(field, air, params, camera, width, height)
-                .map(GpuOutput::Pixels),
-            (GpuFraming::Space { air, camera }, true) => r
-                .space
-                .render_to_texture(field, air, params, camera, width, height)
-                .map(|image| GpuOutput::OnDevice(Arc::new(image))),
+    fn render(
+        &self,
+        request: &crate::render::RenderRequest<'_>,
+    ) -> Result<RenderOutput, RenderFailure> {
+        use crate::render::FrameView;
+        self.with_renderers(|r| match request.view {
+            FrameView::Plane(_) => r.plane.render(request),
+            FrameView::Space { .. } => r.space.render(request),
         })
     }
 
     #[cfg(not(feature = "gpu"))]
-    fn render(&self, _request: &GpuRequest<'_>) -> Result<GpuOutput, GpuFailure> {
-        Err(GpuFailure::NotBuilt)
+    fn render(
+        &self,
+        _request: &crate::render::RenderRequest<'_>,
+    ) -> Result<RenderOutput, RenderFailure> {
+        Err(crate::render::GpuFailure::NotBuilt.into())
     }
 }
 

@@ -11,6 +11,9 @@ use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
 use kanagawa::parallel::Execution;
+use kanagawa::render::{
+    CpuRenderer, FrameRenderer, RenderFailure, RenderOutput, RenderRequest, RgbaImage,
+};
 use kanagawa::scenes::{SceneSpec, simulate_to_dir};
 use kanagawa::sequence::{Simulation, SimulationOptions};
 
@@ -208,4 +211,17 @@ pub fn frame_in(
         dimension,
     )
     .unwrap()
+}
+
+/// The CPU's image of `request` (which is never cancelled).
+pub fn cpu_image(request: &RenderRequest) -> RgbaImage {
+    pixels(CpuRenderer.render(request))
+}
+
+/// The pixels a renderer drew and read back.
+pub fn pixels(drawn: Result<RenderOutput, RenderFailure>) -> RgbaImage {
+    drawn
+        .expect("the renderer draws the frame")
+        .into_pixels()
+        .expect("the pixels are read back")
 }

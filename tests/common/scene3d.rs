@@ -6,7 +6,7 @@ use glam::Vec3;
 use kanagawa::fields::{FrameField, ShapeInput, ViewRay, build_shapes};
 use kanagawa::parallel::Execution;
 use kanagawa::params::{Params, builtin_preset};
-use kanagawa::render::{AirIndex, Camera, RgbaImage, render_3d_with};
+use kanagawa::render::{AirIndex, Camera, RenderRequest, RgbaImage};
 use kanagawa::sequence::{Dimension, ParticleFrame};
 use kanagawa::state::{ParticleState, VisualFrame};
 
@@ -63,7 +63,10 @@ impl Scene {
         execution: Execution,
     ) -> RgbaImage {
         let (field, air) = self.field(params, camera);
-        render_3d_with(&field, &air, params, camera, size.0, size.1, execution)
+        super::cpu_image(&RenderRequest {
+            execution,
+            ..RenderRequest::space(&field, params, size, camera, &air)
+        })
     }
 }
 
