@@ -3,7 +3,8 @@
 //! at least 99% of the pixels) — a frame with every effect, a synthetic
 //! breaking wave, bubbles seen from under water, foam on a pool, a real
 //! dambreak3d frame with `wave-3d` — and the image left on the device is
-//! the one read back. (The naga validation and the struct layouts are in
+//! the one read back, and buffers kept between frames draw as fresh ones.
+//! (The naga validation and the struct layouts are in
 //! `tests/gpu2d.rs`, beside the 2D shader's.)
 //!
 //! Without a GPU adapter the tests print a note and pass — except with
@@ -320,4 +321,49 @@ fn the_image_left_on_the_device_is_the_one_read_back_premultiplied() {
         .collect();
     assert!(image.pixels.chunks_exact(4).any(|p| p[3] == 128));
     assert_eq!(read.pixels, expected);
+}
+
+#[test]
+fn kept_buffers_give_the_images_of_fresh_ones() {
+    let Some(gpu) = renderer() else { return };
+    let small = small_scene();
+    let (small_params, small_camera) = (small_params(), small_camera());
+    let (small_field, small_air) = small.field(&small_params, &small_camera);
+    let wave = wave_scene();
+    let wave_params = builtin_preset("wave-3d").unwrap().params(Dimension::Three);
+    let wave_camera = Camera {
+        target: Vec3::new(0.0, 0.08, 0.0),
+        yaw_deg: 35.0,
+        pitch_deg: 20.0,
+        distance: 1.1,
+        fov_y_deg: 40.0,
+    };
+    let (wave_field, wave_air) = wave.field(&wave_params, &wave_camera);
+    let small_request = RenderRequest::space(
+        &small_field,
+        &small_params,
+        (120, 90),
+        &small_camera,
+        &small_air,
+    );
+    let wave_request = RenderRequest::space(
+        &wave_field,
+        &wave_params,
+        (240, 160),
+        &wave_camera,
+        &wave_air,
+    );
+    // Small (the buffers made), larger (grown), small again (kept larger,
+    // holding the wave's data beyond the small frame's), the wave again.
+    let a = common::pixels(gpu.render(&small_request));
+    let b = common::pixels(gpu.render(&wave_request));
+    let c = common::pixels(gpu.render(&small_request));
+    let d = common::pixels(gpu.render(&wave_request));
+    assert!(a == c, "a small frame after a larger one draws as before");
+    assert!(
+        b == d,
+        "a frame drawn again in kept buffers draws as before"
+    );
+    let expected = common::cpu_image(&wave_request);
+    common::images::compare(&expected, &b, TOLERANCE, MAX_SHARE).unwrap();
 }

@@ -90,7 +90,7 @@ impl Style {
 
 /// "Over" compositing of a colour with coverage `alpha` onto premultiplied `dst`.
 #[inline]
-fn over(dst: &mut [f32; 4], colour: [f32; 4], alpha: f32) {
+pub(super) fn over(dst: &mut [f32; 4], colour: [f32; 4], alpha: f32) {
     let a = (colour[3] * alpha).clamp(0.0, 1.0);
     if a <= 0.0 {
         return;

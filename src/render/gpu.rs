@@ -1,6 +1,7 @@
 //! What the GPU renderers share of the device (feature `gpu`): opening an
-//! adapter and its device, the errors of the GPU path, reading a buffer
-//! back, and an image left on the device as a texture. gpu2d and gpu3d
+//! adapter and its device, the errors of the GPU path, buffers kept
+//! between frames, reading a buffer back, and an image left on the device
+//! as a texture. gpu2d and gpu3d
 //! depend on it (and on [`super::gpu_frame`]'s packing), not on each
 //! other.
 
@@ -71,6 +72,84 @@ pub fn open_device(
         ..Default::default()
     }))?;
     Ok((device, queue, adapter.get_info()))
+}
+
+/// Pops a validation error scope (`push_error_scope`) once its work is
+/// recorded and submitted: a validation error that work made is a
+/// [`GpuError::Device`], never a wgpu panic.
+pub(crate) fn pop_scope(scope: wgpu::ErrorScopeGuard) -> Result<(), GpuError> {
+    match pollster::block_on(scope.pop()) {
+        Some(error) => Err(GpuError::Device(error.to_string())),
+        None => Ok(()),
+    }
+}
+
+/// Opens a device chosen by `preference` and builds a renderer on it with
+/// `build` (its `from_device`), returning the adapter's description too.
+pub(crate) fn open_renderer<T>(
+    preference: AdapterPreference,
+    label: &str,
+    build: impl FnOnce(wgpu::Device, wgpu::Queue) -> Result<T, GpuError>,
+) -> Result<(T, wgpu::AdapterInfo), GpuError> {
+    let (device, queue, info) = open_device(preference, label)?;
+    Ok((build(device, queue)?, info))
+}
+
+/// Smallest allocation of a kept buffer (covers one element of every
+/// struct the shaders read).
+pub(crate) const MIN_BUFFER: u64 = 256;
+
+/// A buffer kept between frames, grown when a frame needs more: to the
+/// next power of two of what it needs, within the device's limit, so a
+/// sequence whose frames grow reallocates a few times, not every frame.
+pub(crate) struct KeptBuffer {
+    pub buffer: wgpu::Buffer,
+    pub capacity: u64,
+}
+
+impl KeptBuffer {
+    /// A buffer of at least `needed` bytes (and at most `limit`, unless it
+    /// needs more: the caller has checked the limit).
+    pub fn new(
+        device: &wgpu::Device,
+        label: &str,
+        usage: wgpu::BufferUsages,
+        needed: u64,
+        limit: u64,
+    ) -> Self {
+        let capacity = needed
+            .next_power_of_two()
+            .min(limit)
+            .max(needed)
+            .max(MIN_BUFFER)
+            .next_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT);
+        Self {
+            buffer: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: capacity,
+                usage,
+                mapped_at_creation: false,
+            }),
+            capacity,
+        }
+    }
+
+    /// Makes `slot` hold a buffer of at least `needed` bytes, keeping the
+    /// one it holds when that is large enough; true when it made a new one
+    /// (bind groups over the old one must be made again).
+    pub fn ensure(
+        slot: &mut Option<Self>,
+        device: &wgpu::Device,
+        label: &str,
+        usage: wgpu::BufferUsages,
+        (needed, limit): (u64, u64),
+    ) -> bool {
+        if slot.as_ref().is_some_and(|kept| kept.capacity >= needed) {
+            return false;
+        }
+        *slot = Some(Self::new(device, label, usage, needed, limit));
+        true
+    }
 }
 
 /// Maps the first `bytes` of a `MAP_READ` buffer once the device is done

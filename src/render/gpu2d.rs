@@ -52,7 +52,10 @@
 use std::sync::{Arc, Mutex};
 
 use super::cpu2d::View2D;
-use super::gpu::{AdapterPreference, GpuError, GpuImage, open_device, pixels_texture, read_mapped};
+use super::gpu::{
+    AdapterPreference, GpuError, GpuImage, KeptBuffer, open_renderer, pixels_texture, pop_scope,
+    read_mapped,
+};
 use super::gpu_data::FrameUniforms;
 use super::gpu_frame::pack_frame;
 use super::request::{
@@ -74,12 +77,6 @@ pub const SHADER: &str = concat!(
 /// Pixels per workgroup side (`@workgroup_size(8, 8, 1)` in the shader).
 const WORKGROUP: u32 = 8;
 
-/// A buffer kept between frames, grown when a frame needs more.
-struct Slot {
-    buffer: wgpu::Buffer,
-    capacity: u64,
-}
-
 /// The storage buffers, in binding order (bindings 1..=8).
 const STORAGE: [(&str, bool); 8] = [
     ("index cell starts", false),
@@ -92,13 +89,10 @@ const STORAGE: [(&str, bool); 8] = [
     ("output pixels", true),
 ];
 
-/// Smallest allocation (covers one element of every struct).
-const MIN_BUFFER: u64 = 256;
-
 struct FrameResources {
     uniforms: wgpu::Buffer,
-    storage: Vec<Slot>,
-    readback: Slot,
+    storage: [KeptBuffer; 8],
+    readback: KeptBuffer,
     bind_group: wgpu::BindGroup,
 }
 
@@ -122,8 +116,7 @@ impl GpuRenderer2D {
 
     /// Like [`new`](Self::new), choosing the adapter by `preference`.
     pub fn with_preference(preference: AdapterPreference) -> Result<Self, GpuError> {
-        let (device, queue, info) = open_device(preference, "kanagawa gpu2d")?;
-        let mut renderer = Self::from_device(device, queue)?;
+        let (mut renderer, info) = open_renderer(preference, "kanagawa gpu2d", Self::from_device)?;
         renderer.adapter = Some(info);
         Ok(renderer)
     }
@@ -191,9 +184,7 @@ impl GpuRenderer2D {
             compilation_options: Default::default(),
             cache: None,
         });
-        if let Some(error) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Device(error.to_string()));
-        }
+        pop_scope(scope)?;
         Ok(Self {
             device,
             queue,
@@ -237,9 +228,7 @@ impl GpuRenderer2D {
             pixel_bytes,
         );
         self.queue.submit([encoder.finish()]);
-        if let Some(error) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Device(error.to_string()));
-        }
+        pop_scope(scope)?;
         let mut image = RgbaImage::new(width, height);
         read_mapped(
             &self.device,
@@ -273,9 +262,7 @@ impl GpuRenderer2D {
             height,
         );
         self.queue.submit([encoder.finish()]);
-        if let Some(error) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Device(error.to_string()));
-        }
+        pop_scope(scope)?;
         Ok(GpuImage {
             texture,
             width,
@@ -354,25 +341,6 @@ impl GpuRenderer2D {
     /// was reallocated.
     fn prepare(&self, kept: &mut Option<FrameResources>, sizes: &[u64; 8], limit: u64) {
         let device = &self.device;
-        let grown = |needed: u64| {
-            needed
-                .next_power_of_two()
-                .min(limit)
-                .max(needed)
-                .max(MIN_BUFFER)
-        };
-        let new_slot = |label: &str, usage: wgpu::BufferUsages, needed: u64| {
-            let capacity = grown(needed);
-            Slot {
-                buffer: device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some(label),
-                    size: capacity,
-                    usage,
-                    mapped_at_creation: false,
-                }),
-                capacity,
-            }
-        };
         let storage_usage = |written: bool| {
             if written {
                 wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC
@@ -382,7 +350,12 @@ impl GpuRenderer2D {
         };
         let readback_usage = wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST;
         let (uniforms, mut storage, mut readback, mut bind_group) = match kept.take() {
-            Some(r) => (r.uniforms, r.storage, r.readback, Some(r.bind_group)),
+            Some(r) => (
+                r.uniforms,
+                r.storage.map(Some),
+                Some(r.readback),
+                Some(r.bind_group),
+            ),
             None => {
                 let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("render2d uniforms"),
@@ -390,24 +363,24 @@ impl GpuRenderer2D {
                     usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                     mapped_at_creation: false,
                 });
-                let storage = STORAGE
-                    .iter()
-                    .zip(sizes)
-                    .map(|((label, written), &n)| new_slot(label, storage_usage(*written), n))
-                    .collect();
-                let readback = new_slot("render2d read-back", readback_usage, sizes[7]);
-                (uniforms, storage, readback, None)
+                (uniforms, std::array::from_fn(|_| None), None, None)
             }
         };
         for ((slot, (label, written)), &needed) in storage.iter_mut().zip(&STORAGE).zip(sizes) {
-            if slot.capacity < needed {
-                *slot = new_slot(label, storage_usage(*written), needed);
+            let usage = storage_usage(*written);
+            if KeptBuffer::ensure(slot, device, label, usage, (needed, limit)) {
                 bind_group = None;
             }
         }
-        if readback.capacity < sizes[7] {
-            readback = new_slot("render2d read-back", readback_usage, sizes[7]);
-        }
+        let read_size = (sizes[7], limit);
+        KeptBuffer::ensure(
+            &mut readback,
+            device,
+            "render2d read-back",
+            readback_usage,
+            read_size,
+        );
+        let storage = storage.map(|slot| slot.expect("ensured above"));
         let bind_group = match bind_group {
             Some(b) => b,
             None => {
@@ -431,7 +404,7 @@ impl GpuRenderer2D {
         *kept = Some(FrameResources {
             uniforms,
             storage,
-            readback,
+            readback: readback.expect("ensured above"),
             bind_group,
         });
     }

@@ -1,9 +1,9 @@
 //! The GPU 3D renderer (DESIGN.md §7): wgpu compute passes,
 //! `shaders/render3d.wgsl` after the shared `shaders/fields.wgsl`, the twin
 //! of the CPU ray caster ([`CpuRenderer`](super::CpuRenderer) given a 3D
-//! camera). The CPU path is
-//! the reference; `tests/gpu3d.rs` renders the same frames on both and
-//! compares them (per channel within 4 levels on 99% of the pixels).
+//! camera). The CPU path is the reference; `tests/gpu3d.rs` renders the
+//! same frames on both and compares them (per channel within 4 levels on
+//! 99% of the pixels).
 //!
 //! # Design
 //!
@@ -32,6 +32,14 @@
 //!   refinement uses, so both find the same crossings, and refine them the
 //!   same way (bisection to a quarter of the pixel's footprint, a secant
 //!   step, the exact gradient for the normal).
+//! - **Buffers kept between frames.** The uniforms, the nine storage
+//!   buffers and the read-back live as long as the renderer ([`KeptFrame`],
+//!   behind a mutex: one renderer serves every thread), each sized from
+//!   the Rust twin of its WGSL struct ([`gpu_data`], held to the shader's
+//!   layout by `tests/gpu2d.rs`) and grown to the next power of two only
+//!   when a frame needs more; the four bind groups are made again only
+//!   then. Scrubbing a sequence allocates nothing per frame once its
+//!   largest frame has been drawn.
 //! - **Passes.** `body_lattice`, `lattice_bounds`, `trace_samples` (one
 //!   invocation per sample: march, shade, store the premultiplied colour as
 //!   halves, the depth and the surface), `finish` (per pixel: silhouettes
@@ -45,7 +53,7 @@
 //! - With no GPU, Mesa's lavapipe runs it on the CPU: a correctness path
 //!   there, not a fast one.
 
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use glam::Vec3;
 
@@ -53,7 +61,10 @@ use super::body_lattice::lattice_intervals;
 use super::camera::Camera;
 use super::cpu2d::View2D;
 use super::cpu3d::{Setup, Style};
-use super::gpu::{AdapterPreference, GpuError, GpuImage, open_device, pixels_texture, read_mapped};
+use super::gpu::{
+    AdapterPreference, GpuError, GpuImage, KeptBuffer, open_renderer, pixels_texture, pop_scope,
+    read_mapped,
+};
 use super::gpu_data::{self, View3D};
 use super::gpu_frame;
 use super::grid3d::{
@@ -81,8 +92,21 @@ const WORKGROUP: u32 = 8;
 /// Invocations per workgroup of the lattice passes.
 const LINEAR_GROUP: u32 = 64;
 const NONE: u32 = u32::MAX;
-/// Smallest buffer (covers one element of every struct).
-const MIN_BUFFER: u64 = 256;
+
+/// The storage buffers, in the order of [`GpuRenderer3D::buffer_sizes`]:
+/// the frame's tables and shapes (uploaded), then the body lattice, the
+/// samples and the pixels (written on the device).
+const STORAGE: [&str; 9] = [
+    "index tables",
+    "index entries",
+    "points",
+    "droplet chunks",
+    "rings",
+    "blobs",
+    "body lattice",
+    "samples",
+    "pixels",
+];
 
 /// The air index as the shader reads it: particles sorted by cell.
 struct AirGrid {
@@ -468,6 +492,10 @@ pub struct GpuRenderer3D {
     trace: wgpu::ComputePipeline,
     finish: wgpu::ComputePipeline,
     adapter: Option<wgpu::AdapterInfo>,
+    /// The buffers and bind groups kept between frames; held while a frame
+    /// is uploaded, drawn and read back, so one renderer serves every
+    /// thread.
+    kept: Mutex<KeptFrame>,
 }
 
 impl GpuRenderer3D {
@@ -479,8 +507,7 @@ impl GpuRenderer3D {
 
     /// Like [`new`](Self::new), choosing the adapter by `preference`.
     pub fn with_preference(preference: AdapterPreference) -> Result<Self, GpuError> {
-        let (device, queue, info) = open_device(preference, "kanagawa gpu3d")?;
-        let mut renderer = Self::from_device(device, queue)?;
+        let (mut renderer, info) = open_renderer(preference, "kanagawa gpu3d", Self::from_device)?;
         renderer.adapter = Some(info);
         Ok(renderer)
     }
@@ -522,9 +549,7 @@ impl GpuRenderer3D {
             pipeline("trace_samples"),
             pipeline("finish"),
         );
-        if let Some(error) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Device(error.to_string()));
-        }
+        pop_scope(scope)?;
         Ok(Self {
             device,
             queue,
@@ -533,6 +558,7 @@ impl GpuRenderer3D {
             trace,
             finish,
             adapter: None,
+            kept: Mutex::new(KeptFrame::default()),
         })
     }
 
@@ -562,23 +588,34 @@ impl GpuRenderer3D {
         if width == 0 || height == 0 {
             return Ok(RgbaImage::new(width, height));
         }
+        let mut kept = self.kept.lock().unwrap_or_else(|e| e.into_inner());
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let (mut encoder, pixels) =
-            self.encode(field, air, params, camera, (width, height), false)?;
+        let mut encoder = self.encode(
+            &mut kept,
+            field,
+            air,
+            params,
+            camera,
+            (width, height),
+            false,
+        )?;
         let bytes = width as u64 * height as u64 * 4;
-        let readback = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("render3d read-back"),
-            size: bytes,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        encoder.copy_buffer_to_buffer(&pixels, 0, &readback, 0, bytes);
+        let usage = wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST;
+        let limit = self.device.limits().max_buffer_size;
+        let device = &self.device;
+        KeptBuffer::ensure(
+            &mut kept.readback,
+            device,
+            "render3d read-back",
+            usage,
+            (bytes, limit),
+        );
+        let readback = &kept.readback.as_ref().expect("ensured above").buffer;
+        encoder.copy_buffer_to_buffer(kept.buffer(8), 0, readback, 0, bytes);
         self.queue.submit([encoder.finish()]);
-        if let Some(error) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Device(error.to_string()));
-        }
+        pop_scope(scope)?;
         let mut image = RgbaImage::new(width, height);
-        read_mapped(&self.device, &readback, bytes, |b| {
+        read_mapped(&self.device, readback, bytes, |b| {
             image.pixels.copy_from_slice(b)
         })?;
         Ok(image)
@@ -595,15 +632,15 @@ impl GpuRenderer3D {
         camera: &Camera,
         (width, height): (u32, u32),
     ) -> Result<GpuImage, GpuError> {
+        let mut kept = self.kept.lock().unwrap_or_else(|e| e.into_inner());
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let (width, height) = (width.max(1), height.max(1));
-        let (mut encoder, pixels) =
-            self.encode(field, air, params, camera, (width, height), true)?;
-        let texture = pixels_texture(&self.device, &mut encoder, &pixels, width, height);
+        let mut encoder =
+            self.encode(&mut kept, field, air, params, camera, (width, height), true)?;
+        let pixels = kept.buffer(8);
+        let texture = pixels_texture(&self.device, &mut encoder, pixels, width, height);
         self.queue.submit([encoder.finish()]);
-        if let Some(error) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Device(error.to_string()));
-        }
+        pop_scope(scope)?;
         Ok(GpuImage {
             texture,
             width,
@@ -612,35 +649,39 @@ impl GpuRenderer3D {
     }
 
     /// Records the four passes (DESIGN.md §7, the 3D fast path); returns
-    /// the encoder and the pixel buffer (premultiplied by alpha when asked:
-    /// what egui expects of a texture). In phases: the frame packed
-    /// ([`pack_frame_3d`]), its sizes checked against the device's limits,
-    /// the buffers uploaded, the bind groups made, the passes recorded.
+    /// the encoder, the image in `kept`'s pixel buffer (premultiplied by
+    /// alpha when asked: what egui expects of a texture). In phases: the
+    /// frame packed ([`pack_frame_3d`]), its sizes checked against the
+    /// device's limits, the kept buffers grown where they must be and the
+    /// frame uploaded, the passes recorded.
+    #[allow(clippy::too_many_arguments)]
     fn encode(
         &self,
+        kept: &mut KeptFrame,
         field: &FrameField,
         air: &AirIndex,
         params: &Params,
         camera: &Camera,
         (width, height): (u32, u32),
         premultiply: bool,
-    ) -> Result<(wgpu::CommandEncoder, wgpu::Buffer), GpuError> {
+    ) -> Result<wgpu::CommandEncoder, GpuError> {
         let mut data = pack_frame_3d(field, air, params, camera, width, height)?;
         data.frame.premultiply = premultiply as u32;
-        let sizes = self.buffer_sizes(&data, (width, height))?;
-        let buffers = self.upload(&data, &sizes);
-        let groups = self.bind_groups(&buffers);
-        let encoder = self.record_passes(&data, &groups, (width, height))?;
-        Ok((encoder, buffers.pixels))
+        let (sizes, limit) = self.buffer_sizes(&data, (width, height))?;
+        self.upload(kept, &data, (&sizes, limit));
+        let groups = kept.groups.as_ref().expect("made by upload");
+        self.record_passes(&data, groups, (width, height))
     }
 
-    /// The storage buffers' labels and sizes, each within the device's
-    /// limits, as is the trace pass's workgroup grid.
+    /// The storage buffers' sizes in [`STORAGE`] order, from the shader
+    /// structs' Rust twins ([`gpu_data`], whose layouts `tests/gpu2d.rs`
+    /// holds to the WGSL), each within the device's limit (returned too),
+    /// as is the trace pass's workgroup grid.
     fn buffer_sizes(
         &self,
         data: &FrameData3D,
         (width, height): (u32, u32),
-    ) -> Result<[(&'static str, u64); 9], GpuError> {
+    ) -> Result<([u64; 9], u64), GpuError> {
         let limits = self.device.limits();
         let limit = limits
             .max_storage_buffer_binding_size
@@ -652,55 +693,51 @@ impl GpuRenderer3D {
         {
             return Err(GpuError::ImageTooLarge { width, height });
         }
-        let sizes: [(&'static str, u64); 9] = [
-            ("index tables", data.tables.len() as u64 * 4),
-            ("index entries", data.entries.len() as u64 * 4),
-            ("points", data.points.len() as u64 * 16),
-            ("droplet chunks", data.chunks.len() as u64 * 48),
-            ("rings", data.rings.len() as u64 * 64),
-            ("blobs", data.blobs.len() as u64 * 48),
-            ("body lattice", data.lattice_len as u64 * 16),
-            ("samples", samples * 16),
-            ("pixels", width as u64 * height as u64 * 4),
+        let bytes = |count: u64, element: usize| count * element as u64;
+        let sizes = [
+            bytes(data.tables.len() as u64, size_of::<u32>()),
+            bytes(data.entries.len() as u64, size_of::<u32>()),
+            bytes(data.points.len() as u64, size_of::<gpu_data::Point>()),
+            bytes(data.chunks.len() as u64, size_of::<gpu_data::Chunk>()),
+            bytes(data.rings.len() as u64, size_of::<gpu_data::Ring>()),
+            bytes(data.blobs.len() as u64, size_of::<gpu_data::Blob>()),
+            bytes(data.lattice_len as u64, size_of::<[f32; 4]>()),
+            bytes(samples, size_of::<gpu_data::SampleOut>()),
+            bytes(width as u64 * height as u64, size_of::<u32>()),
         ];
-        for &(what, bytes) in &sizes {
+        for (&what, &bytes) in STORAGE.iter().zip(&sizes) {
             if bytes > limit {
                 return Err(GpuError::BufferTooLarge { what, bytes, limit });
             }
         }
-        Ok(sizes)
+        Ok((sizes, limit))
     }
 
-    /// The uniforms and the storage buffers in `sizes` order: uploaded,
-    /// then written on the device (the lattice, the samples, the pixels —
-    /// copied out).
-    fn upload(&self, data: &FrameData3D, sizes: &[(&'static str, u64); 9]) -> FrameBuffers {
+    /// Writes the frame into the kept buffers: the uniforms, and the
+    /// storage buffers in [`STORAGE`] order, each grown first where the
+    /// frame needs more than it holds (the lattice, the samples and the
+    /// pixels are written on the device; the pixels are copied out). The
+    /// bind groups are made again when a buffer was.
+    fn upload(&self, kept: &mut KeptFrame, data: &FrameData3D, (sizes, limit): (&[u64; 9], u64)) {
         let device = &self.device;
-        let storage = |label: &str, contents: &[u8], size: u64, usage: wgpu::BufferUsages| {
-            let size = size.max(MIN_BUFFER).next_multiple_of(16);
-            let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | usage,
-                mapped_at_creation: false,
-            });
-            if !contents.is_empty() {
-                self.queue.write_buffer(&buffer, 0, contents);
-            }
-            buffer
-        };
-        let uniform = |label: &str, contents: &[u8]| {
-            let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: contents.len() as u64,
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            self.queue.write_buffer(&buffer, 0, contents);
-            buffer
-        };
-        let frame = uniform("render3d frame", bytemuck::bytes_of(&data.frame));
-        let view = uniform("render3d view", bytemuck::bytes_of(&data.view));
+        let uniforms = kept.uniforms.get_or_insert_with(|| {
+            let uniform = |label: &str, size: usize| {
+                device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(label),
+                    size: size as u64,
+                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                })
+            };
+            (
+                uniform("render3d frame", size_of::<gpu_data::FrameUniforms>()),
+                uniform("render3d view", size_of::<View3D>()),
+            )
+        });
+        self.queue
+            .write_buffer(&uniforms.0, 0, bytemuck::bytes_of(&data.frame));
+        self.queue
+            .write_buffer(&uniforms.1, 0, bytemuck::bytes_of(&data.view));
         let contents: [&[u8]; 9] = [
             bytemuck::cast_slice(&data.tables),
             bytemuck::cast_slice(&data.entries),
@@ -712,38 +749,31 @@ impl GpuRenderer3D {
             &[],
             &[],
         ];
-        let buffers: Vec<wgpu::Buffer> = sizes
-            .iter()
-            .zip(contents)
-            .enumerate()
-            .map(|(k, (&(label, size), bytes))| {
-                let usage = if k == 8 {
-                    wgpu::BufferUsages::COPY_SRC
-                } else {
-                    wgpu::BufferUsages::empty()
-                };
-                storage(label, bytes, size, usage)
-            })
-            .collect();
-        let Ok::<[wgpu::Buffer; 9], _>(
-            [
-                tables,
-                entries,
-                points,
-                chunks,
-                rings,
-                blobs,
-                lattice,
-                samples,
-                pixels,
-            ],
-        ) = buffers.try_into()
-        else {
-            unreachable!("nine sizes, nine buffers")
-        };
-        FrameBuffers {
-            frame,
-            view,
+        let mut grown = false;
+        for (k, (slot, &needed)) in kept.storage.iter_mut().zip(sizes).enumerate() {
+            let copied_out = if k == 8 {
+                wgpu::BufferUsages::COPY_SRC
+            } else {
+                wgpu::BufferUsages::empty()
+            };
+            let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | copied_out;
+            grown |= KeptBuffer::ensure(slot, device, STORAGE[k], usage, (needed, limit));
+        }
+        for (k, bytes) in contents.iter().enumerate() {
+            if !bytes.is_empty() {
+                self.queue.write_buffer(kept.buffer(k), 0, bytes);
+            }
+        }
+        if grown || kept.groups.is_none() {
+            kept.groups = Some(self.bind_groups(kept));
+        }
+    }
+
+    /// The bind groups of the four passes over the kept buffers, in pass
+    /// order.
+    fn bind_groups(&self, kept: &KeptFrame) -> [wgpu::BindGroup; 4] {
+        let (frame, view) = kept.uniforms.as_ref().expect("made by upload");
+        let [
             tables,
             entries,
             points,
@@ -753,11 +783,7 @@ impl GpuRenderer3D {
             lattice,
             samples,
             pixels,
-        }
-    }
-
-    /// The bind groups of the four passes, in pass order.
-    fn bind_groups(&self, b: &FrameBuffers) -> [wgpu::BindGroup; 4] {
+        ] = std::array::from_fn(|k| kept.buffer(k));
         let bind = |pipeline: &wgpu::ComputePipeline, bindings: &[(u32, &wgpu::Buffer)]| {
             let entries: Vec<wgpu::BindGroupEntry> = bindings
                 .iter()
@@ -775,41 +801,33 @@ impl GpuRenderer3D {
         let lattice_group = bind(
             &self.lattice,
             &[
-                (0, &b.frame),
-                (1, &b.tables),
-                (2, &b.entries),
-                (3, &b.points),
-                (9, &b.view),
-                (12, &b.lattice),
+                (0, frame),
+                (1, tables),
+                (2, entries),
+                (3, points),
+                (9, view),
+                (12, lattice),
             ],
         );
-        let bounds_group = bind(
-            &self.bounds,
-            &[(0, &b.frame), (9, &b.view), (12, &b.lattice)],
-        );
+        let bounds_group = bind(&self.bounds, &[(0, frame), (9, view), (12, lattice)]);
         let trace_group = bind(
             &self.trace,
             &[
-                (0, &b.frame),
-                (1, &b.tables),
-                (2, &b.entries),
-                (3, &b.points),
-                (4, &b.chunks),
-                (5, &b.rings),
-                (6, &b.blobs),
-                (7, &b.lattice),
-                (8, &b.samples),
-                (9, &b.view),
+                (0, frame),
+                (1, tables),
+                (2, entries),
+                (3, points),
+                (4, chunks),
+                (5, rings),
+                (6, blobs),
+                (7, lattice),
+                (8, samples),
+                (9, view),
             ],
         );
         let finish_group = bind(
             &self.finish,
-            &[
-                (0, &b.frame),
-                (9, &b.view),
-                (10, &b.samples),
-                (11, &b.pixels),
-            ],
+            &[(0, frame), (9, view), (10, samples), (11, pixels)],
         );
         [lattice_group, bounds_group, trace_group, finish_group]
     }
@@ -889,17 +907,21 @@ impl FrameRenderer for GpuRenderer3D {
     }
 }
 
-/// The buffers of one frame on the device.
-struct FrameBuffers {
-    frame: wgpu::Buffer,
-    view: wgpu::Buffer,
-    tables: wgpu::Buffer,
-    entries: wgpu::Buffer,
-    points: wgpu::Buffer,
-    chunks: wgpu::Buffer,
-    rings: wgpu::Buffer,
-    blobs: wgpu::Buffer,
-    lattice: wgpu::Buffer,
-    samples: wgpu::Buffer,
-    pixels: wgpu::Buffer,
+/// The buffers the 3D renderer keeps between frames (DESIGN.md §7): the
+/// frame's and the view's uniforms, the storage buffers in [`STORAGE`]
+/// order and the read-back, each grown when a frame needs more than it
+/// holds; the bind groups over them, made again only when one was.
+#[derive(Default)]
+struct KeptFrame {
+    uniforms: Option<(wgpu::Buffer, wgpu::Buffer)>,
+    storage: [Option<KeptBuffer>; 9],
+    readback: Option<KeptBuffer>,
+    groups: Option<[wgpu::BindGroup; 4]>,
+}
+
+impl KeptFrame {
+    /// The storage buffer `k` of [`STORAGE`] (after an upload).
+    fn buffer(&self, k: usize) -> &wgpu::Buffer {
+        &self.storage[k].as_ref().expect("made by upload").buffer
+    }
 }

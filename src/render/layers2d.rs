@@ -8,26 +8,13 @@
 
 use rayon::prelude::*;
 
-use super::cpu2d::{View2D, layer_coverages, to_srgb8};
+use super::cpu2d::{View2D, layer_coverages, over, to_srgb8};
 use crate::fields::FrameField;
 use crate::params::{Params, StreakPlacement};
 use crate::util::RgbaImage;
 
 /// The passes, in the order [`render_2d_passes`] returns them.
 pub const LAYER_PASSES: [&str; 5] = ["water", "water_line", "bubbles", "foam", "streak"];
-
-/// "Over" of a colour with coverage `alpha` onto premultiplied `dst`.
-#[inline]
-fn over(dst: &mut [f32; 4], colour: [f32; 4], alpha: f32) {
-    let a = (colour[3] * alpha).clamp(0.0, 1.0);
-    if a <= 0.0 {
-        return;
-    }
-    for c in 0..3 {
-        dst[c] = colour[c] * a + dst[c] * (1.0 - a);
-    }
-    dst[3] = a + dst[3] * (1.0 - a);
-}
 
 /// Premultiplied linear RGBA to 8-bit sRGB with straight alpha.
 fn encode(dst: [f32; 4], out: &mut [u8]) {
