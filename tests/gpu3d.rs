@@ -180,17 +180,22 @@ fn wave_scene() -> Scene {
     }
 }
 
-#[test]
-fn a_synthetic_breaking_wave_matches_the_cpu_renderer() {
-    let scene = wave_scene();
-    let params = builtin_preset("wave-3d").unwrap().params(Dimension::Three);
-    let camera = Camera {
+/// The camera on [`wave_scene`]: from the front, a little above.
+fn wave_camera() -> Camera {
+    Camera {
         target: Vec3::new(0.0, 0.08, 0.0),
         yaw_deg: 35.0,
         pitch_deg: 20.0,
         distance: 1.1,
         fov_y_deg: 40.0,
-    };
+    }
+}
+
+#[test]
+fn a_synthetic_breaking_wave_matches_the_cpu_renderer() {
+    let scene = wave_scene();
+    let params = builtin_preset("wave-3d").unwrap().params(Dimension::Three);
+    let camera = wave_camera();
     let (field, air) = scene.field(&params, &camera);
     assert!(!field.shapes.concave.is_empty());
     assert_gpu_matches_cpu("wave", &field, &air, &params, &camera, (240, 160));
@@ -331,13 +336,7 @@ fn kept_buffers_give_the_images_of_fresh_ones() {
     let (small_field, small_air) = small.field(&small_params, &small_camera);
     let wave = wave_scene();
     let wave_params = builtin_preset("wave-3d").unwrap().params(Dimension::Three);
-    let wave_camera = Camera {
-        target: Vec3::new(0.0, 0.08, 0.0),
-        yaw_deg: 35.0,
-        pitch_deg: 20.0,
-        distance: 1.1,
-        fov_y_deg: 40.0,
-    };
+    let wave_camera = wave_camera();
     let (wave_field, wave_air) = wave.field(&wave_params, &wave_camera);
     let small_request = RenderRequest::space(
         &small_field,
