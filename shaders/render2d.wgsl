@@ -71,7 +71,8 @@ fn layer_sample(layers: Layers, k: u32) -> Sample {
 }
 
 // cpu2d::iso_distance: the first-order distance, refined within `near`
-// pixels of the line by a second step from the point it points at.
+// pixels of the line by a second step from the point it points at (or
+// interpolated between the two where that step overshoots past `q`).
 fn iso_distance(q: vec3<f32>, sample: Sample, k: u32, near: f32) -> vec2<f32> {
     let first = first_order_distance(sample);
     let d = first.y;
@@ -80,11 +81,18 @@ fn iso_distance(q: vec3<f32>, sample: Sample, k: u32, near: f32) -> vec2<f32> {
     }
     let n = sample.gradient / length(sample.gradient);
     let at = q - n * (d * frame.pixel);
-    let more = first_order_distance(layer_sample(evaluate_with(at, false, false, 0.0), k));
+    let there = layer_sample(evaluate_with(at, false, false, 0.0), k);
+    let more = first_order_distance(there);
     if more.x == 0.0 {
         return first;
     }
-    return vec2<f32>(1.0, d + more.y);
+    let refined = d + more.y;
+    if (d > 0.0 && refined < 0.0) || (d < 0.0 && refined > 0.0) {
+        // The second step overshot past `q`: the crossing interpolated.
+        let t = (sample.value - ISO) / (sample.value - there.value);
+        return vec2<f32>(1.0, d * t);
+    }
+    return vec2<f32>(1.0, refined);
 }
 
 // cpu2d::coverage: (fill, line) from the signed distance in pixels.

@@ -52,7 +52,7 @@ fn the_default_opens_on_every_effect_with_a_solid_jet() {
         .unwrap();
     let (lo, hi) = particle_bounds(&sim, 0..sim.len()).unwrap();
     let view = View2D::fit(lo.truncate(), hi.truncate(), 0.02, 1280, 720);
-    let mut holes = Vec::new();
+    let (mut holes, mut wrong_side) = (Vec::new(), Vec::new());
     for &i in &frames {
         let visual = flat_timeline.get(i).unwrap();
         let field = frame_field(&sim, i, &visual, &flat_params, None).unwrap();
@@ -65,10 +65,51 @@ fn the_default_opens_on_every_effect_with_a_solid_jet() {
         );
         assert!(a.notch <= 0.1 && a.hair <= 0.1, "frame {i}: {a:?}");
         holes.push(a.holes);
+        wrong_side.push(pixels_on_the_wrong_side(&field, view));
     }
     let mean = holes.iter().sum::<usize>() as f64 / holes.len() as f64;
     assert!(
         mean <= 1.5 && holes.iter().all(|&h| h <= 5),
         "holes per frame {holes:?}"
     );
+    // The contour's distance never contradicts the field at a pixel (a
+    // second Newton step that overshot into a flat notch drew single
+    // pixels of background inside the fill).
+    assert!(
+        wrong_side.iter().all(|&n| n == 0),
+        "pixels whose distance to the water's contour is of the other side, per frame: {wrong_side:?}"
+    );
+}
+
+/// The pixels of a 1280×720 image of `field` through `view` whose signed
+/// distance to the water's contour has the sign opposite to the field's
+/// side there (pixels within 1e-4 of the iso-value aside).
+fn pixels_on_the_wrong_side(field: &kanagawa::fields::FrameField, view: View2D) -> usize {
+    use kanagawa::fields::ISO;
+    use kanagawa::render::cpu2d::{LAYER_SAMPLES, iso_distance};
+    use rayon::prelude::*;
+    let (w, h) = (1280, 720);
+    let pixel = view.pixel_size(w, h);
+    let water = LAYER_SAMPLES[0];
+    (0..h)
+        .into_par_iter()
+        .map(|y| {
+            (0..w)
+                .filter(|&x| {
+                    let q = view.world(x, y, w, h);
+                    if !field.reaches(q) {
+                        return false;
+                    }
+                    let layers = field.evaluate(q);
+                    let value = layers.water.value;
+                    if (value - ISO).abs() < 1e-4 {
+                        return false;
+                    }
+                    // Within the line's reach, as the renderer asks.
+                    let d = iso_distance(field, q, water(&layers), water, pixel, 3.0);
+                    d.is_some_and(|d| (d > 0.0) != (value > ISO))
+                })
+                .count()
+        })
+        .sum()
 }

@@ -129,7 +129,9 @@ fn first_order_distance(sample: Sample, pixel: f32) -> Option<f32> {
 /// on the dip's slopes, but at the point it points at the field is still
 /// above 0.5 with a vanishing gradient: the refined distance is large and
 /// no contour line is drawn there. Across a real crossing the second step
-/// only corrects the first by its curvature.
+/// only corrects the first by its curvature; where it would overshoot to
+/// the other side of `q` (the first step crossed the line into a flat
+/// field), the crossing is interpolated between the two points instead.
 #[inline]
 pub fn iso_distance(
     field: &FrameField,
@@ -145,10 +147,22 @@ pub fn iso_distance(
     }
     let n = sample.gradient / sample.gradient.length();
     let at = q - n * (d * pixel);
-    match first_order_distance(layer(&field.evaluate_surfaces(at)), pixel) {
-        Some(more) => Some(d + more),
-        None => Some(d),
+    let there = layer(&field.evaluate_surfaces(at));
+    let Some(more) = first_order_distance(there, pixel) else {
+        return Some(d);
+    };
+    let refined = d + more;
+    if (d > 0.0 && refined < 0.0) || (d < 0.0 && refined > 0.0) {
+        // The point the first step pointed at is on the other side, so the
+        // line lies between it and `q`: the second step, which would put
+        // `q` itself on the other side, overshot where the field flattens
+        // beyond the line (the saddle of a notch between two lobes; there
+        // it drew a pixel of background inside the fill). The crossing is
+        // then interpolated between the two values.
+        let t = (sample.value - ISO) / (sample.value - there.value);
+        return Some(d * t);
     }
+    Some(refined)
 }
 
 /// The layers of the 2D renderers, in compositing order, with the sample
