@@ -414,28 +414,36 @@ fn body_finish(sums: BodySums, q: vec3<f32>) -> Sample {
     }
     let inv = 1.0 / sums.weight;
     let mean = sums.moment * inv;
-    let to_q = q - mean;
-    let d = length(to_q);
+    let wg = sums.weight_gradient;
+    let outer = mat3x3<f32>(mean * wg.x, mean * wg.y, mean * wg.z);
+    let mean_jacobian = (sums.moment_gradient - outer) * inv;
+    let identity = mat3x3<f32>(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(0.0, 0.0, 1.0));
+    return body_value_gradient_at(sums.weight, wg, mean - q, mean_jacobian - identity);
+}
+
+// BodyKernel::value_gradient_at: the value and gradient from the weight
+// and its gradient, the offset x̄ − q and its Jacobian.
+fn body_value_gradient_at(weight: f32, weight_gradient: vec3<f32>, offset: vec3<f32>, offset_jacobian: mat3x3<f32>) -> Sample {
+    if weight <= 0.0 {
+        return zero_sample();
+    }
+    let d = length(offset);
     let slope = 1.0 / (2.0 * max(frame.body_support - frame.body_radius, 1e-6 * frame.body_support));
     let base = 0.5 + (frame.body_radius - d) * slope;
     if base <= 0.0 {
         return zero_sample();
     }
-    let wg = sums.weight_gradient;
-    let outer = mat3x3<f32>(mean * wg.x, mean * wg.y, mean * wg.z);
-    let jacobian = (sums.moment_gradient - outer) * inv;
     var grad_d = vec3<f32>(0.0);
     if d > 1e-12 {
-        let identity = mat3x3<f32>(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(0.0, 0.0, 1.0));
-        grad_d = transpose(identity - jacobian) * (to_q / d);
+        grad_d = transpose(offset_jacobian) * (offset / d);
     }
     let grad_base = -slope * grad_d;
     let full = body_kernel(frame.body_radius * frame.body_radius).x;
-    if sums.weight >= full {
+    if weight >= full {
         return Sample(base, grad_base);
     }
-    let c = sums.weight / full;
-    return Sample(c * base, c * grad_base + base * wg / full);
+    let c = weight / full;
+    return Sample(c * base, c * grad_base + base * weight_gradient / full);
 }
 
 // index::ShapeIndex::at: the range of `entries` listing what may reach q.
@@ -464,14 +472,14 @@ fn cell_range(q: vec3<f32>) -> vec2<u32> {
 
 // fields::FrameField::evaluate: each state's contributions folded in id order.
 fn evaluate(q: vec3<f32>) -> Layers {
-    return evaluate_with(q, true, false, 0.0);
+    return evaluate_with(q, true, false, zero_sample());
 }
 
 // fields::FrameField::evaluate_with: with or without the streak, and with
 // the body surface gathered from its members or `body_value` given (from
 // the 3D renderer's lattice; members end a cell's list, so the walk stops
 // at the first one).
-fn evaluate_with(q: vec3<f32>, with_streak: bool, body_given: bool, body_value: f32) -> Layers {
+fn evaluate_with(q: vec3<f32>, with_streak: bool, body_given: bool, body_sample: Sample) -> Layers {
     let phi_max = frame.droplet_phi_max;
     var droplets = zero_sample();
     // The droplet whose chunks are being visited, and its closest point so far.
@@ -562,7 +570,7 @@ fn evaluate_with(q: vec3<f32>, with_streak: bool, body_given: bool, body_value: 
     }
     if frame.body_enabled != 0u {
         if body_given {
-            droplets = blend_max(droplets, Sample(body_value, vec3<f32>(0.0)));
+            droplets = blend_max(droplets, body_sample);
         } else {
             droplets = blend_max(droplets, body_finish(body, q));
         }

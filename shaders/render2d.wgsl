@@ -81,7 +81,7 @@ fn iso_distance(q: vec3<f32>, sample: Sample, k: u32, near: f32) -> vec2<f32> {
     }
     let n = sample.gradient / length(sample.gradient);
     let at = q - n * (d * frame.pixel);
-    let there = layer_sample(evaluate_with(at, false, false, 0.0), k);
+    let there = layer_sample(evaluate_with(at, false, false, zero_sample()), k);
     let more = first_order_distance(there);
     if more.x == 0.0 {
         return first;

@@ -285,19 +285,26 @@ fn lattice_slot(c: vec3<u32>) -> u32 {
     return starts[view.lattice_slot_base + flat];
 }
 
-// BodyLattice::value: the sums interpolated trilinearly in the cell's block.
-fn lattice_value(p: vec3<f32>) -> f32 {
+// BodyLattice::sums: the sums (offset x̄ − q, Σw) interpolated trilinearly
+// in the cell's block; `found` false outside every member's reach.
+struct LatticeSums {
+    found: bool,
+    sums: vec4<f32>,
+}
+
+fn lattice_sums(p: vec3<f32>) -> LatticeSums {
+    let none = LatticeSums(false, vec4<f32>(0.0));
     let f = (p - frame.origin) * view.grid_inv_cell;
     if any(f < vec3<f32>(0.0)) {
-        return 0.0;
+        return none;
     }
     if any(f >= vec3<f32>(frame.dims)) {
-        return 0.0;
+        return none;
     }
     let c = min(vec3<u32>(f), frame.dims - vec3<u32>(1u));
     let slot = lattice_slot(c);
     if slot == NONE {
-        return 0.0;
+        return none;
     }
     let n = view.lattice_n;
     let m = n + 1u;
@@ -310,8 +317,45 @@ fn lattice_value(p: vec3<f32>) -> f32 {
     let x10 = mix(lattice[base + ((i.z * m + i.y + 1u) * m + i.x)], lattice[base + ((i.z * m + i.y + 1u) * m + i.x + 1u)], t.x);
     let x01 = mix(lattice[base + (((i.z + 1u) * m + i.y) * m + i.x)], lattice[base + (((i.z + 1u) * m + i.y) * m + i.x + 1u)], t.x);
     let x11 = mix(lattice[base + (((i.z + 1u) * m + i.y + 1u) * m + i.x)], lattice[base + (((i.z + 1u) * m + i.y + 1u) * m + i.x + 1u)], t.x);
-    let s = mix(mix(x00, x10, t.y), mix(x01, x11, t.y), t.z);
-    return body_value_at(s.w, length(s.xyz));
+    return LatticeSums(true, mix(mix(x00, x10, t.y), mix(x01, x11, t.y), t.z));
+}
+
+// BodyLattice::value.
+fn lattice_value(p: vec3<f32>) -> f32 {
+    let s = lattice_sums(p);
+    if !s.found {
+        return 0.0;
+    }
+    return body_value_at(s.sums.w, length(s.sums.xyz));
+}
+
+// BodyLattice::value_gradient: the sums' derivatives by central differences
+// over one lattice spacing (one-sided where a neighbour has no members).
+fn lattice_value_gradient(p: vec3<f32>) -> Sample {
+    let at = lattice_sums(p);
+    if !at.found {
+        return zero_sample();
+    }
+    let h = view.lattice_spacing;
+    var d: array<vec4<f32>, 3>;
+    for (var axis = 0u; axis < 3u; axis++) {
+        var step = vec3<f32>(0.0);
+        step[axis] = h;
+        let ahead = lattice_sums(p + step);
+        let behind = lattice_sums(p - step);
+        var derivative = vec4<f32>(0.0);
+        if ahead.found && behind.found {
+            derivative = (ahead.sums - behind.sums) / (2.0 * h);
+        } else if ahead.found {
+            derivative = (ahead.sums - at.sums) / h;
+        } else if behind.found {
+            derivative = (at.sums - behind.sums) / h;
+        }
+        d[axis] = derivative;
+    }
+    let weight_gradient = vec3<f32>(d[0].w, d[1].w, d[2].w);
+    let offset_jacobian = mat3x3<f32>(d[0].xyz, d[1].xyz, d[2].xyz);
+    return body_value_gradient_at(at.sums.w, weight_gradient, at.sums.xyz, offset_jacobian);
 }
 
 // ---------------------------------------------------------------- rays
@@ -342,9 +386,9 @@ fn recip(d: vec3<f32>) -> vec3<f32> {
 fn exact(p: vec3<f32>) -> vec3<f32> {
     var l: Layers;
     if view.body_lattice != 0u {
-        l = evaluate_with(p, false, true, lattice_value(p));
+        l = evaluate_with(p, false, true, Sample(lattice_value(p), vec3<f32>(0.0)));
     } else {
-        l = evaluate_with(p, false, false, 0.0);
+        l = evaluate_with(p, false, false, zero_sample());
     }
     return vec3<f32>(l.water.value, l.foam.value, l.bubbles.value);
 }
@@ -448,10 +492,16 @@ struct Hit {
     normal: vec3<f32>,
 }
 
-// Tracer::hit: the outward normal −∇φ from the exact field (members gathered).
+// Tracer::hit: the outward normal −∇φ (FieldGrid::surfaces: exact, but
+// for the body surface, from its lattice).
 fn hit_at(ray: Ray, layer: u32, t: f32) -> Hit {
     let point = ray_at(ray, t);
-    let l = evaluate_with(point, false, false, 0.0);
+    var l: Layers;
+    if view.body_lattice != 0u {
+        l = evaluate_with(point, false, true, lattice_value_gradient(point));
+    } else {
+        l = evaluate_with(point, false, false, zero_sample());
+    }
     var g = l.bubbles.gradient;
     if layer == WATER {
         g = l.water.gradient;

@@ -139,33 +139,56 @@ impl BodyKernel {
         }
         let inv = 1.0 / sums.weight;
         let mean = sums.moment * inv;
-        let to_q = q - mean;
-        let d = to_q.length();
-        let slope = self.slope();
-        let base = 0.5 + (self.radius - d) * slope;
-        if base <= 0.0 {
-            return (0.0, Vec3::ZERO);
-        }
         // ∂x̄/∂q = (Σ x ⊗ ∇w − x̄ ⊗ Σ ∇w) / Σ w.
         let outer = Mat3::from_cols(
             mean * sums.weight_gradient.x,
             mean * sums.weight_gradient.y,
             mean * sums.weight_gradient.z,
         );
-        let jacobian = (sums.moment_gradient - outer) * inv;
-        // ∇|q − x̄| = (I − J)ᵀ (q − x̄)/d.
+        let mean_jacobian = (sums.moment_gradient - outer) * inv;
+        self.value_gradient_at(
+            sums.weight,
+            sums.weight_gradient,
+            mean - q,
+            mean_jacobian - Mat3::IDENTITY,
+        )
+    }
+
+    /// The field value and gradient from the weight Σw and its gradient,
+    /// and the offset o = x̄ − q of the members' mean from the query with
+    /// its Jacobian ∂o/∂q (columns: derivatives along x, y, z): what
+    /// [`finish`](Self::finish) gives from the gathered sums, for callers
+    /// that interpolate them (the 3D render's lattice).
+    #[inline]
+    pub fn value_gradient_at(
+        &self,
+        weight: f32,
+        weight_gradient: Vec3,
+        offset: Vec3,
+        offset_jacobian: Mat3,
+    ) -> (f32, Vec3) {
+        if weight <= 0.0 {
+            return (0.0, Vec3::ZERO);
+        }
+        let d = offset.length();
+        let slope = self.slope();
+        let base = 0.5 + (self.radius - d) * slope;
+        if base <= 0.0 {
+            return (0.0, Vec3::ZERO);
+        }
+        // ∇|o| = (∂o/∂q)ᵀ o / |o|.
         let grad_d = if d > 1e-12 {
-            (Mat3::IDENTITY - jacobian).transpose() * (to_q / d)
+            offset_jacobian.transpose() * (offset / d)
         } else {
             Vec3::ZERO
         };
         let grad_base = -slope * grad_d;
         let full = self.kernel(self.radius * self.radius).0;
-        if sums.weight >= full {
+        if weight >= full {
             (base, grad_base)
         } else {
-            let c = sums.weight / full;
-            (c * base, c * grad_base + base * sums.weight_gradient / full)
+            let c = weight / full;
+            (c * base, c * grad_base + base * weight_gradient / full)
         }
     }
 

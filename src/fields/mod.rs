@@ -49,8 +49,8 @@ enum BodyPart {
     Gradient,
     /// Gathered, value only (the water layer's gradient misses it).
     Value,
-    /// Given by the caller (value only).
-    Given(f32),
+    /// Given by the caller (from an interpolated lattice of its sums).
+    Given(Sample),
 }
 
 /// A frame's primitives with their index: everything needed to evaluate
@@ -109,8 +109,17 @@ impl FrameField {
     /// the members are not visited.
     #[inline]
     pub fn surface_values_with_body(&self, q: Vec3, body: f32) -> [f32; 3] {
-        let l = self.evaluate_with(q, false, BodyPart::Given(body));
+        let l = self.evaluate_with(q, false, BodyPart::Given(Sample::new(body, Vec3::ZERO)));
         [l.water.value, l.foam.value, l.bubbles.value]
+    }
+
+    /// [`evaluate_surfaces`](Self::evaluate_surfaces) with the body
+    /// surface's value and gradient given (`body`, from an interpolated
+    /// lattice of its sums): what a 3D render shades a hit with, the
+    /// members not visited.
+    #[inline]
+    pub fn evaluate_surfaces_with_body(&self, q: Vec3, body: (f32, Vec3)) -> Layers {
+        self.evaluate_with(q, false, BodyPart::Given(Sample::new(body.0, body.1)))
     }
 
     #[inline]
@@ -210,11 +219,14 @@ impl FrameField {
         }
         finish(best, &mut droplets);
         if let Some(kernel) = &shapes.body_kernel {
-            let (v, g) = match body_part {
-                BodyPart::Given(v) => (v, Vec3::ZERO),
-                _ => kernel.finish(&body, q),
+            let sample = match body_part {
+                BodyPart::Given(sample) => sample,
+                _ => {
+                    let (v, g) = kernel.finish(&body, q);
+                    Sample::new(v, g)
+                }
             };
-            droplets = blend::max(droplets, Sample::new(v, g));
+            droplets = blend::max(droplets, sample);
         }
         Layers {
             water: blend::sum(droplets, concave),

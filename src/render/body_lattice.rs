@@ -26,8 +26,13 @@
 //! The spacing is [`super::grid3d::BODY_LATTICE_SPACING`] grid spacings.
 //! On a jittered block of members the interpolated surface lies within
 //! 0.06 R of the gathered one at the 90th percentile, 0.11 R at the 99th
-//! (the test below); hits are shaded with the exact gradient
-//! ([`crate::fields::FrameField::evaluate_surfaces`]).
+//! (the test below). Hits are shaded with the lattice's gradient too
+//! ([`BodyLattice::value_gradient`]: central differences over one
+//! spacing), the normal of the surface the rays found, low-passed over
+//! the spacing: within 2–4° of the gathered normal at the 90th percentile,
+//! and it does not shade the rows that MLS-MPM lines its particles up in
+//! (the roughness of an MPM 3D dam break 2.21 → 1.39, cube3d15k 1.16 →
+//! 1.03).
 
 use std::sync::OnceLock;
 
@@ -118,15 +123,52 @@ impl<'a> BodyLattice<'a> {
     /// The body surface's value at `p` (0 outside every member's reach).
     #[inline]
     pub fn value(&self, p: Vec3) -> f32 {
+        self.sums(p)
+            .map_or(0.0, |s| self.kernel.value_at(s.w, s.truncate().length()))
+    }
+
+    /// The body surface's value and gradient at `p`, for shading a hit:
+    /// the value as [`value`](Self::value) gives it, the gradient from the
+    /// interpolated sums and their derivatives by central differences over
+    /// one lattice spacing (the weight's gradient and the offset's
+    /// Jacobian, through [`BodyKernel::value_gradient_at`] as the gathered
+    /// sums are). Differences over a spacing make the normal continuous
+    /// across the lattice's cells, where the trilinear sums' own
+    /// derivatives jump; one-sided where a neighbour point has no members.
+    pub fn value_gradient(&self, p: Vec3) -> (f32, Vec3) {
+        let Some(at) = self.sums(p) else {
+            return (0.0, Vec3::ZERO);
+        };
+        let h = self.spacing;
+        let mut weight_gradient = Vec3::ZERO;
+        let mut offset_jacobian = glam::Mat3::ZERO;
+        for axis in 0..3 {
+            let step = Vec3::AXES[axis] * h;
+            let (ahead, behind) = (self.sums(p + step), self.sums(p - step));
+            let derivative = match (ahead, behind) {
+                (Some(a), Some(b)) => (a - b) / (2.0 * h),
+                (Some(a), None) => (a - at) / h,
+                (None, Some(b)) => (at - b) / h,
+                (None, None) => Vec4::ZERO,
+            };
+            weight_gradient[axis] = derivative.w;
+            *offset_jacobian.col_mut(axis) = derivative.truncate();
+        }
+        self.kernel
+            .value_gradient_at(at.w, weight_gradient, at.truncate(), offset_jacobian)
+    }
+
+    /// The interpolated sums (offset x̄ − q, Σw) at `p` (`None` outside
+    /// every member's reach).
+    #[inline]
+    fn sums(&self, p: Vec3) -> Option<Vec4> {
         let f = (p - self.origin) * self.inv_cell;
         if f.cmplt(Vec3::ZERO).any() {
-            return 0.0;
+            return None;
         }
         // Truncation is floor for non-negative values.
         let c = f.as_ivec3();
-        let Some(block) = self.cell_block(c) else {
-            return 0.0;
-        };
+        let block = self.cell_block(c)?;
         let n = self.n;
         let m = n + 1;
         let local = ((f - c.as_vec3()) * n as f32).clamp(Vec3::ZERO, Vec3::splat(n as f32));
@@ -139,8 +181,7 @@ impl<'a> BodyLattice<'a> {
         let x10 = at(0, 1, 0).lerp(at(1, 1, 0), t.x);
         let x01 = at(0, 0, 1).lerp(at(1, 0, 1), t.x);
         let x11 = at(0, 1, 1).lerp(at(1, 1, 1), t.x);
-        let s = x00.lerp(x10, t.y).lerp(x01.lerp(x11, t.y), t.z);
-        self.kernel.value_at(s.w, s.truncate().length())
+        Some(x00.lerp(x10, t.y).lerp(x01.lerp(x11, t.y), t.z))
     }
 
     /// An upper bound of [`value`](Self::value) over index cell `c`: the
@@ -430,6 +471,52 @@ mod tests {
             assert!(at(0.9) < 0.13, "{}", at(0.9));
             assert!(at(0.99) < 0.2, "{}", at(0.99));
             assert!(at(1.0) < 0.3, "{}", at(1.0));
+        }
+    }
+
+    #[test]
+    fn the_lattice_normal_follows_the_gathered_one() {
+        for kernel in KERNELS {
+            let field = block_field_with(kernel);
+            let lattice = BodyLattice::new(&field, 1.0).expect("a body");
+            let mut seed = 5u32;
+            let mut unit = || {
+                seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                (seed >> 8) as f32 / (1u32 << 24) as f32
+            };
+            let mut angles = Vec::new();
+            for _ in 0..40_000 {
+                let q = Vec3::new(
+                    unit() * 26.0 - 6.0,
+                    unit() * 20.0 - 6.0,
+                    unit() * 22.0 - 6.0,
+                );
+                let (value, gradient) = lattice.value_gradient(q);
+                if (value - ISO).abs() > 0.05 {
+                    continue;
+                }
+                assert_eq!(value, lattice.value(q));
+                let exact = field.evaluate_surfaces(q).water.gradient;
+                let cos = gradient.normalize().dot(exact.normalize()).clamp(-1.0, 1.0);
+                angles.push(cos.acos().to_degrees());
+            }
+            assert!(angles.len() > 500, "{}", angles.len());
+            angles.sort_by(f32::total_cmp);
+            let at = |share: f32| angles[((angles.len() - 1) as f32 * share) as usize];
+            println!(
+                "kernel {} R: normal off the gathered one by {:.1}° / {:.1}° / {:.1}° (median / 90th / 99th)",
+                kernel.support,
+                at(0.5),
+                at(0.9),
+                at(0.99)
+            );
+            // 4 R (spacing R): 1.6° / 3.8° / 9.6° measured; 6 R (spacing
+            // 2 R): 0.9° / 1.8° / 2.9°. The lattice's normal is the
+            // gathered one low-passed over a lattice spacing: it follows
+            // the block's faces, edges and corners, not the members' rows.
+            assert!(at(0.5) < 2.5, "median {}", at(0.5));
+            assert!(at(0.9) < 5.0, "90th percentile {}", at(0.9));
+            assert!(at(0.99) < 12.0, "99th percentile {}", at(0.99));
         }
     }
 

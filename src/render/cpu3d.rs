@@ -9,12 +9,14 @@
 //! falls over some 2.7 R); a change of side of the 0.5 iso-value of a layer is
 //! refined by bisection on the exact field, down to a quarter of the
 //! pixel's footprint, and finished by a secant step; the normal is the
-//! exact gradient there. Drawn: the water (φ_SD + φ_SC) and the foam
-//! (φ_SF), opaque, the nearer wins; the bubbles (φ_SB) as semi-transparent
-//! surfaces only when the eye is under water (φ_water(eye) ≥ 0.5), in
-//! front of the first opaque surface. Seen from under water the water
-//! surface is reached from inside (φ falls below 0.5), and it is lit as if
-//! the light came through it (its outward normal faces the light).
+//! gradient there ([`FieldGrid::surfaces`]: exact, but for the body
+//! surface's part, which its lattice gives). Drawn: the water (φ_SD +
+//! φ_SC) and the foam (φ_SF), opaque, the nearer wins; the bubbles (φ_SB)
+//! as semi-transparent surfaces only when the eye is under water
+//! (φ_water(eye) ≥ 0.5), in front of the first opaque surface. Seen from
+//! under water the water surface is reached from inside (φ falls below
+//! 0.5), and it is lit as if the light came through it (its outward normal
+//! faces the light).
 //!
 //! Shading in linear light: Blinn-Phong diffuse with ambient, an optional
 //! highlight, optional toon bands (diffuse quantized to `toon_bands` levels,
@@ -71,7 +73,6 @@ struct Trace {
 /// Everything a ray needs, shared by all rays of an image.
 struct Tracer<'a> {
     grid: &'a FieldGrid<'a>,
-    field: &'a FrameField,
     drawn: [bool; LAYERS],
     start_inside: [bool; LAYERS],
     /// World size of one sample's footprint per unit of ray length.
@@ -143,7 +144,7 @@ impl Tracer<'_> {
 
     fn hit(&self, ray: &Ray, layer: usize, t: f32) -> Hit {
         let point = ray.at(t);
-        let l = self.field.evaluate_surfaces(point);
+        let l = self.grid.surfaces(point);
         let g = match layer {
             WATER => l.water.gradient,
             FOAM => l.foam.gradient,
@@ -698,7 +699,6 @@ fn render_on(
     let style = Style::new(params, field.radius);
     let tracer = Tracer {
         grid,
-        field,
         drawn: [drawn.water, drawn.foam, drawn.bubbles],
         start_inside,
         pixel_angle,

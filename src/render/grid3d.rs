@@ -33,7 +33,7 @@ use glam::{IVec3, Vec3};
 
 use super::body_lattice::BodyLattice;
 use super::camera::Ray;
-use crate::fields::{FrameField, ISO, Kind, index};
+use crate::fields::{FrameField, ISO, Kind, Layers, index};
 
 /// Layer slots in a sample.
 pub const WATER: usize = 0;
@@ -311,6 +311,20 @@ impl<'a> FieldGrid<'a> {
         match &self.body {
             Some(body) => self.field.surface_values_with_body(p, body.value(p)),
             None => self.field.surface_values(p),
+        }
+    }
+
+    /// The layers with their gradients at `p`, for shading a hit: exact,
+    /// but for the body surface, whose value and gradient come from its
+    /// [`BodyLattice`] ([`BodyLattice::value_gradient`]), so the members
+    /// are not gathered again at every hit.
+    #[inline]
+    pub fn surfaces(&self, p: Vec3) -> Layers {
+        match &self.body {
+            Some(body) => self
+                .field
+                .evaluate_surfaces_with_body(p, body.value_gradient(p)),
+            None => self.field.evaluate_surfaces(p),
         }
     }
 
