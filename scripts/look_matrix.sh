@@ -16,6 +16,7 @@ SEQUENCES=(
   "sph-dambreak2d16k|splishsplash/dambreak2d16k/partio|-1.55,-0.05,1.55,1.694|0.005|"
   "sph-drop2d7k|splishsplash/drop2d7k/partio|-1.22,-0.02,1.22,1.3525|0.006|"
   "sph-dambreak2d|splishsplash/dambreak2d/partio|-0.4,-0.02,2.02,1.34|0.0125|"
+  "sph-fountain2d|splishsplash/fountain2d/partio|-2.4,-0.02,2.4,2.68|0.0125|"
   "mpm-dambreak2d15k|mpm/dambreak2d15k|0,0,1,0.5625|0.00195|--fps 50"
   "flip-drop2d17k|flip/drop2d17k|0,0,1,0.5625|0.00195|--fps 50"
 )
