@@ -72,7 +72,8 @@ fn layer_sample(layers: Layers, k: u32) -> Sample {
 
 // cpu2d::iso_distance: the first-order distance, refined within `near`
 // pixels of the line by a second step from the point it points at (or
-// interpolated between the two where that step overshoots past `q`).
+// interpolated between the two where that step overshoots past `q`; no
+// line inside where two steps do not bring the field halfway to 0.5).
 fn iso_distance(q: vec3<f32>, sample: Sample, k: u32, near: f32) -> vec2<f32> {
     let first = first_order_distance(sample);
     let d = first.y;
@@ -91,6 +92,14 @@ fn iso_distance(q: vec3<f32>, sample: Sample, k: u32, near: f32) -> vec2<f32> {
         // The second step overshot past `q`: the crossing interpolated.
         let t = (sample.value - ISO) / (sample.value - there.value);
         return vec2<f32>(1.0, d * t);
+    }
+    if d > 0.0 && more.y > 0.0 && refined < near {
+        // The first step fell short: a line only where the field has come
+        // at least halfway to the iso-value at the point now pointed at.
+        let beyond = layer_sample(evaluate_with(q - n * (refined * frame.pixel), false, false, zero_sample()), k);
+        if beyond.value - ISO > 0.5 * (sample.value - ISO) {
+            return vec2<f32>(1.0, near);
+        }
     }
     return vec2<f32>(1.0, refined);
 }

@@ -154,6 +154,67 @@ fn water_bodies_are_solid_on_mpm_and_flip_output() {
     }
 }
 
+/// Seen from far off (a pixel is 2 R: a contact sheet's tile, an editor
+/// zoomed out), an MLS-MPM body's field ripples under each pixel between
+/// its particle rows. Its contour lines must follow the field's real
+/// crossings, not the ripples: a pixel drawn with the line colour where the
+/// field does not cross the iso-value within 2 pixels along its gradient is
+/// a false line (937 of the frame's 14,122 inner pixels drew one before
+/// the distance estimate checked where its second step led).
+#[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
+fn an_under_resolved_mpm_body_draws_no_false_contour_lines() {
+    use kanagawa::fields::ISO;
+    use kanagawa::render::cpu2d::{LAYER_SAMPLES, coverage, iso_distance};
+    let data = require_data!();
+    let options = SimulationOptions {
+        fps: Some(50.0),
+        ..Default::default()
+    };
+    let sim = Arc::new(Simulation::open(&data.join("mpm/dambreak2d15k"), options).unwrap());
+    let preset = builtin_preset("cartoon-2d").unwrap();
+    let params = preset.params(sim.dimension());
+    let index = 12;
+    let mut timeline = VisualTimeline::new(sim.clone(), &params, &preset.emitters);
+    timeline
+        .compute_until(index, &AtomicBool::new(false), |_, _| {})
+        .unwrap();
+    let visual = timeline.get(index).unwrap();
+    let field = frame_field(&sim, index, &visual, &params, None).unwrap();
+    let (w, h) = (480, 270);
+    let view = view(-0.45, -0.02, 1.45, 1.0488);
+    let pixel = view.pixel_size(w, h);
+    assert!(pixel > 1.9 * sim.radius(), "{pixel} {}", sim.radius());
+    let half_width = params.contour_width * 0.5;
+    let water = LAYER_SAMPLES[0];
+    let (mut inner, mut false_lines) = (0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let q = view.world(x, y, w, h);
+            let sample = water(&field.evaluate(q));
+            if !field.reaches(q) || sample.value <= ISO + 0.1 {
+                continue;
+            }
+            inner += 1;
+            let d = iso_distance(&field, q, sample, water, pixel, half_width + 0.5);
+            if coverage(d, half_width).1 <= 0.25 {
+                continue;
+            }
+            let n = sample.gradient / sample.gradient.length();
+            let crosses = (-20..=20).any(|k| {
+                let at = q + n * (k as f32 * 0.1 * pixel);
+                water(&field.evaluate_surfaces(at)).value < ISO
+            });
+            false_lines += !crosses as usize;
+        }
+    }
+    assert!(inner > 10_000, "{inner} inner pixels");
+    assert!(
+        false_lines * 500 <= inner,
+        "{false_lines} of {inner} inner pixels draw a contour line where the field does not cross"
+    );
+}
+
 /// The body surface at least halves the shading roughness of a 3D body
 /// (Lambert look) against the paper's summed spheres.
 #[test]

@@ -131,7 +131,12 @@ fn first_order_distance(sample: Sample, pixel: f32) -> Option<f32> {
 /// no contour line is drawn there. Across a real crossing the second step
 /// only corrects the first by its curvature; where it would overshoot to
 /// the other side of `q` (the first step crossed the line into a flat
-/// field), the crossing is interpolated between the two points instead.
+/// field), the crossing is interpolated between the two points instead;
+/// inside, where it goes on in the same direction and the field at the
+/// point it then points at has not come halfway to 0.5, there is no line
+/// within reach (a body's field rippled under the pixel, seen from far
+/// off). Outside it is left as it is: there, at the corner of a notch, the
+/// same test dropped pixels of a real outline.
 #[inline]
 pub fn iso_distance(
     field: &FrameField,
@@ -161,6 +166,20 @@ pub fn iso_distance(
         // then interpolated between the two values.
         let t = (sample.value - ISO) / (sample.value - there.value);
         return Some(d * t);
+    }
+    if d > 0.0 && more > 0.0 && refined < near {
+        // The second step went on in the same direction, so the first fell
+        // short: the field may not be near linear over the pixel
+        // (particles under a pixel apart ripple it). The line is where the
+        // estimate says only if the field at the point it now points at
+        // has come at least halfway to the iso-value (two steps towards a
+        // real crossing all but reach it); inside a body the ripples never
+        // get there, and their would-be lines drew a stipple over a body
+        // seen from far off.
+        let beyond = layer(&field.evaluate_surfaces(q - n * (refined * pixel)));
+        if beyond.value - ISO > 0.5 * (sample.value - ISO) {
+            return Some(near);
+        }
     }
     Some(refined)
 }
