@@ -10,13 +10,11 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 
 use glam::{Vec2, Vec3};
 use kanagawa::fields::{FrameField, ShapeInput, build_shapes};
 use kanagawa::params::{BubbleBlend, Params, StreakPlacement, builtin_preset};
-use kanagawa::pipeline::frame_field;
 use kanagawa::render::gpu::{AdapterPreference, GpuError};
 use kanagawa::render::gpu2d::GpuRenderer2D;
 use kanagawa::render::{
@@ -24,7 +22,7 @@ use kanagawa::render::{
 };
 use kanagawa::render::{gpu2d, gpu3d};
 use kanagawa::sequence::{Dimension, ParticleFrame, Simulation, SimulationOptions, bounding_box};
-use kanagawa::state::{ParticleState, VisualTimeline};
+use kanagawa::state::ParticleState;
 
 use common::scenes::{R, frame, small_scene, visual};
 use wgpu::naga;
@@ -569,15 +567,9 @@ fn a_dambreak2d_frame_with_wave_2d_matches_the_cpu_renderer() {
     }
     let sim = dambreak2d(&data);
     let preset = builtin_preset("wave-2d").unwrap();
-    let params = preset.params(sim.dimension());
     // While the wave breaks: carved crests and their streak.
     let index = 45.min(sim.len() - 1);
-    let mut timeline = VisualTimeline::new(sim.clone(), &params, &preset.emitters);
-    timeline
-        .compute_until(index, &AtomicBool::new(false), |_, _| {})
-        .unwrap();
-    let visual = timeline.get(index).unwrap();
-    let field = frame_field(&sim, index, &visual, &params, None).unwrap();
+    let (params, field) = common::preset_field_at(&sim, &preset, index);
     assert!(
         !field.shapes.concave.is_empty(),
         "frame {index} has concave crests"

@@ -27,6 +27,16 @@ fn open(data: &std::path::Path, name: &str) -> Arc<Simulation> {
     )
 }
 
+/// A sequence of ../shared/data without a scene.json (the MPM and FLIP
+/// runs), read at their 50 fps with the radius estimated.
+fn open_at_50_fps(data: &std::path::Path, folder: &str) -> Arc<Simulation> {
+    let options = SimulationOptions {
+        fps: Some(50.0),
+        ..Default::default()
+    };
+    Arc::new(Simulation::open(&data.join(folder), options).unwrap())
+}
+
 /// What the artifact meter found on the frames `indices` of a sequence
 /// rendered with `preset` in the flat look: holes per frame, mean notch
 /// and mean hair.
@@ -129,15 +139,11 @@ fn water_bodies_are_solid_and_smooth_on_real_splashes() {
 #[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
 fn water_bodies_are_solid_on_mpm_and_flip_output() {
     let data = require_data!();
-    let options = SimulationOptions {
-        fps: Some(50.0),
-        ..Default::default()
-    };
     for (folder, frames) in [
         ("mpm/dambreak2d15k", vec![16, 26, 36, 46]),
         ("flip/drop2d17k", vec![10, 20, 30, 45]),
     ] {
-        let sim = Arc::new(Simulation::open(&data.join(folder), options).unwrap());
+        let sim = open_at_50_fps(&data, folder);
         let estimated = sim.radius();
         assert!(
             (estimated / 0.00195 - 1.0).abs() < 0.05,
@@ -167,20 +173,9 @@ fn an_under_resolved_mpm_body_draws_no_false_contour_lines() {
     use kanagawa::fields::ISO;
     use kanagawa::render::cpu2d::{LAYER_SAMPLES, coverage, iso_distance};
     let data = require_data!();
-    let options = SimulationOptions {
-        fps: Some(50.0),
-        ..Default::default()
-    };
-    let sim = Arc::new(Simulation::open(&data.join("mpm/dambreak2d15k"), options).unwrap());
+    let sim = open_at_50_fps(&data, "mpm/dambreak2d15k");
     let preset = builtin_preset("cartoon-2d").unwrap();
-    let params = preset.params(sim.dimension());
-    let index = 12;
-    let mut timeline = VisualTimeline::new(sim.clone(), &params, &preset.emitters);
-    timeline
-        .compute_until(index, &AtomicBool::new(false), |_, _| {})
-        .unwrap();
-    let visual = timeline.get(index).unwrap();
-    let field = frame_field(&sim, index, &visual, &params, None).unwrap();
+    let (params, field) = common::preset_field_at(&sim, &preset, 12);
     let (w, h) = (480, 270);
     let view = view(-0.45, -0.02, 1.45, 1.0488);
     let pixel = view.pixel_size(w, h);

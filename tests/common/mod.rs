@@ -17,6 +17,23 @@ use kanagawa::render::{
 use kanagawa::scenes::{SceneSpec, simulate_to_dir};
 use kanagawa::sequence::{Simulation, SimulationOptions};
 
+/// The fields of frame `index` of `sim` with `preset`'s look: its visual
+/// state computed from the first frame on, as a render does.
+pub fn preset_field_at(
+    sim: &std::sync::Arc<Simulation>,
+    preset: &kanagawa::params::Preset,
+    index: usize,
+) -> (kanagawa::params::Params, kanagawa::fields::FrameField) {
+    let params = preset.params(sim.dimension());
+    let mut timeline = kanagawa::state::VisualTimeline::new(sim.clone(), &params, &preset.emitters);
+    timeline
+        .compute_until(index, &AtomicBool::new(false), |_, _| {})
+        .unwrap();
+    let visual = timeline.get(index).unwrap();
+    let field = kanagawa::pipeline::frame_field(sim, index, &visual, &params, None).unwrap();
+    (params, field)
+}
+
 /// `spec` simulated by the built-in solver into a temporary folder (alive
 /// as long as the returned guard), opened as a simulation.
 pub fn simulated(spec: &SceneSpec) -> (tempfile::TempDir, Simulation) {
