@@ -24,14 +24,16 @@
 //! exports all draw the closed body from the same member list.
 //!
 //! Computed on a grid of spacing [`grid_spacing`]: the distance to the
-//! nearest particle of A by splatting; the distance to the outside of the
-//! dilated set by an exact distance transform bounded at the depth the
-//! fillers need (a few nodes: a sweep per row, then the minimum over the
-//! rows within the bound, on bytes); the small openings by the runs of the
-//! closing's outside joined with a union-find, and closed by transforming
-//! each one's neighbourhood alone. All linear in the grid and parallel
-//! over rows: on a real 16K SPH frame (a grid of a million nodes) the
-//! closing takes about 25 ms of CPU time on one thread.
+//! nearest particle of A where the fillers' weight needs it, and the
+//! dilated set by the span each particle covers on a row, by splatting;
+//! the distance to the outside of the dilated set by an exact distance
+//! transform bounded at the depth the fillers need (a few nodes: a sweep
+//! per row, then the minimum over the rows within the bound, on bytes);
+//! the small openings by the runs of the closing's outside joined with a
+//! union-find, and closed by transforming each one's neighbourhood alone.
+//! All linear in the grid and parallel over rows: on a real 16K SPH frame
+//! (a grid of a million nodes) the closing takes about 20 ms of CPU time
+//! on one thread.
 
 use glam::Vec3;
 use rayon::prelude::*;
@@ -227,21 +229,18 @@ pub fn body_fillers(points: &[Vec3], shape: ClosingShape) -> Vec<BodyPoint> {
         let margin = dilated + 2.0 * spacing;
         grid = Grid::new(lo - margin, hi + margin, spacing, dimension);
     }
-    let reach = dilated + spacing;
-    let nearest = nearest_squared(points, &grid, reach);
     let (gap_lo, gap_hi) = shape.gap_range();
     let (depth_lo, depth_hi) = shape.depth_range();
+    // The distance to the nearest particle where a filler's gap weight
+    // rises, and the dilated set: 1 within R + D of a particle.
+    let (nearest, within) = splat(points, &grid, gap_hi * r, dilated);
+    let far = |k: usize| within[k] == 0;
     // The outside of the dilated set (0), then the squared distance to it
     // in node units, up to where a filler's depth weight is full (beyond
     // it the distance is not needed: the transform is bounded there).
-    let limit = dilated * dilated;
-    let far = |k: usize| nearest[k] > limit;
     // (At most 15 nodes: body_closing's largest value needs 13.)
     let bound = (((d + depth_hi * r) / spacing).ceil() as usize).min(15);
-    let mut outside: Vec<u8> = nearest
-        .par_iter()
-        .map(|&n| if n > limit { 0 } else { 1 })
-        .collect();
+    let mut outside = within.clone();
     bounded_squared_distance_transform(&mut outside, grid.dims, bound);
     // Openings of the closing too small to be an air pocket are closed.
     let axes = dimension.count() as i32;
@@ -262,7 +261,7 @@ pub fn body_fillers(points: &[Vec3], shape: ClosingShape) -> Vec<BodyPoint> {
     // nodes of spacing h weighs what the same gap of particles would.
     let share = (spacing / (2.0 * r)).powi(axes).min(1.0);
     let xs: Vec<f32> = (0..grid.dims[0]).map(|x| grid.coordinate(0, x)).collect();
-    let (gap_lo2, nx) = ((gap_lo * r).powi(2), grid.dims[0]);
+    let (gap_lo2, gap_hi2, nx) = ((gap_lo * r).powi(2), (gap_hi * r).powi(2), grid.dims[0]);
     let zero_is_out = -d / r <= depth_lo;
     let fillers: Vec<BodyPoint> = (0..grid.len() / nx)
         .into_par_iter()
@@ -270,20 +269,26 @@ pub fn body_fillers(points: &[Vec3], shape: ClosingShape) -> Vec<BodyPoint> {
             let (y, z) = (row % grid.dims[1], row / grid.dims[1]);
             let yz = grid.position([0, y, z]);
             let at = row * nx;
-            let (nearest, outside, xs) = (&nearest[at..at + nx], &outside[at..at + nx], &xs);
+            let (nearest, within, outside, xs) = (
+                &nearest[at..at + nx],
+                &within[at..at + nx],
+                &outside[at..at + nx],
+                &xs,
+            );
             (0..nx).filter_map(move |x| {
                 // (An outside node is no filler when its depth, -D, is none.)
                 if outside[x] == 0 && zero_is_out {
                     return None;
                 }
-                if nearest[x] <= gap_lo2 || !nearest[x].is_finite() {
+                if nearest[x] <= gap_lo2 || within[x] == 0 {
                     return None;
                 }
                 let depth = ((outside[x] as f32).sqrt() * spacing - d) / r;
                 if depth <= depth_lo {
                     return None;
                 }
-                let gap = nearest[x].sqrt() / r;
+                // (Beyond the splat of the distance, the gap weight is full.)
+                let gap = nearest[x].min(gap_hi2).sqrt() / r;
                 let weight =
                     smoothstep(gap_lo, gap_hi, gap) * smoothstep(depth_lo, depth_hi, depth);
                 (weight > LIGHTEST).then(|| BodyPoint {
@@ -415,9 +420,17 @@ impl SmallOpenings {
     }
 }
 
-/// The squared distance from each node to the nearest of `points` within
-/// `reach` (infinite beyond), splatted slab by slab in parallel.
-fn nearest_squared(points: &[Vec3], grid: &Grid, reach: f32) -> Vec<f32> {
+/// What the closing needs to know of the particles at each node, splatted
+/// slab by slab in parallel: the squared distance to the nearest of
+/// `points` out to `near` (infinite beyond), and whether any lies within
+/// `dilated` (1) or none (0: the outside of the dilated set A ⊕ D).
+/// The distance is wanted only where a filler's gap weight still rises
+/// (out to 1.8 R); the dilated set reaches 4.5 R and more, so it is
+/// marked by the span of nodes each point covers on a row, as a +1 at its
+/// first node and a −1 after its last, summed along the row at the end:
+/// two writes a row instead of a distance at every node (a real 16K SPH
+/// frame: 11–15 ms → 4 ms on one thread).
+fn splat(points: &[Vec3], grid: &Grid, near: f32, dilated: f32) -> (Vec<f32>, Vec<u8>) {
     let axis = grid.slab_axis();
     let slab = grid.slab_len();
     let mut order: Vec<u32> = (0..points.len() as u32).collect();
@@ -426,15 +439,22 @@ fn nearest_squared(points: &[Vec3], grid: &Grid, reach: f32) -> Vec<f32> {
     let coordinates: [Vec<f32>; 3] =
         std::array::from_fn(|a| (0..grid.dims[a]).map(|k| grid.coordinate(a, k)).collect());
     let [xs, ys, zs] = &coordinates;
-    let mut field = vec![f32::INFINITY; grid.len()];
+    let nx = grid.dims[0];
+    let mut nearest = vec![f32::INFINITY; grid.len()];
+    let mut within = vec![0u8; grid.len()];
     const SLABS: usize = 4;
-    let reach2 = reach * reach;
-    field
+    let (near2, dilated2) = (near * near, dilated * dilated);
+    let reach = near.max(dilated);
+    nearest
         .par_chunks_mut(slab * SLABS)
+        .zip(within.par_chunks_mut(slab * SLABS))
         .enumerate()
-        .for_each(|(chunk, out)| {
+        .for_each(|(chunk, (out, mask))| {
             let first = chunk * SLABS;
             let count = out.len() / slab;
+            let rows = out.len() / nx;
+            // Per row: +1 where a point's span starts, −1 after it ends.
+            let mut starts = vec![0i32; rows * (nx + 1)];
             let (from, to) = (
                 grid.coordinate(axis, first) - reach,
                 grid.coordinate(axis, first + count - 1) + reach,
@@ -459,16 +479,24 @@ fn nearest_squared(points: &[Vec3], grid: &Grid, reach: f32) -> Vec<f32> {
                     };
                     for y in ys_range {
                         let dyz2 = (ys[y] - p.y).powi(2) + dz2;
-                        if dyz2 > reach2 {
+                        let line = if axis == 2 {
+                            (s - first) * grid.dims[1] + y
+                        } else {
+                            s - first
+                        };
+                        if dyz2 <= dilated2 {
+                            let (x0, x1) = grid.span(0, p.x, (dilated2 - dyz2).sqrt());
+                            if x0 < x1 {
+                                starts[line * (nx + 1) + x0] += 1;
+                                starts[line * (nx + 1) + x1] -= 1;
+                            }
+                        }
+                        if dyz2 > near2 {
                             continue;
                         }
-                        // The row's nodes within the disc of `reach` around p.
-                        let (x0, x1) = grid.span(0, p.x, (reach2 - dyz2).sqrt());
-                        let row = if axis == 2 {
-                            ((s - first) * grid.dims[1] + y) * grid.dims[0]
-                        } else {
-                            (s - first) * grid.dims[0]
-                        };
+                        // The row's nodes within the disc of `near` around p.
+                        let (x0, x1) = grid.span(0, p.x, (near2 - dyz2).sqrt());
+                        let row = line * nx;
                         for (cell, &x) in out[row + x0..row + x1].iter_mut().zip(&xs[x0..x1]) {
                             let d2 = (x - p.x) * (x - p.x) + dyz2;
                             *cell = cell.min(d2);
@@ -476,8 +504,15 @@ fn nearest_squared(points: &[Vec3], grid: &Grid, reach: f32) -> Vec<f32> {
                     }
                 }
             }
+            for (line, marks) in mask.chunks_mut(nx).enumerate() {
+                let mut covered = 0i32;
+                for (m, &s) in marks.iter_mut().zip(&starts[line * (nx + 1)..]) {
+                    covered += s;
+                    *m = u8::from(covered > 0);
+                }
+            }
         });
-    field
+    (nearest, within)
 }
 
 #[cfg(test)]
@@ -499,6 +534,55 @@ mod tests {
                 (0..ny).map(move |j| Vec3::new(i as f32 * spacing, j as f32 * spacing, 0.0))
             })
             .collect()
+    }
+
+    #[test]
+    fn the_splat_is_the_nearest_distance_and_the_dilated_set() {
+        // Random points in 2D and 3D against the brute force: the squared
+        // distance to the nearest point out to `near`, and whether one
+        // lies within `dilated`.
+        let mut rng = crate::util::XorShift::new(5);
+        for dimension in [Dimension::Two, Dimension::Three] {
+            let three = dimension == Dimension::Three;
+            let points: Vec<Vec3> = (0..300)
+                .map(|_| {
+                    let z = if three { rng.range(0.0, 12.0) } else { 0.0 };
+                    Vec3::new(rng.range(0.0, 30.0), rng.range(0.0, 20.0), z)
+                })
+                .collect();
+            let (near, dilated) = (1.8, 4.5);
+            let grid = Grid::new(
+                Vec3::splat(-6.0),
+                Vec3::new(36.0, 26.0, if three { 18.0 } else { 0.0 }),
+                0.5,
+                dimension,
+            );
+            let (nearest, within) = splat(&points, &grid, near, dilated);
+            let mut k = 0;
+            for z in 0..grid.dims[2] {
+                for y in 0..grid.dims[1] {
+                    for x in 0..grid.dims[0] {
+                        let q = grid.position([x, y, z]);
+                        let d2 = points
+                            .iter()
+                            .map(|p| (*p - q).length_squared())
+                            .fold(f32::INFINITY, f32::min);
+                        // (Summed in another order: equal to a rounding;
+                        // within a rounding of a boundary either is right.)
+                        if (d2.sqrt() - near).abs() > 1e-4 {
+                            let expected = if d2 <= near * near { d2 } else { f32::INFINITY };
+                            let same = nearest[k] == expected
+                                || (nearest[k] - expected).abs() <= 1e-5 * expected;
+                            assert!(same, "{q}: {} against {expected}", nearest[k]);
+                        }
+                        if (d2.sqrt() - dilated).abs() > 1e-4 {
+                            assert_eq!(within[k] == 1, d2 <= dilated * dilated, "{q}");
+                        }
+                        k += 1;
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -44,6 +44,14 @@ pub fn bounded_squared_distance_transform(field: &mut [u8], dims: [usize; 3], bo
     field.par_chunks_mut(nx).for_each_init(
         || vec![0usize; nx],
         |ahead, row| {
+            // (Rows of the outside alone, or with none of it, at once.)
+            if !row.contains(&0) {
+                row.fill(most);
+                return;
+            }
+            if row.iter().all(|&v| v == 0) {
+                return;
+            }
             let mut last: Option<usize> = None;
             for (x, v) in row.iter().enumerate().rev() {
                 if *v == 0 {
