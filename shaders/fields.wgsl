@@ -65,7 +65,7 @@ struct FrameUniforms {
     foam_fill: vec4<f32>,
     foam_line: vec4<f32>,
     streak_color: vec4<f32>,
-    // srgb_thresholds[n] = the least linear value that cpu2d::to_srgb8 maps
+    // srgb_thresholds[n] = the least linear value that srgb::srgb8_of maps
     // to n or more (n = 1..255; [0] unused), four to a vector.
     srgb_thresholds: array<vec4<f32>, 64>,
 }
@@ -588,7 +588,7 @@ fn premultiplied(rgb: vec3<u32>, alpha: u32) -> vec3<u32> {
     return (rgb * alpha + vec3<u32>(127u)) / 255u;
 }
 
-// cpu2d::to_srgb8, exactly: the largest n whose threshold `linear` reaches.
+// srgb::to_srgb8 (render/srgb.rs), exactly: the largest n whose threshold `linear` reaches.
 fn to_srgb8(linear: f32) -> u32 {
     var n = 0u;
     for (var step = 128u; step > 0u; step = step >> 1u) {

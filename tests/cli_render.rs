@@ -255,15 +255,7 @@ fn layer_passes_composite_to_the_exported_image() {
             ((s + 0.055) / 1.055).powf(2.4)
         }
     };
-    let to_srgb = |l: f32| {
-        let l = l.clamp(0.0, 1.0);
-        let s = if l <= 0.003_130_8 {
-            l * 12.92
-        } else {
-            1.055 * l.powf(1.0 / 2.4) - 0.055
-        };
-        (s * 255.0 + 0.5) as u8
-    };
+    let to_srgb = kanagawa::render::srgb::srgb8_of;
     // The files carry the simulation's frame numbers, as `render` names
     // them (compositors match sequences by frame number).
     assert_eq!(

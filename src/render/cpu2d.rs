@@ -12,6 +12,7 @@ use crate::params::{Params, Rgba, StreakPlacement};
 use crate::util::RgbaImage;
 
 use super::request::RenderRequest;
+use super::srgb::to_srgb8;
 
 /// The world rectangle an image shows (y up).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -218,17 +219,6 @@ pub fn layer_coverages(
         let d = iso_distance(field, q, layer(layers), layer, pixel, half_width + 0.5);
         coverage(d, half_width)
     })
-}
-
-/// Linear light to an 8-bit sRGB value.
-pub(crate) fn to_srgb8(linear: f32) -> u8 {
-    let c = linear.clamp(0.0, 1.0);
-    let s = if c <= 0.003_130_8 {
-        c * 12.92
-    } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
-    };
-    (s * 255.0 + 0.5) as u8
 }
 
 /// Renders a frame's layers into an image seen through `view`, as

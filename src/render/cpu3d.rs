@@ -36,12 +36,12 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 use super::camera::{Camera, Ray};
-use super::cpu2d::to_srgb8;
 use super::grid3d::{
     BUBBLES, CellSample, DrawnLayers, FOAM, FieldGrid, FieldRef, LAYERS, MARGIN, WATER,
 };
 use super::pattern::{AirIndex, Pattern};
 use super::request::RenderRequest;
+use super::srgb::to_srgb8;
 use crate::fields::{FrameField, ISO, Kind};
 use crate::parallel::Execution;
 use crate::params::{Params, Rgba};

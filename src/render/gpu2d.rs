@@ -24,7 +24,7 @@
 //!   then shades as `cpu2d` does: coverage from (φ − 0.5)/|∇φ| in pixels,
 //!   "over" in linear light in the order background, streak under, water,
 //!   bubbles, foam, streak over. Each WGSL function names its Rust twin.
-//! - **sRGB encoding matches `to_srgb8` exactly**: rather than a GPU `pow`
+//! - **sRGB encoding matches [`to_srgb8`](super::srgb::to_srgb8) exactly**: rather than a GPU `pow`
 //!   (whose last bits differ per driver), the shader looks the linear value
 //!   up in a table of 255 thresholds, the least f32 the CPU encoding maps
 //!   to each level, found once by bisection over the CPU function. What is

@@ -1,14 +1,13 @@
 //! A frame's primitives and index packed for the shaders (feature `gpu`;
 //! no device needed): what `shaders/fields.wgsl` reads, shared by the 2D
-//! and the 3D GPU renderer, and the shader's sRGB encoding as thresholds.
-
-use std::sync::OnceLock;
+//! and the 3D GPU renderer, with the sRGB thresholds (`super::srgb`).
 
 use glam::Vec3;
 
-use super::cpu2d::{View2D, to_srgb8};
+use super::cpu2d::View2D;
 use super::gpu::GpuError;
 use super::gpu_data::{self, FrameUniforms};
+use super::srgb::srgb_thresholds;
 use crate::fields::index::{INDEX_MASK, KIND_SHIFT, Kind};
 use crate::fields::shapes::BubbleShape;
 use crate::fields::{FrameField, blob::Blob, ring::Ring, streak::StreakSource};
@@ -84,45 +83,6 @@ fn streak(s: &StreakSource) -> gpu_data::StreakSource {
         _pad1: 0,
         _pad2: 0,
     }
-}
-
-/// `thresholds[n]` = the least f32 that [`to_srgb8`] maps to n or more
-/// (n = 1..=255), found by bisection over the bit patterns of [0, 1]
-/// (which order non-negative floats) — computed once.
-pub fn srgb_thresholds() -> &'static [f32; 256] {
-    static TABLE: OnceLock<[f32; 256]> = OnceLock::new();
-    TABLE.get_or_init(|| {
-        let mut table = [0.0f32; 256];
-        for (n, slot) in table.iter_mut().enumerate().skip(1) {
-            let (mut lo, mut hi) = (0u32, 1.0f32.to_bits());
-            while lo < hi {
-                let mid = lo + (hi - lo) / 2;
-                if to_srgb8(f32::from_bits(mid)) as usize >= n {
-                    hi = mid;
-                } else {
-                    lo = mid + 1;
-                }
-            }
-            *slot = f32::from_bits(lo);
-        }
-        table
-    })
-}
-
-/// The shader's `to_srgb8`, the CPU twin: the largest level whose
-/// threshold `linear` reaches (equal to [`to_srgb8`] for every f32).
-pub fn to_srgb8_by_thresholds(linear: f32) -> u8 {
-    let thresholds = srgb_thresholds();
-    let mut n = 0usize;
-    let mut step = 128;
-    while step > 0 {
-        let next = n + step;
-        if next <= 255 && linear >= thresholds[next] {
-            n = next;
-        }
-        step >>= 1;
-    }
-    n as u8
 }
 
 /// Packs a frame for the shader (no GPU needed).
@@ -239,23 +199,4 @@ pub fn pack_frame<'a>(
         blobs,
         streaks,
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn threshold_encoding_equals_the_cpu_encoding() {
-        let mut values: Vec<f32> = vec![-1.0, -0.0, 0.0, 1.0, 2.0, f32::NAN, f32::INFINITY];
-        // Every 251st float in [0, 1], and both sides of every threshold.
-        values.extend((0..=1.0f32.to_bits()).step_by(251).map(f32::from_bits));
-        for &t in &srgb_thresholds()[1..] {
-            values.push(t);
-            values.push(f32::from_bits(t.to_bits() - 1));
-        }
-        for x in values {
-            assert_eq!(to_srgb8_by_thresholds(x), to_srgb8(x), "at {x:e}");
-        }
-    }
 }

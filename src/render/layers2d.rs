@@ -8,7 +8,8 @@
 
 use rayon::prelude::*;
 
-use super::cpu2d::{View2D, layer_coverages, over, to_srgb8};
+use super::cpu2d::{View2D, layer_coverages, over};
+use super::srgb::to_srgb8;
 use crate::fields::FrameField;
 use crate::params::{Params, StreakPlacement};
 use crate::util::RgbaImage;

@@ -22,6 +22,7 @@ pub mod grid3d;
 pub mod layers2d;
 pub mod pattern;
 pub mod request;
+pub mod srgb;
 
 /// The image the renderers draw into (it lives in [`crate::util`]).
 pub use crate::util::RgbaImage;
