@@ -40,35 +40,33 @@ pub fn bounded_squared_distance_transform(field: &mut [u8], dims: [usize; 3], bo
     assert_eq!(field.len(), nx * ny * nz);
     assert!(bound <= 15, "a bound of {bound} nodes does not fit a byte");
     let most = (bound * bound) as u8;
-    // Along x: the distance to the nearest zero of the row, both ways.
-    field.par_chunks_mut(nx).for_each_init(
-        || vec![0usize; nx],
-        |ahead, row| {
-            // (Rows of the outside alone, or with none of it, at once.)
-            if !row.contains(&0) {
-                row.fill(most);
-                return;
-            }
-            if row.iter().all(|&v| v == 0) {
-                return;
-            }
-            let mut last: Option<usize> = None;
-            for (x, v) in row.iter().enumerate().rev() {
-                if *v == 0 {
-                    last = Some(x);
-                }
-                ahead[x] = last.map_or(usize::MAX, |l| l - x);
-            }
-            last = None;
-            for (x, v) in row.iter_mut().enumerate() {
-                if *v == 0 {
-                    last = Some(x);
-                }
-                let d = last.map_or(usize::MAX, |l| x - l).min(ahead[x]);
-                *v = if d >= bound { most } else { (d * d) as u8 };
-            }
-        },
-    );
+    // Along x: the distance to the nearest zero of the row, both ways, as
+    // byte counters that stop at the bound.
+    let cap = bound as u8;
+    field.par_chunks_mut(nx).for_each(|row| {
+        // (Rows of the outside alone, or with none of it, at once.)
+        if !row.contains(&0) {
+            row.fill(most);
+            return;
+        }
+        if row.iter().all(|&v| v == 0) {
+            return;
+        }
+        // Forward: to the last zero at or before the node.
+        let mut d = cap;
+        for v in row.iter_mut() {
+            d = if *v == 0 { 0 } else { (d + 1).min(cap) };
+            *v = d;
+        }
+        // Backward: to the next zero at or after it (a node is a zero
+        // exactly where its forward count is 0), and the nearer of both.
+        let mut d = cap;
+        for v in row.iter_mut().rev() {
+            d = if *v == 0 { 0 } else { (d + 1).min(cap) };
+            let near = (*v).min(d);
+            *v = if near >= cap { most } else { near * near };
+        }
+    });
     // Along y, then z: the minimum over the lines within the bound.
     let plane = nx * ny;
     for (len, stride) in [(ny, nx), (nz, plane)] {
@@ -256,9 +254,20 @@ mod tests {
             ([13, 7, 6], 2),
             ([9, 1, 1], 3),
             ([61, 40, 1], 15),
+            ([40, 30, 1], 5),
         ] {
             let n = dims.iter().product::<usize>();
-            let set: Vec<bool> = (0..n).map(|k| (k * 37) % 53 == 0).collect();
+            // Sparse nodes, and on the last grid rows wholly in the set,
+            // wholly out of it, and a block.
+            let set: Vec<bool> = (0..n)
+                .map(|k| match dims {
+                    [40, 30, 1] => {
+                        let (x, y) = (k % 40, k / 40);
+                        y < 4 || (y > 20 && y < 26 && x > 10 && x < 30)
+                    }
+                    _ => (k * 37) % 53 == 0,
+                })
+                .collect();
             let mut exact: Vec<f32> = set
                 .iter()
                 .map(|&s| if s { 0.0 } else { f32::INFINITY })
