@@ -429,7 +429,8 @@ impl SmallOpenings {
 /// marked by the span of nodes each point covers on a row, as a +1 at its
 /// first node and a −1 after its last, summed along the row at the end:
 /// two writes a row instead of a distance at every node (a real 16K SPH
-/// frame: 11–15 ms → 4 ms on one thread).
+/// frame on one thread: 11–15 ms → 10–12 ms; what is left is mostly the
+/// visits of a point's rows, a square root and the span's bounds each).
 fn splat(points: &[Vec3], grid: &Grid, near: f32, dilated: f32) -> (Vec<f32>, Vec<u8>) {
     let axis = grid.slab_axis();
     let slab = grid.slab_len();
