@@ -414,6 +414,23 @@ mod tests {
         FrameField::new(shapes, 1.0, Dimension::Three)
     }
 
+    /// `n` seeded random points of the box around [`block_field`]'s block.
+    fn points_around_the_block(seed: u64, n: usize) -> impl Iterator<Item = Vec3> {
+        let mut rng = crate::util::XorShift::new(seed);
+        (0..n).map(move |_| {
+            Vec3::new(
+                rng.range(-6.0, 20.0),
+                rng.range(-6.0, 14.0),
+                rng.range(-6.0, 16.0),
+            )
+        })
+    }
+
+    /// The value at `share` (0 to 1) of the way through `sorted`.
+    fn percentile(sorted: &[f32], share: f32) -> f32 {
+        sorted[((sorted.len() - 1) as f32 * share) as usize]
+    }
+
     #[test]
     fn the_lattice_surface_follows_the_gathered_one() {
         for kernel in KERNELS {
@@ -422,19 +439,9 @@ mod tests {
             // a third of the kernel radius.
             let lattice = BodyLattice::new(&field, 1.0).expect("a body");
             assert_eq!(lattice.spacing, field.index.cell_size() / lattice.n as f32);
-            let mut seed = 3u32;
-            let mut unit = || {
-                seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-                (seed >> 8) as f32 / (1u32 << 24) as f32
-            };
             let mut moved = Vec::new();
             let mut worst = 0.0f32;
-            for _ in 0..20_000 {
-                let q = Vec3::new(
-                    unit() * 26.0 - 6.0,
-                    unit() * 20.0 - 6.0,
-                    unit() * 22.0 - 6.0,
-                );
+            for q in points_around_the_block(3, 20_000) {
                 let exact = field.surface_values(q)[0];
                 let interpolated = lattice.value(q);
                 // Near the surface, compare positions: value error over slope.
@@ -456,8 +463,8 @@ mod tests {
             // the 90th percentile, 0.12 R at the 99th; at most 0.24 R, where
             // the block's half-weight face makes the field shallow (its
             // slope a third of a full face's). At 6 R (spacing 2 R):
-            // 0.11 R, 0.17 R, at most 0.24 R.
-            let at = |share: f32| moved[((moved.len() - 1) as f32 * share) as usize];
+            // 0.11 R, 0.17 R, at most 0.24–0.26 R (by the sample).
+            let at = |share: f32| percentile(&moved, share);
             println!(
                 "kernel {} R, spacing {}: value error near the iso-value {worst:.3}, surface moved {:.3} / {:.3} / {:.3} R (90th / 99th / max)",
                 kernel.support,
@@ -479,18 +486,8 @@ mod tests {
         for kernel in KERNELS {
             let field = block_field_with(kernel);
             let lattice = BodyLattice::new(&field, 1.0).expect("a body");
-            let mut seed = 5u32;
-            let mut unit = || {
-                seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-                (seed >> 8) as f32 / (1u32 << 24) as f32
-            };
             let mut angles = Vec::new();
-            for _ in 0..40_000 {
-                let q = Vec3::new(
-                    unit() * 26.0 - 6.0,
-                    unit() * 20.0 - 6.0,
-                    unit() * 22.0 - 6.0,
-                );
+            for q in points_around_the_block(5, 40_000) {
                 let (value, gradient) = lattice.value_gradient(q);
                 if (value - ISO).abs() > 0.05 {
                     continue;
@@ -502,7 +499,7 @@ mod tests {
             }
             assert!(angles.len() > 500, "{}", angles.len());
             angles.sort_by(f32::total_cmp);
-            let at = |share: f32| angles[((angles.len() - 1) as f32 * share) as usize];
+            let at = |share: f32| percentile(&angles, share);
             println!(
                 "kernel {} R: normal off the gathered one by {:.1}° / {:.1}° / {:.1}° (median / 90th / 99th)",
                 kernel.support,
