@@ -12,7 +12,7 @@ use crate::params::{Params, Rgba, StreakPlacement};
 use crate::util::RgbaImage;
 
 use super::request::RenderRequest;
-use super::srgb::to_srgb8;
+use super::srgb::encode_premultiplied;
 
 /// The world rectangle an image shows (y up).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -240,17 +240,7 @@ pub(super) fn render_2d(request: &RenderRequest<'_>, view: View2D) -> RgbaImage 
     let background = {
         let mut dst = [0.0f32; 4];
         over(&mut dst, style.background, 1.0);
-        let a = dst[3];
-        if a > 0.0 {
-            [
-                to_srgb8(dst[0] / a),
-                to_srgb8(dst[1] / a),
-                to_srgb8(dst[2] / a),
-                (a * 255.0 + 0.5) as u8,
-            ]
-        } else {
-            [0, 0, 0, 0]
-        }
+        encode_premultiplied(dst)
     };
     let shade_row = |(y, row): (usize, &mut [u8])| {
         for x in 0..width {
@@ -276,14 +266,7 @@ pub(super) fn render_2d(request: &RenderRequest<'_>, view: View2D) -> RgbaImage 
             if style.streak_over {
                 over(&mut dst, style.streak, streak_alpha);
             }
-            let a = dst[3];
-            let out = &mut row[x as usize * 4..x as usize * 4 + 4];
-            if a > 0.0 {
-                out[0] = to_srgb8(dst[0] / a);
-                out[1] = to_srgb8(dst[1] / a);
-                out[2] = to_srgb8(dst[2] / a);
-            }
-            out[3] = (a * 255.0 + 0.5) as u8;
+            row[x as usize * 4..x as usize * 4 + 4].copy_from_slice(&encode_premultiplied(dst));
         }
     };
     match execution {

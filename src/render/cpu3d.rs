@@ -41,7 +41,7 @@ use super::grid3d::{
 };
 use super::pattern::{AirIndex, Pattern};
 use super::request::RenderRequest;
-use super::srgb::to_srgb8;
+use super::srgb::encode_premultiplied;
 use crate::fields::{FrameField, ISO, Kind};
 use crate::parallel::Execution;
 use crate::params::{Params, Rgba};
@@ -760,16 +760,7 @@ fn render_on(
                     }
                 }
             }
-            let a = sum[3] * weight;
-            let out = &mut row[x * 4..x * 4 + 4];
-            if a > 0.0 {
-                for c in 0..3 {
-                    out[c] = to_srgb8(sum[c] * weight / a);
-                }
-            } else {
-                out[..3].fill(0);
-            }
-            out[3] = (a.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
+            row[x * 4..x * 4 + 4].copy_from_slice(&encode_premultiplied(sum.map(|c| c * weight)));
         }
     };
     match execution {

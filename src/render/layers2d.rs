@@ -9,24 +9,13 @@
 use rayon::prelude::*;
 
 use super::cpu2d::{View2D, layer_coverages, over};
-use super::srgb::to_srgb8;
+use super::srgb::encode_premultiplied;
 use crate::fields::FrameField;
 use crate::params::{Params, StreakPlacement};
 use crate::util::RgbaImage;
 
 /// The passes, in the order [`render_2d_passes`] returns them.
 pub const LAYER_PASSES: [&str; 5] = ["water", "water_line", "bubbles", "foam", "streak"];
-
-/// Premultiplied linear RGBA to 8-bit sRGB with straight alpha.
-fn encode(dst: [f32; 4], out: &mut [u8]) {
-    let a = dst[3];
-    if a > 0.0 {
-        for c in 0..3 {
-            out[c] = to_srgb8(dst[c] / a);
-        }
-    }
-    out[3] = (a.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
-}
 
 /// The frame's layers as the passes of [`LAYER_PASSES`], each `width` ×
 /// `height` in `view`.
@@ -69,7 +58,7 @@ pub fn render_2d_passes(
                 over(&mut px[4], c(params.streak_color), streak);
                 for (k, p) in px.into_iter().enumerate() {
                     let at = k * row_bytes + x as usize * 4;
-                    encode(p, &mut row[at..at + 4]);
+                    row[at..at + 4].copy_from_slice(&encode_premultiplied(p));
                 }
             }
             row

@@ -83,6 +83,24 @@ pub fn to_srgb8(linear: f32) -> u8 {
     n as u8
 }
 
+/// Premultiplied linear RGBA to 8-bit sRGB with straight alpha, as the
+/// CPU renderers and the layer passes write their pixels (all zero where
+/// nothing covers the pixel).
+#[inline]
+pub fn encode_premultiplied(linear: [f32; 4]) -> [u8; 4] {
+    let a = linear[3];
+    if a > 0.0 {
+        [
+            to_srgb8(linear[0] / a),
+            to_srgb8(linear[1] / a),
+            to_srgb8(linear[2] / a),
+            (a.clamp(0.0, 1.0) * 255.0 + 0.5) as u8,
+        ]
+    } else {
+        [0; 4]
+    }
+}
+
 /// The shader's `to_srgb8`, its CPU twin: the largest level whose
 /// threshold `linear` reaches, by bisection over the thresholds.
 pub fn to_srgb8_by_thresholds(linear: f32) -> u8 {
