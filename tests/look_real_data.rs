@@ -134,7 +134,8 @@ fn water_bodies_are_solid_and_smooth_on_real_splashes() {
 /// ../shared's SPlisHSPlasH fountain2d with fountain-2d: a rising jet
 /// whose particles loosen into droplets inside it, on frames where it was
 /// drawn with 3–10 holes while the preset had wider, lower droplet fields
-/// (`droplet_phi_max` 0.6). The notch is not held to the target here: the
+/// (`droplet_phi_max` 0.6), and with 4–7 while droplets leaving the jet
+/// grew tails within 2.5 R of it (`tail_clearance`). The notch is not held to the target here: the
 /// streaks of droplets flying within 2 R of the jet count as bites
 /// (0.09–0.14 on this sequence).
 #[test]
@@ -143,7 +144,7 @@ fn a_rising_jet_of_loose_droplets_is_drawn_whole() {
     let data = require_data!();
     let sim = open(&data, "fountain2d");
     let view = view(-2.4, -0.02, 2.4, 2.68);
-    let look = artifacts(&sim, "fountain-2d", view, &[12, 15, 24, 45]);
+    let look = artifacts(&sim, "fountain-2d", view, &[15, 22, 28, 36, 49]);
     assert_solid("fountain2d", "fountain-2d", &look, 0.2);
 }
 
