@@ -62,6 +62,11 @@ impl BodyKernel {
     #[inline]
     fn kernel(&self, d2: f32) -> (f32, f32) {
         let s2 = self.support * self.support;
+        // (Beyond the support: the same zero as u ≤ 0 below, since d2/s2
+        // rounds to 1 or more there, without waiting for the division.)
+        if d2 >= s2 {
+            return (0.0, 0.0);
+        }
         let u = 1.0 - d2 / s2;
         if u <= 0.0 {
             return (0.0, 0.0);
@@ -70,9 +75,10 @@ impl BodyKernel {
         (u * u * u, -6.0 * u * u / s2)
     }
 
-    /// Adds member `p` to the sums of a query at `q`.
+    /// Adds member `p` to the sums of a query at `q`; `planar`: a 2D frame
+    /// (every member and `q` at z = 0), whose sums have no z row or column.
     #[inline]
-    pub fn gather(&self, sums: &mut BodySums, p: &BodyPoint, q: Vec3) {
+    pub fn gather(&self, sums: &mut BodySums, p: &BodyPoint, q: Vec3, planar: bool) {
         let offset = q - p.center;
         let (k, dk) = self.kernel(offset.length_squared());
         if k <= 0.0 {
@@ -83,9 +89,17 @@ impl BodyKernel {
         sums.weight += w;
         sums.moment += p.center * w;
         sums.weight_gradient += grad;
-        // x ⊗ ∇w: row a = x_a ∇w.
-        sums.moment_gradient +=
-            Mat3::from_cols(p.center * grad.x, p.center * grad.y, p.center * grad.z);
+        // x ⊗ ∇w: row a = x_a ∇w. (In the plane, x_z and ∇w_z are 0: the
+        // four products of x and y are all there is, the same sums.)
+        let m = &mut sums.moment_gradient;
+        if planar {
+            m.x_axis.x += p.center.x * grad.x;
+            m.x_axis.y += p.center.y * grad.x;
+            m.y_axis.x += p.center.x * grad.y;
+            m.y_axis.y += p.center.y * grad.y;
+        } else {
+            *m += Mat3::from_cols(p.center * grad.x, p.center * grad.y, p.center * grad.z);
+        }
     }
 
     /// [`gather`](Self::gather) for the value only: the gradient sums stay
@@ -205,7 +219,7 @@ mod tests {
     fn field(kernel: &BodyKernel, points: &[BodyPoint], q: Vec3) -> (f32, Vec3) {
         let mut sums = BodySums::default();
         for p in points {
-            kernel.gather(&mut sums, p, q);
+            kernel.gather(&mut sums, p, q, false);
         }
         kernel.finish(&sums, q)
     }
@@ -244,6 +258,28 @@ mod tests {
             })
             .collect();
         assert!(field(&KERNEL, &p, Vec3::ZERO).0 > 0.6);
+    }
+
+    #[test]
+    fn planar_sums_are_the_general_ones_in_the_plane() {
+        // Members and queries at z = 0, some beyond the support: the 2D
+        // gather gives the same value and gradient to the bit.
+        let mut rng = crate::util::XorShift::new(3);
+        let p: Vec<BodyPoint> = (0..40)
+            .map(|_| BodyPoint {
+                center: Vec3::new(rng.range(-4.0, 4.0), rng.range(-4.0, 4.0), 0.0),
+                weight: rng.range(0.1, 1.0),
+            })
+            .collect();
+        for _ in 0..50 {
+            let q = Vec3::new(rng.range(-5.0, 5.0), rng.range(-5.0, 5.0), 0.0);
+            let (mut planar, mut general) = (BodySums::default(), BodySums::default());
+            for b in &p {
+                KERNEL.gather(&mut planar, b, q, true);
+                KERNEL.gather(&mut general, b, q, false);
+            }
+            assert_eq!(KERNEL.finish(&planar, q), KERNEL.finish(&general, q), "{q}");
+        }
     }
 
     #[test]

@@ -137,6 +137,7 @@ impl FrameField {
             }
         };
         let mut body = body::BodySums::default();
+        let planar = self.dimension == Dimension::Two;
         let mut concave = Sample::ZERO;
         let mut bubbles: Option<Sample> = None;
         let mut foam = Sample::ZERO;
@@ -178,7 +179,9 @@ impl FrameField {
                 Kind::Body => {
                     if let Some(kernel) = &shapes.body_kernel {
                         match body_part {
-                            BodyPart::Gradient => kernel.gather(&mut body, &shapes.body[i], q),
+                            BodyPart::Gradient => {
+                                kernel.gather(&mut body, &shapes.body[i], q, planar)
+                            }
                             BodyPart::Value => kernel.gather_value(&mut body, &shapes.body[i], q),
                             // Members end the list: nothing else follows.
                             BodyPart::Given(_) => break,
