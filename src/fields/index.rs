@@ -41,6 +41,85 @@ pub fn unpack(entry: u32) -> (Kind, usize) {
     (kind, (entry & INDEX_MASK) as usize)
 }
 
+/// A primitive to list: its entry and box, and for a primitive whose
+/// reach is a ball (every kind but a droplet's tail chunk), the ball.
+struct Listed {
+    entry: u32,
+    min: Vec3,
+    max: Vec3,
+    ball: Option<(Vec3, f32)>,
+}
+
+impl Listed {
+    fn boxed(entry: u32, min: Vec3, max: Vec3) -> Self {
+        Self {
+            entry,
+            min,
+            max,
+            ball: None,
+        }
+    }
+
+    fn ball(entry: u32, center: Vec3, reach: f32) -> Self {
+        Self {
+            entry,
+            min: center - Vec3::splat(reach),
+            max: center + Vec3::splat(reach),
+            ball: Some((center, reach)),
+        }
+    }
+}
+
+/// Which cells of a row of the index a primitive is listed in.
+struct RowSpans {
+    origin: Vec3,
+    cell: f32,
+    inv_cell: f32,
+    planar: bool,
+}
+
+impl RowSpans {
+    /// A cell is grown by this share of its size on every side before it
+    /// is tested against a ball, so that a query that rounds into a cell
+    /// it lies just outside of still finds every primitive reaching it.
+    const SLACK: f32 = 1e-3;
+
+    /// The cells `x0..=x1` of row (y, z), within `x` (the primitive's box),
+    /// that the primitive is listed in: the whole box for a tail chunk and
+    /// in 2D; for a ball in 3D, only the cells that it reaches — a body
+    /// member's kernel (6 R over cells of 2 R) touches about half of the
+    /// 343 cells of its box, a query in any other cell would find it out
+    /// of reach, and on a 953K-particle frame the lists took 1.3 GB. (In 2D
+    /// a member's box has 16 cells, 4 of them out of reach: deciding it per
+    /// row cost the index more, 2.5 → 5.4 ms on a 16K frame, than the
+    /// 2 ms it saved the render.) `None`: none on this row.
+    #[inline]
+    fn span(&self, listed: &Listed, x: (i32, i32), y: i32, z: i32) -> Option<(i32, i32)> {
+        let Some((center, reach)) = listed.ball.filter(|_| !self.planar) else {
+            return Some(x);
+        };
+        let slack = Self::SLACK * self.cell;
+        // Squared distance from the centre to the row's band along y and z.
+        let gap = |axis: usize, k: i32| {
+            let lo = self.origin[axis] + k as f32 * self.cell - slack;
+            let hi = lo + self.cell + 2.0 * slack;
+            let c = center[axis];
+            let d = (lo - c).max(c - hi).max(0.0);
+            d * d
+        };
+        let dyz2 = gap(1, y) + gap(2, z);
+        let r2 = reach * reach;
+        if dyz2 > r2 {
+            return None;
+        }
+        let half = (r2 - dyz2).sqrt() + slack;
+        let from = ((center.x - half - self.origin.x) * self.inv_cell).floor() as i32;
+        let to = ((center.x + half - self.origin.x) * self.inv_cell).floor() as i32;
+        let (x0, x1) = (from.max(x.0), to.min(x.1));
+        (x0 <= x1).then_some((x0, x1))
+    }
+}
+
 pub struct ShapeIndex {
     origin: Vec3,
     inv_cell: f32,
@@ -58,46 +137,39 @@ const MAX_CELLS: usize = 1 << 22;
 impl ShapeIndex {
     /// Indexes `shapes` with cells of about `cell_size`.
     pub fn build(shapes: &FrameShapes, cell_size: f32, dimension: Dimension) -> Self {
-        let mut boxes: Vec<(u32, Vec3, Vec3)> =
+        let mut boxes: Vec<Listed> =
             Vec::with_capacity(shapes.droplets.len() + shapes.concave.len());
         let pack = |kind: Kind, i: usize| ((kind as u32) << KIND_SHIFT) | i as u32;
         // Droplets are listed by chunk, a droplet's chunks one after another.
         for (i, c) in shapes.chunks.iter().enumerate() {
-            boxes.push((pack(Kind::Droplet, i), c.min, c.max));
+            boxes.push(Listed::boxed(pack(Kind::Droplet, i), c.min, c.max));
         }
-        let ball = |c: Vec3, r: f32| (c - Vec3::splat(r), c + Vec3::splat(r));
         for (i, d) in shapes.discs.iter().enumerate() {
-            let (a, b) = ball(d.center, d.reach);
-            boxes.push((pack(Kind::Disc, i), a, b));
+            boxes.push(Listed::ball(pack(Kind::Disc, i), d.center, d.reach));
         }
         for (i, (_, s)) in shapes.concave.iter().enumerate() {
-            let (a, b) = ball(s.center, s.reach());
-            boxes.push((pack(Kind::Concave, i), a, b));
+            boxes.push(Listed::ball(pack(Kind::Concave, i), s.center, s.reach()));
         }
         for (i, (_, s)) in shapes.bubbles.iter().enumerate() {
-            let (a, b) = ball(s.center(), s.reach());
-            boxes.push((pack(Kind::Bubble, i), a, b));
+            boxes.push(Listed::ball(pack(Kind::Bubble, i), s.center(), s.reach()));
         }
         for (i, (_, s)) in shapes.foam.iter().enumerate() {
-            let (a, b) = ball(s.center, s.reach());
-            boxes.push((pack(Kind::Foam, i), a, b));
+            boxes.push(Listed::ball(pack(Kind::Foam, i), s.center, s.reach()));
         }
         for (i, (_, s)) in shapes.streak.iter().enumerate() {
-            let (a, b) = ball(s.center, s.reach());
-            boxes.push((pack(Kind::Streak, i), a, b));
+            boxes.push(Listed::ball(pack(Kind::Streak, i), s.center, s.reach()));
         }
         // Body members last: a cell's members are the tail of its list
         // ([`body_entries`](Self::body_entries)).
         if let Some(kernel) = &shapes.body_kernel {
             for (i, p) in shapes.body.iter().enumerate() {
-                let (a, b) = ball(p.center, kernel.reach());
-                boxes.push((pack(Kind::Body, i), a, b));
+                boxes.push(Listed::ball(pack(Kind::Body, i), p.center, kernel.reach()));
             }
         }
         let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-        for (_, a, b) in &boxes {
-            lo = lo.min(*a);
-            hi = hi.max(*b);
+        for b in &boxes {
+            lo = lo.min(b.min);
+            hi = hi.max(b.max);
         }
         if boxes.is_empty() {
             lo = Vec3::ZERO;
@@ -134,14 +206,22 @@ impl ShapeIndex {
         };
         let cell_count = (dims.x * dims.y * dims.z) as usize;
         let flat = |c: IVec3| ((c.z * dims.y + c.y) * dims.x + c.x) as usize;
-        let ranges: Vec<(IVec3, IVec3)> =
-            boxes.iter().map(|(_, a, b)| cell_range(*a, *b)).collect();
+        let ranges: Vec<(IVec3, IVec3)> = boxes.iter().map(|b| cell_range(b.min, b.max)).collect();
+        let rows = RowSpans {
+            origin: lo,
+            cell,
+            inv_cell,
+            planar: dimension == Dimension::Two,
+        };
         let mut counts = vec![0u32; cell_count + 1];
-        for (c0, c1) in &ranges {
+        for (b, (c0, c1)) in boxes.iter().zip(&ranges) {
             for z in c0.z..=c1.z {
                 for y in c0.y..=c1.y {
-                    let row = flat(IVec3::new(c0.x, y, z));
-                    for c in &mut counts[row + 1..=row + 1 + (c1.x - c0.x) as usize] {
+                    let Some((x0, x1)) = rows.span(b, (c0.x, c1.x), y, z) else {
+                        continue;
+                    };
+                    let row = flat(IVec3::new(0, y, z));
+                    for c in &mut counts[row + 1 + x0 as usize..=row + 1 + x1 as usize] {
                         *c += 1;
                     }
                 }
@@ -155,12 +235,15 @@ impl ShapeIndex {
         let mut entries = vec![0u32; starts[cell_count] as usize];
         // Boxes are grouped by kind (members last) and, within a kind, in id
         // order: so is every cell.
-        for ((entry, _, _), (c0, c1)) in boxes.iter().zip(&ranges) {
+        for (b, (c0, c1)) in boxes.iter().zip(&ranges) {
             for z in c0.z..=c1.z {
                 for y in c0.y..=c1.y {
-                    let row = flat(IVec3::new(c0.x, y, z));
-                    for c in row..=row + (c1.x - c0.x) as usize {
-                        entries[fill[c] as usize] = *entry;
+                    let Some((x0, x1)) = rows.span(b, (c0.x, c1.x), y, z) else {
+                        continue;
+                    };
+                    let row = flat(IVec3::new(0, y, z));
+                    for c in row + x0 as usize..=row + x1 as usize {
+                        entries[fill[c] as usize] = b.entry;
                         fill[c] += 1;
                     }
                 }
@@ -283,5 +366,78 @@ impl ShapeIndex {
 
     pub fn is_planar(&self) -> bool {
         self.dims.z == 1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fields::body::{BodyKernel, BodyPoint};
+
+    /// Body members scattered in a box, 3D, with the shipped kernel's
+    /// support (6 R over cells of 2 R).
+    fn members(count: usize) -> FrameShapes {
+        let mut rng = crate::util::XorShift::new(9);
+        FrameShapes {
+            body: (0..count)
+                .map(|_| BodyPoint {
+                    center: Vec3::new(
+                        rng.range(0.0, 20.0),
+                        rng.range(0.0, 12.0),
+                        rng.range(0.0, 9.0),
+                    ),
+                    weight: 1.0,
+                })
+                .collect(),
+            body_kernel: Some(BodyKernel {
+                support: 6.0,
+                radius: 1.0,
+            }),
+            ..FrameShapes::default()
+        }
+    }
+
+    #[test]
+    fn a_query_finds_every_member_that_reaches_it_in_list_order() {
+        let shapes = members(300);
+        let index = ShapeIndex::build(&shapes, 2.0, Dimension::Three);
+        let mut rng = crate::util::XorShift::new(4);
+        // Queries anywhere, and on cell faces, where a query rounds into
+        // either cell.
+        let queries = (0..3000).map(|k| {
+            let q = Vec3::new(
+                rng.range(-7.0, 27.0),
+                rng.range(-7.0, 19.0),
+                rng.range(-7.0, 16.0),
+            );
+            if k % 3 == 0 {
+                index.origin() + ((q - index.origin()) / 2.0).round() * 2.0
+            } else {
+                q
+            }
+        });
+        for q in queries {
+            let listed: Vec<usize> = index.at(q).iter().map(|&e| unpack(e).1).collect();
+            let reaching: Vec<usize> = (0..shapes.body.len())
+                .filter(|&i| (shapes.body[i].center - q).length_squared() < 36.0)
+                .collect();
+            let found: Vec<usize> = listed
+                .iter()
+                .copied()
+                .filter(|i| reaching.contains(i))
+                .collect();
+            assert_eq!(found, reaching, "{q}");
+            assert!(listed.windows(2).all(|w| w[0] < w[1]), "{q}: id order");
+        }
+    }
+
+    #[test]
+    fn a_member_is_listed_only_in_the_cells_its_kernel_reaches() {
+        // A member's box of ±6 over cells of 2 spans 7³ = 343 cells (8³
+        // when it straddles a face); the ball reaches about half of them.
+        let shapes = members(1);
+        let index = ShapeIndex::build(&shapes, 2.0, Dimension::Three);
+        let listed = index.cell_lists().filter(|l| !l.is_empty()).count();
+        assert!((150..=260).contains(&listed), "{listed} cells");
     }
 }
