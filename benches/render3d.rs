@@ -34,10 +34,18 @@
 //! (These rows: the former 4 R body kernel. The 6 R default of 2026-12-20
 //! costs 1.3–1.6× on the real rows: README, "3D bodies".)
 //!
-//! Whole frame of the wave at 1280×720 on the CPU: 718 ms; splashsurf on
-//! the same particles (cube R/2, smoothing length 2 R): 19.7 s. Fields +
-//! air index: 4 ms (dam break), 57 ms (block). Timings vary by ±30%
-//! between runs on that machine: compare rows of one run.
+//! Fields + air index: 4 ms (dam break), 57 ms (block). Timings vary by
+//! ±30% between runs on that machine: compare rows of one run.
+//!
+//! The whole frame (fields for the eye, air index, ray cast at 1280×720)
+//! of the dam break's frames, cube3d15k's frame 20 and the wave, each
+//! beside splashsurf's command line meshing the same particles as one
+//! process with its usual settings (`benches/scripts/splashsurf_frame.py`),
+//! 2026-12-22, `-- --no-gpu --quick`: dambreak3d f15 407 ms against
+//! 304 ms, f30 507 against 318, cube3d15k f20 620 against 363, the 190K
+//! wave 1502 against 1278 (965,660 triangles). Before, the row called
+//! pysplashsurf's Python function, which made 14× the triangles of the
+//! command line with the same settings (43M for the wave, 19.7 s).
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -162,7 +170,7 @@ fn splashsurf_row(
     let (median, min) = (seconds(0)?, seconds(1)?);
     Some(Row {
         case: format!(
-            "  splashsurf mesh, cube {:.2} R ({} triangles)",
+            "  splashsurf command, cube {:.2} R ({} triangles)",
             params.grid_spacing,
             fields.get(3).unwrap_or(&"?")
         ),
@@ -205,6 +213,34 @@ fn render_rows(
             median,
             min,
         });
+    }
+}
+
+/// The whole frame on the CPU (fields for the eye, air index, ray cast at
+/// the camera's size) and, beside it, splashsurf meshing the same
+/// particles with its usual settings (when it is installed).
+fn whole_frame_rows(
+    rows: &mut Vec<Row>,
+    case: &str,
+    (frame, radius): (&ParticleFrame, f32),
+    build: impl Fn() -> (FrameField, AirIndex),
+    params: &kanagawa::params::Params,
+    (camera, (w, h)): (&Camera, (u32, u32)),
+    runs: usize,
+) {
+    let (median, min) = time(runs, || {
+        let (field, air) = build();
+        let request = RenderRequest::space(&field, params, (w, h), camera, &air);
+        std::hint::black_box(CpuRenderer.render(&request).expect("CPU render"));
+    });
+    rows.push(Row {
+        case: format!("{case} whole frame {w}×{h} CPU"),
+        particles: frame.len(),
+        median,
+        min,
+    });
+    if let Some(row) = splashsurf_row(&frame.positions, radius, params, runs) {
+        rows.push(row);
     }
 }
 
@@ -277,6 +313,15 @@ fn main() {
                     runs(5),
                 );
                 if (w, h) == SIZES[1] {
+                    whole_frame_rows(
+                        &mut rows,
+                        &format!("dambreak3d f{number}"),
+                        (&frame, sim.radius()),
+                        build,
+                        &params,
+                        (&camera, (w, h)),
+                        runs(3),
+                    );
                     // The same frame drawn as the paper's summed discs (no
                     // body surface): what the body surface costs.
                     let mut discs = params.clone();
@@ -299,6 +344,44 @@ fn main() {
         eprintln!(
             "note: {} is missing; skipping the dam break",
             data.display()
+        );
+    }
+
+    // The SPlisHSPlasH cube of the shared data (15K particles dropped into
+    // a basin), frame 20: the whole frame beside splashsurf.
+    let cube =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/splishsplash/cube3d15k");
+    if cube.is_dir() {
+        let sim =
+            Arc::new(Simulation::open(&cube, SimulationOptions::default()).expect("cube3d15k"));
+        let params = preset.params(Dimension::Three);
+        let mut timeline = VisualTimeline::new(sim.clone(), &params, &preset.emitters);
+        let never = AtomicBool::new(false);
+        let i = sim
+            .info()
+            .frame_numbers
+            .iter()
+            .position(|&k| k == 20)
+            .expect("frame 20");
+        let visual = timeline.compute_until(i, &never, |_, _| {}).expect("state");
+        let frame = sim.frame(i).expect("frame");
+        let (lo, hi) = particle_bounds(&sim, 0..sim.len()).expect("bounds");
+        let (w, h) = SIZES[1];
+        let camera = Camera::from_params(&params, lo, hi, w, h);
+        let view = Some(ViewRay::Eye(camera.eye()));
+        whole_frame_rows(
+            &mut rows,
+            "cube3d15k f20",
+            (&frame, sim.radius()),
+            || {
+                (
+                    frame_field(&sim, i, &visual, &params, view).expect("field"),
+                    AirIndex::new(&frame, &visual, sim.radius(), &params),
+                )
+            },
+            &params,
+            (&camera, (w, h)),
+            runs(3),
         );
     }
 
