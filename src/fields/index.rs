@@ -3,6 +3,7 @@
 //! query visits only the primitives that can reach it.
 
 use glam::{IVec3, Vec3};
+use rayon::prelude::*;
 
 use super::shapes::FrameShapes;
 use crate::sequence::Dimension;
@@ -70,6 +71,31 @@ impl Listed {
     }
 }
 
+/// ⌊v⌋ as an integer, without a call to the C library's floor (which
+/// it compiles to on x86-64 without SSE 4.1).
+#[inline]
+fn floor_i32(v: f32) -> i32 {
+    let i = v as i32;
+    i - i32::from((i as f32) > v)
+}
+
+/// `data` cut into the consecutive `ranges` (which cover it in order).
+fn split_by<T>(
+    mut data: &mut [T],
+    ranges: impl Iterator<Item = std::ops::Range<usize>>,
+) -> Vec<&mut [T]> {
+    let mut at = 0;
+    ranges
+        .map(|r| {
+            debug_assert_eq!(r.start, at);
+            let (head, tail) = std::mem::take(&mut data).split_at_mut(r.end - at);
+            data = tail;
+            at = r.end;
+            head
+        })
+        .collect()
+}
+
 /// Which cells of a row of the index a primitive is listed in.
 struct RowSpans {
     origin: Vec3,
@@ -113,8 +139,8 @@ impl RowSpans {
             return None;
         }
         let half = (r2 - dyz2).sqrt() + slack;
-        let from = ((center.x - half - self.origin.x) * self.inv_cell).floor() as i32;
-        let to = ((center.x + half - self.origin.x) * self.inv_cell).floor() as i32;
+        let from = floor_i32((center.x - half - self.origin.x) * self.inv_cell);
+        let to = floor_i32((center.x + half - self.origin.x) * self.inv_cell);
         let (x0, x1) = (from.max(x.0), to.min(x.1));
         (x0 <= x1).then_some((x0, x1))
     }
@@ -213,42 +239,90 @@ impl ShapeIndex {
             inv_cell,
             planar: dimension == Dimension::Two,
         };
-        let mut counts = vec![0u32; cell_count + 1];
-        for (b, (c0, c1)) in boxes.iter().zip(&ranges) {
-            for z in c0.z..=c1.z {
-                for y in c0.y..=c1.y {
-                    let Some((x0, x1)) = rows.span(b, (c0.x, c1.x), y, z) else {
-                        continue;
-                    };
-                    let row = flat(IVec3::new(0, y, z));
-                    for c in &mut counts[row + 1 + x0 as usize..=row + 1 + x1 as usize] {
+        // Built in slabs of whole layers along the slowest axis (z in 3D,
+        // y in 2D), in parallel: a slab's cells are one run of the flat
+        // order, so its counts and then its entries are a slice of their
+        // own, and each slab visits the boxes in order (by kind, members
+        // last, and by id within a kind: so is every cell).
+        let layers = if dimension == Dimension::Two {
+            dims.y
+        } else {
+            dims.z
+        };
+        let layer_len = cell_count / layers as usize;
+        let slabs = (rayon::current_num_threads() * 4).clamp(1, layers as usize);
+        let bounds: Vec<i32> = (0..=slabs)
+            .map(|k| (k * layers as usize / slabs) as i32)
+            .collect();
+        // Per slab, the rows (y, z) of a box within it and their spans.
+        let visit = |from: i32, to: i32, each: &mut dyn FnMut(usize, &Listed, i32, i32)| {
+            for (b, (c0, c1)) in boxes.iter().zip(&ranges) {
+                let (slow0, slow1) = if dimension == Dimension::Two {
+                    (c0.y, c1.y)
+                } else {
+                    (c0.z, c1.z)
+                };
+                if slow1 < from || slow0 >= to {
+                    continue;
+                }
+                for z in c0.z..=c1.z {
+                    for y in c0.y..=c1.y {
+                        let slow = if dimension == Dimension::Two { y } else { z };
+                        if slow < from || slow >= to {
+                            continue;
+                        }
+                        if let Some((x0, x1)) = rows.span(b, (c0.x, c1.x), y, z) {
+                            each(flat(IVec3::new(0, y, z)), b, x0, x1);
+                        }
+                    }
+                }
+            }
+        };
+        let slab_cells =
+            |k: usize| bounds[k] as usize * layer_len..bounds[k + 1] as usize * layer_len;
+        let mut counts = vec![0u32; cell_count];
+        split_by(&mut counts, (0..slabs).map(slab_cells))
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(k, local)| {
+                let base = slab_cells(k).start;
+                visit(bounds[k], bounds[k + 1], &mut |row, _, x0, x1| {
+                    let at = row - base;
+                    for c in &mut local[at + x0 as usize..=at + x1 as usize] {
                         *c += 1;
                     }
-                }
-            }
+                });
+            });
+        let mut starts = Vec::with_capacity(cell_count + 1);
+        let mut total = 0u32;
+        starts.push(0);
+        for c in counts {
+            total += c;
+            starts.push(total);
         }
-        for c in 0..cell_count {
-            counts[c + 1] += counts[c];
-        }
-        let starts = counts.clone();
-        let mut fill = counts;
-        let mut entries = vec![0u32; starts[cell_count] as usize];
-        // Boxes are grouped by kind (members last) and, within a kind, in id
-        // order: so is every cell.
-        for (b, (c0, c1)) in boxes.iter().zip(&ranges) {
-            for z in c0.z..=c1.z {
-                for y in c0.y..=c1.y {
-                    let Some((x0, x1)) = rows.span(b, (c0.x, c1.x), y, z) else {
-                        continue;
-                    };
-                    let row = flat(IVec3::new(0, y, z));
-                    for c in row + x0 as usize..=row + x1 as usize {
-                        entries[fill[c] as usize] = b.entry;
-                        fill[c] += 1;
+        let mut entries = vec![0u32; total as usize];
+        let entry_ranges = (0..slabs).map(|k| {
+            let cells = slab_cells(k);
+            starts[cells.start] as usize..starts[cells.end] as usize
+        });
+        split_by(&mut entries, entry_ranges)
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(k, local)| {
+                let cells = slab_cells(k);
+                let first = starts[cells.start] as usize;
+                let mut fill: Vec<u32> = starts[cells.clone()]
+                    .iter()
+                    .map(|&s| s - first as u32)
+                    .collect();
+                visit(bounds[k], bounds[k + 1], &mut |row, b, x0, x1| {
+                    let at = row - cells.start;
+                    for f in &mut fill[at + x0 as usize..=at + x1 as usize] {
+                        local[*f as usize] = b.entry;
+                        *f += 1;
                     }
-                }
-            }
-        }
+                });
+            });
         Self {
             origin: lo,
             inv_cell,
