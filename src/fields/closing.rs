@@ -42,6 +42,7 @@ use super::body::BodyPoint;
 use crate::sequence::Dimension;
 use crate::spatial::components::{Run, RunComponents};
 use crate::spatial::distance::bounded_squared_distance_transform;
+use crate::util::rounding::{ceil_i64, floor_i64};
 
 /// The most grid nodes a closing uses; larger bodies get a coarser grid.
 const MAX_NODES: usize = 16 << 20;
@@ -187,20 +188,6 @@ impl Grid {
             hi.clamp(0, self.dims[axis] as i64) as usize,
         )
     }
-}
-
-/// ⌊v⌋ as an integer, without a call to the C library's floor.
-#[inline]
-fn floor_i64(v: f32) -> i64 {
-    let i = v as i64;
-    i - i64::from((i as f32) > v)
-}
-
-/// ⌈v⌉ as an integer.
-#[inline]
-fn ceil_i64(v: f32) -> i64 {
-    let i = v as i64;
-    i + i64::from((i as f32) < v)
 }
 
 /// The fillers that close the body of `points` (the members and the

@@ -7,6 +7,7 @@ use rayon::prelude::*;
 
 use super::shapes::FrameShapes;
 use crate::sequence::Dimension;
+use crate::util::rounding::floor_i32;
 
 /// Kind of a listed primitive (top 3 bits of an entry).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -69,14 +70,6 @@ impl Listed {
             ball: Some((center, reach)),
         }
     }
-}
-
-/// ⌊v⌋ as an integer, without a call to the C library's floor (which
-/// it compiles to on x86-64 without SSE 4.1).
-#[inline]
-fn floor_i32(v: f32) -> i32 {
-    let i = v as i32;
-    i - i32::from((i as f32) > v)
 }
 
 /// `data` cut into the consecutive `ranges` (which cover it in order).

@@ -41,6 +41,7 @@ use glam::{IVec3, Vec3, Vec4};
 use super::grid3d::{FieldRef, intervals_per_cell};
 use crate::fields::body::BodyKernel;
 use crate::fields::{ShapeIndex, index};
+use crate::util::rounding::{ceil_i64, floor_i64};
 
 const NONE: u32 = u32::MAX;
 
@@ -308,11 +309,11 @@ impl<'a> BodyLattice<'a> {
             let mut sums = vec![Vec4::ZERO; n * n * n];
             let reach = self.kernel.reach();
             let reach2 = reach * reach;
-            let last = (n - 1) as f32;
+            let last = (n - 1) as i64;
             // Owned points within `r` of `x` along one axis (local coordinates).
             let span = |x: f32, r: f32| {
-                let lo = ((x - r) / h).ceil().max(0.0);
-                let hi = ((x + r) / h).floor().min(last);
+                let lo = ceil_i64((x - r) / h).max(0);
+                let hi = floor_i64((x + r) / h).min(last);
                 (hi >= lo).then_some((lo as usize, hi as usize))
             };
             for &entry in ShapeIndex::body_entries(self.field.index.cell(c)) {

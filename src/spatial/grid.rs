@@ -9,6 +9,7 @@ use rayon::prelude::*;
 
 use super::Dimension;
 use crate::parallel::{Execution, map_indices};
+use crate::util::rounding::floor_i32;
 
 enum CellTable {
     Dense { dims: IVec3 },
@@ -122,13 +123,13 @@ impl UniformGrid {
 
     #[inline]
     fn cell_of(&self, p: Vec3) -> IVec3 {
-        let c = ((p - self.origin) * self.inv_cell).floor();
+        let c = (p - self.origin) * self.inv_cell;
         let z = if self.dimension == Dimension::Two {
             0
         } else {
-            c.z as i32
+            floor_i32(c.z)
         };
-        IVec3::new(c.x as i32, c.y as i32, z)
+        IVec3::new(floor_i32(c.x), floor_i32(c.y), z)
     }
 
     #[inline]
