@@ -39,6 +39,26 @@ fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
 }
 
+/// Median and minimum of `gzip -dc FILE > /dev/null` as a process (`None`,
+/// with a note, where there is no gzip).
+fn gunzip_command(path: &std::path::Path, runs: usize) -> Option<(Duration, Duration)> {
+    let run = || {
+        std::process::Command::new("gzip")
+            .arg("-dc")
+            .arg(path)
+            .stdout(std::process::Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success())
+    };
+    if !run() {
+        eprintln!("note: no gzip -dc row (gzip did not run)");
+        return None;
+    }
+    Some(time(runs, || {
+        run();
+    }))
+}
+
 fn kinematics_row(
     case: &str,
     frame: &ParticleFrame,
@@ -160,6 +180,22 @@ fn main() {
             min,
             target_ms: read_target,
         });
+        if big {
+            // The yardstick for reading a big frame: at most 2×
+            // what `gzip -dc FILE > /dev/null` takes for the same file.
+            if let Some((g_median, g_min)) = gunzip_command(&path, runs(3)) {
+                rows.push(Row {
+                    case: format!(
+                        "  gzip -dc of it (read / gzip {:.2}×)",
+                        ms(median) / ms(g_median)
+                    ),
+                    particles: count,
+                    median: g_median,
+                    min: g_min,
+                    target_ms: None,
+                });
+            }
+        }
         let frame = ParticleFrame::from_raw(&raw, 0, 0.0, dimension).expect("valid frame");
         let (median, min) = time(runs(if big { 3 } else { 10 }), || {
             std::hint::black_box(NeighbourLists::build(
