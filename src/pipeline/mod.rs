@@ -92,9 +92,17 @@ pub fn particle_bounds(
     sim: &Simulation,
     indices: impl IntoIterator<Item = usize>,
 ) -> Result<(Vec3, Vec3), ReadError> {
+    use rayon::prelude::*;
+    // Every frame is read for it: in parallel (a frame's inflate is
+    // single-threaded), the first error in frame order reported.
+    let indices: Vec<usize> = indices.into_iter().collect();
+    let boxes: Vec<Result<(Vec3, Vec3), ReadError>> = indices
+        .par_iter()
+        .map(|&i| Ok(bounding_box(&sim.frame(i)?.positions)))
+        .collect();
     let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-    for i in indices {
-        let (a, b) = bounding_box(&sim.frame(i)?.positions);
+    for b in boxes {
+        let (a, b) = b?;
         lo = lo.min(a);
         hi = hi.max(b);
     }

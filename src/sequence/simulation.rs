@@ -2,8 +2,9 @@
 //! with its frame rate, dimension, particle radius and rest density, read
 //! lazily through a bounded cache.
 
+use std::collections::HashSet;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Condvar, Mutex};
 
 use glam::Vec3;
 use rayon::prelude::*;
@@ -105,6 +106,10 @@ pub struct Simulation {
     source: Source,
     /// Key: (frame index, velocities resolved).
     cache: Mutex<FrameCache<(usize, bool), ParticleFrame>>,
+    /// Frames being read ahead on their own threads ([`Simulation::prefetch`]);
+    /// `decoded` is signalled as each one ends.
+    in_flight: Mutex<HashSet<usize>>,
+    decoded: Condvar,
 }
 
 impl Simulation {
@@ -140,6 +145,8 @@ impl Simulation {
             info,
             source: Source::Files(found.files),
             cache: Mutex::new(FrameCache::new(options.cache_bytes)),
+            in_flight: Mutex::new(HashSet::new()),
+            decoded: Condvar::new(),
         })
     }
 
@@ -177,6 +184,8 @@ impl Simulation {
             info,
             source: Source::Memory { name, frames },
             cache: Mutex::new(FrameCache::new(options.cache_bytes)),
+            in_flight: Mutex::new(HashSet::new()),
+            decoded: Condvar::new(),
         })
     }
 
@@ -252,14 +261,76 @@ impl Simulation {
             .insert(key, frame, bytes);
     }
 
+    /// The frame (or its basic form) if the cache holds it.
+    fn cached_basic(&self, index: usize) -> Option<Arc<ParticleFrame>> {
+        self.cached((index, true))
+            .or_else(|| self.cached((index, false)))
+    }
+
+    /// Starts reading frame `index` ahead, on a thread of its own, into the
+    /// cache (a no-op when it is there, being read, out of range, or made
+    /// in memory): whoever asks for it next finds it decoded, or waits for
+    /// the read already under way instead of starting another. The state
+    /// of a sequence is computed frame after frame, so the timeline asks
+    /// for the next frame's file while it works on this one: reading a
+    /// frame (gzip's inflate, single-threaded) overlaps the parallel work.
+    /// An error is not kept: the reader that asks next meets it itself.
+    pub fn prefetch(self: &Arc<Self>, index: usize) {
+        if index >= self.len() || matches!(self.source, Source::Memory { .. }) {
+            return;
+        }
+        if self.cached_basic(index).is_some() {
+            return;
+        }
+        if !self
+            .in_flight
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .insert(index)
+        {
+            return;
+        }
+        let sim = Arc::clone(self);
+        let spawned = std::thread::Builder::new()
+            .name(format!("kanagawa-read-{index}"))
+            .spawn(move || {
+                let _ = sim.decode(index);
+                sim.in_flight
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .remove(&index);
+                sim.decoded.notify_all();
+            });
+        if spawned.is_err() {
+            // No thread: the frame is read when asked for.
+            self.in_flight
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .remove(&index);
+        }
+    }
+
     /// The frame's particles with velocities from the file only (may be empty).
     fn basic_frame(&self, index: usize) -> Result<Arc<ParticleFrame>, ReadError> {
-        if let Some(f) = self
-            .cached((index, true))
-            .or_else(|| self.cached((index, false)))
-        {
+        if let Some(f) = self.cached_basic(index) {
             return Ok(f);
         }
+        // A read ahead of it under way: wait for it (on its own thread, it
+        // needs nothing this one holds), then take what it stored.
+        {
+            let mut flying = self.in_flight.lock().unwrap_or_else(|e| e.into_inner());
+            while flying.contains(&index) {
+                flying = self.decoded.wait(flying).unwrap_or_else(|e| e.into_inner());
+            }
+        }
+        if let Some(f) = self.cached_basic(index) {
+            return Ok(f);
+        }
+        self.decode(index)
+    }
+
+    /// Reads and decodes frame `index` into the cache.
+    fn decode(&self, index: usize) -> Result<Arc<ParticleFrame>, ReadError> {
         let raw = self.raw_frame(index)?;
         let frame = ParticleFrame::from_raw(
             &raw,
@@ -521,6 +592,37 @@ fn settle_info(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn sample() -> Arc<Simulation> {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/samples/falling-block-2d");
+        Arc::new(Simulation::open(&dir, SimulationOptions::default()).expect("the sample"))
+    }
+
+    #[test]
+    fn frames_read_ahead_are_the_frames_read_when_asked() {
+        let fresh = sample();
+        let ahead = sample();
+        // Read ahead every frame at once, then ask for them while those
+        // reads are still under way: each read once, none lost, the same
+        // frames as reading them one by one.
+        for k in 0..ahead.len() {
+            ahead.prefetch(k);
+        }
+        for k in (0..ahead.len()).rev() {
+            let (a, b) = (
+                ahead.frame(k).expect("read ahead"),
+                fresh.frame(k).expect("read"),
+            );
+            assert_eq!(a.ids, b.ids, "frame {k}");
+            assert_eq!(a.positions, b.positions, "frame {k}");
+            assert_eq!(a.velocities, b.velocities, "frame {k}");
+        }
+        assert!(ahead.in_flight.lock().unwrap().is_empty());
+        // Out of range, or already there: nothing to do.
+        ahead.prefetch(ahead.len() + 3);
+        ahead.prefetch(0);
+        assert!(ahead.in_flight.lock().unwrap().is_empty());
+    }
 
     /// A block of `n` × `m` clumps of 2 × 2 particles 2R apart, the clumps
     /// 6R apart (the clumping of a falling SPH block): 4 particles per 36 R².

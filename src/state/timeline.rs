@@ -140,6 +140,11 @@ impl VisualTimeline {
         previous: Option<&VisualFrame>,
     ) -> Result<VisualFrame, TimelineError> {
         let frame = self.sim.frame(k)?;
+        // The next frame's file is read while this one's state is computed,
+        // and the one after it (the next frame's velocities, where the
+        // files have none, are differences with it).
+        self.sim.prefetch(k + 1);
+        self.sim.prefetch(k + 2);
         let kinematics = Kinematics::compute_with(
             KinematicsInput {
                 positions: &frame.positions,
