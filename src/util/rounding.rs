@@ -26,15 +26,13 @@ pub fn ceil_i64(v: f32) -> i64 {
 /// ⌊v⌋ as an i32.
 #[inline]
 pub fn floor_i32(v: f32) -> i32 {
-    let i = v as i32;
-    i.saturating_sub(i32::from((i as f32) > v))
+    floor_i64(v).clamp(i32::MIN.into(), i32::MAX.into()) as i32
 }
 
 /// ⌈v⌉ as an i32.
 #[inline]
 pub fn ceil_i32(v: f32) -> i32 {
-    let i = v as i32;
-    i.saturating_add(i32::from((i as f32) < v))
+    ceil_i64(v).clamp(i32::MIN.into(), i32::MAX.into()) as i32
 }
 
 #[cfg(test)]
