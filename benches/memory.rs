@@ -36,7 +36,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use kanagawa::parallel::Execution;
 use kanagawa::params::resolve_preset;
@@ -44,6 +44,10 @@ use kanagawa::render::View2D;
 use kanagawa::scenes::{scene, simulate_to_dir};
 use kanagawa::sequence::{Simulation, SimulationOptions};
 use kanagawa::session::{Detail, Framing, RenderRequest, Renderer, Session};
+
+#[path = "common/process.rs"]
+mod process;
+use process::{kanagawa, peak_rss};
 
 struct Options {
     lengths: [usize; 2],
@@ -109,37 +113,6 @@ fn sequence(root: &Path, particles: usize, frames: usize) -> PathBuf {
         }
     }
     out
-}
-
-/// Runs `command` and returns its peak resident set (MB) and wall time.
-fn peak_rss(mut command: std::process::Command) -> (f64, Duration) {
-    let start = Instant::now();
-    // Reaped by `wait4` below, which also gives the peak RSS.
-    #[allow(clippy::zombie_processes)]
-    let child = command
-        .stdout(std::process::Stdio::null())
-        .spawn()
-        .expect("start the case");
-    let mut status = 0;
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    let pid = child.id() as libc::pid_t;
-    let waited = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
-    assert_eq!(waited, pid, "wait4");
-    assert!(
-        libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0,
-        "the case failed: {command:?}"
-    );
-    (usage.ru_maxrss as f64 / 1024.0, start.elapsed())
-}
-
-fn kanagawa() -> PathBuf {
-    let exe = std::env::current_exe().expect("bench path");
-    // target/release/deps/memory-… → target/release/kanagawa
-    exe.parent()
-        .and_then(Path::parent)
-        .map(|d| d.join("kanagawa"))
-        .filter(|p| p.exists())
-        .expect("build the binary first: cargo build --release")
 }
 
 /// The session case, in its own process: a fresh session's image of
@@ -277,7 +250,7 @@ fn main() {
                     command.arg(&frame_cache);
                 }
             }
-            row.push(peak_rss(command));
+            row.push(peak_rss(command).expect("the case ran"));
         }
         println!(
             "| {case:<7} | {:>6.0} ({:>4.0} s) | {:>6.0} ({:>4.0} s) |",

@@ -12,35 +12,17 @@
 //! two smaller sizes only).
 
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
 
 use glam::Vec3;
 use kanagawa::formats::{self, AttributeData, RawFrame, bgeo};
 
+#[path = "common/process.rs"]
+mod process;
+use process::{kanagawa, peak_rss};
+
 /// The source frames and their tilings: (tiles along x, y, z).
 const FRAMES: [u32; 3] = [1, 2, 3];
 const TILINGS: [[u32; 3]; 3] = [[2, 2, 4], [4, 4, 4], [4, 4, 8]];
-
-/// Runs `command` and returns its peak resident set (MB) and wall time.
-fn run(mut command: std::process::Command) -> Option<(f64, Duration)> {
-    let start = Instant::now();
-    // Reaped by `wait4` below, which also gives the peak RSS.
-    #[allow(clippy::zombie_processes)]
-    let child = command
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .ok()?;
-    let mut status = 0;
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    let pid = child.id() as libc::pid_t;
-    let waited = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
-    if waited != pid || !(libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0) {
-        eprintln!("note: {command:?} failed");
-        return None;
-    }
-    Some((usage.ru_maxrss as f64 / 1024.0, start.elapsed()))
-}
 
 /// `frame` tiled `tiles` times along each axis, 10% apart, with ids
 /// offset per tile.
@@ -133,16 +115,6 @@ fn splashsurf() -> Option<PathBuf> {
     })
 }
 
-fn kanagawa() -> PathBuf {
-    let exe = std::env::current_exe().expect("bench path");
-    // target/release/deps/scale-… → target/release/kanagawa
-    exe.parent()
-        .and_then(Path::parent)
-        .map(|d| d.join("kanagawa"))
-        .filter(|p| p.exists())
-        .expect("build the binary first: cargo build --release")
-}
-
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
     let source =
@@ -173,8 +145,9 @@ fn main() {
         render.arg("render").arg(&dir).args(["--preset", "wave-3d"]);
         render
             .args(["--size", "1280x720", "--overwrite", "--out"])
-            .arg(&out);
-        let Some((k_mb, k_time)) = run(render) else {
+            .arg(&out)
+            .stderr(std::process::Stdio::null());
+        let Some((k_mb, k_time)) = peak_rss(render) else {
             continue;
         };
         let s = splashsurf.as_ref().and_then(|exe| {
@@ -184,7 +157,8 @@ fn main() {
                 .args(["-q", "-r", &radius.to_string(), "-l", "2.0", "-c", "0.5"])
                 .args(["-t", "0.6", "--output-dir"])
                 .arg(root.join("meshes"));
-            run(mesh)
+            mesh.stderr(std::process::Stdio::null());
+            peak_rss(mesh)
         });
         let k_frame = k_time.as_secs_f64() / frames;
         peaks.push((particles as f64, k_mb, k_frame));
