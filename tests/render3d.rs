@@ -639,3 +639,60 @@ fn a_dambreak3d_frame_renders_with_crests() {
         .count();
     assert!(crest > 5 && water > 500, "crest {crest}, water {water}");
 }
+
+/// A sequence whose box outgrows the shape index's most cells gets coarser
+/// cells: doubled, so that the ray cast's grid (R/2) and the body lattice
+/// (2 R for the 6 R kernel) still divide a cell into whole intervals at
+/// the spacings the look was tuned at. The dam break drawn with cells of
+/// 4 R is the one drawn with cells of 2 R but for a few pixels; with cells
+/// of 3 R (the lattice at 1.5 R) it drew stray contour lines (1.9% of the
+/// pixels at 1280×720).
+#[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
+fn coarser_index_cells_draw_the_same_picture() {
+    use kanagawa::fields::{FrameField, ShapeIndex};
+    let data = require_data!();
+    let (sim, index, visual, params) = common::scene3d::dambreak3d_frame(&data, 15);
+    let (min, max) = kanagawa::pipeline::particle_bounds(&sim, [index]).unwrap();
+    let (w, h) = (480, 270);
+    let camera = Camera::from_params(&params, min, max, w, h);
+    let field = kanagawa::pipeline::frame_field(
+        &sim,
+        index,
+        &visual,
+        &params,
+        Some(ViewRay::Eye(camera.eye())),
+    )
+    .unwrap();
+    let frame = sim.frame(index).unwrap();
+    let air = AirIndex::new(&frame, &visual, sim.radius(), &params);
+    let draw = |field: &FrameField| {
+        CpuRenderer
+            .render(&RenderRequest::space(field, &params, (w, h), &camera, &air))
+            .ok()
+            .and_then(kanagawa::render::RenderOutput::into_pixels)
+            .unwrap()
+    };
+    let with_cells = |cell: f32| FrameField {
+        shapes: field.shapes.clone(),
+        index: ShapeIndex::build(&field.shapes, cell * sim.radius(), Dimension::Three),
+        dimension: Dimension::Three,
+        radius: sim.radius(),
+    };
+    let changed = |a: &RgbaImage, b: &RgbaImage| {
+        let moved = a
+            .pixels
+            .chunks_exact(4)
+            .zip(b.pixels.chunks_exact(4))
+            .filter(|(p, q)| p.iter().zip(q.iter()).any(|(x, y)| x.abs_diff(*y) > 4))
+            .count();
+        moved as f64 / (w * h) as f64
+    };
+    let fine = draw(&field);
+    let doubled = changed(&fine, &draw(&with_cells(4.0)));
+    println!(
+        "cells of 4 R: {:.3}% of the pixels changed",
+        100.0 * doubled
+    );
+    assert!(doubled < 0.002, "{doubled}");
+}

@@ -208,7 +208,13 @@ impl ShapeIndex {
             {
                 break d;
             }
-            cell *= 1.5;
+            // Doubled, not grown by less: the 3D ray cast's grid and the
+            // body lattice divide a cell into whole intervals at their
+            // spacings (R/2, and 2 R for the 6 R kernel), and a cell of
+            // 3 R put the lattice at 1.5 R: stray contour lines on
+            // ../shared's dam break with 1.9% of its pixels changed, where
+            // cells of 4 R change 0.02%.
+            cell *= 2.0;
         };
         let inv_cell = 1.0 / cell;
         let cell_range = |a: Vec3, b: Vec3| -> (IVec3, IVec3) {
