@@ -16,7 +16,7 @@ mod common;
 use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 
 use glam::Vec3;
-use kanagawa::fields::{FrameField, ViewRay};
+use kanagawa::fields::FrameField;
 use kanagawa::params::{Params, Rgba, builtin_preset};
 use kanagawa::render::gpu::{self, AdapterPreference};
 use kanagawa::render::{
@@ -282,15 +282,7 @@ fn a_dambreak3d_frame_with_wave_3d_matches_the_cpu_renderer() {
     let (min, max) = kanagawa::pipeline::particle_bounds(&sim, [index]).unwrap();
     let size = (192, 108);
     let camera = Camera::from_params(&params, min, max, size.0, size.1);
-    let field = kanagawa::pipeline::frame_field(
-        &sim,
-        index,
-        &visual,
-        &params,
-        Some(ViewRay::Eye(camera.eye())),
-    )
-    .unwrap();
-    let air = AirIndex::new(&sim.frame(index).unwrap(), &visual, sim.radius(), &params);
+    let (field, air) = common::scene3d::eye_field(&sim, index, &visual, &params, &camera);
     assert_gpu_matches_cpu("dambreak3d", &field, &air, &params, &camera, size);
 }
 

@@ -14,14 +14,13 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 use glam::Vec3;
-use kanagawa::fields::ViewRay;
 use kanagawa::parallel::{Cancel, Execution};
 use kanagawa::params::{Params, Rgba};
 use kanagawa::pipeline::{
     FieldCache, FieldReuse, Framing, RenderOptions, RenderTarget, render_frame, render_frame_with,
 };
 use kanagawa::render::{
-    AirIndex, Camera, CpuRenderer, FrameRenderer, KeptGrid, RenderFailure, RenderRequest, RgbaImage,
+    Camera, CpuRenderer, FrameRenderer, KeptGrid, RenderFailure, RenderRequest, RgbaImage,
 };
 use kanagawa::sequence::{Dimension, Simulation, SimulationOptions};
 use kanagawa::state::{ParticleState, VisualTimeline};
@@ -611,15 +610,7 @@ fn a_dambreak3d_frame_renders_with_crests() {
     params.water_fill = Rgba::rgb(0, 0, 255);
     params.wall_color_a = Rgba::rgb(0, 255, 0);
     params.wall_color_b = Rgba::rgb(0, 255, 0);
-    let field = kanagawa::pipeline::frame_field(
-        &sim,
-        index,
-        &visual,
-        &params,
-        Some(ViewRay::Eye(camera.eye())),
-    )
-    .unwrap();
-    let air = AirIndex::new(&sim.frame(index).unwrap(), &visual, sim.radius(), &params);
+    let (field, air) = common::scene3d::eye_field(&sim, index, &visual, &params, &camera);
     let flat = common::cpu_image(&RenderRequest::space(
         &field,
         &params,
@@ -656,16 +647,7 @@ fn coarser_index_cells_draw_the_same_picture() {
     let (min, max) = kanagawa::pipeline::particle_bounds(&sim, [index]).unwrap();
     let (w, h) = (480, 270);
     let camera = Camera::from_params(&params, min, max, w, h);
-    let field = kanagawa::pipeline::frame_field(
-        &sim,
-        index,
-        &visual,
-        &params,
-        Some(ViewRay::Eye(camera.eye())),
-    )
-    .unwrap();
-    let frame = sim.frame(index).unwrap();
-    let air = AirIndex::new(&frame, &visual, sim.radius(), &params);
+    let (field, air) = common::scene3d::eye_field(&sim, index, &visual, &params, &camera);
     let draw = |field: &FrameField| {
         CpuRenderer
             .render(&RenderRequest::space(field, &params, (w, h), &camera, &air))

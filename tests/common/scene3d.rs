@@ -171,3 +171,25 @@ pub fn dambreak3d_frame(
         .unwrap();
     (sim, index, visual, params)
 }
+
+/// Frame `index`'s field built for `camera`'s eye (Eq. 8 makes crests
+/// view-dependent) and its air index: what a 3D render of it needs.
+#[allow(dead_code)]
+pub fn eye_field(
+    sim: &Arc<kanagawa::sequence::Simulation>,
+    index: usize,
+    visual: &VisualFrame,
+    params: &Params,
+    camera: &Camera,
+) -> (FrameField, AirIndex) {
+    let field = kanagawa::pipeline::frame_field(
+        sim,
+        index,
+        visual,
+        params,
+        Some(ViewRay::Eye(camera.eye())),
+    )
+    .unwrap();
+    let air = AirIndex::new(&sim.frame(index).unwrap(), visual, sim.radius(), params);
+    (field, air)
+}
