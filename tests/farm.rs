@@ -132,3 +132,155 @@ fn the_flamenco_job_renders_in_chunks_the_frames_of_one_run() {
         "{bad}"
     );
 }
+
+/// A single-node Slurm cluster on this machine (`farm/slurm/localhost.sh
+/// start`), for as long as the guard lives: the `SLURM_CONF` its commands
+/// need, and whether this test started it (then it stops it again).
+struct SlurmCluster {
+    conf: String,
+    started: bool,
+}
+
+impl SlurmCluster {
+    /// `None` where Slurm is not installed or cannot be started here
+    /// (with a note), except under CI=true, where that fails.
+    fn start() -> Option<Self> {
+        let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("farm/slurm/localhost.sh");
+        let was_up = Command::new(&script)
+            .arg("status")
+            .output()
+            .is_ok_and(|o| o.status.success());
+        let out = Command::new(&script).arg("start").output().unwrap();
+        if !out.status.success() {
+            let why = String::from_utf8_lossy(&out.stderr);
+            assert!(
+                !common::ci(),
+                "CI=true but no Slurm cluster could be started: {why}"
+            );
+            eprintln!("note: skipping the Slurm test: {why}");
+            return None;
+        }
+        let line = String::from_utf8_lossy(&out.stdout);
+        let conf = line
+            .trim()
+            .strip_prefix("export SLURM_CONF=")
+            .unwrap_or_else(|| panic!("localhost.sh start printed {line:?}"))
+            .to_string();
+        Some(Self {
+            conf,
+            started: !was_up,
+        })
+    }
+}
+
+impl Drop for SlurmCluster {
+    fn drop(&mut self) {
+        if self.started {
+            let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("farm/slurm/localhost.sh");
+            let _ = Command::new(script).arg("stop").output();
+        }
+    }
+}
+
+fn chunk_names(listing: &str) -> Vec<&str> {
+    listing
+        .lines()
+        .filter(|l| l.starts_with("render-"))
+        .collect()
+}
+
+#[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
+fn a_slurm_job_array_renders_the_bytes_of_one_whole_run() {
+    let data = require_data!();
+    let input = data.join("splishsplash/dambreak2d");
+    let Some(cluster) = SlurmCluster::start() else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("renders");
+    let exe = env!("CARGO_BIN_EXE_kanagawa");
+    let view = "-0.4,-0.02,2.02,1.34";
+    let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("farm/slurm/render.sh");
+    let run = Command::new(&script)
+        .env("SLURM_CONF", &cluster.conf)
+        .args(["--kanagawa", exe, "--input"])
+        .arg(&input)
+        .args([
+            "--preset",
+            "wave-2d",
+            "--frames",
+            "3..14",
+            "--chunk-size",
+            "5",
+        ])
+        .args(["--size", "96x54", "--view", view, "--out"])
+        .arg(&out)
+        .args(["--wait", "--", "--set", "water_fill=#204080"])
+        .output()
+        .unwrap();
+    let listing = String::from_utf8_lossy(&run.stdout).to_string();
+    assert!(
+        run.status.success(),
+        "{listing}{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let chunks = chunk_names(&listing);
+    assert_eq!(chunks, ["render-3..7", "render-8..12", "render-13..14"]);
+    // The Flamenco job type makes the same chunks of the same settings.
+    if let Some(job) = compile_job(serde_json::json!({
+        "kanagawa": exe, "input": input, "preset": "wave-2d", "frames": "3-14",
+        "chunk_size": 5, "size": "96x54", "render_output_path": out,
+    })) {
+        let names: Vec<&str> = job["tasks"].as_array().unwrap()[1..]
+            .iter()
+            .map(|t| t["name"].as_str().unwrap())
+            .collect();
+        assert_eq!(names, chunks);
+    }
+    // One whole run without a state file, framed by the same view.
+    let whole = dir.path().join("whole");
+    let run = Command::new(exe)
+        .arg("render")
+        .arg(&input)
+        .args([
+            "--preset", "wave-2d", "--size", "96x54", "--frames", "3..14",
+        ])
+        .args(["--view", view, "--set", "water_fill=#204080"])
+        .arg("--out")
+        .arg(&whole)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    for k in 3..=14 {
+        let name = format!("frame_{k:04}.png");
+        assert_eq!(
+            std::fs::read(out.join(&name)).unwrap(),
+            std::fs::read(whole.join(&name)).unwrap(),
+            "{name}: the Slurm chunk and the whole run differ"
+        );
+    }
+    // A state job that fails (an unknown preset) fails the whole job, and
+    // no chunk is rendered.
+    let bad_out = dir.path().join("bad");
+    let run = Command::new(&script)
+        .env("SLURM_CONF", &cluster.conf)
+        .args(["--kanagawa", exe, "--input"])
+        .arg(&input)
+        .args(["--preset", "no-such-preset", "--frames", "3..4", "--out"])
+        .arg(&bad_out)
+        .arg("--wait")
+        .output()
+        .unwrap();
+    assert!(!run.status.success());
+    assert!(
+        String::from_utf8_lossy(&run.stderr).contains("FAILED"),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(!bad_out.join("frame_0003.png").exists());
+}
