@@ -10,6 +10,14 @@
 //!
 //! `cargo build --release && cargo bench --bench scale` (`-- --quick`: the
 //! two smaller sizes only).
+//!
+//! `-- --farm`: the farm path at a million particles instead. Twelve frames
+//! of cube3d15k tiled 4×4×4 (953K particles): the visual state once
+//! (`kanagawa state`: time, peak RSS and the state file's bytes per frame
+//! and per particle), then, where a Slurm cluster answers (`SLURM_CONF`, as
+//! `farm/slurm/localhost.sh start` prints it), the frames rendered by a
+//! Slurm job array in chunks of 4 (`farm/slurm/render.sh`) against one
+//! whole `kanagawa render` of the same frames: equal byte for byte.
 
 use std::path::{Path, PathBuf};
 
@@ -78,13 +86,28 @@ fn tiled(frame: &RawFrame, tiles: [u32; 3]) -> RawFrame {
 /// The tiled sequence of `tiles` in `root` (made once), with the source's
 /// scene.json.
 fn sequence(source: &Path, root: &Path, tiles: [u32; 3]) -> (PathBuf, usize) {
-    let dir = root.join(format!("cube3d15k-{}x{}x{}", tiles[0], tiles[1], tiles[2]));
+    tiled_sequence(source, root, tiles, &FRAMES, "")
+}
+
+/// Frames `frames` of `source` tiled `tiles` times in `root` (made once;
+/// `suffix` ends the folder's name), with the source's scene.json.
+fn tiled_sequence(
+    source: &Path,
+    root: &Path,
+    tiles: [u32; 3],
+    frames: &[u32],
+    suffix: &str,
+) -> (PathBuf, usize) {
+    let dir = root.join(format!(
+        "cube3d15k-{}x{}x{}{suffix}",
+        tiles[0], tiles[1], tiles[2]
+    ));
     let partio = dir.join("partio");
     let name = |k: u32| format!("ParticleData_Fluid_{k}.bgeo");
     let mut particles = 0;
     std::fs::create_dir_all(&partio).expect("the sequence folder");
     std::fs::copy(source.join("scene.json"), dir.join("scene.json")).expect("scene.json");
-    for k in FRAMES {
+    for &k in frames {
         let path = partio.join(name(k));
         if path.exists() {
             particles = formats::read_file(&path).expect("tiled frame").len();
@@ -125,6 +148,10 @@ fn main() {
     }
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/scale-bench");
     let kanagawa = kanagawa();
+    if std::env::args().any(|a| a == "--farm") {
+        farm(&source, &root, &kanagawa);
+        return;
+    }
     let splashsurf = splashsurf();
     if splashsurf.is_none() {
         eprintln!("note: no pysplashsurf command: no splashsurf column");
@@ -208,4 +235,100 @@ fn main() {
             per * 1e6
         );
     }
+}
+
+/// `--farm`: the state of a 953K-particle sequence, its size on disk, and
+/// a Slurm job array's chunks against one whole run.
+fn farm(source: &Path, root: &Path, kanagawa: &Path) {
+    let frames: Vec<u32> = (1..=12).collect();
+    let (dir, particles) = tiled_sequence(source, root, [4, 4, 4], &frames, "-12f");
+    let state = root.join("farm.state");
+    let mut command = std::process::Command::new(kanagawa);
+    command
+        .arg("state")
+        .arg(&dir)
+        .args(["--preset", "wave-3d", "--overwrite", "--out"])
+        .arg(&state)
+        .stderr(std::process::Stdio::null());
+    let Some((mb, time)) = peak_rss(command) else {
+        return;
+    };
+    let bytes = std::fs::metadata(&state).expect("the state file").len() as f64;
+    let n = frames.len() as f64;
+    println!(
+        "\nkanagawa state, {} frames of {particles} particles: {:.2} s a frame, peak {mb:.0} MB",
+        frames.len(),
+        time.as_secs_f64() / n
+    );
+    println!(
+        "state file: {:.1} MB, {:.0} KB a frame, {:.2} bytes a particle and frame",
+        bytes / 1e6,
+        bytes / n / 1024.0,
+        bytes / n / particles as f64
+    );
+    let Ok(conf) = std::env::var("SLURM_CONF") else {
+        println!("no SLURM_CONF: no Slurm run (eval \"$(farm/slurm/localhost.sh start)\")");
+        return;
+    };
+    let chunks = root.join("farm-slurm");
+    let whole = root.join("farm-whole");
+    let _ = std::fs::remove_dir_all(&chunks);
+    let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("farm/slurm/render.sh");
+    let start = std::time::Instant::now();
+    let run = std::process::Command::new(script)
+        .env("SLURM_CONF", conf)
+        .arg("--kanagawa")
+        .arg(kanagawa)
+        .arg("--input")
+        .arg(&dir)
+        .args([
+            "--preset",
+            "wave-3d",
+            "--frames",
+            "1..12",
+            "--chunk-size",
+            "4",
+        ])
+        .args(["--size", "1280x720", "--wait", "--out"])
+        .arg(&chunks)
+        .output()
+        .expect("farm/slurm/render.sh");
+    if !run.status.success() {
+        println!(
+            "the Slurm job failed: {}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        return;
+    }
+    let slurm_time = start.elapsed();
+    let mut command = std::process::Command::new(kanagawa);
+    command
+        .arg("render")
+        .arg(&dir)
+        .args([
+            "--preset", "wave-3d", "--frames", "1..12", "--size", "1280x720",
+        ])
+        .args(["--overwrite", "--out"])
+        .arg(&whole)
+        .stderr(std::process::Stdio::null());
+    let Some((whole_mb, whole_time)) = peak_rss(command) else {
+        return;
+    };
+    let same = frames.iter().all(|k| {
+        let name = format!("frame_{k:04}.png");
+        std::fs::read(chunks.join(&name)).ok() == std::fs::read(whole.join(&name)).ok()
+    });
+    println!(
+        "Slurm: state job + 3 chunks of 4 frames in {:.1} s; one whole render {:.1} s (peak {whole_mb:.0} MB)",
+        slurm_time.as_secs_f64(),
+        whole_time.as_secs_f64()
+    );
+    println!(
+        "the chunks' frames are {} the whole run's",
+        if same {
+            "byte for byte"
+        } else {
+            "NOT (they differ from)"
+        }
+    );
 }
