@@ -73,6 +73,7 @@ fn kinematics_row(
         dimension,
         radius,
         rest_density: 1000.0,
+        masses: None,
     };
     let params = KinematicsParams::default();
     let (median, min) = time(runs, || {
@@ -135,6 +136,7 @@ fn main() {
                     dimension: Dimension::Three,
                     radius: sim.radius(),
                     rest_density: 1000.0,
+                    masses: None,
                 };
                 std::hint::black_box(Kinematics::compute(input, &params));
             }

@@ -189,6 +189,7 @@ fn main() {
                         dimension,
                         radius,
                         rest_density: 1000.0,
+                        masses: None,
                     },
                     &params.kinematics(),
                 )
@@ -239,6 +240,7 @@ fn main() {
                     dimension,
                     radius,
                     rest_density: 1000.0,
+                    masses: None,
                 },
                 &params.kinematics(),
             );
@@ -276,6 +278,7 @@ fn main() {
                 dimension: Dimension::Two,
                 radius,
                 rest_density: 1000.0,
+                masses: None,
             },
             &Params::defaults(Dimension::Two).kinematics(),
         );

@@ -31,6 +31,7 @@ fn compute(positions: &[Vec3], velocities: &[Vec3], dimension: Dimension) -> Kin
             dimension,
             radius: R,
             rest_density: 1000.0,
+            masses: None,
         },
         &KinematicsParams::default(),
     )
@@ -103,6 +104,7 @@ fn density_matches_splishsplash_away_from_walls() {
                     dimension: sim.dimension(),
                     radius: sim.radius(),
                     rest_density: 1000.0,
+                    masses: None,
                 },
                 &KinematicsParams::default(),
             );
@@ -272,6 +274,7 @@ fn crest_counts_on_dambreak2d_match_the_design_measurements() {
                 dimension: Dimension::Two,
                 radius: sim.radius(),
                 rest_density: 1000.0,
+                masses: None,
             },
             &KinematicsParams::default(),
         );
@@ -365,6 +368,7 @@ fn parallel_kinematics_equal_sequential_bit_for_bit() {
             dimension: sim.dimension(),
             radius: sim.radius(),
             rest_density: 1000.0,
+            masses: None,
         };
         let b = Kinematics::compute_sequential(input, &KinematicsParams::default());
         for threads in [2, 3] {

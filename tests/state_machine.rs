@@ -338,6 +338,7 @@ fn a_block_falling_onto_a_pool_has_no_crest_before_it_touches_the_water() {
                 dimension: Dimension::Two,
                 radius: R,
                 rest_density: sim.info().rest_density,
+                masses: None,
             },
             &params.kinematics(),
         );

@@ -50,6 +50,7 @@ fn concave_particles_appear_at_the_crest_while_the_wave_breaks() {
                     dimension: sim.dimension(),
                     radius: sim.radius(),
                     rest_density: 1000.0,
+                    masses: None,
                 },
                 &params.kinematics(),
             );

@@ -47,6 +47,9 @@ pub struct KinematicsInput<'a> {
     pub radius: f32,
     /// Rest density ρ0; particle mass is ρ0 (2R)^d.
     pub rest_density: f32,
+    /// Each particle's mass in units of ρ0 (2R)^d (`None`: all 1): a
+    /// coarse visual particle weighs its members over E^d.
+    pub masses: Option<&'a [f32]>,
 }
 
 /// Kinematic quantities of every particle of one frame, in input order.
@@ -148,6 +151,8 @@ struct Ranked<'a> {
     kernel: CubicSpline,
     h: f32,
     mass: f32,
+    /// Each rank's mass in units of `mass` (empty: all 1).
+    relative: Vec<f32>,
 }
 
 /// Pass 1's result for one particle.
@@ -176,6 +181,9 @@ impl<'a> Ranked<'a> {
             .iter()
             .map(|&i| flatten(input.velocities[i as usize]))
             .collect();
+        let relative = input
+            .masses
+            .map_or_else(Vec::new, |m| order.iter().map(|&i| m[i as usize]).collect());
         Self {
             neighbours,
             x,
@@ -183,17 +191,27 @@ impl<'a> Ranked<'a> {
             kernel: CubicSpline::new(h, dimension),
             h,
             mass: Kinematics::particle_mass(input.radius, input.rest_density, dimension),
+            relative,
+        }
+    }
+
+    /// The mass of rank `r`.
+    #[inline]
+    fn mass_of(&self, r: usize) -> f32 {
+        match self.relative.get(r) {
+            Some(m) => self.mass * m,
+            None => self.mass,
         }
     }
 
     /// Pass 1: the SPH density, Ihmsen's velocity difference and the local
     /// mean velocity, per rank.
     fn density_and_flow(&self, execution: Execution) -> Vec<Flow> {
-        let (x, v, h, mass, kernel) = (&self.x, &self.v, self.h, self.mass, &self.kernel);
+        let (x, v, h, kernel) = (&self.x, &self.v, self.h, &self.kernel);
         let w0 = kernel.value(0.0);
         map_indices(x.len(), execution, |r| {
             let (xi, vi) = (x[r], v[r]);
-            let mut rho = mass * w0;
+            let mut rho = self.mass_of(r) * w0;
             let mut v_diff = 0.0f32;
             let mut weight_sum = 1.0f32; // self, W̃(0) = 1
             let mut v_sum = vi;
@@ -201,7 +219,7 @@ impl<'a> Ranked<'a> {
             for (&s, &dist) in ranks.iter().zip(distances) {
                 let s = s as usize;
                 let x_ij = xi - x[s];
-                rho += mass * kernel.value(dist);
+                rho += self.mass_of(s) * kernel.value(dist);
                 let wt = linear_weight(dist, h);
                 weight_sum += wt;
                 v_sum += wt * v[s];
@@ -221,14 +239,14 @@ impl<'a> Ranked<'a> {
 
     /// Pass 2: the colour-field normals n = −h Σ (m/ρ) ∇W, per rank.
     fn normals(&self, density_r: &[f32], execution: Execution) -> Vec<Vec3> {
-        let (x, h, mass, kernel) = (&self.x, self.h, self.mass, &self.kernel);
+        let (x, h, kernel) = (&self.x, self.h, &self.kernel);
         map_indices(x.len(), execution, |r| {
             let xi = x[r];
             let mut acc = Vec3::ZERO;
             let (ranks, distances) = self.neighbours.neighbour_ranks_and_distances(r);
             for (&s, &dist) in ranks.iter().zip(distances) {
                 let s = s as usize;
-                acc += (mass / density_r[s]) * kernel.gradient(xi - x[s], dist);
+                acc += (self.mass_of(s) / density_r[s]) * kernel.gradient(xi - x[s], dist);
             }
             -h * acc
         })
