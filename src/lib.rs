@@ -5,6 +5,7 @@
 //! desktop editor is a thin layer behind the `gui` feature.
 
 pub mod cli;
+pub mod coarse;
 pub mod export;
 pub mod fields;
 pub mod formats;

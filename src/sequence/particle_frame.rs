@@ -56,6 +56,35 @@ impl ParticleFrame {
         self.len() * (8 + 12 + 12 + 4 + 16)
     }
 
+    /// A frame of these particles (ids unique, velocities one a particle),
+    /// such as the coarse visual particles of [`crate::coarse`].
+    pub fn from_parts(
+        number: i64,
+        time: f32,
+        ids: Vec<i64>,
+        positions: Vec<Vec3>,
+        velocities: Vec<Vec3>,
+    ) -> Self {
+        assert_eq!(ids.len(), positions.len(), "an id a particle");
+        assert_eq!(velocities.len(), positions.len(), "a velocity a particle");
+        let mut index_of_id = IdMap::with_capacity_and_hasher(ids.len(), Default::default());
+        for (i, &id) in ids.iter().enumerate() {
+            let first = index_of_id.insert(id, i as u32);
+            assert!(first.is_none(), "id {id} twice");
+        }
+        Self {
+            number,
+            time,
+            ids,
+            ids_from_file: true,
+            positions,
+            velocities,
+            velocity_source: VelocitySource::File,
+            densities: None,
+            index_of_id,
+        }
+    }
+
     /// Resolves a raw frame: ids, positions and the file's velocities and
     /// densities, all checked for sanity. Velocities are left empty (and
     /// `velocity_source` says `FiniteDifference`) when the file has none;
