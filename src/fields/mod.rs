@@ -18,7 +18,7 @@ use rayon::prelude::*;
 pub use blend::Sample;
 pub use index::{Kind, ShapeIndex};
 pub use profile::ISO;
-pub use shapes::{FrameShapes, ShapeInput, ViewRay, build_shapes};
+pub use shapes::{FrameShapes, ShapeInput, ViewRay, build_shapes, build_shapes_with};
 
 use crate::params::BubbleBlend;
 use crate::sequence::Dimension;

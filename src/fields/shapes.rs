@@ -320,7 +320,15 @@ pub fn body_kernel(p: &Params, radius: f32) -> Option<BodyKernel> {
 /// skeletons (in parallel, the costly part), the primitive of every
 /// particle by its state, then the fillers that close the water bodies.
 pub fn build_shapes(input: ShapeInput) -> FrameShapes {
-    let builder = ShapeBuilder::new(input);
+    build_shapes_with(input, None)
+}
+
+/// [`build_shapes`] of coarse visual particles ([`crate::coarse`]):
+/// `input`'s frame, visual state, history and radius are theirs, and
+/// `volume_share` gives each one's members over E^d, so that a droplet is
+/// drawn with its members' area (volume).
+pub fn build_shapes_with(input: ShapeInput, volume_share: Option<&[f32]>) -> FrameShapes {
+    let builder = ShapeBuilder::new(input, volume_share);
     let frame = builder.frame;
     let mut order: Vec<usize> = (0..frame.len()).collect();
     order.sort_unstable_by_key(|&i| frame.ids[i]);
@@ -360,10 +368,12 @@ struct ShapeBuilder<'a> {
     /// Earlier frames a trail walks back through.
     history_len: usize,
     clearance: Option<BodyClearance>,
+    /// Coarse visual particles' shares of a full cluster's volume.
+    volume_share: Option<&'a [f32]>,
 }
 
 impl<'a> ShapeBuilder<'a> {
-    fn new(input: ShapeInput<'a>) -> Self {
+    fn new(input: ShapeInput<'a>, volume_share: Option<&'a [f32]>) -> Self {
         let ShapeInput {
             frame,
             visual,
@@ -399,6 +409,7 @@ impl<'a> ShapeBuilder<'a> {
             table: head_radius_table(p.tail_mid_tangent, dimension),
             history_len: (p.history_frames as usize).min(history.len()),
             clearance,
+            volume_share,
         }
     }
 
@@ -433,7 +444,12 @@ impl<'a> ShapeBuilder<'a> {
     /// into a body, its joints within the tail length it keeps, and the
     /// head radius that keeps its area.
     fn droplet_skeleton(&self, i: usize) -> Vec<SkeletonNode> {
-        let (frame, p, r, r_d) = (self.frame, self.p, self.r, self.r_d);
+        let (frame, p, r) = (self.frame, self.p, self.r);
+        // A coarse droplet has the area (volume) of its members.
+        let r_d = match self.volume_share {
+            Some(share) => self.r_d * share[i].powf(1.0 / self.dimension.count() as f32),
+            None => self.r_d,
+        };
         let (id, x, v) = (frame.ids[i], frame.positions[i], frame.velocities[i]);
         let mut trail = Vec::with_capacity(self.history_len + 1);
         trail.push(x);

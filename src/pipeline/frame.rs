@@ -260,7 +260,8 @@ fn render_space(
     let eye = camera.eye();
     let build = || -> Result<(Arc<FrameField>, Arc<AirIndex>), ReadError> {
         let field = frame_field(sim, index, visual, params, Some(ViewRay::Eye(eye)))?;
-        let air = AirIndex::new(&*sim.frame(index)?, visual, sim.radius(), params);
+        let (particles, radius) = super::visual_particles(sim, index, visual)?;
+        let air = AirIndex::new(&particles, visual, radius, params);
         Ok((Arc::new(field), Arc::new(air)))
     };
     // The fields, the air index and the CPU's brick grid: kept ones

@@ -20,6 +20,7 @@ pub fn frame_meshes_of(
     params: &Params,
 ) -> Result<FrameMeshes, ReadError> {
     let field = frame_field(sim, index, visual, params, None)?;
-    let air = AirIndex::new(&*sim.frame(index)?, visual, sim.radius(), params);
+    let (particles, radius) = super::visual_particles(sim, index, visual)?;
+    let air = AirIndex::new(&particles, visual, radius, params);
     Ok(frame_meshes(&field, &air, params))
 }

@@ -24,7 +24,7 @@ use std::sync::Arc;
 
 use glam::Vec3;
 
-use crate::fields::{FrameField, ShapeInput, ViewRay, build_shapes};
+use crate::fields::{FrameField, ShapeInput, ViewRay, build_shapes, build_shapes_with};
 use crate::formats::ReadError;
 use crate::params::Params;
 use crate::render::View2D;
@@ -42,6 +42,19 @@ pub fn history_frames(
         .collect()
 }
 
+/// The particles frame `index`'s visual state is of, with their radius:
+/// its coarse visual particles where it has them, else the simulation's.
+pub fn visual_particles(
+    sim: &Simulation,
+    index: usize,
+    visual: &VisualFrame,
+) -> Result<(Arc<ParticleFrame>, f32), ReadError> {
+    match &visual.coarse {
+        Some(c) => Ok((c.particles.clone(), c.radius)),
+        None => Ok((sim.frame(index)?, sim.radius())),
+    }
+}
+
 /// The fields of frame `index` from its visual state.
 pub fn frame_field(
     sim: &Simulation,
@@ -50,18 +63,40 @@ pub fn frame_field(
     params: &Params,
     view: Option<ViewRay>,
 ) -> Result<FrameField, ReadError> {
-    let frame = sim.frame(index)?;
-    let history = history_frames(sim, index, params.history_frames as usize)?;
-    let shapes = build_shapes(ShapeInput {
-        frame: &frame,
-        visual,
-        history: &history,
-        params,
-        radius: sim.radius(),
-        dimension: sim.dimension(),
-        view,
-    });
-    Ok(FrameField::new(shapes, sim.radius(), sim.dimension()))
+    let (particles, radius) = visual_particles(sim, index, visual)?;
+    let shapes = match &visual.coarse {
+        None => {
+            let history = history_frames(sim, index, params.history_frames as usize)?;
+            build_shapes(ShapeInput {
+                frame: &particles,
+                visual,
+                history: &history,
+                params,
+                radius,
+                dimension: sim.dimension(),
+                view,
+            })
+        }
+        // The coarse visual particles' effects and body.
+        Some(coarse) => {
+            let shares: Vec<f32> = (0..coarse.counts.len())
+                .map(|i| coarse.volume_share(i))
+                .collect();
+            build_shapes_with(
+                ShapeInput {
+                    frame: &particles,
+                    visual,
+                    history: &coarse.history,
+                    params,
+                    radius,
+                    dimension: sim.dimension(),
+                    view,
+                },
+                Some(&shares),
+            )
+        }
+    };
+    Ok(FrameField::new(shapes, radius, sim.dimension()))
 }
 
 /// The default 2D view of the given frames at an image of `width` ×

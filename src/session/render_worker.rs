@@ -350,7 +350,7 @@ fn overlay_data(
 ) -> OverlayData {
     let mut data = OverlayData::default();
     if overlay.particles
-        && let Ok(frame) = sim.frame(index)
+        && let Ok((frame, _)) = crate::pipeline::visual_particles(sim, index, visual)
     {
         data.particles = frame
             .positions

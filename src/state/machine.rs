@@ -106,6 +106,7 @@ pub fn step(input: StepInput) -> VisualFrame {
         emitter_carry,
         ledger,
         changes: applied.changes,
+        coarse: None,
     }
 }
 
@@ -671,6 +672,7 @@ mod tests {
                 dimension: Dimension::Two,
                 radius: R,
                 rest_density: RHO,
+                masses: None,
             },
             &p.kinematics(),
         )

@@ -3,6 +3,10 @@
 //! state, computed frame after frame from the first, and cached per frame.
 
 pub mod body;
+
+use std::sync::Arc;
+
+use crate::coarse::CoarseFrame;
 mod machine;
 pub mod random;
 pub mod state_file;
@@ -148,6 +152,10 @@ pub struct VisualFrame {
     pub emitter_carry: Vec<f32>,
     pub ledger: AirLedger,
     pub changes: StateChanges,
+    /// The coarse visual particles the state is of, with an effect radius
+    /// over 1 ([`crate::coarse`]): then every per-particle vector above is
+    /// indexed by them, not by the simulation frame's particles.
+    pub coarse: Option<Arc<CoarseFrame>>,
 }
 
 impl VisualFrame {
@@ -169,6 +177,7 @@ impl VisualFrame {
             emitter_carry: Vec::new(),
             ledger: AirLedger::default(),
             changes: StateChanges::default(),
+            coarse: None,
         }
     }
 
@@ -201,5 +210,6 @@ impl VisualFrame {
                 + self.body.capacity()
                 + self.emitter_carry.capacity())
                 * size_of::<f32>()
+            + self.coarse.as_ref().map_or(0, |c| c.heap_bytes())
     }
 }

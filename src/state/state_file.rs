@@ -58,6 +58,11 @@ pub enum StateFileError {
     },
     #[error(transparent)]
     Read(#[from] crate::formats::ReadError),
+    #[error(
+        "{path}: the state of coarse visual particles (effect_radius over 1) is not stored in \
+         state files yet: render without --state, or with effect_radius 1"
+    )]
+    CoarseParticles { path: PathBuf },
     #[error("{path}: frame {index} holds {held} particles; the simulation's frame has {expected}")]
     Particles {
         path: PathBuf,
@@ -285,6 +290,7 @@ fn decode(bytes: &[u8]) -> Result<VisualFrame, String> {
         emitter_carry,
         ledger,
         changes,
+        coarse: None,
     })
 }
 
@@ -362,6 +368,11 @@ impl StateFileWriter {
 
     /// Appends the next frame.
     pub fn push(&mut self, frame: &VisualFrame) -> Result<(), StateFileError> {
+        if frame.coarse.is_some() {
+            return Err(StateFileError::CoarseParticles {
+                path: self.path.clone(),
+            });
+        }
         if self.table.len() >= self.frames {
             return Err(StateFileError::FrameCount {
                 path: self.path.clone(),

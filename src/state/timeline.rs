@@ -13,6 +13,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use super::VisualFrame;
 use super::machine::{StepInput, step};
 use super::store::{DEFAULT_STATE_BUDGET, StateMemory, StateStore};
+use crate::coarse::{CoarsenInput, coarsen};
 use crate::formats::ReadError;
 use crate::kinematics::{Kinematics, KinematicsInput};
 use crate::parallel::Execution;
@@ -145,40 +146,68 @@ impl VisualTimeline {
         // files have none, are differences with it).
         self.sim.prefetch(k + 1);
         self.sim.prefetch(k + 2);
-        let kinematics = Kinematics::compute_with(
-            KinematicsInput {
-                positions: &frame.positions,
-                velocities: &frame.velocities,
-                dimension: self.sim.dimension(),
-                radius: self.sim.radius(),
-                rest_density: self.sim.info().rest_density,
-            },
-            &self.params.kinematics(),
-            self.execution,
-        );
         let previous_frame = if k > 0 {
             Some(self.sim.frame(k - 1)?)
         } else {
             None
         };
+        // With an effect radius, the state is of the coarse visual
+        // particles, which follow the frame before's clusters.
+        let coarse = (self.params.effect_radius > 1.0).then(|| {
+            let before = previous_frame
+                .as_deref()
+                .zip(previous.and_then(|v| v.coarse.as_deref()));
+            Arc::new(coarsen(CoarsenInput {
+                frame: &frame,
+                previous: before,
+                radius: self.sim.radius(),
+                effect_radius: self.params.effect_radius,
+                dimension: self.sim.dimension(),
+            }))
+        });
+        let masses: Option<Vec<f32>> = coarse
+            .as_ref()
+            .map(|c| (0..c.counts.len()).map(|i| c.volume_share(i)).collect());
+        let (particles, radius, before) = match &coarse {
+            Some(c) => (
+                c.particles.clone(),
+                c.radius,
+                previous.and_then(|v| v.coarse.as_ref().map(|c| c.particles.clone())),
+            ),
+            None => (frame.clone(), self.sim.radius(), previous_frame.clone()),
+        };
+        let kinematics = Kinematics::compute_with(
+            KinematicsInput {
+                positions: &particles.positions,
+                velocities: &particles.velocities,
+                dimension: self.sim.dimension(),
+                radius,
+                rest_density: self.sim.info().rest_density,
+                masses: masses.as_deref(),
+            },
+            &self.params.kinematics(),
+            self.execution,
+        );
         let dt = if k > 0 {
             self.sim.time(k) - self.sim.time(k - 1)
         } else {
             1.0 / self.sim.fps()
         };
-        Ok(step(StepInput {
+        let mut visual = step(StepInput {
             frame_index: k,
-            frame: &frame,
+            frame: &particles,
             kinematics: &kinematics,
-            previous: previous_frame.as_deref().zip(previous),
+            previous: before.as_deref().zip(previous),
             dt,
-            radius: self.sim.radius(),
+            radius,
             rest_density: self.sim.info().rest_density,
             dimension: self.sim.dimension(),
             params: &self.params,
             emitters: &self.emitters,
             execution: self.execution,
-        }))
+        });
+        visual.coarse = coarse;
+        Ok(visual)
     }
 
     /// Computes the next frame's state; `None` when every frame is done.
