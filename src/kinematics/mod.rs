@@ -195,23 +195,27 @@ impl<'a> Ranked<'a> {
         }
     }
 
-    /// The mass of rank `r`.
-    #[inline]
-    fn mass_of(&self, r: usize) -> f32 {
-        match self.relative.get(r) {
-            Some(m) => self.mass * m,
-            None => self.mass,
+    /// Pass 1: the SPH density, Ihmsen's velocity difference and the local
+    /// mean velocity, per rank (a copy of the loop for equal masses, which
+    /// reads no mass per neighbour).
+    fn density_and_flow(&self, execution: Execution) -> Vec<Flow> {
+        if self.relative.is_empty() {
+            self.density_and_flow_with(|_| self.mass, execution)
+        } else {
+            self.density_and_flow_with(|r| self.mass * self.relative[r], execution)
         }
     }
 
-    /// Pass 1: the SPH density, Ihmsen's velocity difference and the local
-    /// mean velocity, per rank.
-    fn density_and_flow(&self, execution: Execution) -> Vec<Flow> {
+    fn density_and_flow_with(
+        &self,
+        mass_of: impl Fn(usize) -> f32 + Sync,
+        execution: Execution,
+    ) -> Vec<Flow> {
         let (x, v, h, kernel) = (&self.x, &self.v, self.h, &self.kernel);
         let w0 = kernel.value(0.0);
         map_indices(x.len(), execution, |r| {
             let (xi, vi) = (x[r], v[r]);
-            let mut rho = self.mass_of(r) * w0;
+            let mut rho = mass_of(r) * w0;
             let mut v_diff = 0.0f32;
             let mut weight_sum = 1.0f32; // self, W̃(0) = 1
             let mut v_sum = vi;
@@ -219,7 +223,7 @@ impl<'a> Ranked<'a> {
             for (&s, &dist) in ranks.iter().zip(distances) {
                 let s = s as usize;
                 let x_ij = xi - x[s];
-                rho += self.mass_of(s) * kernel.value(dist);
+                rho += mass_of(s) * kernel.value(dist);
                 let wt = linear_weight(dist, h);
                 weight_sum += wt;
                 v_sum += wt * v[s];
@@ -239,6 +243,19 @@ impl<'a> Ranked<'a> {
 
     /// Pass 2: the colour-field normals n = −h Σ (m/ρ) ∇W, per rank.
     fn normals(&self, density_r: &[f32], execution: Execution) -> Vec<Vec3> {
+        if self.relative.is_empty() {
+            self.normals_with(|_| self.mass, density_r, execution)
+        } else {
+            self.normals_with(|r| self.mass * self.relative[r], density_r, execution)
+        }
+    }
+
+    fn normals_with(
+        &self,
+        mass_of: impl Fn(usize) -> f32 + Sync,
+        density_r: &[f32],
+        execution: Execution,
+    ) -> Vec<Vec3> {
         let (x, h, kernel) = (&self.x, self.h, &self.kernel);
         map_indices(x.len(), execution, |r| {
             let xi = x[r];
@@ -246,7 +263,7 @@ impl<'a> Ranked<'a> {
             let (ranks, distances) = self.neighbours.neighbour_ranks_and_distances(r);
             for (&s, &dist) in ranks.iter().zip(distances) {
                 let s = s as usize;
-                acc += (self.mass_of(s) / density_r[s]) * kernel.gradient(xi - x[s], dist);
+                acc += (mass_of(s) / density_r[s]) * kernel.gradient(xi - x[s], dist);
             }
             -h * acc
         })
