@@ -592,6 +592,40 @@ fn a_dambreak2d_frame_with_wave_2d_matches_the_cpu_renderer() {
 }
 
 #[test]
+#[cfg_attr(no_shared_data, ignore = "needs ../shared/data")]
+fn coarse_visual_particles_match_the_cpu_renderer() {
+    let data = require_data!();
+    if renderer().is_none() {
+        return;
+    }
+    let sim = dambreak2d(&data);
+    let preset = builtin_preset("wave-2d").unwrap();
+    let mut params = preset.params(sim.dimension());
+    params.effect_radius = 2.0;
+    let index = 45.min(sim.len() - 1);
+    let mut timeline = kanagawa::state::VisualTimeline::new(sim.clone(), &params, &preset.emitters);
+    timeline
+        .compute_until(index, &std::sync::atomic::AtomicBool::new(false), |_, _| {})
+        .unwrap();
+    let visual = timeline.get(index).unwrap();
+    assert!(visual.coarse.is_some());
+    let field = kanagawa::pipeline::frame_field(&sim, index, &visual, &params, None).unwrap();
+    let positions = sim.frame(index).unwrap().positions.clone();
+    let (w, h) = (640, 360);
+    let r = sim.radius();
+    let (lo, hi) = bounding_box(&positions);
+    let view = View2D::fit(
+        lo.truncate() - Vec2::splat(2.0 * r),
+        hi.truncate() + Vec2::splat(2.0 * r),
+        0.03,
+        w,
+        h,
+    );
+    assert!(field.shapes.body_kernel.is_some() && field.shapes.body.len() > 100);
+    assert_gpu_matches_cpu("dambreak2d_coarse", &field, &params, w, h, view);
+}
+
+#[test]
 fn buffers_are_reused_and_regrown_between_frames() {
     let Some(gpu) = renderer() else { return };
     let (small, params) = small_field();
