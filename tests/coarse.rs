@@ -129,7 +129,7 @@ fn coarse_droplets_have_their_members_area() {
     let visual = VisualFrame::settled(vec![ParticleState::Droplet; 2], vec![0.0; 2]);
     let preset = kanagawa::params::builtin_preset("wave-2d").unwrap();
     let params = preset.params(Dimension::Two);
-    let shares = [coarse.volume_share(0), coarse.volume_share(1)];
+    let shares = coarse.volume_shares();
     let shapes = kanagawa::fields::build_shapes_with(
         kanagawa::fields::ShapeInput {
             frame: &coarse.particles,

@@ -9,6 +9,34 @@ mod common;
 use std::path::PathBuf;
 use std::process::Command;
 
+/// Runs `command` and fails the test, with its output, unless it succeeds.
+fn run_ok(command: &mut Command) -> std::process::Output {
+    let out = command.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{command:?}: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+/// Frames `frames` of the folders `a` and `b` are equal byte for byte.
+fn assert_same_frames(
+    a: &std::path::Path,
+    b: &std::path::Path,
+    frames: std::ops::RangeInclusive<u32>,
+) {
+    for k in frames {
+        let name = format!("frame_{k:04}.png");
+        assert_eq!(
+            std::fs::read(a.join(&name)).unwrap(),
+            std::fs::read(b.join(&name)).unwrap(),
+            "{name}: the chunks and the whole run differ"
+        );
+    }
+}
+
 fn compile_job(settings: serde_json::Value) -> Option<serde_json::Value> {
     let script =
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("farm/flamenco/compile_job_test.js");
@@ -79,48 +107,25 @@ fn the_flamenco_job_renders_in_chunks_the_frames_of_one_run() {
                 .iter()
                 .map(|a| a.as_str().unwrap())
                 .collect();
-            let run = Command::new(p["exe"].as_str().unwrap())
-                .args(&args)
-                .output()
-                .unwrap();
-            assert!(
-                run.status.success(),
-                "{args:?}: {}",
-                String::from_utf8_lossy(&run.stderr)
-            );
+            run_ok(Command::new(p["exe"].as_str().unwrap()).args(&args));
         }
     }
     // One whole run, from the same state file (so it frames the scene the same).
     let whole = dir.path().join("whole");
     let state = out.join("kanagawa.state");
-    let run = Command::new(exe)
-        .arg("render")
-        .arg(&input)
-        .args([
-            "--preset", "wave-2d", "--size", "96x54", "--frames", "3..14",
-        ])
-        .args(["--set", "water_fill=#204080", "--state"])
-        .arg(&state)
-        .arg("--out")
-        .arg(&whole)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
+    run_ok(
+        Command::new(exe)
+            .arg("render")
+            .arg(&input)
+            .args([
+                "--preset", "wave-2d", "--size", "96x54", "--frames", "3..14",
+            ])
+            .args(["--set", "water_fill=#204080", "--state"])
+            .arg(&state)
+            .arg("--out")
+            .arg(&whole),
     );
-    let mut images = 0;
-    for k in 3..=14 {
-        let name = format!("frame_{k:04}.png");
-        assert_eq!(
-            std::fs::read(out.join(&name)).unwrap(),
-            std::fs::read(whole.join(&name)).unwrap(),
-            "{name}"
-        );
-        images += 1;
-    }
-    assert_eq!(images, 12);
+    assert_same_frames(&out, &whole, 3..=14);
     // A bad frame range is the compiler's clear error.
     let bad = compile_job(serde_json::json!({
         "kanagawa": exe, "input": input, "preset": "wave-2d", "frames": "20-3",
@@ -202,8 +207,8 @@ fn a_slurm_job_array_renders_the_bytes_of_one_whole_run() {
     let exe = env!("CARGO_BIN_EXE_kanagawa");
     let view = "-0.4,-0.02,2.02,1.34";
     let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("farm/slurm/render.sh");
-    let run = Command::new(&script)
-        .env("SLURM_CONF", &cluster.conf)
+    let run = &mut Command::new(&script);
+    run.env("SLURM_CONF", &cluster.conf)
         .args(["--kanagawa", exe, "--input"])
         .arg(&input)
         .args([
@@ -216,15 +221,8 @@ fn a_slurm_job_array_renders_the_bytes_of_one_whole_run() {
         ])
         .args(["--size", "96x54", "--view", view, "--out"])
         .arg(&out)
-        .args(["--wait", "--", "--set", "water_fill=#204080"])
-        .output()
-        .unwrap();
-    let listing = String::from_utf8_lossy(&run.stdout).to_string();
-    assert!(
-        run.status.success(),
-        "{listing}{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+        .args(["--wait", "--", "--set", "water_fill=#204080"]);
+    let listing = String::from_utf8_lossy(&run_ok(run).stdout).to_string();
     let chunks = chunk_names(&listing);
     assert_eq!(chunks, ["render-3..7", "render-8..12", "render-13..14"]);
     // The Flamenco job type makes the same chunks of the same settings.
@@ -240,30 +238,18 @@ fn a_slurm_job_array_renders_the_bytes_of_one_whole_run() {
     }
     // One whole run without a state file, framed by the same view.
     let whole = dir.path().join("whole");
-    let run = Command::new(exe)
-        .arg("render")
-        .arg(&input)
-        .args([
-            "--preset", "wave-2d", "--size", "96x54", "--frames", "3..14",
-        ])
-        .args(["--view", view, "--set", "water_fill=#204080"])
-        .arg("--out")
-        .arg(&whole)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
+    run_ok(
+        Command::new(exe)
+            .arg("render")
+            .arg(&input)
+            .args([
+                "--preset", "wave-2d", "--size", "96x54", "--frames", "3..14",
+            ])
+            .args(["--view", view, "--set", "water_fill=#204080"])
+            .arg("--out")
+            .arg(&whole),
     );
-    for k in 3..=14 {
-        let name = format!("frame_{k:04}.png");
-        assert_eq!(
-            std::fs::read(out.join(&name)).unwrap(),
-            std::fs::read(whole.join(&name)).unwrap(),
-            "{name}: the Slurm chunk and the whole run differ"
-        );
-    }
+    assert_same_frames(&out, &whole, 3..=14);
     // A state job that fails (an unknown preset) fails the whole job, and
     // no chunk is rendered.
     let bad_out = dir.path().join("bad");

@@ -423,10 +423,15 @@ fn fountain_field() -> (FrameField, Params) {
 }
 
 fn view_around(positions: &[Vec3], width: u32, height: u32) -> View2D {
+    view_around_radius(positions, R, width, height)
+}
+
+/// The view of `positions` grown by 2 `r`, with a 3% margin.
+fn view_around_radius(positions: &[Vec3], r: f32, width: u32, height: u32) -> View2D {
     let (lo, hi) = bounding_box(positions);
     View2D::fit(
-        lo.truncate() - Vec2::splat(2.0 * R),
-        hi.truncate() + Vec2::splat(2.0 * R),
+        lo.truncate() - Vec2::splat(2.0 * r),
+        hi.truncate() + Vec2::splat(2.0 * r),
         0.03,
         width,
         height,
@@ -576,15 +581,7 @@ fn a_dambreak2d_frame_with_wave_2d_matches_the_cpu_renderer() {
     );
     let positions = sim.frame(index).unwrap().positions.clone();
     let (w, h) = (640, 360);
-    let r = sim.radius();
-    let (lo, hi) = bounding_box(&positions);
-    let view = View2D::fit(
-        lo.truncate() - Vec2::splat(2.0 * r),
-        hi.truncate() + Vec2::splat(2.0 * r),
-        0.03,
-        w,
-        h,
-    );
+    let view = view_around_radius(&positions, sim.radius(), w, h);
     // The water body is drawn through the body surface, with free droplets beside it.
     assert!(field.shapes.body_kernel.is_some() && field.shapes.body.len() > 1000);
     assert!(!field.shapes.discs.is_empty());
@@ -612,15 +609,7 @@ fn coarse_visual_particles_match_the_cpu_renderer() {
     let field = kanagawa::pipeline::frame_field(&sim, index, &visual, &params, None).unwrap();
     let positions = sim.frame(index).unwrap().positions.clone();
     let (w, h) = (640, 360);
-    let r = sim.radius();
-    let (lo, hi) = bounding_box(&positions);
-    let view = View2D::fit(
-        lo.truncate() - Vec2::splat(2.0 * r),
-        hi.truncate() + Vec2::splat(2.0 * r),
-        0.03,
-        w,
-        h,
-    );
+    let view = view_around_radius(&positions, sim.radius(), w, h);
     assert!(field.shapes.body_kernel.is_some() && field.shapes.body.len() > 100);
     assert_gpu_matches_cpu("dambreak2d_coarse", &field, &params, w, h, view);
 }

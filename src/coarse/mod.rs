@@ -73,12 +73,11 @@ pub struct CoarseFrame {
     /// `particles`).
     pub of_fine: Vec<u32>,
     /// The coarse particles of the frames before, newest first (for the
-    /// droplets' trails), at most [`CoarseFrame::history_len`].
+    /// droplets' trails), at most [`HISTORY`].
     pub history: Vec<Arc<ParticleFrame>>,
     /// The coarse radius E·R.
     pub radius: f32,
-    /// The effect radius E (in R) and E^d, the members of a full cluster.
-    pub effect_radius: f32,
+    /// E^d: the members of a full cluster.
     pub full_count: f32,
     /// The id the next new cluster takes.
     next_id: i64,
@@ -105,7 +104,6 @@ impl PartialEq for CoarseFrame {
                 .zip(&other.history)
                 .all(|(a, b)| same_particles(a, b))
             && self.radius == other.radius
-            && self.effect_radius == other.effect_radius
             && self.next_id == other.next_id
     }
 }
@@ -114,15 +112,18 @@ impl PartialEq for CoarseFrame {
 pub const HISTORY: usize = 32;
 
 impl CoarseFrame {
-    /// How many frames of history it keeps.
-    pub fn history_len(&self) -> usize {
-        self.history.len()
-    }
-
     /// The share of a full cluster's volume that coarse particle `i` has:
     /// its members over E^d.
     pub fn volume_share(&self, i: usize) -> f32 {
         self.counts[i] as f32 / self.full_count
+    }
+
+    /// [`volume_share`](Self::volume_share) of every coarse particle: their
+    /// masses for the kinematics, their droplets' areas for the shapes.
+    pub fn volume_shares(&self) -> Vec<f32> {
+        (0..self.counts.len())
+            .map(|i| self.volume_share(i))
+            .collect()
     }
 
     /// Approximate heap size in bytes, for the state store's budget.
@@ -162,7 +163,10 @@ impl Cells {
     }
 
     fn cell(&self, p: Vec3) -> IVec3 {
-        let c = (p / self.size).floor();
+        // (Clamped so that a neighbouring cell never overflows.)
+        let c = (p / self.size)
+            .floor()
+            .clamp(Vec3::splat(-1e9), Vec3::splat(1e9));
         IVec3::new(
             c.x as i32,
             c.y as i32,
@@ -224,6 +228,25 @@ impl Cells {
 
 const NONE: u32 = u32::MAX;
 
+/// The mean position and the member count of each of `clusters` clusters
+/// (`of_fine`: each particle's, [`NONE`] for none; an empty one's mean is 0).
+fn cluster_means(frame: &ParticleFrame, of_fine: &[u32], clusters: usize) -> (Vec<Vec3>, Vec<u32>) {
+    let mut sum = vec![Vec3::ZERO; clusters];
+    let mut count = vec![0u32; clusters];
+    for (i, &c) in of_fine.iter().enumerate() {
+        if c != NONE {
+            sum[c as usize] += frame.positions[i];
+            count[c as usize] += 1;
+        }
+    }
+    let mean = sum
+        .iter()
+        .zip(&count)
+        .map(|(s, &k)| if k > 0 { *s / k as f32 } else { Vec3::ZERO })
+        .collect();
+    (mean, count)
+}
+
 /// A small cluster merges only where the two make at most this many full
 /// clusters.
 pub const MERGED_MOST: f32 = 1.25;
@@ -239,17 +262,7 @@ fn merge_small(
     join: f32,
     planar: bool,
 ) {
-    let mut sum = vec![Vec3::ZERO; clusters];
-    let mut count = vec![0u32; clusters];
-    for (i, &c) in of_fine.iter().enumerate() {
-        sum[c as usize] += frame.positions[i];
-        count[c as usize] += 1;
-    }
-    let mean: Vec<Vec3> = sum
-        .iter()
-        .zip(&count)
-        .map(|(s, &k)| if k > 0 { *s / k as f32 } else { Vec3::ZERO })
-        .collect();
+    let (mean, count) = cluster_means(frame, of_fine, clusters);
     let mut small: Vec<usize> = (0..clusters)
         .filter(|&c| count[c] > 0 && (count[c] as f32) < 0.5 * full)
         .collect();
@@ -319,22 +332,7 @@ pub fn coarsen(input: CoarsenInput) -> CoarseFrame {
             }
         }
     }
-    let means = |of_fine: &[u32], clusters: usize| -> (Vec<Vec3>, Vec<u32>) {
-        let mut sum = vec![Vec3::ZERO; clusters];
-        let mut count = vec![0u32; clusters];
-        for (i, &c) in of_fine.iter().enumerate() {
-            if c != NONE {
-                sum[c as usize] += frame.positions[i];
-                count[c as usize] += 1;
-            }
-        }
-        let mean = sum
-            .iter()
-            .zip(&count)
-            .map(|(s, &k)| if k > 0 { *s / k as f32 } else { Vec3::ZERO })
-            .collect();
-        (mean, count)
-    };
+    let means = |of_fine: &[u32], clusters: usize| cluster_means(frame, of_fine, clusters);
     // 1. Members torn off their cluster leave it: those beyond KEEP of the
     //    mean of the members that are not (so that one member flying off
     //    does not pull the mean away from the others).
@@ -448,7 +446,6 @@ pub fn coarsen(input: CoarsenInput) -> CoarseFrame {
         of_fine,
         history,
         radius: rc,
-        effect_radius,
         full_count: full,
         next_id,
     }

@@ -79,9 +79,7 @@ pub fn frame_field(
         }
         // The coarse visual particles' effects and body.
         Some(coarse) => {
-            let shares: Vec<f32> = (0..coarse.counts.len())
-                .map(|i| coarse.volume_share(i))
-                .collect();
+            let shares = coarse.volume_shares();
             build_shapes_with(
                 ShapeInput {
                     frame: &particles,

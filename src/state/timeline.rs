@@ -165,9 +165,7 @@ impl VisualTimeline {
                 dimension: self.sim.dimension(),
             }))
         });
-        let masses: Option<Vec<f32>> = coarse
-            .as_ref()
-            .map(|c| (0..c.counts.len()).map(|i| c.volume_share(i)).collect());
+        let masses = coarse.as_ref().map(|c| c.volume_shares());
         let (particles, radius, before) = match &coarse {
             Some(c) => (
                 c.particles.clone(),
