@@ -120,6 +120,19 @@ fn a_still_pool_with_an_air_emitter_grows_a_rising_bubble_column_that_foams_and_
                     && s1 == ParticleState::Bubble
                     && now.changes.bubble_moves + now.changes.emitted_bubbles > 0);
             assert!(allowed, "frame {k}: particle {i} went {s0:?} → {s1:?}");
+            if s0 == ParticleState::Bubble && s1 == ParticleState::Droplet {
+                // Its air moved on (nothing flies off or bursts here): the
+                // bubble goes on on another particle, or merged into one.
+                let b = prev.bubbles.iter().find(|b| b.carrier as usize == i);
+                let b = b.expect("a bubble particle has a drawn bubble");
+                let goes_on = now.bubbles.iter().any(|n| n.identity() == b.identity())
+                    || now
+                        .ended_bubbles
+                        .iter()
+                        .any(|e| (e.born_frame, e.born_id) == b.identity());
+                assert!(goes_on, "frame {k}: bubble {:?} vanished", b.identity());
+                continue;
+            }
             if s0 != ParticleState::Droplet {
                 assert!(
                     prev.time_in_state[i] + dt >= min_life(&params, s0) - 1e-5,
@@ -162,13 +175,14 @@ fn a_still_pool_with_an_air_emitter_grows_a_rising_bubble_column_that_foams_and_
             .collect::<Vec<_>>()
     );
     assert!(emitted > 5.0, "emitter made {emitted} air");
-    // The column rises: bubbles need about (depth / 2R) frames to reach the
-    // top, and the mean bubble height climbs while they do.
+    // The column rises: the drawn bubbles travel at the bubble travel
+    // speed through the still water (their paths wind a little), and the
+    // mean bubble height climbs while they do.
     let first_foam = first_foam.expect("bubbles reach the surface");
-    let hops = ((top - 0.05) / (2.0 * R)) as usize;
+    let rise = (top - 0.05) / params.bubble_travel_speed / dt;
     assert!(
-        first_foam >= hops / 2 && first_foam <= 3 * hops,
-        "first foam at frame {first_foam}, {hops} hops to the top"
+        first_foam as f32 >= 0.9 * rise && first_foam as f32 <= 1.6 * rise + 5.0,
+        "first foam at frame {first_foam}, {rise} frames to the top at the travel speed"
     );
     let early: Vec<f32> = mean_bubble_height
         .iter()
@@ -206,14 +220,14 @@ fn a_still_pool_with_an_air_emitter_grows_a_rising_bubble_column_that_foams_and_
 
 #[test]
 fn switching_foam_off_makes_bubbles_burst_at_the_surface() {
-    let (sim, _) = still_pool(60);
+    let (sim, _) = still_pool(90);
     let (mut params, emitters) = bubble_params();
     params.foam_enabled = false;
     let mut timeline = VisualTimeline::new(sim, &params, &emitters);
     let never = std::sync::atomic::AtomicBool::new(false);
-    timeline.compute_until(59, &never, |_, _| {}).unwrap();
+    timeline.compute_until(89, &never, |_, _| {}).unwrap();
     let mut bursts = 0.0;
-    for k in 0..60 {
+    for k in 0..90 {
         let f = timeline.get(k).unwrap();
         assert_eq!(f.counts()[ParticleState::Foam.index()], 0);
         bursts += f.ledger.released_burst;

@@ -1,6 +1,7 @@
 //! `kanagawa stats`: per frame the count per state, the total air and the
 //! water area (2D) or volume (3D), so behaviour can be checked without
-//! looking; with `--artifacts`, the meters of the look on rendered frames.
+//! looking; with `--artifacts`, the meters of the look on rendered frames;
+//! with `--bubbles`, the motion of the bubbles along the sequence.
 
 use clap::Args;
 use serde::Serialize;
@@ -9,7 +10,8 @@ use super::progress;
 use super::render::{FrameRenderer, parse_size};
 use super::stylize::{Job, StylizeArgs};
 use crate::measure::{
-    flat_look_overrides, lambert_look_overrides, measure_artifacts, shading_roughness,
+    BubbleTracker, flat_look_overrides, lambert_look_overrides, measure_artifacts,
+    shading_roughness,
 };
 use crate::pipeline::frame_stats;
 use crate::sequence::Dimension;
@@ -25,6 +27,12 @@ pub struct StatsArgs {
     /// water layer (flat look), 3D shading roughness (Lambert look).
     #[arg(long)]
     pub artifacts: bool,
+    /// Instead of the table: follow every drawn bubble from its birth to its
+    /// end over every frame from the first chosen to the last, and print
+    /// their numbers (bubbles, lifetime, stuck share, steps relative to the
+    /// water, rise speed, how they ended; README "Bubble motion").
+    #[arg(long, conflicts_with = "artifacts")]
+    pub bubbles: bool,
     /// Size of the measured renders (default 1280x720 in 2D, 960x540 in 3D).
     #[arg(long, value_name = "WxH", requires = "artifacts")]
     pub size: Option<String>,
@@ -134,6 +142,33 @@ pub fn run(args: StatsArgs) -> anyhow::Result<()> {
     let job = args.stylize.open()?;
     let params = job.params();
     let timeline = job.visual_state()?;
+    if args.bubbles {
+        let (first, last) = (job.frames.first, job.frames.last);
+        let bar = progress::bar(last - first + 1, "following bubbles");
+        let gravity = glam::Vec3::from_array(params.gravity);
+        let mut tracker: Option<BubbleTracker> = None;
+        for i in first..=last {
+            let visual = timeline.get(&job.sim, i)?;
+            let (particles, radius) = crate::pipeline::visual_particles(&job.sim, i, &visual)?;
+            tracker
+                .get_or_insert_with(|| BubbleTracker::new(radius, gravity))
+                .add(i, &particles, &visual);
+            bar.inc(1);
+        }
+        bar.finish_and_clear();
+        let motion = tracker.map(BubbleTracker::finish).unwrap_or_default();
+        if args.json {
+            println!(
+                "{}",
+                serde_json::to_string(&serde_json::json!({ "bubbles": motion }))?
+            );
+        } else {
+            for line in motion.lines() {
+                println!("{line}");
+            }
+        }
+        return Ok(());
+    }
     let meter = if args.artifacts {
         Some(LookMeter::new(
             &job,

@@ -516,9 +516,21 @@ impl<'a> ShapeBuilder<'a> {
                 }
             }
             ParticleState::Bubble => {
-                shapes.bubbles.push((id, self.bubble(x, v, air)));
+                // Its particle is water of the body around the air: a
+                // bubble drawn away from it (state::bubbles) leaves no
+                // pinhole there.
+                let g = self.membership(i);
+                if shapes.body_kernel.is_some() && g > 0.0 {
+                    shapes.body.push(BodyPoint {
+                        center: x,
+                        weight: g.min(1.0),
+                    });
+                }
+                // Drawn where it has travelled to (state::bubbles).
+                let c = x + self.visual.bubble_offset(i);
+                shapes.bubbles.push((id, self.bubble(c, v, air)));
                 if p.streak_from_bubbles {
-                    push_streak(shapes, p, r, id, x, v, air);
+                    push_streak(shapes, p, r, id, c, v, air);
                 }
             }
             ParticleState::Foam => {

@@ -176,6 +176,8 @@ define_params! {
     transfer_interval: int { group: State, label: "transfer interval", unit: "frames", min: 1, max: 50, default: 1 }
     /// Random jitter of the bubble flow direction, relative to its length (keeps bubbles from sticking).
     transfer_jitter: float { group: State, label: "transfer jitter", unit: "", min: 0.0, max: 2.0, default: 0.15 }
+    /// Bubbles travel gradually (DESIGN.md §4, drawn bubbles; the paper's §6.7 fix): when its air hops to a neighbour (Eq. 1, about one support radius), the drawn bubble stays where it was and travels to its new carrier at this speed relative to the water, and the air hops on only once it has arrived. So a bubble neither jumps 2–4 R at a hop nor rests between hops; it rises at most this fast relative to the water. 0: the paper's (the air hops whenever Eq. 1 asks, the bubble is drawn at the particle carrying it).
+    bubble_travel_speed: float { group: State, label: "bubble travel speed", unit: "m/s", min: 0.0, max: 10.0, default: 0.25 }
     /// Seed of every random choice of the visual state (jitter, foam lifetimes, emitters).
     seed: int { group: State, label: "seed", unit: "", min: 0, max: 1000000, default: 1 }
     /// Minimum time in the concave state before any transition (against flicker).

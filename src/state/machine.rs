@@ -8,6 +8,7 @@
 use glam::Vec3;
 
 use super::body;
+use super::bubbles::{self, AirFate, CarriedBubbles};
 use super::random::{self, Purpose};
 use super::{AirLedger, ParticleState, StateChanges, VisualFrame};
 use crate::kinematics::Kinematics;
@@ -88,11 +89,24 @@ pub fn step(input: StepInput) -> VisualFrame {
     let carried = step.carry();
     let below = step.time_below_surface();
     let mut ledger = step.lost_air();
+    let drawn = bubbles::carry(
+        input.previous.map(|(pf, vf)| (pf, &vf.bubbles[..])),
+        input.frame,
+    );
     let first = step.local_decisions(&carried, &below);
-    let bubble = step.bubble_hops(&carried, &first);
+    let bubble = step.bubble_hops(&carried, &first, &drawn);
     let mut applied = step.apply(&carried, &first, &bubble, below, &mut ledger);
     move_bubble_air(&mut applied);
     let emitter_carry = step.emit(&mut applied, &mut ledger);
+    let followed = bubbles::follow(
+        drawn,
+        input.frame,
+        input.frame_index,
+        |i| (air_fate(first[i].0, bubble[i]), first[i].1),
+        &applied.state,
+        input.params.bubble_travel_speed,
+        input.dt,
+    );
     let body = step.membership();
     ledger.total = applied.air.iter().map(|&a| a as f64).sum();
     VisualFrame {
@@ -106,7 +120,25 @@ pub fn step(input: StepInput) -> VisualFrame {
         emitter_carry,
         ledger,
         changes: applied.changes,
+        bubbles: followed.bubbles,
+        ended_bubbles: followed.ended,
         coarse: None,
+    }
+}
+
+/// What became of a bubble particle's air, from its decisions (as
+/// [`Step::apply`] takes them).
+fn air_fate(first: Decision, hop: Decision) -> AirFate {
+    let decision = if first == Decision::SprayOut {
+        first
+    } else {
+        hop
+    };
+    match decision {
+        Decision::Transfer(j) => AirFate::Moved(j as usize),
+        Decision::ToFoam | Decision::BurstBubble => AirFate::Surface,
+        Decision::SprayOut => AirFate::Spray,
+        _ => AirFate::Stays,
     }
 }
 
@@ -325,7 +357,12 @@ impl<'a> Step<'a> {
     /// to frame), each from the last receiver towards its own target.
     /// Bubble air never goes to a concave particle, nor to foam that bursts
     /// now, nor to a bubble or foam particle that flies off as spray now.
-    fn bubble_hops(&self, carried: &[Carried], first: &[(Decision, f32)]) -> Vec<Decision> {
+    fn bubble_hops(
+        &self,
+        carried: &[Carried],
+        first: &[(Decision, f32)],
+        drawn: &CarriedBubbles,
+    ) -> Vec<Decision> {
         let Self {
             frame_index,
             frame,
@@ -338,9 +375,11 @@ impl<'a> Step<'a> {
             seed,
             ..
         } = *self;
+        let gradual = p.bubble_travel_speed > 0.0;
         let ineligible: Vec<bool> = (0..self.n)
             .map(|i| {
                 carried[i].0 == Concave
+                    || (gradual && carried[i].0 == Bubble)
                     || matches!(
                         first[i].0,
                         Decision::ToConcave | Decision::BurstFoam | Decision::SprayOut
@@ -349,6 +388,7 @@ impl<'a> Step<'a> {
             .collect();
         let g = Vec3::from_array(p.gravity);
         let interval = p.transfer_interval.max(1) as usize;
+        let speed = p.bubble_travel_speed;
         let hops = if frame_index % interval == 0 {
             let k = (frame_index / interval) as f64;
             let s = f64::from(scale);
@@ -358,10 +398,16 @@ impl<'a> Step<'a> {
         };
         map_indices(self.n, self.execution, |i| {
             let (state, _, time, _) = carried[i];
+            // The minimum life holds the state (no foam, no burst before
+            // it). With the gradual travel a hop is no change of state —
+            // the bubble goes on, drawn where it was — so a bubble born at
+            // an emitter sets off at once instead of resting there.
+            let young = time < p.min_life_bubble;
             if state != Bubble
                 || first[i].0 == Decision::SprayOut
-                || time < p.min_life_bubble
+                || (young && speed <= 0.0)
                 || hops <= 0
+                || bubbles::travelling(drawn.offset(i), speed, dt)
             {
                 return Decision::Stay;
             }
@@ -387,8 +433,22 @@ impl<'a> Step<'a> {
                     })
                     .filter(|&j| (frame.positions[j] - x).dot(along) > MIN_HOP_PROGRESS * radius)
             };
+            // With the gradual travel the air does not hop onto another
+            // bubble (one of the two drawn bubbles would vanish at once); a
+            // bubble held up by others above it waits under the water.
+            let held_up = || {
+                gradual
+                    && kin.neighbours.of(i).any(|j| {
+                        j != i
+                            && carried[j].0 == Bubble
+                            && (frame.positions[j] - frame.positions[i]).dot(along)
+                                > MIN_HOP_PROGRESS * radius
+                    })
+            };
             let Some(mut receiver) = hop(i) else {
-                return if p.foam_enabled {
+                return if young || held_up() {
+                    Decision::Stay
+                } else if p.foam_enabled {
                     Decision::ToFoam
                 } else {
                     Decision::BurstBubble

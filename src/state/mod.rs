@@ -3,10 +3,12 @@
 //! state, computed frame after frame from the first, and cached per frame.
 
 pub mod body;
+pub mod bubbles;
 
 use std::sync::Arc;
 
 use crate::coarse::CoarseFrame;
+use bubbles::{DrawnBubble, EndedBubble};
 mod machine;
 pub mod random;
 pub mod state_file;
@@ -152,6 +154,11 @@ pub struct VisualFrame {
     pub emitter_carry: Vec<f32>,
     pub ledger: AirLedger,
     pub changes: StateChanges,
+    /// The bubbles drawn in this frame, by carrier ([`bubbles`]): every
+    /// bubble particle has one.
+    pub bubbles: Vec<DrawnBubble>,
+    /// The bubbles that ended in this frame.
+    pub ended_bubbles: Vec<EndedBubble>,
     /// The coarse visual particles the state is of, with an effect radius
     /// over 1 ([`crate::coarse`]): then every per-particle vector above is
     /// indexed by them, not by the simulation frame's particles.
@@ -177,6 +184,8 @@ impl VisualFrame {
             emitter_carry: Vec::new(),
             ledger: AirLedger::default(),
             changes: StateChanges::default(),
+            bubbles: Vec::new(),
+            ended_bubbles: Vec::new(),
             coarse: None,
         }
     }
@@ -195,6 +204,17 @@ impl VisualFrame {
         }
         c
     }
+    /// Where particle `i`'s bubble is drawn, as an offset from the
+    /// particle (zero for a particle with no drawn bubble).
+    pub fn bubble_offset(&self, i: usize) -> glam::Vec3 {
+        match self
+            .bubbles
+            .binary_search_by_key(&(i as u32), |b| b.carrier)
+        {
+            Ok(k) => self.bubbles[k].offset,
+            Err(_) => glam::Vec3::ZERO,
+        }
+    }
     pub fn total_air(&self) -> f64 {
         self.air.iter().map(|&a| a as f64).sum()
     }
@@ -210,6 +230,8 @@ impl VisualFrame {
                 + self.body.capacity()
                 + self.emitter_carry.capacity())
                 * size_of::<f32>()
+            + self.bubbles.capacity() * size_of::<DrawnBubble>()
+            + self.ended_bubbles.capacity() * size_of::<EndedBubble>()
             + self.coarse.as_ref().map_or(0, |c| c.heap_bytes())
     }
 }

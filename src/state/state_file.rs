@@ -10,7 +10,10 @@
 //! a zlib stream of its [`VisualFrame`]: particle count, the states as
 //! bytes, the per-particle f32 arrays (air, time in state, foam lifetime,
 //! time below surface, μ, body membership, each with its own length), the
-//! emitters' carry, the air ledger and the state changes. Frames are read
+//! emitters' carry, the air ledger, the state changes, then the drawn
+//! bubbles (count; per bubble its carrier, birth frame and particle id, the
+//! offset of its drawn centre and its velocity) and the bubbles that ended (count; birth
+//! frame and id, kind, drawn centre, air). Frames are read
 //! on demand: a chunk reads only its own. The file is written to a
 //! temporary name and renamed.
 
@@ -18,13 +21,14 @@ use std::fs::File;
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
+use super::bubbles::{BubbleEndKind, DrawnBubble, EndedBubble};
 use super::{AirLedger, ParticleState, StateChanges, VisualFrame};
 use crate::params::{PARAMS, ParamGroup, Params};
 use crate::sequence::{AirEmitter, Simulation};
 
 const MAGIC: &[u8; 8] = b"KNGWVST\0";
 /// The format version this build writes and reads.
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
 
 /// What can go wrong with a state file.
 #[derive(Debug, thiserror::Error)]
@@ -177,6 +181,25 @@ fn encode(frame: &VisualFrame) -> Vec<u8> {
     }
     out.extend_from_slice(&c.bubble_moves.to_le_bytes());
     out.extend_from_slice(&c.emitted_bubbles.to_le_bytes());
+    out.extend_from_slice(&(frame.bubbles.len() as u32).to_le_bytes());
+    for b in &frame.bubbles {
+        out.extend_from_slice(&b.carrier.to_le_bytes());
+        out.extend_from_slice(&b.born_frame.to_le_bytes());
+        out.extend_from_slice(&b.born_id.to_le_bytes());
+        for v in b.offset.to_array().into_iter().chain(b.velocity.to_array()) {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    out.extend_from_slice(&(frame.ended_bubbles.len() as u32).to_le_bytes());
+    for e in &frame.ended_bubbles {
+        out.extend_from_slice(&e.born_frame.to_le_bytes());
+        out.extend_from_slice(&e.born_id.to_le_bytes());
+        out.push(e.kind as u8);
+        for v in e.centre.to_array() {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        out.extend_from_slice(&e.air.to_le_bytes());
+    }
     out
 }
 
@@ -199,6 +222,22 @@ impl Cursor<'_> {
         Ok(u32::from_le_bytes(
             self.take(4)?.try_into().expect("4 bytes"),
         ))
+    }
+
+    fn f32(&mut self) -> Result<f32, String> {
+        Ok(f32::from_le_bytes(
+            self.take(4)?.try_into().expect("4 bytes"),
+        ))
+    }
+
+    fn i64(&mut self) -> Result<i64, String> {
+        Ok(i64::from_le_bytes(
+            self.take(8)?.try_into().expect("8 bytes"),
+        ))
+    }
+
+    fn vec3(&mut self) -> Result<glam::Vec3, String> {
+        Ok(glam::Vec3::new(self.f32()?, self.f32()?, self.f32()?))
     }
 
     fn f64(&mut self) -> Result<f64, String> {
@@ -276,6 +315,40 @@ fn decode(bytes: &[u8]) -> Result<VisualFrame, String> {
     }
     changes.bubble_moves = c.u32()?;
     changes.emitted_bubbles = c.u32()?;
+    let count = c.u32()? as usize;
+    let mut bubbles = Vec::with_capacity(count.min(n));
+    for _ in 0..count {
+        let b = DrawnBubble {
+            carrier: c.u32()?,
+            born_frame: c.u32()?,
+            born_id: c.i64()?,
+            offset: c.vec3()?,
+            velocity: c.vec3()?,
+        };
+        if b.carrier as usize >= n || state[b.carrier as usize] != ParticleState::Bubble {
+            return Err(format!(
+                "a drawn bubble on particle {}, not a bubble",
+                b.carrier
+            ));
+        }
+        bubbles.push(b);
+    }
+    let count = c.u32()? as usize;
+    let mut ended_bubbles = Vec::with_capacity(count.min(n));
+    for _ in 0..count {
+        let (born_frame, born_id) = (c.u32()?, c.i64()?);
+        let kind = c.take(1)?[0];
+        ended_bubbles.push(EndedBubble {
+            born_frame,
+            born_id,
+            kind: BubbleEndKind::ALL
+                .get(kind as usize)
+                .copied()
+                .ok_or_else(|| format!("a bubble end {kind}"))?,
+            centre: c.vec3()?,
+            air: c.f32()?,
+        });
+    }
     if !c.bytes.is_empty() {
         return Err("bytes after its end".into());
     }
@@ -290,6 +363,8 @@ fn decode(bytes: &[u8]) -> Result<VisualFrame, String> {
         emitter_carry,
         ledger,
         changes,
+        bubbles,
+        ended_bubbles,
         coarse: None,
     })
 }
@@ -594,6 +669,20 @@ mod tests {
         f.ledger.absorbed = 1.5 + seed as f64;
         f.changes.edges[0][1] = 7;
         f.changes.bubble_moves = 3;
+        f.bubbles = vec![DrawnBubble {
+            carrier: 2,
+            born_frame: seed,
+            born_id: -4,
+            offset: glam::Vec3::new(0.5, -1.0, 0.25),
+            velocity: glam::Vec3::new(0.0, 0.2, -0.1),
+        }];
+        f.ended_bubbles = vec![EndedBubble {
+            born_frame: 1,
+            born_id: 7,
+            kind: BubbleEndKind::Merged,
+            centre: glam::Vec3::new(1.0, 2.0, 3.0),
+            air: 0.75,
+        }];
         f
     }
 
