@@ -7,8 +7,10 @@ mod common;
 use std::sync::Arc;
 
 use glam::Vec3;
+use kanagawa::fields::shapes::BubbleShape;
 use kanagawa::measure::{BubbleMotion, BubbleTracker};
-use kanagawa::params::{AirEmitter, Params};
+use kanagawa::params::{AirEmitter, BubblePop, Params};
+use kanagawa::pipeline::frame_field;
 use kanagawa::sequence::{Dimension, Simulation, SimulationOptions};
 use kanagawa::state::bubbles::STEER;
 use kanagawa::state::{ParticleState, VisualTimeline};
@@ -56,7 +58,7 @@ fn measure(params: &Params, frames: usize) -> (BubbleMotion, usize) {
     timeline
         .compute_until(frames - 1, &never, |_, _| {})
         .unwrap();
-    let mut tracker = BubbleTracker::new(R, Vec3::from_array(params.gravity));
+    let mut tracker = BubbleTracker::new(R, Vec3::from_array(params.gravity), true);
     let mut with_bubble = 0;
     for k in 0..frames {
         let visual = timeline.get(k).unwrap();
@@ -94,6 +96,7 @@ fn one_bubble_in_a_still_pool_rises_steadily_to_the_surface() {
         (1, 0, 0, 0, 0),
         "{m:?}"
     );
+    assert_eq!(m.ends.surface_popped, 1, "{m:?}");
     let lifetime = (frames_with_bubble - 1) as f64 * DT as f64;
     assert!(
         (m.mean_lifetime - lifetime).abs() < 1e-4,
@@ -131,4 +134,60 @@ fn with_the_papers_hops_the_same_bubble_rests_and_jumps() {
     assert!(stuck >= 0.5, "{m:?}");
     assert!(m.step_max > 2.0 && m.jerk_max > 2.0, "{m:?}");
     assert!(m.mean_rise_speed > 0.5, "{m:?}");
+}
+
+#[test]
+fn a_bubble_at_the_surface_pops_with_a_widening_ring_or_a_puff_of_foam() {
+    let frames = 150;
+    let sim = still_pool(frames);
+    let mut p = Params::defaults(Dimension::Two);
+    p.concave_enabled = false;
+    p.bubble_travel_speed = 0.25;
+    let emitters = one_bubble();
+    let mut timeline = VisualTimeline::new(sim.clone(), &p, &emitters);
+    let never = std::sync::atomic::AtomicBool::new(false);
+    timeline
+        .compute_until(frames - 1, &never, |_, _| {})
+        .unwrap();
+    let end = (0..frames)
+        .find(|&k| !timeline.get(k).unwrap().ended_bubbles.is_empty())
+        .expect("the bubble reaches the surface");
+    let pop_frames = (p.pop_duration / DT).round() as usize;
+    let mut extra = |p: &Params, k: usize| {
+        let visual = timeline.get(k).unwrap();
+        let field = frame_field(&sim, k, &visual, p, None).unwrap();
+        let [_, _, bubbles, foam] = visual.counts();
+        let rings: Vec<(f32, f32)> = field.shapes.bubbles[bubbles..]
+            .iter()
+            .map(|(_, b)| match b {
+                BubbleShape::Ring(r) => (r.profile.r_o, r.phi_max),
+                BubbleShape::Solid(_) => panic!("2D pops are rings"),
+            })
+            .collect();
+        (rings, field.shapes.foam.len() - foam)
+    };
+    // A ring: from the bubble's own size and φ_max, wider and fainter each
+    // frame, gone after the pop duration.
+    let rings: Vec<Vec<(f32, f32)>> = (end..end + pop_frames + 2)
+        .map(|k| extra(&p, k).0)
+        .collect();
+    for (k, r) in rings[..pop_frames].iter().enumerate() {
+        assert_eq!(r.len(), 1, "frame {}: {r:?}", end + k);
+    }
+    assert!(
+        rings[pop_frames].is_empty() && rings[pop_frames + 1].is_empty(),
+        "{rings:?}"
+    );
+    for w in rings[..pop_frames].windows(2) {
+        assert!(w[1][0].0 > w[0][0].0 && w[1][0].1 < w[0][0].1, "{rings:?}");
+    }
+    assert!((rings[0][0].1 - p.bubble_phi_max).abs() < 1e-6, "{rings:?}");
+    // A puff of foam instead, and nothing with the paper's.
+    let mut foam = p.clone();
+    foam.bubble_pop = BubblePop::Foam;
+    let (rings, puffs) = extra(&foam, end + 1);
+    assert!(rings.is_empty() && puffs == 1, "{rings:?} {puffs}");
+    let mut none = p.clone();
+    none.bubble_pop = BubblePop::None;
+    assert_eq!(extra(&none, end + 1), (Vec::new(), 0));
 }

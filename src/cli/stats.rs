@@ -146,12 +146,14 @@ pub fn run(args: StatsArgs) -> anyhow::Result<()> {
         let (first, last) = (job.frames.first, job.frames.last);
         let bar = progress::bar(last - first + 1, "following bubbles");
         let gravity = glam::Vec3::from_array(params.gravity);
+        let pops_drawn =
+            params.bubble_pop != crate::params::BubblePop::None && params.pop_duration > 0.0;
         let mut tracker: Option<BubbleTracker> = None;
         for i in first..=last {
             let visual = timeline.get(&job.sim, i)?;
             let (particles, radius) = crate::pipeline::visual_particles(&job.sim, i, &visual)?;
             tracker
-                .get_or_insert_with(|| BubbleTracker::new(radius, gravity))
+                .get_or_insert_with(|| BubbleTracker::new(radius, gravity, pops_drawn))
                 .add(i, &particles, &visual);
             bar.inc(1);
         }

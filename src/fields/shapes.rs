@@ -13,7 +13,7 @@ use super::closing::{ClosingShape, body_fillers};
 use super::droplet::{HeadRadiusTable, SkeletonNode, contour_scale, skeleton, skeleton_nodes};
 use super::ring::{Asymmetry, Ring, RingProfile, air_radii};
 use super::streak::StreakSource;
-use crate::params::{BubbleBlend, Params};
+use crate::params::{BubbleBlend, BubblePop, Params};
 use crate::sequence::{Dimension, ParticleFrame};
 use crate::spatial::grid::UniformGrid;
 use crate::state::{ParticleState, VisualFrame};
@@ -342,6 +342,7 @@ pub fn build_shapes_with(input: ShapeInput, volume_share: Option<&[f32]>) -> Fra
     for (rank, &i) in order.iter().enumerate() {
         builder.push_particle(&mut shapes, i, &droplet_nodes[rank]);
     }
+    builder.push_pops(&mut shapes);
     builder.close_bodies(&mut shapes);
     shapes
 }
@@ -621,6 +622,82 @@ impl<'a> ShapeBuilder<'a> {
                     axis: v.normalize_or_zero(),
                     stretch,
                 })
+            }
+        }
+    }
+
+    /// Phase 3b: the pops of the bubbles that reached the surface in the
+    /// last `pop_duration` seconds (state::bubbles::Pop), by `bubble_pop`:
+    /// a ring — in 2D the bubble's own ring, widening by `pop_growth` and
+    /// thinning out as its φ_max falls to ½; in 3D a crown of six small
+    /// foam drops that fly out and up and shrink away — and a puff of foam
+    /// of the bubble's size that shrinks away.
+    fn push_pops(&self, shapes: &mut FrameShapes) {
+        let (p, r) = (self.p, self.r);
+        if p.bubble_pop == BubblePop::None {
+            return;
+        }
+        let foam_k = contour_scale(p.foam_phi_max);
+        for pop in &self.visual.pops {
+            if pop.age >= p.pop_duration {
+                continue;
+            }
+            let Some(i) = self.frame.index_of(pop.particle) else {
+                continue;
+            };
+            let x = self.frame.positions[i];
+            let t = (pop.age / p.pop_duration).clamp(0.0, 1.0);
+            // Fast at first, then slower.
+            let ease = 1.0 - (1.0 - t) * (1.0 - t);
+            let grow = 1.0 + (p.pop_growth - 1.0) * ease;
+            let (r_e, r_o) = air_radii(r * p.bubble_size, pop.air, self.dimension);
+            let surface = x + self.up * (p.foam_raise * r);
+            let blob = |center: Vec3, radius: f32| Blob {
+                center,
+                radius: radius.max(1e-6),
+                k: foam_k,
+                phi_max: p.foam_phi_max,
+                axis: Vec3::ZERO,
+                stretch: 1.0,
+            };
+            if p.bubble_pop.ring() {
+                match self.dimension {
+                    Dimension::Two => shapes.bubbles.push((
+                        pop.particle,
+                        BubbleShape::Ring(Ring {
+                            center: x + pop.offset,
+                            profile: RingProfile {
+                                r_e: (r_e * grow * (1.0 - 0.25 * p.bubble_gamma)).max(0.0),
+                                r_o: (r_o * grow * (1.0 + 0.25 * p.bubble_gamma)).max(1e-6),
+                                phi_min: p.concave_phi_min,
+                            },
+                            phi_max: p.bubble_phi_max + (0.5 - p.bubble_phi_max) * t,
+                            asymmetry: None,
+                        }),
+                    )),
+                    Dimension::Three => {
+                        let (a, b) = self.up.any_orthonormal_pair();
+                        // Out past the foam it leaves (about 1.5 r_o).
+                        let reach = 1.5 * r_o * grow;
+                        let rise = 4.0 * r_o * t * (1.0 - t);
+                        for k in 0..6 {
+                            let angle = std::f32::consts::TAU * k as f32 / 6.0;
+                            let out = a * angle.cos() + b * angle.sin();
+                            shapes.foam.push((
+                                pop.particle,
+                                blob(
+                                    surface + out * reach + self.up * rise,
+                                    0.4 * r_o * (1.0 - t),
+                                ),
+                            ));
+                        }
+                    }
+                }
+            }
+            if p.bubble_pop.foam() {
+                shapes
+                    .foam
+                    .push((pop.particle, blob(surface, r_o * (1.0 - t).sqrt())));
             }
         }
     }

@@ -18,7 +18,8 @@
 //! A bubble's lifetime runs from the first frame it is drawn in to the last;
 //! how it ended is the state machine's record (reached the surface, merged
 //! into a larger bubble, flew off as spray, left the simulation), or still
-//! alive in the last frame measured. Every bubble is under the water: at
+//! alive in the last frame measured, and of those that reached the surface
+//! how many left a pop that is drawn. Every bubble is under the water: at
 //! the surface the machine makes it foam or bursts it.
 
 use std::collections::HashMap;
@@ -36,8 +37,11 @@ pub const STUCK_STEP: f32 = 0.1;
 /// How the bubbles of a sequence ended.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
 pub struct BubbleEnds {
-    /// Reached the surface: popped, or their air became or joined foam.
+    /// Reached the surface: their air became or joined foam, or burst.
     pub surface: usize,
+    /// Of those, the ones whose pop is drawn (`bubble_pop`): a ring, a
+    /// puff of foam, or both, where it reached the surface.
+    pub surface_popped: usize,
     /// Their air joined a larger bubble.
     pub merged: usize,
     /// Flew off with their water as spray.
@@ -98,12 +102,14 @@ pub struct BubbleTracker {
     stuck: usize,
     ends: BubbleEnds,
     last: Option<(usize, f32)>,
+    /// Whether pops are drawn (`bubble_pop` other than none).
+    pops_drawn: bool,
 }
 
 impl BubbleTracker {
     /// `radius`: the particle radius R the visual state is of; `gravity`
-    /// sets "up".
-    pub fn new(radius: f32, gravity: Vec3) -> Self {
+    /// sets "up"; `pops_drawn`: whether the look draws pops.
+    pub fn new(radius: f32, gravity: Vec3, pops_drawn: bool) -> Self {
         Self {
             radius,
             up: -gravity.normalize_or_zero(),
@@ -115,6 +121,7 @@ impl BubbleTracker {
             stuck: 0,
             ends: BubbleEnds::default(),
             last: None,
+            pops_drawn,
         }
     }
 
@@ -127,6 +134,11 @@ impl BubbleTracker {
         for e in &visual.ended_bubbles {
             if let Some(s) = self.seen.remove(&(e.born_frame, e.born_id)) {
                 self.lifetimes.push(s.last_time - s.first_time);
+                let popped = self.pops_drawn
+                    && visual.pops.iter().any(|p| {
+                        p.age == 0.0 && (p.born_frame, p.born_id) == (e.born_frame, e.born_id)
+                    });
+                self.ends.surface_popped += usize::from(e.kind == BubbleEndKind::Surface && popped);
                 let count = match e.kind {
                     BubbleEndKind::Surface => &mut self.ends.surface,
                     BubbleEndKind::Merged => &mut self.ends.merged,
@@ -257,8 +269,8 @@ impl BubbleMotion {
                 self.mean_rise_speed
             ),
             format!(
-                "ended                  surface {}  merged {}  spray {}  left the simulation {}  alive at the end {}",
-                e.surface, e.merged, e.spray, e.left, e.alive
+                "ended                  surface {} ({} with a pop)  merged {}  spray {}  left the simulation {}  alive at the end {}",
+                e.surface, e.surface_popped, e.merged, e.spray, e.left, e.alive
             ),
         ]
     }

@@ -11,5 +11,5 @@ pub use crate::sequence::AirEmitter;
 pub use builtin::{BUILTIN_PRESETS, builtin_preset, resolve_preset, shipped_preset};
 pub use error::ParamError;
 pub use preset::{Preset, PresetError, PresetErrorKind, parse_assignment};
-pub use table::{BubbleBlend, PARAMS, Params, StreakPlacement, spec};
+pub use table::{BubbleBlend, BubblePop, PARAMS, Params, StreakPlacement, spec};
 pub use value::{Choice, ParamGroup, ParamKind, ParamSpec, ParamValue, Rgba};

@@ -28,6 +28,48 @@ impl Choice for BubbleBlend {
     }
 }
 
+/// What a bubble leaves where it reaches the surface (DESIGN.md §4, drawn
+/// bubbles): its pop, drawn for `pop_duration`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BubblePop {
+    /// 2D: its ring widens and thins out; 3D: a crown of small foam drops
+    /// flies out and up.
+    #[default]
+    Ring,
+    /// A puff of foam that shrinks away.
+    Foam,
+    /// Both.
+    Both,
+    /// Nothing: it ends in one frame (the paper's).
+    None,
+}
+
+impl BubblePop {
+    pub fn ring(self) -> bool {
+        matches!(self, BubblePop::Ring | BubblePop::Both)
+    }
+    pub fn foam(self) -> bool {
+        matches!(self, BubblePop::Foam | BubblePop::Both)
+    }
+}
+
+impl Choice for BubblePop {
+    const OPTIONS: &'static [&'static str] = &["ring", "foam", "both", "none"];
+    fn index(self) -> usize {
+        self as usize
+    }
+    fn from_index(index: usize) -> Option<Self> {
+        [
+            BubblePop::Ring,
+            BubblePop::Foam,
+            BubblePop::Both,
+            BubblePop::None,
+        ]
+        .get(index)
+        .copied()
+    }
+}
+
 /// Whether the streak is drawn under or over the other layers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum StreakPlacement {
@@ -244,6 +286,12 @@ define_params! {
     bubble_size: float { group: Shape, label: "bubble size", unit: "×", min: 0.1, max: 4.0, default: 1.0 }
     /// How bubble fields combine.
     bubble_blend: choice<BubbleBlend> { group: Shape, label: "bubble blend", unit: "", default: BubbleBlend::Opposing }
+    /// What a bubble leaves where it reaches the surface, for the pop duration (the paper's future work, "the behavior of bubbles reaching the surface level"): "ring" — 2D: its ring widens by the pop growth and thins out (φ_max,B falls to ½); 3D: a crown of six small foam drops flies out and up and shrinks away; "foam" — a puff of foam of its size that shrinks away; "both"; "none" — it ends in one frame, as in the paper.
+    bubble_pop: choice<BubblePop> { group: Shape, label: "bubble pop", unit: "", default: BubblePop::Ring }
+    /// How long the pop of a bubble at the surface is drawn.
+    pop_duration: float { group: Shape, label: "pop duration", unit: "s", min: 0.04, max: 1.0, default: 0.24 }
+    /// How much wider than the bubble its pop ring (2D) or crown (3D) grows.
+    pop_growth: float { group: Shape, label: "pop growth", unit: "×", min: 1.0, max: 4.0, default: 1.8 }
     /// 3D: stretch fast bubbles along their motion (Eq. 11).
     bubble_elongation: toggle { group: Shape, label: "bubble elongation", unit: "", default: true }
     /// 3D: speed above which bubbles stretch (v*).

@@ -21,8 +21,9 @@
 //!
 //! Merging bubbles (two airs reaching one particle) go on as the larger
 //! one; the smaller ends there. Every end is recorded with its kind and
-//! where it was drawn, for `kanagawa stats --bubbles` and the pop at the
-//! surface.
+//! where it was drawn, for `kanagawa stats --bubbles`; a bubble that
+//! reached the surface leaves a [`Pop`] there, which the shapes draw for a
+//! few frames (a ring that widens and fades, a puff of foam, or both).
 
 use glam::Vec3;
 
@@ -90,6 +91,8 @@ pub struct EndedBubble {
     pub born_frame: u32,
     pub born_id: i64,
     pub kind: BubbleEndKind,
+    /// Id of the particle that carried its air when it ended.
+    pub particle: i64,
     /// Where it was drawn when it ended (its carrier's position this frame,
     /// or the last one it had, plus its offset).
     pub centre: Vec3,
@@ -147,6 +150,7 @@ pub fn carry(
                 born_frame: b.born_frame,
                 born_id: b.born_id,
                 kind: BubbleEndKind::Lost,
+                particle: pf.ids[c],
                 centre: pf.positions[c] + b.offset,
                 air: 0.0,
             }),
@@ -189,6 +193,7 @@ pub fn follow(
             born_frame: b.born_frame,
             born_id: b.born_id,
             kind,
+            particle: frame.ids[i],
             centre,
             air,
         };
@@ -236,6 +241,7 @@ pub fn follow(
                 born_frame: b.born_frame,
                 born_id: b.born_id,
                 kind: BubbleEndKind::Merged,
+                particle: frame.ids[receiver],
                 centre: frame.positions[receiver] + b.offset,
                 air,
             });
@@ -272,6 +278,67 @@ pub fn follow(
     }
     ended.sort_unstable_by_key(|e| (e.born_frame, e.born_id));
     Followed { bubbles, ended }
+}
+
+/// How long a pop is kept in the visual state (s): the longest a pop is
+/// drawn (`pop_duration` goes up to this).
+pub const POP_KEPT: f32 = 1.0;
+
+/// Where a bubble reached the surface, kept for [`POP_KEPT`] so the
+/// shapes can draw its pop (a widening ring, a puff of foam) for a few
+/// frames; it moves with the water of the particle that carried it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pop {
+    /// The bubble's identity.
+    pub born_frame: u32,
+    pub born_id: i64,
+    /// Id of the particle its air reached the surface on.
+    pub particle: i64,
+    /// Where the bubble was drawn then, from that particle.
+    pub offset: Vec3,
+    /// Seconds since it reached the surface (0 in that frame).
+    pub age: f32,
+    /// Its air.
+    pub air: f32,
+}
+
+/// This frame's pops: the previous frame's, `dt` older while younger than
+/// [`POP_KEPT`] and on particles still in the simulation, and one for
+/// every bubble that reached the surface in this frame (`ended`).
+pub fn pops(
+    previous: Option<(&ParticleFrame, &[Pop])>,
+    frame: &ParticleFrame,
+    ended: &[EndedBubble],
+    dt: f32,
+) -> Vec<Pop> {
+    let mut out: Vec<Pop> = match previous {
+        Some((_, pops)) => pops
+            .iter()
+            .filter(|p| p.age + dt < POP_KEPT && frame.index_of(p.particle).is_some())
+            .map(|p| Pop {
+                age: p.age + dt,
+                ..*p
+            })
+            .collect(),
+        None => Vec::new(),
+    };
+    for e in ended {
+        if e.kind != BubbleEndKind::Surface {
+            continue;
+        }
+        let Some(i) = frame.index_of(e.particle) else {
+            continue;
+        };
+        out.push(Pop {
+            born_frame: e.born_frame,
+            born_id: e.born_id,
+            particle: e.particle,
+            offset: e.centre - frame.positions[i],
+            age: 0.0,
+            air: e.air,
+        });
+    }
+    out
 }
 
 /// Share of the way from its velocity to the one towards its carrier a

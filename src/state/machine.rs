@@ -107,6 +107,12 @@ pub fn step(input: StepInput) -> VisualFrame {
         input.params.bubble_travel_speed,
         input.dt,
     );
+    let pops = bubbles::pops(
+        input.previous.map(|(pf, vf)| (pf, &vf.pops[..])),
+        input.frame,
+        &followed.ended,
+        input.dt,
+    );
     let body = step.membership();
     ledger.total = applied.air.iter().map(|&a| a as f64).sum();
     VisualFrame {
@@ -122,6 +128,7 @@ pub fn step(input: StepInput) -> VisualFrame {
         changes: applied.changes,
         bubbles: followed.bubbles,
         ended_bubbles: followed.ended,
+        pops,
         coarse: None,
     }
 }

@@ -8,7 +8,7 @@ pub mod bubbles;
 use std::sync::Arc;
 
 use crate::coarse::CoarseFrame;
-use bubbles::{DrawnBubble, EndedBubble};
+use bubbles::{DrawnBubble, EndedBubble, Pop};
 mod machine;
 pub mod random;
 pub mod state_file;
@@ -159,6 +159,8 @@ pub struct VisualFrame {
     pub bubbles: Vec<DrawnBubble>,
     /// The bubbles that ended in this frame.
     pub ended_bubbles: Vec<EndedBubble>,
+    /// Where bubbles reached the surface in the last [`bubbles::POP_KEPT`] seconds.
+    pub pops: Vec<Pop>,
     /// The coarse visual particles the state is of, with an effect radius
     /// over 1 ([`crate::coarse`]): then every per-particle vector above is
     /// indexed by them, not by the simulation frame's particles.
@@ -186,6 +188,7 @@ impl VisualFrame {
             changes: StateChanges::default(),
             bubbles: Vec::new(),
             ended_bubbles: Vec::new(),
+            pops: Vec::new(),
             coarse: None,
         }
     }
@@ -232,6 +235,7 @@ impl VisualFrame {
                 * size_of::<f32>()
             + self.bubbles.capacity() * size_of::<DrawnBubble>()
             + self.ended_bubbles.capacity() * size_of::<EndedBubble>()
+            + self.pops.capacity() * size_of::<Pop>()
             + self.coarse.as_ref().map_or(0, |c| c.heap_bytes())
     }
 }

@@ -13,7 +13,8 @@
 //! emitters' carry, the air ledger, the state changes, then the drawn
 //! bubbles (count; per bubble its carrier, birth frame and particle id, the
 //! offset of its drawn centre and its velocity) and the bubbles that ended (count; birth
-//! frame and id, kind, drawn centre, air). Frames are read
+//! frame and id, kind, carrier id, drawn centre, air), then the pops (count;
+//! birth frame and id, particle id, offset, age, air). Frames are read
 //! on demand: a chunk reads only its own. The file is written to a
 //! temporary name and renamed.
 
@@ -21,7 +22,7 @@ use std::fs::File;
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
-use super::bubbles::{BubbleEndKind, DrawnBubble, EndedBubble};
+use super::bubbles::{BubbleEndKind, DrawnBubble, EndedBubble, Pop};
 use super::{AirLedger, ParticleState, StateChanges, VisualFrame};
 use crate::params::{PARAMS, ParamGroup, Params};
 use crate::sequence::{AirEmitter, Simulation};
@@ -195,10 +196,22 @@ fn encode(frame: &VisualFrame) -> Vec<u8> {
         out.extend_from_slice(&e.born_frame.to_le_bytes());
         out.extend_from_slice(&e.born_id.to_le_bytes());
         out.push(e.kind as u8);
+        out.extend_from_slice(&e.particle.to_le_bytes());
         for v in e.centre.to_array() {
             out.extend_from_slice(&v.to_le_bytes());
         }
         out.extend_from_slice(&e.air.to_le_bytes());
+    }
+    out.extend_from_slice(&(frame.pops.len() as u32).to_le_bytes());
+    for p in &frame.pops {
+        out.extend_from_slice(&p.born_frame.to_le_bytes());
+        out.extend_from_slice(&p.born_id.to_le_bytes());
+        out.extend_from_slice(&p.particle.to_le_bytes());
+        for v in p.offset.to_array() {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        out.extend_from_slice(&p.age.to_le_bytes());
+        out.extend_from_slice(&p.air.to_le_bytes());
     }
     out
 }
@@ -345,7 +358,20 @@ fn decode(bytes: &[u8]) -> Result<VisualFrame, String> {
                 .get(kind as usize)
                 .copied()
                 .ok_or_else(|| format!("a bubble end {kind}"))?,
+            particle: c.i64()?,
             centre: c.vec3()?,
+            air: c.f32()?,
+        });
+    }
+    let count = c.u32()? as usize;
+    let mut pops = Vec::with_capacity(count.min(n));
+    for _ in 0..count {
+        pops.push(Pop {
+            born_frame: c.u32()?,
+            born_id: c.i64()?,
+            particle: c.i64()?,
+            offset: c.vec3()?,
+            age: c.f32()?,
             air: c.f32()?,
         });
     }
@@ -365,6 +391,7 @@ fn decode(bytes: &[u8]) -> Result<VisualFrame, String> {
         changes,
         bubbles,
         ended_bubbles,
+        pops,
         coarse: None,
     })
 }
@@ -680,8 +707,17 @@ mod tests {
             born_frame: 1,
             born_id: 7,
             kind: BubbleEndKind::Merged,
+            particle: 11,
             centre: glam::Vec3::new(1.0, 2.0, 3.0),
             air: 0.75,
+        }];
+        f.pops = vec![Pop {
+            born_frame: 2,
+            born_id: 5,
+            particle: 12,
+            offset: glam::Vec3::new(0.0, -0.01, 0.0),
+            age: 0.08,
+            air: 0.8,
         }];
         f
     }
