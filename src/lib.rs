@@ -14,6 +14,7 @@ pub mod fuzzing;
 pub mod gui;
 pub mod kinematics;
 pub mod measure;
+pub mod palette;
 pub mod parallel;
 pub mod params;
 pub mod pipeline;

@@ -11,6 +11,12 @@ pub struct ParamsArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Instead of the table: take the look's colours from a reference
+    /// picture (PNG or JPEG) and print them as `--set` arguments (water
+    /// fill and line, background, foam, crest, bubbles, streak, wall
+    /// bands; README "A palette from a picture").
+    #[arg(long, value_name = "IMAGE")]
+    pub palette_from: Option<std::path::PathBuf>,
 }
 
 fn default_text(kind: &ParamKind) -> String {
@@ -30,6 +36,24 @@ fn default_text(kind: &ParamKind) -> String {
 }
 
 pub fn run(args: ParamsArgs) -> anyhow::Result<()> {
+    if let Some(path) = &args.palette_from {
+        let palette = crate::palette::palette_from_file(path)?;
+        let values = palette.assignments();
+        if args.json {
+            let map: serde_json::Map<String, serde_json::Value> = values
+                .iter()
+                .map(|(k, c)| (k.to_string(), serde_json::Value::String(c.to_string())))
+                .collect();
+            println!("{}", serde_json::to_string_pretty(&map)?);
+        } else {
+            let sets: Vec<String> = values
+                .iter()
+                .map(|(k, c)| format!("--set {k}={c}"))
+                .collect();
+            println!("{}", sets.join(" "));
+        }
+        return Ok(());
+    }
     if args.json {
         let rows: Vec<serde_json::Value> = PARAMS
             .iter()
