@@ -512,3 +512,55 @@ fn exporting_svg_from_the_dialog_writes_one_svg_per_frame() {
     let svg = std::fs::read_to_string(out.join("frame_0002.svg")).unwrap();
     assert!(svg.contains("viewBox=\"0 0 160 90\"") && svg.contains("<g id=\"water\""));
 }
+
+#[test]
+fn a_reference_picture_beside_the_viewport_gives_the_look_its_colours() {
+    let (_dir, mut harness) = loaded_editor();
+    let photo =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/palette/rocket-320.jpg");
+    harness.state_mut().open_reference(photo.clone());
+    run_until(&mut harness, "the reference picture", |app| {
+        app.reference().is_some()
+    });
+    settle_ui(&mut harness);
+    // The palette, at a click.
+    harness.get_by_label("Take its palette").click();
+    settle_ui(&mut harness);
+    let palette = kanagawa::palette::palette_from_file(&photo).unwrap();
+    for (key, colour) in palette.assignments() {
+        assert_eq!(
+            harness.state().params().get(key),
+            Some(ParamValue::Color(colour)),
+            "{key}"
+        );
+    }
+    // The eyedropper: find the background's control, arm it, then click
+    // the picture.
+    harness.get_by_label("find").focus();
+    harness.get_by_label("find").type_text("background colour");
+    settle_ui(&mut harness);
+    harness.get_by_label("pick").click();
+    settle_ui(&mut harness);
+    assert_eq!(harness.state().eyedropper(), Some("background"));
+    // (The picture is the editor's one image widget; the viewport is painted.)
+    harness.get_by_role(egui::accesskit::Role::Image).click();
+    settle_ui(&mut harness);
+    assert_eq!(harness.state().eyedropper(), None);
+    let picked = harness.state().params().background;
+    let image = image::open(&photo).unwrap().to_rgba8();
+    let near = image.pixels().any(|p| {
+        p.0[..3]
+            .iter()
+            .zip(&picked.0[..3])
+            .all(|(a, b)| (*a as i32 - *b as i32).abs() <= 40)
+    });
+    assert!(near, "{picked} is no colour of the picture");
+    assert_ne!(
+        picked,
+        palette.assignments()[0].1,
+        "the pick did not change the background"
+    );
+    harness.get_by_label("Close").click();
+    settle_ui(&mut harness);
+    assert!(harness.state().reference().is_none());
+}

@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 use glam::{Vec2, Vec3};
 use kanagawa::export::ExportSettings;
 use kanagawa::formats::bgeo;
-use kanagawa::params::Preset;
+use kanagawa::params::{ParamValue, Preset};
 use kanagawa::sequence::{Dimension, FrameRange};
 use kanagawa::session::editor::{PlaneView, Resume, SETTLE_S};
 use kanagawa::session::{
@@ -466,4 +466,79 @@ fn an_export_runs_in_the_editor_framed_as_the_viewport_and_tells_its_outcome() {
         "{:?}",
         editor.workers()
     );
+}
+
+#[test]
+fn a_reference_pictures_palette_and_eyedropper_set_the_look_undoably() {
+    let dir = sequence();
+    let mut editor = loaded(dir.path());
+    editor.update(0.0);
+    let before = editor.params().clone();
+    let photo = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/palette/coffee-320.jpg");
+    editor.apply(Command::OpenReference(photo.clone()));
+    wait(&mut editor, 0.0, "the reference picture", |e| {
+        e.reference().is_some()
+    });
+    let palette = kanagawa::palette::palette_from_file(&photo).unwrap();
+    assert_eq!(editor.reference().unwrap().palette, palette);
+    // The palette into the look, every colour of it.
+    editor.apply(Command::ApplyPalette);
+    for (key, colour) in palette.assignments() {
+        assert_eq!(
+            editor.params().get(key),
+            Some(ParamValue::Color(colour)),
+            "{key}"
+        );
+    }
+    assert_eq!(editor.params().kappa_star, before.kappa_star);
+    editor.update(1.0);
+    editor.update(2.5);
+    // The eyedropper: the 3 × 3 mean around a pixel into one colour.
+    let image = image::open(&photo).unwrap().to_rgba8();
+    editor.apply(Command::PickColour {
+        key: "background",
+        x: 10,
+        y: 10,
+    });
+    let picked = kanagawa::session::editor::pick(&image, 10, 10);
+    assert_eq!(editor.params().background, picked);
+    editor.update(3.0);
+    editor.update(4.5);
+    // Undo goes back a step at a time: the pick, then the palette.
+    editor.apply(Command::Undo);
+    assert_eq!(
+        editor.params().background.0[..3],
+        srgb_of(&palette.background)
+    );
+    editor.apply(Command::Undo);
+    assert_eq!(editor.params().water_fill, before.water_fill);
+    assert_eq!(editor.params().background, before.background);
+    // Only colours of the look take a pick; a picture that cannot be read is named.
+    editor.apply(Command::PickColour {
+        key: "kappa_star",
+        x: 0,
+        y: 0,
+    });
+    assert!(editor.errors().last().unwrap().contains("kappa_star"));
+    editor.apply(Command::OpenReference(
+        dir.path().join("no-such-picture.png"),
+    ));
+    wait(&mut editor, 0.0, "the failed read", |e| {
+        !e.is_loading_reference()
+    });
+    assert!(
+        editor
+            .errors()
+            .last()
+            .unwrap()
+            .contains("no-such-picture.png"),
+        "{:?}",
+        editor.errors()
+    );
+    editor.apply(Command::CloseReference);
+    assert!(editor.reference().is_none());
+}
+
+fn srgb_of(c: &kanagawa::palette::Lab) -> [u8; 3] {
+    kanagawa::palette::srgb(*c)
 }

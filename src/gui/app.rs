@@ -124,6 +124,10 @@ pub struct EditorApp {
     pub(super) viewport_rect: Option<egui::Rect>,
     /// Whether a drag (or a pointer held down) was told to the editor.
     pub(super) dragging: bool,
+    /// The reference picture's texture, by the picture's path.
+    pub(super) reference_texture: Option<(std::path::PathBuf, egui::TextureHandle)>,
+    /// The look colour a click on the reference picture sets (the eyedropper).
+    pub(super) eyedropper: Option<&'static str>,
     /// The image on screen, for tools and tests.
     pub displayed: Option<RgbaImage>,
     /// Renders that reached the screen.
@@ -184,6 +188,8 @@ impl EditorApp {
             scene_choice: (scenes::DEFAULT_SCENE.into(), scenes::DEFAULT_PARTICLES),
             viewport_rect: None,
             dragging: false,
+            reference_texture: None,
+            eyedropper: None,
             displayed: None,
             displayed_count: 0,
         }
@@ -349,6 +355,20 @@ impl EditorApp {
     }
 
     /// Saves the current values as a preset file (Save As without the dialog).
+    /// Opens a reference picture beside the viewport, as File → Open a
+    /// reference picture does once its dialog answers.
+    pub fn open_reference(&mut self, path: PathBuf) {
+        self.editor.apply(Command::OpenReference(path));
+    }
+    /// The reference picture open beside the viewport.
+    pub fn reference(&self) -> Option<&crate::session::editor::Reference> {
+        self.editor.reference()
+    }
+    /// The look colour the eyedropper is armed for.
+    pub fn eyedropper(&self) -> Option<&'static str> {
+        self.eyedropper
+    }
+
     pub fn save_to(&mut self, path: PathBuf) {
         self.editor.apply(Command::SavePreset(path));
     }

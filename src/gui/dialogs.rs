@@ -12,6 +12,7 @@ pub enum DialogPurpose {
     OpenPreset,
     SavePresetAs,
     ExportTarget,
+    OpenReference,
 }
 
 pub struct Dialogs {
@@ -67,6 +68,12 @@ impl Dialogs {
                     DialogPurpose::OpenSimulationFolder => dialog
                         .set_title("Open a folder of frames")
                         .pick_folder()
+                        .await
+                        .map(|f| f.path().to_path_buf()),
+                    DialogPurpose::OpenReference => dialog
+                        .add_filter("picture", &["png", "jpg", "jpeg"])
+                        .set_title("Open a reference picture")
+                        .pick_file()
                         .await
                         .map(|f| f.path().to_path_buf()),
                     DialogPurpose::OpenPreset => dialog

@@ -81,6 +81,7 @@ impl EditorApp {
             DialogPurpose::OpenPreset => self.command(Command::ApplyPreset(PresetRef::File(path))),
             DialogPurpose::SavePresetAs => self.command(Command::SavePreset(path)),
             DialogPurpose::ExportTarget => self.saved.export.path = path.display().to_string(),
+            DialogPurpose::OpenReference => self.command(Command::OpenReference(path)),
         }
     }
 
@@ -121,6 +122,12 @@ impl EditorApp {
             .resizable(true)
             .default_size(220.0)
             .show(ui, |ui| self.inspect_ui(ui));
+        if self.editor.reference().is_some() || self.editor.is_loading_reference() {
+            egui::Panel::right("reference")
+                .resizable(true)
+                .default_size(260.0)
+                .show(ui, |ui| self.reference_ui(ui));
+        }
     }
 
     /// The viewport: the 3D orbit view, the 2D view with pan and zoom, or

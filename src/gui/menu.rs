@@ -85,6 +85,14 @@ impl EditorApp {
                 .open(DialogPurpose::OpenSimulationFolder, None, &ctx);
             ui.close();
         }
+        if ui
+            .button("Open a reference picture…")
+            .on_hover_text("A PNG or JPEG beside the viewport: take the look's colours from it")
+            .clicked()
+        {
+            self.dialogs.open(DialogPurpose::OpenReference, None, &ctx);
+            ui.close();
+        }
         ui.separator();
         ui.menu_button("Built-in scenes", |ui| {
             for s in scenes::SCENES {

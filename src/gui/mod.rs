@@ -13,6 +13,7 @@ mod menu;
 mod params_ui;
 mod preset_panel;
 mod preview;
+mod reference;
 mod status;
 mod timeline;
 mod viewport;

@@ -109,8 +109,16 @@ fn control_ui(ui: &mut egui::Ui, spec: &ParamSpec, value: ParamValue) -> Option<
     }
 }
 
-/// Every parameter of a group; returns true when one changed.
-pub fn group_ui(ui: &mut egui::Ui, group: ParamGroup, params: &mut Params, filter: &str) -> bool {
+/// Every parameter of a group; returns true when one changed. With a
+/// reference picture open (`eyedropper` given), each colour control has a
+/// "pick" button that arms the eyedropper for it (or disarms it).
+pub fn group_ui(
+    ui: &mut egui::Ui,
+    group: ParamGroup,
+    params: &mut Params,
+    filter: &str,
+    mut eyedropper: Option<&mut Option<&'static str>>,
+) -> bool {
     let mut changed = false;
     let filter = filter.to_lowercase();
     // Effect toggles first, then the rest in table order.
@@ -140,8 +148,30 @@ pub fn group_ui(ui: &mut egui::Ui, group: ParamGroup, params: &mut Params, filte
     }
     for spec in others {
         let value = params.get(spec.key).expect("table key");
-        if let Some(v) = control_ui(ui, spec, value) {
-            changed |= params.set(spec.key, v).is_ok();
+        let is_colour = matches!(spec.kind, ParamKind::Color { .. });
+        match eyedropper.as_deref_mut() {
+            Some(armed) if is_colour => {
+                ui.horizontal(|ui| {
+                    let on = *armed == Some(spec.key);
+                    if ui
+                        .selectable_label(on, "pick")
+                        .on_hover_text(
+                            "Then click the reference picture to take this colour from it",
+                        )
+                        .clicked()
+                    {
+                        *armed = if on { None } else { Some(spec.key) };
+                    }
+                    if let Some(v) = control_ui(ui, spec, value) {
+                        changed |= params.set(spec.key, v).is_ok();
+                    }
+                });
+            }
+            _ => {
+                if let Some(v) = control_ui(ui, spec, value) {
+                    changed |= params.set(spec.key, v).is_ok();
+                }
+            }
         }
     }
     changed

@@ -120,7 +120,18 @@ impl EditorApp {
                     egui::CollapsingHeader::new(group.title())
                         .default_open(true)
                         .show(ui, |ui| {
-                            changed |= params_ui::group_ui(ui, group, &mut params, &self.filter);
+                            let eyedropper = self
+                                .editor
+                                .reference()
+                                .is_some()
+                                .then_some(&mut self.eyedropper);
+                            changed |= params_ui::group_ui(
+                                ui,
+                                group,
+                                &mut params,
+                                &self.filter,
+                                eyedropper,
+                            );
                             if group == ParamGroup::State && self.filter.is_empty() {
                                 egui::CollapsingHeader::new("air emitters")
                                     .default_open(!emitters.is_empty())

@@ -62,6 +62,19 @@ pub enum Command {
     CancelExport,
     /// Forgets the last export's outcome (the dialog opens again).
     ForgetExportOutcome,
+    /// Opens a reference picture (PNG or JPEG) beside the viewport, in the
+    /// background, and finds its palette.
+    OpenReference(PathBuf),
+    CloseReference,
+    /// The reference picture's palette into the look (undoable).
+    ApplyPalette,
+    /// The eyedropper: the colour at pixel (x, y) of the reference picture
+    /// into the look colour `key` (undoable).
+    PickColour {
+        key: &'static str,
+        x: u32,
+        y: u32,
+    },
 }
 
 impl Editor {
@@ -123,6 +136,13 @@ impl Editor {
             Command::StartExport(request) => self.start_export(*request),
             Command::CancelExport => self.cancel_export(),
             Command::ForgetExportOutcome => self.export_message = None,
+            Command::OpenReference(path) => self.open_reference(path),
+            Command::CloseReference => {
+                self.reference = None;
+                self.reference_load = None;
+            }
+            Command::ApplyPalette => self.apply_palette(),
+            Command::PickColour { key, x, y } => self.pick_colour(key, x, y),
         }
     }
 }

@@ -16,6 +16,7 @@ mod opening;
 mod playback;
 mod presets;
 mod preview;
+mod reference;
 mod source;
 mod user_presets;
 mod view;
@@ -30,6 +31,7 @@ pub use config::{EditorConfig, Resume};
 pub use opening::{opening_preset, preset_argument};
 pub use playback::{Playback, PlaybackCommand};
 pub use preview::SETTLE_S;
+pub use reference::{Reference, pick};
 pub use source::{InputSource, LoadError, Loaded, Loader};
 pub use user_presets::{presets_in, user_preset_dir, user_presets};
 pub use view::{Orbit, PlaneView};
@@ -96,6 +98,9 @@ pub struct Editor {
     /// The export under way, and the last one's outcome.
     export: Option<ExportJob>,
     export_message: Option<String>,
+    /// The reference picture beside the viewport, and one being read.
+    reference: Option<reference::Reference>,
+    reference_load: Option<Receiver<Result<reference::Reference, String>>>,
 }
 
 impl Editor {
@@ -155,6 +160,8 @@ impl Editor {
             notice: None,
             export: None,
             export_message: None,
+            reference: None,
+            reference_load: None,
         };
         editor.rescan_user_presets();
         editor
@@ -168,6 +175,7 @@ impl Editor {
         let opened = self.poll_loader();
         self.poll_preset();
         self.poll_user_presets();
+        self.poll_reference();
         self.poll_export();
         let rendered = match &self.session {
             Some(session) => self.preview.poll(session),
