@@ -18,7 +18,10 @@
 //! - "coarse, fields rebuilt": the same with the fields and the air index
 //!   built for the new eye (what a coarse image would cost without reuse);
 //! - "full": the 904×655 image of the moved camera, fields rebuilt (what
-//!   the viewport shows once the drag rests).
+//!   the viewport shows once the drag rests);
+//! - "colours changed": the 904×655 image at the same camera after the
+//!   water fill and background changed (a colour control, a palette from a
+//!   picture), from the fields the image before built.
 //!
 //! Measured on the 2-core development machine (median ms of 5 runs per
 //! bench run; "quiet": two runs with nothing else building, after the merge
@@ -31,6 +34,11 @@
 //! |   next coarse of the drag (2° on)      | 31 / 29   | 61 / 57   |
 //! | coarse 226×164, fields rebuilt         | 290 / 280 | 417 / 398 |
 //! | full 904×655, fields rebuilt           | 607 / 579 | 1018/1018 |
+//!
+//! "colours changed" (2026-12-25, same machine, `-- --quick`): 1,016 ms
+//! (915–1,025) while the field cache's key held every look parameter, so a
+//! colour built the fields again; 297 ms (283–307) since it holds only the
+//! air index's kernel of them.
 //!
 //! (Before the progressive preview the first image after a move was the
 //! full one. Without the kept brick grid, "fields kept" took 335 ms: the
@@ -117,6 +125,29 @@ fn main() {
     };
     let before = params.camera_yaw;
     let first = render(&mut cache, before, VIEWPORT, false);
+    let render_with = |cache: &mut FieldCache, p: &kanagawa::params::Params, size: (u32, u32)| {
+        let t = Instant::now();
+        let frame = render_frame_with(
+            &sim,
+            index,
+            &visual,
+            p,
+            &target,
+            size,
+            RenderOptions {
+                reuse: Some(FieldReuse {
+                    cache,
+                    state: 0,
+                    any_eye: false,
+                }),
+                ..Default::default()
+            },
+        )
+        .expect("render")
+        .expect("not cancelled");
+        std::hint::black_box(frame.image);
+        t.elapsed()
+    };
 
     let mut rows: Vec<(String, Vec<Duration>)> = Vec::new();
     let mut kept = Vec::new();
@@ -146,6 +177,21 @@ fn main() {
     rows.push((
         format!("full {}×{}, fields rebuilt", VIEWPORT.0, VIEWPORT.1),
         full,
+    ));
+    // A colour changed at the same camera (a colour control, a palette
+    // taken from a picture): the full image from the kept fields.
+    let mut recoloured = Vec::new();
+    for k in 1..=runs {
+        let mut kept = FieldCache::new();
+        render_with(&mut kept, &params, VIEWPORT);
+        let mut p = params.clone();
+        p.water_fill = kanagawa::params::Rgba::rgb(20 * k as u8, 90, 160);
+        p.background = kanagawa::params::Rgba::rgb(240, 230, 200 + k as u8);
+        recoloured.push(render_with(&mut kept, &p, VIEWPORT));
+    }
+    rows.push((
+        format!("full {}×{}, colours changed", VIEWPORT.0, VIEWPORT.1),
+        recoloured,
     ));
 
     println!(

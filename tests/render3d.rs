@@ -443,7 +443,8 @@ fn a_kept_grid_gives_the_images_of_a_fresh_grid() {
 
 /// The preview's path through `render_frame_with`: a coarse image of a
 /// moved camera may keep the fields of the last one; the full image builds
-/// them for its eye and is `render_frame`'s; a cancelled render is nothing.
+/// them for its eye and is `render_frame`'s; a colour change at the same
+/// eye keeps them; a cancelled render is nothing.
 #[test]
 fn render_frame_with_keeps_fields_only_where_asked_and_cancels() {
     let dir = tempfile::tempdir().unwrap();
@@ -492,7 +493,24 @@ fn render_frame_with_keeps_fields_only_where_asked_and_cancels() {
     assert!(!Arc::ptr_eq(&full.field, &other.field));
     let mut look = moved.clone();
     look.concave_size *= 1.5;
-    assert!(!Arc::ptr_eq(&other.field, &render(&look, true, 1).field));
+    let reshaped = render(&look, false, 1);
+    assert!(!Arc::ptr_eq(&other.field, &reshaped.field));
+    // A colour or the light changed at the same eye: the kept fields are
+    // shaded again, and the image is the one a fresh build gives.
+    let mut recoloured = look.clone();
+    recoloured.water_fill = kanagawa::params::Rgba::rgb(200, 40, 20);
+    recoloured.ambient = 0.6;
+    recoloured.toon_bands = 4;
+    let shaded = render(&recoloured, false, 1);
+    assert!(Arc::ptr_eq(&reshaped.field, &shaded.field), "fields kept");
+    assert_eq!(shaded.image, reference(&recoloured).image);
+    assert_ne!(shaded.image, reshaped.image);
+    // The air index's kernel is a look parameter the kept fields hold.
+    let mut pattern = recoloured.clone();
+    pattern.pattern_radius *= 2.0;
+    let gathered = render(&pattern, false, 1);
+    assert!(!Arc::ptr_eq(&shaded.field, &gathered.field));
+    assert_eq!(gathered.image, reference(&pattern).image);
     let cancelled = RenderOptions {
         cancel: Cancel::when(&|| true),
         ..Default::default()

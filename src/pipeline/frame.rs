@@ -8,12 +8,12 @@ use glam::Vec3;
 use crate::fields::{FrameField, ViewRay};
 use crate::formats::ReadError;
 use crate::parallel::Cancel;
-use crate::params::Params;
+use crate::params::{PARAMS, ParamGroup, Params};
 use crate::render::{
     AirIndex, Camera, CpuRenderer, DeviceImage, FrameRenderer, GpuFailure, KeptGrid, RenderFailure,
     RenderOutput, RenderRequest, RgbaImage, View2D,
 };
-use crate::sequence::Simulation;
+use crate::sequence::{Dimension, Simulation};
 use crate::state::VisualFrame;
 
 use super::frame_field;
@@ -88,7 +88,8 @@ fn draw(device: Device<'_>, request: &RenderRequest<'_>) -> Option<Drawn> {
 
 /// The fields of the last 3D frame rendered, its air index and brick grid
 /// (with the bricks sampled so far), kept for the next render of the same
-/// frame, visual state and look ([`RenderOptions::reuse`]).
+/// frame, visual state and field parameters ([`RenderOptions::reuse`]): a
+/// change of colour, light or camera (at the same eye) re-shades them.
 #[derive(Default)]
 pub struct FieldCache {
     entry: Option<CachedField>,
@@ -97,8 +98,8 @@ pub struct FieldCache {
 struct CachedField {
     index: usize,
     state: u64,
-    /// The parameters with the camera's set to fixed values: the fields
-    /// depend on the camera only through its eye.
+    /// The parameters the fields and air index were built from
+    /// ([`field_inputs`]): the camera, colours and light at fixed values.
     params: Params,
     eye: Vec3,
     field: Arc<FrameField>,
@@ -131,14 +132,25 @@ pub struct FieldReuse<'a> {
     pub any_eye: bool,
 }
 
-/// `params` with the camera's parameters at fixed values.
-fn without_camera(params: &Params) -> Params {
+/// The look parameters the kept fields depend on: the air index's kernel
+/// (the surface pattern's gathered air). The fields themselves depend on
+/// the state and shape parameters and the camera's eye only; the brick
+/// grid checks its own spacing and layers.
+const FIELD_LOOK_KEYS: [&str; 2] = ["pattern_radius", "pattern_weights"];
+
+/// What the kept fields and air index are built from: `params` with every
+/// look parameter but [`FIELD_LOOK_KEYS`] at its default — a colour, the
+/// light or the camera (whose eye is compared apart) changes the image,
+/// not the fields, so it re-shades them instead of building them again.
+fn field_inputs(params: &Params) -> Params {
     let mut p = params.clone();
-    p.camera_yaw = 0.0;
-    p.camera_pitch = 0.0;
-    p.camera_distance = 1.0;
-    p.camera_fov = 40.0;
-    p.camera_target = [0.5; 3];
+    for spec in PARAMS
+        .iter()
+        .filter(|s| s.group == ParamGroup::Look && !FIELD_LOOK_KEYS.contains(&s.key))
+    {
+        p.set(spec.key, spec.kind.default_for(Dimension::Three))
+            .expect("a default of the table");
+    }
     p
 }
 
@@ -272,7 +284,7 @@ fn render_space(
             (field, air, None)
         }
         Some(reuse) => {
-            let look = without_camera(params);
+            let look = field_inputs(params);
             let fits = |c: &CachedField| {
                 c.index == index
                     && c.state == reuse.state
