@@ -38,7 +38,9 @@
 //! "colours changed" (2026-12-25, same machine, `-- --quick`): 1,016 ms
 //! (915–1,025) while the field cache's key held every look parameter, so a
 //! colour built the fields again; 297 ms (283–307) since it holds only the
-//! air index's kernel of them.
+//! air index's kernel of them. 2D (dambreak2d16k frame 41, where
+//! ../shared/data is): a build 44.8 ms, a pan 26.9 ms, a colour 25.6 ms
+//! from the kept fields (every 2D render built them before).
 //!
 //! (Before the progressive preview the first image after a move was the
 //! full one. Without the kept brick grid, "fields kept" took 335 ms: the
@@ -59,6 +61,73 @@ use kanagawa::session::Detail;
 use kanagawa::state::VisualTimeline;
 
 const VIEWPORT: (u32, u32) = (904, 655);
+
+/// 2D, where ../shared/data is: a real 16K SPlisHSPlasH frame
+/// (dambreak2d16k frame 41, wave-2d) at 904×655, its fields built, then a
+/// pan and a colour change from the fields kept (before the 2D field cache
+/// every render built them).
+fn plane_rows(runs: usize) -> Vec<(String, Vec<Duration>)> {
+    let dir = std::path::Path::new("../shared/data/splishsplash/dambreak2d16k/partio");
+    if !dir.is_dir() {
+        eprintln!("note: {} is missing: no 2D rows", dir.display());
+        return Vec::new();
+    }
+    let sim = Arc::new(Simulation::open(dir, SimulationOptions::default()).expect("dambreak2d16k"));
+    let preset = builtin_preset("wave-2d").expect("shipped preset");
+    let params = preset.params(Dimension::Two);
+    let index = 40;
+    let mut timeline = VisualTimeline::new(sim.clone(), &params, &preset.emitters);
+    timeline
+        .compute_until(index, &AtomicBool::new(false), |_, _| {})
+        .expect("state");
+    let visual = timeline.get(index).expect("state");
+    let view = |dx: f32| kanagawa::render::View2D {
+        min: glam::Vec2::new(-1.55 + dx, -0.05),
+        max: glam::Vec2::new(1.55 + dx, 2.195),
+    };
+    let render = |cache: &mut FieldCache, p: &kanagawa::params::Params, dx: f32| {
+        let target = RenderTarget {
+            framing: Framing::Plane(view(dx)),
+            device: Default::default(),
+        };
+        let t = Instant::now();
+        let frame = render_frame_with(
+            &sim,
+            index,
+            &visual,
+            p,
+            &target,
+            VIEWPORT,
+            RenderOptions {
+                reuse: Some(FieldReuse {
+                    cache,
+                    state: 0,
+                    any_eye: false,
+                }),
+                ..Default::default()
+            },
+        )
+        .expect("render")
+        .expect("not cancelled");
+        std::hint::black_box(frame.image);
+        t.elapsed()
+    };
+    let (mut built, mut panned, mut recoloured) = (Vec::new(), Vec::new(), Vec::new());
+    for k in 1..=runs {
+        let mut cache = FieldCache::new();
+        built.push(render(&mut cache, &params, 0.0));
+        panned.push(render(&mut cache, &params, 0.01 * k as f32));
+        let mut p = params.clone();
+        p.water_fill = kanagawa::params::Rgba::rgb(20 * k as u8, 90, 160);
+        recoloured.push(render(&mut cache, &p, 0.01 * k as f32));
+    }
+    let (w, h) = VIEWPORT;
+    vec![
+        (format!("2D 16K {w}×{h}, fields built"), built),
+        (format!("2D 16K {w}×{h}, panned (fields kept)"), panned),
+        (format!("2D 16K {w}×{h}, colour changed"), recoloured),
+    ]
+}
 
 fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
@@ -194,6 +263,7 @@ fn main() {
         recoloured,
     ));
 
+    let plane = plane_rows(runs);
     println!(
         "\nwave-3d, {} particles (frame {} of {}), {} threads; first full image {:.0} ms",
         particles,
@@ -207,7 +277,7 @@ fn main() {
         "case", "median ms", "min ms", "max ms"
     );
     println!("{}", "-".repeat(74));
-    for (case, mut samples) in rows {
+    for (case, mut samples) in rows.into_iter().chain(plane) {
         samples.sort();
         println!(
             "{:<40} {:>10.1} {:>10.1} {:>10.1}",

@@ -118,3 +118,90 @@ fn rendering_is_deterministic_and_independent_of_threads() {
         assert_eq!(a, c, "{threads} threads: parallel ≠ sequential");
     }
 }
+
+/// The preview's path through `render_frame_with` in 2D: a pan or zoom and
+/// a colour keep the frame's fields (the same image as a fresh build); a
+/// shape parameter or another visual state builds them again.
+#[test]
+fn a_2d_pan_or_a_colour_keeps_the_fields_and_draws_the_same_image() {
+    use std::sync::Arc;
+    use std::sync::atomic::AtomicBool;
+
+    use kanagawa::pipeline::{
+        FieldCache, FieldReuse, Framing, RenderOptions, RenderTarget, render_frame,
+        render_frame_with,
+    };
+    use kanagawa::sequence::{Simulation, SimulationOptions};
+    use kanagawa::state::VisualTimeline;
+
+    let dir = tempfile::tempdir().unwrap();
+    let r = 0.01;
+    let positions = common::lattice(Vec3::new(r, r, 0.0), 30, 12, 1, r);
+    let ids: Vec<i64> = (0..positions.len() as i64).collect();
+    let velocities = vec![Vec3::ZERO; positions.len()];
+    kanagawa::formats::bgeo::write(
+        std::fs::File::create(dir.path().join("ParticleData_Fluid_1.bgeo")).unwrap(),
+        &common::raw_frame(&positions, &velocities, &ids),
+    )
+    .unwrap();
+    let options = SimulationOptions {
+        radius: Some(r),
+        dimension: Some(Dimension::Two),
+        ..Default::default()
+    };
+    let sim = Arc::new(Simulation::open(dir.path(), options).unwrap());
+    let params = kanagawa::params::builtin_preset("wave-2d")
+        .unwrap()
+        .params(Dimension::Two);
+    let visual = VisualTimeline::new(sim.clone(), &params, &[])
+        .compute_until(0, &AtomicBool::new(false), |_, _| {})
+        .unwrap();
+    let size = (96, 48);
+    let view = |x0: f32| View2D {
+        min: Vec2::new(x0, -0.05),
+        max: Vec2::new(x0 + 0.7, 0.3),
+    };
+    let target = |v: View2D| RenderTarget::cpu(Framing::Plane(v));
+    let mut cache = FieldCache::new();
+    let mut render = |p: &Params, v: View2D, state: u64| {
+        let options = RenderOptions {
+            reuse: Some(FieldReuse {
+                cache: &mut cache,
+                state,
+                any_eye: false,
+            }),
+            ..Default::default()
+        };
+        render_frame_with(&sim, 0, &visual, p, &target(v), size, options)
+            .unwrap()
+            .expect("not cancelled")
+    };
+    let fresh = |p: &Params, v: View2D| {
+        render_frame(&sim, 0, &visual, p, &target(v), size)
+            .unwrap()
+            .image
+    };
+    let first = render(&params, view(-0.05), 0);
+    assert_eq!(first.image, fresh(&params, view(-0.05)));
+    // Panned, then recoloured: the same fields, the images of fresh builds.
+    let panned = render(&params, view(0.05), 0);
+    assert!(Arc::ptr_eq(&first.field, &panned.field));
+    assert_eq!(panned.image, fresh(&params, view(0.05)));
+    let mut recoloured = params.clone();
+    recoloured.water_fill = Rgba::rgb(200, 40, 20);
+    recoloured.contour_width = 4.0;
+    let shaded = render(&recoloured, view(0.05), 0);
+    assert!(Arc::ptr_eq(&first.field, &shaded.field));
+    assert_eq!(shaded.image, fresh(&recoloured, view(0.05)));
+    assert_ne!(shaded.image, panned.image);
+    // A shape parameter or another visual state: built again.
+    let mut reshaped = recoloured.clone();
+    reshaped.droplet_size = 1.3;
+    let built = render(&reshaped, view(0.05), 0);
+    assert!(!Arc::ptr_eq(&first.field, &built.field));
+    assert_eq!(built.image, fresh(&reshaped, view(0.05)));
+    assert!(!Arc::ptr_eq(
+        &built.field,
+        &render(&reshaped, view(0.05), 1).field
+    ));
+}

@@ -41,7 +41,7 @@ pub struct RenderOptions<'a> {
     /// Stops the render early (checked between stages and per row of the
     /// 3D ray caster); a cancelled render gives `Ok(None)`.
     pub cancel: Cancel<'a>,
-    /// 3D: keep the fields and the air index between renders of one frame.
+    /// Keep the fields (3D: and the air index) between renders of one frame.
     pub reuse: Option<FieldReuse<'a>>,
     /// A GPU-drawn image stays on the device ([`RenderedFrame::on_device`]):
     /// for a viewport drawn on the same device.
@@ -86,10 +86,12 @@ fn draw(device: Device<'_>, request: &RenderRequest<'_>) -> Option<Drawn> {
     })
 }
 
-/// The fields of the last 3D frame rendered, its air index and brick grid
-/// (with the bricks sampled so far), kept for the next render of the same
-/// frame, visual state and field parameters ([`RenderOptions::reuse`]): a
-/// change of colour, light or camera (at the same eye) re-shades them.
+/// The fields of the last frame rendered — in 3D with its air index and
+/// brick grid (with the bricks sampled so far) — kept for the next render
+/// of the same frame, visual state and field parameters
+/// ([`RenderOptions::reuse`]): a change of colour or light, a 2D pan or
+/// zoom, or a 3D camera at the same eye draws them again without building
+/// them.
 #[derive(Default)]
 pub struct FieldCache {
     entry: Option<CachedField>,
@@ -101,10 +103,16 @@ struct CachedField {
     /// The parameters the fields and air index were built from
     /// ([`field_inputs`]): the camera, colours and light at fixed values.
     params: Params,
-    eye: Vec3,
     field: Arc<FrameField>,
+    /// 3D: the eye the fields were built for, the air index and the brick
+    /// grid over `field` (with the bricks sampled so far). `None`: a 2D
+    /// frame's fields, which no view changes.
+    space: Option<KeptSpace>,
+}
+
+struct KeptSpace {
+    eye: Vec3,
     air: Arc<AirIndex>,
-    /// The brick grid over `field`, with the bricks sampled so far.
     grid: KeptGrid,
 }
 
@@ -229,7 +237,37 @@ fn render_plane(
     options: RenderOptions<'_>,
 ) -> Result<Option<RenderedFrame>, ReadError> {
     let (cancel, on_device) = (options.cancel, options.on_device);
-    let field = frame_field(sim, index, visual, params, None)?;
+    // The fields kept where `reuse` allows (a pan, a zoom, a colour), else built.
+    let field = match options.reuse {
+        None => Arc::new(frame_field(sim, index, visual, params, None)?),
+        Some(reuse) => {
+            let inputs = field_inputs(params);
+            let fits = |c: &CachedField| {
+                c.index == index
+                    && c.state == reuse.state
+                    && c.params == inputs
+                    && c.space.is_none()
+            };
+            if !reuse.cache.entry.as_ref().is_some_and(fits) {
+                reuse.cache.entry = None; // (its memory is free before the new one is built)
+                let field = Arc::new(frame_field(sim, index, visual, params, None)?);
+                reuse.cache.entry = Some(CachedField {
+                    index,
+                    state: reuse.state,
+                    params: inputs,
+                    field,
+                    space: None,
+                });
+            }
+            reuse
+                .cache
+                .entry
+                .as_ref()
+                .expect("filled above")
+                .field
+                .clone()
+        }
+    };
     if cancel.is_cancelled() {
         return Ok(None);
     }
@@ -247,7 +285,7 @@ fn render_plane(
     Ok(Some(RenderedFrame {
         image: drawn.image,
         on_device: drawn.on_device,
-        field: Arc::new(field),
+        field,
         drawn_by: drawn.drawn_by,
         gpu_fallback: drawn.gpu_fallback,
     }))
@@ -289,7 +327,9 @@ fn render_space(
                 c.index == index
                     && c.state == reuse.state
                     && c.params == look
-                    && (reuse.any_eye || c.eye == eye)
+                    && c.space
+                        .as_ref()
+                        .is_some_and(|k| reuse.any_eye || k.eye == eye)
             };
             if !reuse.cache.entry.as_ref().is_some_and(fits) {
                 reuse.cache.entry = None; // (its memory is free before the new one is built)
@@ -298,14 +338,17 @@ fn render_space(
                     index,
                     state: reuse.state,
                     params: look,
-                    eye,
-                    grid: KeptGrid::new(field.clone()),
+                    space: Some(KeptSpace {
+                        eye,
+                        grid: KeptGrid::new(field.clone()),
+                        air,
+                    }),
                     field,
-                    air,
                 });
             }
             let kept = reuse.cache.entry.as_ref().expect("filled above");
-            (kept.field.clone(), kept.air.clone(), Some(&kept.grid))
+            let space = kept.space.as_ref().expect("a 3D entry");
+            (kept.field.clone(), space.air.clone(), Some(&space.grid))
         }
     };
     if cancel.is_cancelled() {

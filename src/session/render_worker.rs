@@ -110,7 +110,8 @@ pub(crate) fn run(
     results: Sender<RenderResult>,
     gpu: Option<GpuPreview>,
 ) {
-    // The fields of the last 3D frame, for the coarse images of a camera move.
+    // The fields of the last frame: a 2D pan, zoom or colour and the coarse
+    // images of a 3D camera move draw them again without building them.
     let mut fields = FieldCache::new();
     while let Ok(mut request) = requests.recv() {
         // Only the newest request matters.
