@@ -2,7 +2,7 @@
 //! of the built-in solver, the clusters hold every simulation particle once,
 //! keep their identity from frame to frame (their ids persist, their count
 //! and their states change little between frames), draw droplets with their
-//! members' area, and are refused by state files.
+//! members' area, and state files keep them for farm chunks.
 
 mod common;
 
@@ -150,21 +150,71 @@ fn coarse_droplets_have_their_members_area() {
 }
 
 #[test]
-fn a_state_file_refuses_coarse_particles() {
-    let spec = kanagawa::scenes::scene("wave-2d", Some(600), 1)
+fn chunks_rendered_from_a_state_file_of_coarse_particles_are_the_frames_of_one_run() {
+    let spec = kanagawa::scenes::scene("splash-2d", Some(1500), 1)
         .unwrap()
-        .with_seconds(0.2);
+        .with_seconds(1.6);
     let (dir, _sim) = common::simulated(&spec);
     let out = tempfile::tempdir().unwrap();
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_kanagawa"))
-        .arg("state")
-        .arg(dir.path())
-        .args(["--preset", "wave-2d", "--set", "effect_radius=3", "--out"])
-        .arg(out.path().join("s.state"))
-        .output()
-        .unwrap();
-    assert!(!run.status.success());
-    let err = String::from_utf8_lossy(&run.stderr);
-    assert!(err.contains("effect_radius"), "{err}");
-    assert!(!out.path().join("s.state").exists());
+    let state = out.path().join("s.state");
+    let kanagawa = |args: &[&str]| {
+        let run = std::process::Command::new(env!("CARGO_BIN_EXE_kanagawa"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+    };
+    let input = dir.path().to_str().unwrap();
+    let coarse = ["--preset", "splash-2d", "--set", "effect_radius=2"];
+    // (A fixed view: without one, a render from a state file frames the
+    // scene by every frame's particles, one without by the frames it draws.)
+    let view = ["--view=-1,-0.05,1,1.075"];
+    kanagawa(
+        &[
+            &["state", input][..],
+            &coarse,
+            &["--out", state.to_str().unwrap()],
+        ]
+        .concat(),
+    );
+    let render = |frames: &str, folder: &str, extra: &[&str]| {
+        let folder = out.path().join(folder);
+        let args = [
+            &["render", input][..],
+            &coarse,
+            &[
+                "--frames",
+                frames,
+                "--size",
+                "480x270",
+                "--out",
+                folder.to_str().unwrap(),
+            ],
+            &view,
+            extra,
+        ]
+        .concat();
+        kanagawa(&args);
+        folder
+    };
+    let whole = render("1..41", "whole", &[]);
+    // A chunk late enough that its droplets' trails reach back into frames
+    // it does not render: the history comes from the state file.
+    let chunk = render("30..41", "chunk", &["--state", state.to_str().unwrap()]);
+    let mut compared = 0;
+    for entry in std::fs::read_dir(&chunk).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap();
+        assert_eq!(
+            std::fs::read(&path).unwrap(),
+            std::fs::read(whole.join(name)).unwrap(),
+            "{name:?}"
+        );
+        compared += 1;
+    }
+    assert_eq!(compared, 12);
 }

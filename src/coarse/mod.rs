@@ -126,6 +126,33 @@ impl CoarseFrame {
             .collect()
     }
 
+    /// The id the next new cluster takes (state files keep it).
+    pub fn next_id(&self) -> i64 {
+        self.next_id
+    }
+
+    /// A coarse frame as a state file keeps it: everything but the history,
+    /// which the file gives from the frames before (their `particles`,
+    /// newest first, at most [`HISTORY`]).
+    pub fn from_stored(
+        particles: Arc<ParticleFrame>,
+        counts: Vec<u32>,
+        of_fine: Vec<u32>,
+        history: Vec<Arc<ParticleFrame>>,
+        (radius, full_count): (f32, f32),
+        next_id: i64,
+    ) -> Self {
+        Self {
+            particles,
+            counts,
+            of_fine,
+            history,
+            radius,
+            full_count,
+            next_id,
+        }
+    }
+
     /// Approximate heap size in bytes, for the state store's budget.
     pub fn heap_bytes(&self) -> usize {
         self.particles.heap_bytes() + self.counts.len() * 4 + self.of_fine.len() * 4

@@ -180,7 +180,7 @@ macro_rules! define_params {
 
 define_params! {
     // ---------------------------------------------------------------- state
-    /// Scale of the effects E (the paper's §6.7): the visual state and the shapes are of coarse visual particles of radius E·R, each a cluster of about E^d simulation particles followed by id from frame to frame (a cluster keeps its members while they stay within 1.6 E·R of its mean; torn-off ones join or seed others), with their volume kept: droplets, crests, bubbles, foam and the body are made as a simulation E times coarser would make them. 1: every simulation particle is a visual particle. (Not stored in state files yet: farm renders need 1.)
+    /// Scale of the effects E (the paper's §6.7): the visual state and the shapes are of coarse visual particles of radius E·R, each a cluster of about E^d simulation particles followed by id from frame to frame (a cluster keeps its members while they stay within 1.6 E·R of its mean; torn-off ones join or seed others), with their volume kept: droplets, crests, bubbles, foam and the body are made as a simulation E times coarser would make them. 1: every simulation particle is a visual particle. State files keep the coarse particles, so farm chunks render them as one whole run does.
     effect_radius: float { group: State, label: "effect radius E", unit: "R", min: 1.0, max: 8.0, default: 1.0 }
     /// Follow droplets that reach a wave crest into the concave state (carved crests).
     concave_enabled: toggle { group: State, label: "concave crests", unit: "", default: true }

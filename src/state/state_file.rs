@@ -13,8 +13,14 @@
 //! emitters' carry, the air ledger, the state changes, then the drawn
 //! bubbles (count; per bubble its carrier, birth frame and particle id, the
 //! offset of its drawn centre and its velocity) and the bubbles that ended (count; birth
-//! frame and id, kind, carrier id, drawn centre, air), then the pops (count;
-//! birth frame and id, particle id, offset, age, air). Frames are read
+//! frame and id, kind, carrier id, drawn centre, air), the pops (count;
+//! birth frame and id, particle id, offset, age, air), then the coarse
+//! visual particles of an effect radius over 1 (a flag; their radius, a full
+//! cluster's count, the next cluster id, the clusters as particles — number,
+//! time, ids, positions, velocities — their member counts and each
+//! simulation particle's cluster). A coarse frame's history (the clusters
+//! of the frames before, for the droplets' trails) is read from those
+//! frames of the file. Frames are read
 //! on demand: a chunk reads only its own. The file is written to a
 //! temporary name and renamed.
 
@@ -22,9 +28,13 @@ use std::fs::File;
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
+use std::sync::Arc;
+
 use super::bubbles::{BubbleEndKind, DrawnBubble, EndedBubble, Pop};
 use super::{AirLedger, ParticleState, StateChanges, VisualFrame};
+use crate::coarse::{CoarseFrame, HISTORY};
 use crate::params::{PARAMS, ParamGroup, Params};
+use crate::sequence::ParticleFrame;
 use crate::sequence::{AirEmitter, Simulation};
 
 const MAGIC: &[u8; 8] = b"KNGWVST\0";
@@ -63,11 +73,6 @@ pub enum StateFileError {
     },
     #[error(transparent)]
     Read(#[from] crate::formats::ReadError),
-    #[error(
-        "{path}: the state of coarse visual particles (effect_radius over 1) is not stored in \
-         state files yet: render without --state, or with effect_radius 1"
-    )]
-    CoarseParticles { path: PathBuf },
     #[error("{path}: frame {index} holds {held} particles; the simulation's frame has {expected}")]
     Particles {
         path: PathBuf,
@@ -212,6 +217,34 @@ fn encode(frame: &VisualFrame) -> Vec<u8> {
         }
         out.extend_from_slice(&p.age.to_le_bytes());
         out.extend_from_slice(&p.air.to_le_bytes());
+    }
+    match &frame.coarse {
+        None => out.push(0),
+        Some(c) => {
+            out.push(1);
+            out.extend_from_slice(&c.radius.to_le_bytes());
+            out.extend_from_slice(&c.full_count.to_le_bytes());
+            out.extend_from_slice(&c.next_id().to_le_bytes());
+            let q = &c.particles;
+            out.extend_from_slice(&q.number.to_le_bytes());
+            out.extend_from_slice(&q.time.to_le_bytes());
+            out.extend_from_slice(&(q.len() as u32).to_le_bytes());
+            for id in &q.ids {
+                out.extend_from_slice(&id.to_le_bytes());
+            }
+            for v in q.positions.iter().chain(&q.velocities) {
+                for x in v.to_array() {
+                    out.extend_from_slice(&x.to_le_bytes());
+                }
+            }
+            for n in &c.counts {
+                out.extend_from_slice(&n.to_le_bytes());
+            }
+            out.extend_from_slice(&(c.of_fine.len() as u32).to_le_bytes());
+            for k in &c.of_fine {
+                out.extend_from_slice(&k.to_le_bytes());
+            }
+        }
     }
     out
 }
@@ -375,6 +408,11 @@ fn decode(bytes: &[u8]) -> Result<VisualFrame, String> {
             air: c.f32()?,
         });
     }
+    let coarse = match c.take(1)?[0] {
+        0 => None,
+        1 => Some(Arc::new(decode_coarse(&mut c, n)?)),
+        other => return Err(format!("a coarse flag {other}")),
+    };
     if !c.bytes.is_empty() {
         return Err("bytes after its end".into());
     }
@@ -392,8 +430,42 @@ fn decode(bytes: &[u8]) -> Result<VisualFrame, String> {
         bubbles,
         ended_bubbles,
         pops,
-        coarse: None,
+        coarse,
     })
+}
+
+/// The coarse visual particles of a frame of `n` of them, without their
+/// history ([`StateFile::frame`] gives it from the frames before).
+fn decode_coarse(c: &mut Cursor<'_>, n: usize) -> Result<CoarseFrame, String> {
+    let (radius, full_count) = (c.f32()?, c.f32()?);
+    let next_id = c.i64()?;
+    let (number, time) = (c.i64()?, c.f32()?);
+    if c.u32()? as usize != n {
+        return Err(format!("coarse particles other than its {n} states"));
+    }
+    let ids = (0..n).map(|_| c.i64()).collect::<Result<Vec<_>, _>>()?;
+    let mut unique = std::collections::HashSet::with_capacity(n);
+    if !ids.iter().all(|id| unique.insert(*id)) {
+        return Err("a coarse particle id twice".into());
+    }
+    let positions = (0..n).map(|_| c.vec3()).collect::<Result<Vec<_>, _>>()?;
+    let velocities = (0..n).map(|_| c.vec3()).collect::<Result<Vec<_>, _>>()?;
+    let counts = (0..n).map(|_| c.u32()).collect::<Result<Vec<_>, _>>()?;
+    let fine = c.u32()? as usize;
+    let of_fine = (0..fine).map(|_| c.u32()).collect::<Result<Vec<_>, _>>()?;
+    if of_fine.iter().any(|&k| k as usize >= n) {
+        return Err("a particle of a cluster that is not there".into());
+    }
+    Ok(CoarseFrame::from_stored(
+        Arc::new(ParticleFrame::from_parts(
+            number, time, ids, positions, velocities,
+        )),
+        counts,
+        of_fine,
+        Vec::new(),
+        (radius, full_count),
+        next_id,
+    ))
 }
 
 /// Writes the visual state of every frame (`frames`, in order) with the
@@ -470,11 +542,6 @@ impl StateFileWriter {
 
     /// Appends the next frame.
     pub fn push(&mut self, frame: &VisualFrame) -> Result<(), StateFileError> {
-        if frame.coarse.is_some() {
-            return Err(StateFileError::CoarseParticles {
-                path: self.path.clone(),
-            });
-        }
         if self.table.len() >= self.frames {
             return Err(StateFileError::FrameCount {
                 path: self.path.clone(),
@@ -634,8 +701,56 @@ impl StateFile {
         self.table.is_empty()
     }
 
-    /// The visual state of frame `index`, with `particles` particles.
+    /// The visual state of frame `index`, with `particles` particles (of
+    /// the simulation: coarse visual particles are clusters of them, and
+    /// their history comes from the frames before).
     pub fn frame(&self, index: usize, particles: usize) -> Result<VisualFrame, StateFileError> {
+        let mut frame = self.decoded(index, Some(particles))?;
+        let fine = frame
+            .coarse
+            .as_ref()
+            .map_or(frame.len(), |c| c.of_fine.len());
+        if fine != particles {
+            return Err(StateFileError::Particles {
+                path: self.path.clone(),
+                index,
+                held: fine,
+                expected: particles,
+            });
+        }
+        if let Some(c) = frame.coarse.take() {
+            let mut history = Vec::with_capacity(HISTORY.min(index));
+            for back in 1..=HISTORY.min(index) {
+                match self.decoded(index - back, None)?.coarse {
+                    Some(before) => history.push(before.particles.clone()),
+                    None => {
+                        return Err(StateFileError::Corrupt {
+                            path: self.path.clone(),
+                            index: index - back,
+                            what: "no coarse particles before a frame that has them".into(),
+                        });
+                    }
+                }
+            }
+            frame.coarse = Some(Arc::new(CoarseFrame::from_stored(
+                c.particles.clone(),
+                c.counts.clone(),
+                c.of_fine.clone(),
+                history,
+                (c.radius, c.full_count),
+                c.next_id(),
+            )));
+        }
+        Ok(frame)
+    }
+
+    /// Frame `index` as stored (coarse particles without their history);
+    /// `particles` bounds what it may inflate to.
+    fn decoded(
+        &self,
+        index: usize,
+        particles: Option<usize>,
+    ) -> Result<VisualFrame, StateFileError> {
         let corrupt = |what: String| StateFileError::Corrupt {
             path: self.path.clone(),
             index,
@@ -659,8 +774,9 @@ impl StateFile {
         file.seek(SeekFrom::Start(offset)).map_err(io)?;
         let mut packed = vec![0u8; len as usize];
         file.read_exact(&mut packed).map_err(io)?;
-        // A frame decodes to at most 64 bytes a particle and a little more.
-        let limit = 64 * particles as u64 + 4096;
+        // A frame decodes to at most 96 bytes a particle and a little more
+        // (without the count, to what zlib's deflate can reach).
+        let limit = particles.map_or(1032 * len, |n| 96 * n as u64) + 4096;
         let mut bytes = Vec::new();
         flate2::read::ZlibDecoder::new(&packed[..])
             .take(limit + 1)
@@ -669,16 +785,7 @@ impl StateFile {
         if bytes.len() as u64 > limit {
             return Err(corrupt("it is larger than its particles allow".into()));
         }
-        let frame = decode(&bytes).map_err(corrupt)?;
-        if frame.len() != particles {
-            return Err(StateFileError::Particles {
-                path: self.path.clone(),
-                index,
-                held: frame.len(),
-                expected: particles,
-            });
-        }
-        Ok(frame)
+        decode(&bytes).map_err(corrupt)
     }
 }
 
