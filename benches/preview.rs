@@ -62,6 +62,42 @@ use kanagawa::state::VisualTimeline;
 
 const VIEWPORT: (u32, u32) = (904, 655);
 
+/// One render through `render_frame_with` with `cache`, as the preview
+/// worker does (visual state version 0); how long it took.
+#[allow(clippy::too_many_arguments)]
+fn timed_render(
+    sim: &Simulation,
+    index: usize,
+    visual: &kanagawa::state::VisualFrame,
+    params: &kanagawa::params::Params,
+    target: &RenderTarget,
+    size: (u32, u32),
+    cache: &mut FieldCache,
+    any_eye: bool,
+) -> Duration {
+    let t = Instant::now();
+    let frame = render_frame_with(
+        sim,
+        index,
+        visual,
+        params,
+        target,
+        size,
+        RenderOptions {
+            reuse: Some(FieldReuse {
+                cache,
+                state: 0,
+                any_eye,
+            }),
+            ..Default::default()
+        },
+    )
+    .expect("render")
+    .expect("not cancelled");
+    std::hint::black_box(frame.image);
+    t.elapsed()
+}
+
 /// 2D, where ../shared/data is: a real 16K SPlisHSPlasH frame
 /// (dambreak2d16k frame 41, wave-2d) at 904×655, its fields built, then a
 /// pan and a colour change from the fields kept (before the 2D field cache
@@ -90,28 +126,9 @@ fn plane_rows(runs: usize) -> Vec<(String, Vec<Duration>)> {
             framing: Framing::Plane(view(dx)),
             device: Default::default(),
         };
-        let t = Instant::now();
-        let frame = render_frame_with(
-            &sim,
-            index,
-            &visual,
-            p,
-            &target,
-            VIEWPORT,
-            RenderOptions {
-                reuse: Some(FieldReuse {
-                    cache,
-                    state: 0,
-                    any_eye: false,
-                }),
-                ..Default::default()
-            },
-        )
-        .expect("render")
-        .expect("not cancelled");
-        std::hint::black_box(frame.image);
-        t.elapsed()
+        timed_render(&sim, index, &visual, p, &target, VIEWPORT, cache, false)
     };
+
     let (mut built, mut panned, mut recoloured) = (Vec::new(), Vec::new(), Vec::new());
     for k in 1..=runs {
         let mut cache = FieldCache::new();
@@ -170,52 +187,13 @@ fn main() {
     let render = |cache: &mut FieldCache, yaw: f32, size: (u32, u32), any_eye: bool| {
         let mut p = params.clone();
         p.camera_yaw = yaw;
-        let t = Instant::now();
-        let frame = render_frame_with(
-            &sim,
-            index,
-            &visual,
-            &p,
-            &target,
-            size,
-            RenderOptions {
-                reuse: Some(FieldReuse {
-                    cache,
-                    state: 0,
-                    any_eye,
-                }),
-                ..Default::default()
-            },
-        )
-        .expect("render")
-        .expect("not cancelled");
-        std::hint::black_box(frame.image);
-        t.elapsed()
+        timed_render(&sim, index, &visual, &p, &target, size, cache, any_eye)
     };
+
     let before = params.camera_yaw;
     let first = render(&mut cache, before, VIEWPORT, false);
     let render_with = |cache: &mut FieldCache, p: &kanagawa::params::Params, size: (u32, u32)| {
-        let t = Instant::now();
-        let frame = render_frame_with(
-            &sim,
-            index,
-            &visual,
-            p,
-            &target,
-            size,
-            RenderOptions {
-                reuse: Some(FieldReuse {
-                    cache,
-                    state: 0,
-                    any_eye: false,
-                }),
-                ..Default::default()
-            },
-        )
-        .expect("render")
-        .expect("not cancelled");
-        std::hint::black_box(frame.image);
-        t.elapsed()
+        timed_render(&sim, index, &visual, p, &target, size, cache, false)
     };
 
     let mut rows: Vec<(String, Vec<Duration>)> = Vec::new();

@@ -11,7 +11,7 @@ use kanagawa::fields::shapes::BubbleShape;
 use kanagawa::measure::{BubbleMotion, BubbleTracker};
 use kanagawa::params::{AirEmitter, BubblePop, Params};
 use kanagawa::pipeline::frame_field;
-use kanagawa::sequence::{Dimension, Simulation, SimulationOptions};
+use kanagawa::sequence::{Dimension, Simulation};
 use kanagawa::state::bubbles::STEER;
 use kanagawa::state::{ParticleState, VisualTimeline};
 
@@ -21,18 +21,7 @@ const DT: f32 = 1.0 / FPS;
 
 /// A still 2D pool of 40 × 24 particles (0.6 m deep), the same for every frame.
 fn still_pool(frames: usize) -> Arc<Simulation> {
-    let positions = common::lattice(Vec3::new(R, R, 0.0), 40, 24, 1, R);
-    let velocities = vec![Vec3::ZERO; positions.len()];
-    let ids: Vec<i64> = (0..positions.len() as i64).map(|i| 1000 + 7 * i).collect();
-    let raw = common::raw_frame(&positions, &velocities, &ids);
-    let frames = (0..frames).map(|k| (k as i64, raw.clone())).collect();
-    let options = SimulationOptions {
-        fps: Some(FPS),
-        radius: Some(R),
-        dimension: Some(Dimension::Two),
-        ..Default::default()
-    };
-    Arc::new(Simulation::from_frames("still pool", frames, options).unwrap())
+    common::still_pool(frames, R, FPS).0
 }
 
 /// An emitter that makes one bubble, on the particle at (0.5125, 0.1125),

@@ -170,20 +170,8 @@ fn chunks_rendered_from_a_state_file_are_the_frames_of_one_run() {
         (ok, err, out)
     };
     // Every image of `chunk` is the same file in `whole`; how many.
-    let same = |chunk: &std::path::Path, whole: &std::path::Path| {
-        let mut compared = 0;
-        for entry in std::fs::read_dir(chunk).unwrap() {
-            let path = entry.unwrap().path();
-            let name = path.file_name().unwrap();
-            assert_eq!(
-                std::fs::read(&path).unwrap(),
-                std::fs::read(whole.join(name)).unwrap(),
-                "{name:?}"
-            );
-            compared += 1;
-        }
-        compared
-    };
+    let same = common::same_images;
+
     let view = ["--view", "-3.6,-0.03,3.6,4.02"];
     let (ok, err, whole) = render("1..61", "whole", &view);
     assert!(ok, "{err}");

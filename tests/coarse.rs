@@ -205,16 +205,6 @@ fn chunks_rendered_from_a_state_file_of_coarse_particles_are_the_frames_of_one_r
     // A chunk late enough that its droplets' trails reach back into frames
     // it does not render: the history comes from the state file.
     let chunk = render("30..41", "chunk", &["--state", state.to_str().unwrap()]);
-    let mut compared = 0;
-    for entry in std::fs::read_dir(&chunk).unwrap() {
-        let path = entry.unwrap().path();
-        let name = path.file_name().unwrap();
-        assert_eq!(
-            std::fs::read(&path).unwrap(),
-            std::fs::read(whole.join(name)).unwrap(),
-            "{name:?}"
-        );
-        compared += 1;
-    }
+    let compared = common::same_images(&chunk, &whole);
     assert_eq!(compared, 12);
 }

@@ -15,22 +15,7 @@ const FPS: f32 = 25.0;
 
 /// A still 2D pool of 40 × 24 particles, the same for every frame.
 fn still_pool(frames: usize) -> (Arc<Simulation>, f32) {
-    let positions = common::lattice(Vec3::new(R, R, 0.0), 40, 24, 1, R);
-    let top = positions.iter().map(|p| p.y).fold(f32::MIN, f32::max);
-    let velocities = vec![Vec3::ZERO; positions.len()];
-    let ids: Vec<i64> = (0..positions.len() as i64).map(|i| 1000 + 7 * i).collect();
-    let raw = common::raw_frame(&positions, &velocities, &ids);
-    let frames = (0..frames).map(|k| (k as i64, raw.clone())).collect();
-    let options = SimulationOptions {
-        fps: Some(FPS),
-        radius: Some(R),
-        dimension: Some(Dimension::Two),
-        ..Default::default()
-    };
-    (
-        Arc::new(Simulation::from_frames("still pool", frames, options).unwrap()),
-        top,
-    )
+    common::still_pool(frames, R, FPS)
 }
 
 fn bubble_params() -> (Params, Vec<AirEmitter>) {

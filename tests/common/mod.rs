@@ -242,3 +242,42 @@ pub fn pixels(drawn: Result<RenderOutput, RenderFailure>) -> RgbaImage {
         .into_pixels()
         .expect("the pixels are read back")
 }
+
+/// Every image in `chunk` is the same file, byte for byte, as the one of
+/// its name in `whole`; returns how many were compared.
+pub fn same_images(chunk: &std::path::Path, whole: &std::path::Path) -> usize {
+    let mut compared = 0;
+    for entry in std::fs::read_dir(chunk).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap();
+        assert_eq!(
+            std::fs::read(&path).unwrap(),
+            std::fs::read(whole.join(name)).unwrap(),
+            "{name:?}"
+        );
+        compared += 1;
+    }
+    compared
+}
+
+/// A still 2D pool of 40 × 24 particles of radius `r` on a lattice of
+/// spacing 2r, the same for every one of `frames` frames at `fps`; and the
+/// height of its top row.
+pub fn still_pool(frames: usize, r: f32, fps: f32) -> (std::sync::Arc<Simulation>, f32) {
+    let positions = lattice(Vec3::new(r, r, 0.0), 40, 24, 1, r);
+    let top = positions.iter().map(|p| p.y).fold(f32::MIN, f32::max);
+    let velocities = vec![Vec3::ZERO; positions.len()];
+    let ids: Vec<i64> = (0..positions.len() as i64).map(|i| 1000 + 7 * i).collect();
+    let raw = raw_frame(&positions, &velocities, &ids);
+    let frames = (0..frames).map(|k| (k as i64, raw.clone())).collect();
+    let options = SimulationOptions {
+        fps: Some(fps),
+        radius: Some(r),
+        dimension: Some(kanagawa::sequence::Dimension::Two),
+        ..Default::default()
+    };
+    (
+        std::sync::Arc::new(Simulation::from_frames("still pool", frames, options).unwrap()),
+        top,
+    )
+}
