@@ -55,6 +55,9 @@ fn read_reference(path: &Path) -> Result<Reference, String> {
 /// to it), opaque.
 pub fn pick(image: &image::RgbaImage, x: u32, y: u32) -> Rgba {
     let (w, h) = image.dimensions();
+    if w == 0 || h == 0 {
+        return Rgba::rgb(0, 0, 0);
+    }
     let (x, y) = (x.min(w.saturating_sub(1)), y.min(h.saturating_sub(1)));
     let mut sum = [0u32; 3];
     let mut n = 0;
