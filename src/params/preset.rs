@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 
 use super::error::ParamError;
+use super::keys::{Interpolation, Keys, Track};
 use super::table::{PARAMS, Params, spec};
 use super::value::{ParamGroup, ParamKind, ParamValue, Rgba};
 use crate::sequence::AirEmitter;
@@ -51,7 +52,7 @@ pub enum PresetErrorKind {
         error: Box<ParamError>,
     },
     #[error(
-        "unknown key `{key}` (known: name, description, dimension, [state], [shape], [look], [[emitters]])"
+        "unknown key `{key}` (known: name, description, dimension, [state], [shape], [look], [keys], [[emitters]])"
     )]
     UnknownKey { key: String },
     #[error("`{section}` must be a table [{section}]")]
@@ -77,6 +78,10 @@ pub enum PresetErrorKind {
         error: Box<ParamError>,
         allowed: String,
     },
+    /// A keyframe track that is not accepted (`[keys.KEY]`: `interpolation`
+    /// and frame number = value).
+    #[error("[keys.{key}]: {problem}")]
+    Keyframe { key: String, problem: String },
     /// `shipped` lists the shipped presets.
     #[error("no preset file `{name}` and no shipped preset of that name (shipped: {shipped})")]
     NotFound { name: String, shipped: String },
@@ -91,6 +96,8 @@ pub struct Preset {
     pub dimension: Option<Dimension>,
     /// The values the preset sets; every other parameter takes its default.
     pub values: BTreeMap<&'static str, ParamValue>,
+    /// Values keyed at frames (`[keys]`).
+    pub keys: Keys,
     pub emitters: Vec<AirEmitter>,
 }
 
@@ -111,6 +118,7 @@ impl Preset {
             description: String::new(),
             dimension,
             values,
+            keys: params.keys.clone(),
             emitters,
         }
     }
@@ -123,6 +131,7 @@ impl Preset {
             p.set(key, *value)
                 .expect("preset values were checked when parsed");
         }
+        p.keys = self.keys.clone();
         p
     }
 
@@ -135,6 +144,7 @@ impl Preset {
             description: String::new(),
             dimension: None,
             values: BTreeMap::new(),
+            keys: Keys::default(),
             emitters: Vec::new(),
         };
         for (key, value) in &table {
@@ -148,6 +158,7 @@ impl Preset {
                             .map_err(|error| PresetErrorKind::Dimension { error })?,
                     )
                 }
+                "keys" => preset.keys = parse_keys(value)?,
                 "emitters" => {
                     let list = value.as_array().ok_or(PresetErrorKind::EmittersNotAList)?;
                     for (i, item) in list.iter().enumerate() {
@@ -256,6 +267,16 @@ impl Preset {
             out += &format!("\n[{}]\n", group.key());
             for (spec, value) in rows {
                 out += &format!("{} = {}\n", spec.key, value_to_toml(value, &spec.kind));
+            }
+        }
+        for (key, track) in self.keys.tracks() {
+            let Some(spec) = spec(key) else { continue };
+            out += &format!(
+                "\n[keys.{key}]\ninterpolation = \"{}\"\n",
+                track.interpolation.name()
+            );
+            for (frame, value) in &track.keys {
+                out += &format!("{frame} = {}\n", value_to_toml(value, &spec.kind));
             }
         }
         for e in &self.emitters {
@@ -406,6 +427,66 @@ fn vec3(value: &toml::Value) -> Result<Vec3, ParamError> {
     Ok(Vec3::from_array(v))
 }
 
+/// The `[keys]` table: a `[keys.KEY]` table per keyed parameter, with
+/// `interpolation` (constant, linear or smooth; linear when missing) and
+/// its keys as frame number = value.
+fn parse_keys(value: &toml::Value) -> Result<Keys, PresetErrorKind> {
+    let table = value
+        .as_table()
+        .ok_or_else(|| PresetErrorKind::SectionNotATable {
+            section: "keys".into(),
+        })?;
+    let mut keys = Keys::default();
+    for (key, entries) in table {
+        let problem = |problem: String| PresetErrorKind::Keyframe {
+            key: key.clone(),
+            problem,
+        };
+        let spec = spec(key)
+            .ok_or_else(|| problem("no parameter of that name (see `kanagawa params`)".into()))?;
+        let entries = entries
+            .as_table()
+            .ok_or_else(|| problem("must be a table of frame = value".into()))?;
+        let mut track = Track::default();
+        for (name, value) in entries {
+            if name == "interpolation" {
+                track.interpolation = value
+                    .as_str()
+                    .and_then(Interpolation::parse)
+                    .ok_or_else(|| {
+                        problem(format!(
+                            "interpolation {value} is not one of \"constant\", \"linear\", \"smooth\""
+                        ))
+                    })?;
+                continue;
+            }
+            let frame: i64 = name.parse().map_err(|_| {
+                problem(format!(
+                    "`{name}` is neither `interpolation` nor a frame number"
+                ))
+            })?;
+            let parsed = toml_to_value(value, &spec.kind)
+                .and_then(|v| spec.kind.check(v))
+                .map_err(|e| {
+                    problem(format!(
+                        "frame {frame}: {e} (allowed: {})",
+                        spec.kind.range_text()
+                    ))
+                })?;
+            let parsed = match (spec.kind, parsed) {
+                (ParamKind::Float { .. }, ParamValue::Int(i)) => ParamValue::Float(i as f32),
+                (_, v) => v,
+            };
+            track.keys.insert(frame, parsed);
+        }
+        if track.keys.is_empty() {
+            return Err(problem("has no keys (frame = value)".into()));
+        }
+        keys.insert_track(spec.key, track);
+    }
+    Ok(keys)
+}
+
 fn parse_emitter(value: &toml::Value) -> Result<AirEmitter, ParamError> {
     let e: AirEmitter = value
         .clone()
@@ -524,5 +605,55 @@ mod tests {
         let back = Preset::parse(&text).unwrap();
         assert_eq!(back, preset, "{text}");
         assert_eq!(back.params(Dimension::Three), params);
+    }
+
+    #[test]
+    fn keys_round_trip_and_bad_keys_name_the_key_and_frame() {
+        let text = r##"
+[state]
+kappa_star = 4.0
+
+[keys.kappa_star]
+interpolation = "smooth"
+1 = 2.0
+41 = 8
+
+[keys.water_fill]
+interpolation = "constant"
+10 = "#102030"
+"##;
+        let preset = Preset::parse(text).unwrap();
+        let p = preset.params(Dimension::Two);
+        assert_eq!(p.kappa_star, 4.0, "the unkeyed value stays");
+        assert_eq!(p.at_frame(1).kappa_star, 2.0);
+        assert_eq!(p.at_frame(41).kappa_star, 8.0);
+        assert_eq!(p.at_frame(21).kappa_star, 5.0);
+        assert_eq!(p.at_frame(3).water_fill, Rgba::rgb(0x10, 0x20, 0x30));
+        let track = p.keys.track("kappa_star").unwrap();
+        assert_eq!(track.interpolation, Interpolation::Smooth);
+        let back = Preset::parse(&preset.to_toml()).unwrap();
+        assert_eq!(back, preset, "{}", preset.to_toml());
+        for (bad, words) in [
+            ("[keys.kappa]\n1 = 2.0", vec!["keys.kappa", "no parameter"]),
+            (
+                "[keys.kappa_star]\n7 = 99.0",
+                vec!["keys.kappa_star", "frame 7", "0 to 20"],
+            ),
+            ("[keys.kappa_star]\nx = 1.0", vec!["`x`", "frame number"]),
+            (
+                "[keys.kappa_star]\ninterpolation = \"cubic\"\n1 = 1.0",
+                vec!["cubic"],
+            ),
+            (
+                "[keys.kappa_star]\ninterpolation = \"linear\"",
+                vec!["no keys"],
+            ),
+            ("keys = 3", vec!["[keys]"]),
+        ] {
+            let e = Preset::parse(bad).unwrap_err().to_string();
+            for w in words {
+                assert!(e.contains(w), "{bad}: {e}");
+            }
+        }
     }
 }

@@ -3,6 +3,7 @@
 //! and the command line, presets and the editor's controls all read it.
 
 use super::error::ParamError;
+use super::keys::Keys;
 use super::value::{Choice, ParamGroup, ParamKind, ParamSpec, ParamValue, Rgba};
 use crate::sequence::Dimension;
 
@@ -98,6 +99,9 @@ macro_rules! define_params {
         #[derive(Debug, Clone, PartialEq)]
         pub struct Params {
             $( $(#[doc = $doc])+ pub $key: define_params!(@ty $kind $(<$choice>)?), )*
+            /// Values keyed at frames (params::keys): a keyed parameter's
+            /// value at a frame is its track's there, not the field above.
+            pub keys: Keys,
         }
 
         /// The parameter table, in display order.
@@ -114,7 +118,7 @@ macro_rules! define_params {
 
         impl Params {
             fn blank() -> Self {
-                Self { $( $key: Default::default(), )* }
+                Self { $( $key: Default::default(), )* keys: Keys::default() }
             }
             /// The value of a parameter by key.
             pub fn get(&self, key: &str) -> Option<ParamValue> {
@@ -452,11 +456,14 @@ impl Params {
         }
     }
 
-    /// The groups in which two parameter sets differ.
+    /// The groups in which two parameter sets differ, their keys included.
     pub fn changed_groups(&self, other: &Params) -> Vec<ParamGroup> {
         let mut groups: Vec<ParamGroup> = PARAMS
             .iter()
-            .filter(|s| self.get(s.key) != other.get(s.key))
+            .filter(|s| {
+                self.get(s.key) != other.get(s.key)
+                    || self.keys.track(s.key) != other.keys.track(s.key)
+            })
             .map(|s| s.group)
             .collect();
         groups.sort();

@@ -194,10 +194,12 @@ pub fn export_sequence(
         |k| -> Result<_, VisualSourceError> {
             let index = indices[k];
             let visual = source.get(sim, index)?;
+            // The frame's values (its keys'), for the SVG and the layer passes.
+            let params = &*super::frame_params(sim, index, &request.params);
             let (out, field) = match vector_view {
                 Some(view) => {
-                    let field = frame_field(sim, index, &visual, &request.params, None)?;
-                    let svg = render_svg(&field, &request.params, size.0, size.1, view);
+                    let field = frame_field(sim, index, &visual, params, None)?;
+                    let svg = render_svg(&field, params, size.0, size.1, view);
                     (ExportFrame::Svg(svg), Arc::new(field))
                 }
                 None => {
@@ -206,7 +208,7 @@ pub fn export_sequence(
                 }
             };
             if let (Framing::Plane(view), false) = (request.framing, layer_exporters.is_empty()) {
-                let passes = render_2d_passes(&field, &request.params, size.0, size.1, view);
+                let passes = render_2d_passes(&field, params, size.0, size.1, view);
                 for (e, pass) in layer_exporters.iter_mut().zip(&passes) {
                     if let Err(error) = e.push_frame(pass) {
                         layer_error.get_or_insert(error);

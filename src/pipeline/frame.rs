@@ -200,6 +200,7 @@ pub fn render_frame_with(
     if options.cancel.is_cancelled() {
         return Ok(None);
     }
+    let params = &*super::frame_params(sim, index, params);
     match target.framing {
         Framing::Plane(view) => render_plane(
             sim,

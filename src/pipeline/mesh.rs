@@ -19,6 +19,7 @@ pub fn frame_meshes_of(
     visual: &VisualFrame,
     params: &Params,
 ) -> Result<FrameMeshes, ReadError> {
+    let params = &*super::frame_params(sim, index, params);
     let field = frame_field(sim, index, visual, params, None)?;
     let (particles, radius) = super::visual_particles(sim, index, visual)?;
     let air = AirIndex::new(&particles, visual, radius, params);

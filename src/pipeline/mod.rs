@@ -20,6 +20,7 @@ pub use stats::{FrameStats, frame_stats, water_measure};
 pub use target::{Device, Framing, RenderTarget, Renderer};
 pub use visual_source::{VisualSource, VisualSourceError};
 
+use std::borrow::Cow;
 use std::sync::Arc;
 
 use glam::Vec3;
@@ -55,6 +56,12 @@ pub fn visual_particles(
     }
 }
 
+/// Frame `index`'s values: its keyed parameters at their values there
+/// (params::keys), the rest as they are.
+pub fn frame_params<'a>(sim: &Simulation, index: usize, params: &'a Params) -> Cow<'a, Params> {
+    params.resolved(sim.frame_number(index))
+}
+
 /// The fields of frame `index` from its visual state.
 pub fn frame_field(
     sim: &Simulation,
@@ -63,6 +70,7 @@ pub fn frame_field(
     params: &Params,
     view: Option<ViewRay>,
 ) -> Result<FrameField, ReadError> {
+    let params = &*frame_params(sim, index, params);
     let (particles, radius) = visual_particles(sim, index, visual)?;
     let shapes = match &visual.coarse {
         None => {

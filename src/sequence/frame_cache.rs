@@ -77,6 +77,18 @@ impl<K: Hash + Eq + Clone, V> FrameCache<K, V> {
     pub fn contains(&self, key: &K) -> bool {
         self.entries.contains_key(key)
     }
+    /// Keeps only the entries whose key passes `keep`.
+    pub fn retain(&mut self, mut keep: impl FnMut(&K) -> bool) {
+        let mut freed = 0;
+        self.entries.retain(|k, e| {
+            let kept = keep(k);
+            if !kept {
+                freed += e.bytes;
+            }
+            kept
+        });
+        self.used_bytes -= freed;
+    }
     /// The keys held, in no particular order (without touching their use).
     pub fn keys(&self) -> impl Iterator<Item = &K> {
         self.entries.keys()

@@ -207,6 +207,15 @@ impl Simulation {
     pub fn fps(&self) -> f32 {
         self.info.fps
     }
+    /// The number in frame `index`'s file name (what the timeline, `--frames`
+    /// and keyframes go by); the index itself past the end.
+    pub fn frame_number(&self, index: usize) -> i64 {
+        self.info
+            .frame_numbers
+            .get(index)
+            .copied()
+            .unwrap_or(index as i64)
+    }
     /// Time of frame `index` in seconds since the first frame.
     pub fn time(&self, index: usize) -> f32 {
         (self.info.frame_numbers[index] - self.info.frame_numbers[0]) as f32 / self.info.fps

@@ -92,9 +92,16 @@ impl Shared {
     /// generation. Called with the timeline locked.
     pub(crate) fn restart(&self, timeline: &VisualTimeline) {
         self.generation.fetch_add(1, Ordering::Relaxed);
-        self.ready.store(0, Ordering::Relaxed);
-        self.stats.lock().unwrap_or_else(|e| e.into_inner()).clear();
-        self.measured.store(0, Ordering::Relaxed);
+        // The frames the timeline kept (before the first keyed change of a
+        // state parameter) keep their numbers.
+        let kept = timeline.ready();
+        self.ready.store(kept, Ordering::Relaxed);
+        self.stats
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .truncate(kept);
+        let measured = self.measured.load(Ordering::Relaxed).min(kept);
+        self.measured.store(measured, Ordering::Relaxed);
         self.note_memory(timeline);
     }
 

@@ -49,7 +49,8 @@ pub(crate) fn run(
             params = *new;
             if invalidated {
                 shared.restart(&timeline);
-            } else if groups.contains(&ParamGroup::Shape) {
+            }
+            if groups.contains(&ParamGroup::Shape) {
                 // The water layer's shape changed: measure again.
                 shared.measured.store(0, Ordering::Relaxed);
                 for s in shared

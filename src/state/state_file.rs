@@ -140,6 +140,11 @@ pub fn inputs_checksum(
         h.bytes(spec.key.as_bytes());
         h.bytes(format!("{:?}", params.get(spec.key)).as_bytes());
     }
+    // The state parameters' keys (params::keys).
+    for (key, track) in params.keys.of_group(ParamGroup::State).tracks() {
+        h.bytes(key.as_bytes());
+        h.bytes(format!("{track:?}").as_bytes());
+    }
     h.bytes(format!("{emitters:?}").as_bytes());
     Ok(h.finish())
 }

@@ -121,6 +121,20 @@ impl StateStore {
         }
     }
 
+    /// Forgets frame `from` and every frame after it.
+    pub fn truncate(&mut self, from: usize) {
+        let mut freed = 0;
+        self.checkpoints.retain(|&k, frame| {
+            let keep = k < from;
+            if !keep {
+                freed += frame_bytes(frame);
+            }
+            keep
+        });
+        self.checkpoint_bytes -= freed;
+        self.recent.retain(|&k| k < from);
+    }
+
     /// Forgets every frame (the state is computed again).
     pub fn clear(&mut self) {
         *self = Self::new(self.budget);

@@ -53,6 +53,26 @@ fn same_state_params(a: &Params, b: &Params) -> bool {
         .all(|s| a.get(s.key) == b.get(s.key))
 }
 
+/// The first frame of `sim` whose state parameters differ between `a` and
+/// `b`, their keys' values at each frame included; `None` when no frame's
+/// do.
+pub fn first_state_change(a: &Params, b: &Params, sim: &Simulation) -> Option<usize> {
+    let (ka, kb) = (
+        a.keys.of_group(ParamGroup::State),
+        b.keys.of_group(ParamGroup::State),
+    );
+    if ka.is_empty() && kb.is_empty() {
+        return (!same_state_params(a, b)).then_some(0);
+    }
+    if ka == kb && same_state_params(a, b) {
+        return None;
+    }
+    (0..sim.len()).find(|&k| {
+        let n = sim.frame_number(k);
+        !same_state_params(&a.at_frame(n), &b.at_frame(n))
+    })
+}
+
 impl VisualTimeline {
     /// A timeline of `sim`'s frames within the default budget
     /// ([`DEFAULT_STATE_BUDGET`]).
@@ -113,16 +133,44 @@ impl VisualTimeline {
         self.recomputed
     }
 
-    /// Takes new parameters; returns true when the state had to be dropped
-    /// (a state parameter or the emitters changed).
+    /// Takes new parameters; returns true when state had to be dropped: a
+    /// state parameter or the emitters changed. A keyed state parameter
+    /// whose values change only from some frame on keeps the frames before
+    /// it ([`ready`](Self::ready) says how many stay).
     pub fn set_params(&mut self, params: &Params, emitters: &[AirEmitter]) -> bool {
-        let invalid = !same_state_params(&self.params, params) || self.emitters != emitters;
+        let from = if self.emitters != emitters {
+            Some(0)
+        } else {
+            first_state_change(&self.params, params, &self.sim)
+        };
         self.params = params.clone();
         self.emitters = emitters.to_vec();
-        if invalid {
-            self.clear();
+        match from {
+            Some(k) => {
+                self.invalidate_from(k);
+                true
+            }
+            None => false,
         }
-        invalid
+    }
+
+    /// Drops the state of frame `k` and every frame after it.
+    fn invalidate_from(&mut self, k: usize) {
+        if k >= self.ready {
+            self.store.truncate(k);
+            return;
+        }
+        match k
+            .checked_sub(1)
+            .and_then(|last| self.store.nearest_at_or_before(last))
+        {
+            Some((j, frame)) => {
+                self.store.truncate(j + 1);
+                self.ready = j + 1;
+                self.head = Some(frame);
+            }
+            None => self.clear(),
+        }
     }
 
     /// Drops every computed frame: the state is computed again from the
@@ -141,6 +189,8 @@ impl VisualTimeline {
         previous: Option<&VisualFrame>,
     ) -> Result<VisualFrame, TimelineError> {
         let frame = self.sim.frame(k)?;
+        // This frame's state parameters (their keys' values here).
+        let params = &*self.params.resolved(self.sim.frame_number(k));
         // The next frame's file is read while this one's state is computed,
         // and the one after it (the next frame's velocities, where the
         // files have none, are differences with it).
@@ -153,7 +203,7 @@ impl VisualTimeline {
         };
         // With an effect radius, the state is of the coarse visual
         // particles, which follow the frame before's clusters.
-        let coarse = (self.params.effect_radius > 1.0).then(|| {
+        let coarse = (params.effect_radius > 1.0).then(|| {
             let before = previous_frame
                 .as_deref()
                 .zip(previous.and_then(|v| v.coarse.as_deref()));
@@ -161,7 +211,7 @@ impl VisualTimeline {
                 frame: &frame,
                 previous: before,
                 radius: self.sim.radius(),
-                effect_radius: self.params.effect_radius,
+                effect_radius: params.effect_radius,
                 dimension: self.sim.dimension(),
             }))
         });
@@ -183,7 +233,7 @@ impl VisualTimeline {
                 rest_density: self.sim.info().rest_density,
                 masses: masses.as_deref(),
             },
-            &self.params.kinematics(),
+            &params.kinematics(),
             self.execution,
         );
         let dt = if k > 0 {
@@ -200,7 +250,7 @@ impl VisualTimeline {
             radius,
             rest_density: self.sim.info().rest_density,
             dimension: self.sim.dimension(),
-            params: &self.params,
+            params,
             emitters: &self.emitters,
             execution: self.execution,
         });
