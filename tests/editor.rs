@@ -564,3 +564,88 @@ fn a_reference_picture_beside_the_viewport_gives_the_look_its_colours() {
     settle_ui(&mut harness);
     assert!(harness.state().reference().is_none());
 }
+
+#[test]
+fn keyframes_are_set_retimed_dragged_and_undone_from_the_controls() {
+    let (_dir, mut harness) = loaded_editor();
+    harness.get_by_label("find").focus();
+    harness.get_by_label("find").type_text("droplet_size");
+    settle_ui(&mut harness);
+    let keys = |h: &Harness<'_, EditorApp>| -> Vec<i64> {
+        h.state()
+            .params()
+            .keys
+            .track("droplet_size")
+            .map(|t| t.keys.keys().copied().collect())
+            .unwrap_or_default()
+    };
+    // The key button keys the value at the first frame (number 1).
+    harness.get_by_label("key droplet size").click();
+    settle_ui(&mut harness);
+    assert_eq!(keys(&harness), vec![1]);
+    // At the last frame the slider sets a second key; the value of the
+    // frames before stays.
+    harness.get_by_label(">|").click();
+    settle_ui(&mut harness);
+    assert_eq!(harness.state().current_frame(), 11);
+    harness
+        .get_by_role_and_label(egui::accesskit::Role::Slider, "droplet size")
+        .set_value_accesskit(1.6);
+    settle_ui(&mut harness);
+    assert_eq!(keys(&harness), vec![1, 12]);
+    let params = harness.state().params().clone();
+    assert_eq!(params.at_frame(1).droplet_size, 1.1, "fountain-2d's");
+    assert_eq!(params.at_frame(12).droplet_size, 1.6);
+    let middle = params.at_frame(6).droplet_size;
+    assert!(1.1 < middle && middle < 1.6, "{middle}");
+    // The viewport draws the last frame with the keyed value.
+    let keyed = settled_image(&mut harness);
+    // K over the control removes the key at this frame; undo brings it back.
+    harness
+        .get_by_role_and_label(egui::accesskit::Role::Slider, "droplet size")
+        .hover();
+    harness.step();
+    harness.key_press(egui::Key::K);
+    settle_ui(&mut harness);
+    assert_eq!(keys(&harness), vec![1]);
+    assert_ne!(settled_image(&mut harness).pixels, keyed.pixels);
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    settle_ui(&mut harness);
+    assert_eq!(keys(&harness), vec![1, 12], "undo covers keys");
+    assert_eq!(settled_image(&mut harness).pixels, keyed.pixels);
+    // Drag the last key to the middle of the curve: it moves to a frame
+    // between, and the value there is its.
+    let from = harness
+        .get_by_label("key of droplet size at frame 12")
+        .rect()
+        .center();
+    let start = harness
+        .get_by_label("key of droplet size at frame 1")
+        .rect()
+        .center();
+    let to = egui::pos2(0.5 * (start.x + from.x), from.y);
+    harness.drag_at(from);
+    harness.step();
+    for t in [0.25f32, 0.5, 0.75, 1.0] {
+        harness.hover_at(from + (to - from) * t);
+        harness.step();
+    }
+    harness.drop_at(to);
+    settle_ui(&mut harness);
+    let moved = keys(&harness);
+    assert_eq!(moved.len(), 2, "{moved:?}");
+    assert!((5..=8).contains(&moved[1]), "{moved:?}");
+    let at = harness.state().params().at_frame(moved[1]).droplet_size;
+    assert_eq!(at, 1.6);
+    // Interpolation: constant holds the first key's value up to the next.
+    harness.get_by_label("interpolation").click();
+    settle_ui(&mut harness);
+    harness.get_by_label("constant").click();
+    settle_ui(&mut harness);
+    let params = harness.state().params().clone();
+    assert_eq!(
+        params.keys.track("droplet_size").unwrap().interpolation,
+        kanagawa::params::Interpolation::Constant
+    );
+    assert_eq!(params.at_frame(moved[1] - 1).droplet_size, 1.1);
+}

@@ -542,3 +542,73 @@ fn a_reference_pictures_palette_and_eyedropper_set_the_look_undoably() {
 fn srgb_of(c: &kanagawa::palette::Lab) -> [u8; 3] {
     kanagawa::palette::srgb(*c)
 }
+
+#[test]
+fn keys_recompute_the_state_from_their_frame_only_and_edits_at_a_frame_key_it() {
+    use kanagawa::session::KeyEdit;
+    let dir = sequence();
+    let mut editor = loaded(dir.path());
+    editor.update(0.0);
+    let session = |e: &Editor| e.session().unwrap().generation();
+    let generation = session(&editor);
+    // Keying κ* at frame 1 with its value changes no frame's values: the
+    // state stays.
+    editor.apply(Command::Key(KeyEdit::Toggle("kappa_star")));
+    assert!(editor.params().keys.has_key("kappa_star", 1));
+    editor.poll(0.0);
+    assert_eq!(session(&editor), generation);
+    assert_eq!(editor.ready_frames(), FRAMES);
+    // A second key at frame 9: frames 1–8 keep their state.
+    editor.apply(Command::Key(KeyEdit::Set {
+        key: "kappa_star",
+        frame: 9,
+        value: ParamValue::Float(6.0),
+    }));
+    let mut lowest = FRAMES;
+    wait(&mut editor, 0.0, "the state from frame 9 on", |e| {
+        lowest = lowest.min(e.ready_frames());
+        session(e) != generation && e.ready_frames() == FRAMES
+    });
+    assert!(lowest >= 8, "frames before the key were dropped: {lowest}");
+    // Undo takes the key away again (one step).
+    editor.apply(Command::Undo);
+    assert!(!editor.params().keys.has_key("kappa_star", 9));
+    assert!(editor.params().keys.has_key("kappa_star", 1));
+    // With the water colour keyed, the palette keys it at the current frame
+    // and sets the other colours' one value.
+    let photo = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/palette/coffee-320.jpg");
+    editor.apply(Command::OpenReference(photo.clone()));
+    wait(&mut editor, 0.0, "the reference picture", |e| {
+        e.reference().is_some()
+    });
+    editor.apply(Command::Key(KeyEdit::Toggle("water_fill")));
+    let before = editor.params().clone();
+    editor.apply(Command::Playback(PlaybackCommand::Seek(5)));
+    editor.apply(Command::ApplyPalette);
+    let palette = kanagawa::palette::palette_from_file(&photo).unwrap();
+    let fill = palette
+        .assignments()
+        .into_iter()
+        .find(|(k, _)| *k == "water_fill")
+        .unwrap()
+        .1;
+    let p = editor.params();
+    assert!(p.keys.has_key("water_fill", 6));
+    assert_eq!(
+        p.water_fill, before.water_fill,
+        "the keyed value is the key's"
+    );
+    assert_eq!(p.at_frame(6).water_fill, fill);
+    assert_eq!(p.at_frame(1).water_fill, before.water_fill);
+    assert_ne!(p.background, before.background);
+    // Moving a key stays within the sequence; clearing a track keeps the
+    // value of the current frame.
+    editor.apply(Command::Key(KeyEdit::Move {
+        key: "water_fill",
+        from: 6,
+        to: 400,
+    }));
+    assert!(editor.params().keys.has_key("water_fill", FRAMES as i64));
+    editor.apply(Command::Key(KeyEdit::Clear("water_fill")));
+    assert!(!editor.params().keys.is_keyed("water_fill"));
+}

@@ -160,6 +160,7 @@ pub fn run(args: GalleryArgs) -> anyhow::Result<()> {
                 preset: preset.to_string(),
                 frames: None,
                 overrides: Vec::new(),
+                keys: Vec::new(),
                 state: None,
                 state_memory: crate::state::DEFAULT_STATE_BUDGET >> 20,
                 input_options: InputOptions {

@@ -127,6 +127,7 @@ pub(super) fn job_framing(
     if let Some(text) = camera {
         for (key, value) in parse_camera(text)? {
             job.preset.values.insert(key, value);
+            job.preset.keys.clear_track(key);
         }
     }
     // The frames the default framing fits: those rendered, or with a state

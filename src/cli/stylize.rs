@@ -23,9 +23,12 @@ pub struct StylizeArgs {
     /// Frames to process, by the numbers in the file names: `A..B` (inclusive), `A..`, `..B` or `A`, with an optional step (`1..100:5`: every 5th file), or a list (`3,7,12`). The visual state is computed from the first frame on either way.
     #[arg(long, value_name = "A..B")]
     pub frames: Option<String>,
-    /// Override a parameter of the preset, e.g. `--set kappa_star=2 --set water_fill=#204080` (see `kanagawa params`).
+    /// Override a parameter of the preset for the whole sequence, e.g. `--set kappa_star=2 --set water_fill=#204080` (see `kanagawa params`); a keyed parameter's keys go.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub overrides: Vec<String>,
+    /// Key a parameter at a frame number, on top of the preset's keys, e.g. `--key kappa_star@1=2 --key kappa_star@41=8` (linear between keys; a preset's `[keys]` table chooses the interpolation).
+    #[arg(long = "key", value_name = "KEY@FRAME=VALUE")]
+    pub keys: Vec<String>,
     /// Take the visual state from a state file (`kanagawa state`) of the same simulation, state parameters and air emitters instead of computing it: any chunk of frames renders as in one whole run.
     #[arg(long, value_name = "STATE")]
     pub state: Option<std::path::PathBuf>,
@@ -47,13 +50,36 @@ pub struct Job {
     pub state_budget: usize,
 }
 
+/// `KEY@FRAME=VALUE` of `--key`.
+fn parse_key(text: &str) -> anyhow::Result<(&'static str, i64, crate::params::ParamValue)> {
+    let usage = || anyhow::anyhow!("--key {text}: expected KEY@FRAME=VALUE, e.g. kappa_star@41=8");
+    let (target, value) = text.split_once('=').ok_or_else(usage)?;
+    let (key, frame) = target.split_once('@').ok_or_else(usage)?;
+    let frame: i64 = frame
+        .trim()
+        .parse()
+        .map_err(|_| anyhow::anyhow!("--key {text}: `{frame}` is not a frame number"))?;
+    let (key, value) = crate::params::parse_assignment(&format!("{}={value}", key.trim()))
+        .map_err(|e| anyhow::anyhow!("--key {text}: {e}"))?;
+    Ok((key, frame, value))
+}
+
 impl StylizeArgs {
     pub fn open(&self) -> anyhow::Result<Job> {
         let mut preset = resolve_preset(&self.preset)?;
         for text in &self.overrides {
             let (key, value) = crate::params::parse_assignment(text)
                 .map_err(|e| anyhow::anyhow!("--set {text}: {e}"))?;
+            // One value for the whole sequence: the preset's keys of it go.
             preset.values.insert(key, value);
+            preset.keys.clear_track(key);
+        }
+        for text in &self.keys {
+            let (key, frame, value) = parse_key(text)?;
+            preset
+                .keys
+                .set(key, frame, value)
+                .map_err(|e| anyhow::anyhow!("--key {text}: {e}"))?;
         }
         let sim = Arc::new(Simulation::open(
             &input_path(&self.input),

@@ -9,6 +9,7 @@ mod dialogs;
 mod export_ui;
 mod frame;
 mod inspect;
+mod keys_ui;
 mod menu;
 mod params_ui;
 mod preset_panel;

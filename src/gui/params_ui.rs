@@ -4,9 +4,12 @@
 
 use glam::Vec3;
 
+pub use super::keys_ui::KeyFrames;
+use super::keys_ui::{curve_ui, key_button};
 use crate::params::{
     AirEmitter, PARAMS, ParamGroup, ParamKind, ParamSpec, ParamValue, Params, Rgba,
 };
+use crate::session::KeyEdit;
 
 fn tooltip(spec: &ParamSpec) -> String {
     let unit = if spec.unit.is_empty() {
@@ -109,17 +112,68 @@ fn control_ui(ui: &mut egui::Ui, spec: &ParamSpec, value: ParamValue) -> Option<
     }
 }
 
-/// Every parameter of a group; returns true when one changed. With a
-/// reference picture open (`eyedropper` given), each colour control has a
-/// "pick" button that arms the eyedropper for it (or disarms it).
+/// What the user did in a group's controls: values changed (in the copy
+/// given) and key edits to send.
+#[derive(Default)]
+pub struct GroupEdits {
+    pub changed: bool,
+    pub keys: Vec<KeyEdit>,
+}
+
+/// One row: its key button, the eyedropper's "pick" where one is armed
+/// for colours, the control (of the value at the current frame; a keyed
+/// parameter's change keys it there) and, keyed, its curve. K pressed
+/// over the row toggles its key.
+fn row_ui(
+    ui: &mut egui::Ui,
+    spec: &ParamSpec,
+    params: &mut Params,
+    frames: KeyFrames<'_>,
+    eyedropper: Option<&mut Option<&'static str>>,
+    edits: &mut GroupEdits,
+) {
+    let value = params
+        .value_at(spec.key, frames.current)
+        .expect("table key");
+    let row = ui.horizontal(|ui| {
+        edits.keys.extend(key_button(ui, spec, params, frames));
+        if let Some(armed) = eyedropper {
+            let on = *armed == Some(spec.key);
+            if ui
+                .selectable_label(on, "pick")
+                .on_hover_text("Then click the reference picture to take this colour from it")
+                .clicked()
+            {
+                *armed = if on { None } else { Some(spec.key) };
+            }
+        }
+        if let Some(v) = control_ui(ui, spec, value) {
+            edits.changed |= params.set_at(spec.key, frames.current, v).is_ok();
+        }
+    });
+    let hovered = ui.rect_contains_pointer(row.response.rect);
+    if hovered && !ui.ctx().egui_wants_keyboard_input() && ui.input(|i| i.key_pressed(egui::Key::K))
+    {
+        edits.keys.push(KeyEdit::Toggle(spec.key));
+    }
+    if let Some(track) = params.keys.track(spec.key) {
+        let track = track.clone();
+        edits.keys.extend(curve_ui(ui, spec, &track, frames));
+    }
+}
+
+/// Every parameter of a group, shown at the current frame (`frames`).
+/// With a reference picture open (`eyedropper` given), each colour control
+/// has a "pick" button that arms the eyedropper for it (or disarms it).
 pub fn group_ui(
     ui: &mut egui::Ui,
     group: ParamGroup,
     params: &mut Params,
     filter: &str,
+    frames: KeyFrames<'_>,
     mut eyedropper: Option<&mut Option<&'static str>>,
-) -> bool {
-    let mut changed = false;
+) -> GroupEdits {
+    let mut edits = GroupEdits::default();
     let filter = filter.to_lowercase();
     // Effect toggles first, then the rest in table order.
     let rows: Vec<&ParamSpec> = PARAMS
@@ -138,43 +192,21 @@ pub fn group_ui(
     if !toggles.is_empty() {
         ui.horizontal_wrapped(|ui| {
             for spec in &toggles {
-                let value = params.get(spec.key).expect("table key");
-                if let Some(v) = control_ui(ui, spec, value) {
-                    changed |= params.set(spec.key, v).is_ok();
-                }
+                ui.push_id(spec.key, |ui| {
+                    row_ui(ui, spec, params, frames, None, &mut edits);
+                });
             }
         });
         ui.separator();
     }
     for spec in others {
-        let value = params.get(spec.key).expect("table key");
         let is_colour = matches!(spec.kind, ParamKind::Color { .. });
-        match eyedropper.as_deref_mut() {
-            Some(armed) if is_colour => {
-                ui.horizontal(|ui| {
-                    let on = *armed == Some(spec.key);
-                    if ui
-                        .selectable_label(on, "pick")
-                        .on_hover_text(
-                            "Then click the reference picture to take this colour from it",
-                        )
-                        .clicked()
-                    {
-                        *armed = if on { None } else { Some(spec.key) };
-                    }
-                    if let Some(v) = control_ui(ui, spec, value) {
-                        changed |= params.set(spec.key, v).is_ok();
-                    }
-                });
-            }
-            _ => {
-                if let Some(v) = control_ui(ui, spec, value) {
-                    changed |= params.set(spec.key, v).is_ok();
-                }
-            }
-        }
+        let armed = eyedropper.as_deref_mut().filter(|_| is_colour);
+        ui.push_id(spec.key, |ui| {
+            row_ui(ui, spec, params, frames, armed, &mut edits);
+        });
     }
-    changed
+    edits
 }
 
 /// The air emitters of the scene or preset: add, edit, remove.

@@ -112,7 +112,13 @@ impl EditorApp {
             (doc.params.clone(), doc.emitters.clone())
         };
         let hint = self.editor.emitter_hint();
+        let numbers = self.editor.frame_numbers().to_vec();
+        let frames = params_ui::KeyFrames {
+            current: self.editor.current_frame_number(),
+            numbers: &numbers,
+        };
         let mut changed = false;
+        let mut key_edits = Vec::new();
         egui::ScrollArea::vertical()
             .auto_shrink([false, false])
             .show(ui, |ui| {
@@ -125,13 +131,16 @@ impl EditorApp {
                                 .reference()
                                 .is_some()
                                 .then_some(&mut self.eyedropper);
-                            changed |= params_ui::group_ui(
+                            let edits = params_ui::group_ui(
                                 ui,
                                 group,
                                 &mut params,
                                 &self.filter,
+                                frames,
                                 eyedropper,
                             );
+                            changed |= edits.changed;
+                            key_edits.extend(edits.keys);
                             if group == ParamGroup::State && self.filter.is_empty() {
                                 egui::CollapsingHeader::new("air emitters")
                                     .default_open(!emitters.is_empty())
@@ -147,6 +156,9 @@ impl EditorApp {
                 params: Box::new(params),
                 emitters,
             });
+        }
+        for edit in key_edits {
+            self.command(Command::Key(edit));
         }
     }
 }

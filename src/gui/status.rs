@@ -53,7 +53,15 @@ impl EditorApp {
                 .unwrap_or(playback.frame as i64);
             ui.label(format!("frame {number}  ({}/{frames})", playback.frame + 1));
         });
-        commands.extend(scrubber_ui(ui, playback.frame, frames, ready, &numbers));
+        let keys = self.editor.params().keys.frames();
+        commands.extend(scrubber_ui(
+            ui,
+            playback.frame,
+            frames,
+            ready,
+            &numbers,
+            &keys,
+        ));
         for command in commands {
             self.command(Command::Playback(command));
         }

@@ -1,9 +1,10 @@
 //! The timeline's scrubber: frame numbers, a mark of which frames are
-//! computed, the current frame. Playback itself is the editor's
+//! computed, the frames that hold keys, the current frame. Playback itself is the editor's
 //! ([`crate::session::Playback`]).
 
 use egui::{Color32, Pos2, Rect, Sense, Stroke, StrokeKind, Vec2};
 
+use super::keys_ui::key_mark;
 use crate::session::PlaybackCommand;
 
 /// The scrubber: frame numbers, computed frames, the current frame.
@@ -14,6 +15,7 @@ pub fn scrubber_ui(
     frames: usize,
     ready: usize,
     numbers: &[i64],
+    keys: &[i64],
 ) -> Option<PlaybackCommand> {
     let height = 34.0;
     let (rect, response) = ui.allocate_exact_size(
@@ -78,6 +80,19 @@ pub fn scrubber_ui(
             label,
             egui::FontId::proportional(10.0),
             text_color,
+        );
+    }
+    // The frames that hold a key (params::keys), as small diamonds.
+    for n in keys {
+        let Some(k) = numbers.iter().position(|m| m == n) else {
+            continue;
+        };
+        key_mark(
+            &painter,
+            Pos2::new(x_of(k as f32), rect.bottom() - 6.0),
+            4.0,
+            Some(visuals.selection.bg_fill),
+            Stroke::new(1.0, visuals.strong_text_color()),
         );
     }
     // The current frame.

@@ -29,7 +29,7 @@ pub enum ParamError {
     #[error("`{key}`: {error}")]
     Value { key: String, error: Box<ParamError> },
     /// The value of a `--set` assignment is not accepted.
-    #[error("`{key}`: {error} (allowed: {allowed})")]
+    #[error("`{key}`: {error}{}", allowed_unless_said(error, allowed))]
     Assignment {
         key: String,
         error: Box<ParamError>,
@@ -55,4 +55,12 @@ pub enum ParamError {
     /// An air emitter value out of range.
     #[error(transparent)]
     Emitter(#[from] AirEmitterError),
+}
+
+/// ` (allowed: …)` after an error that does not already say what is allowed.
+fn allowed_unless_said(error: &ParamError, allowed: &str) -> String {
+    match error {
+        ParamError::OutOfRange { .. } => String::new(),
+        _ => format!(" (allowed: {allowed})"),
+    }
 }

@@ -329,6 +329,15 @@ impl Document {
         self.history.feed(now, &edit);
     }
 
+    /// Makes the values as they are an undo step now (a discrete edit,
+    /// such as a key set or removed, is a step of its own).
+    pub fn checkpoint(&mut self) {
+        let edit = self.edit();
+        if self.history.last() != Some(&edit) {
+            self.history.commit(edit);
+        }
+    }
+
     pub fn can_undo(&self) -> bool {
         self.history.can_undo(&self.edit())
     }

@@ -20,7 +20,7 @@ use std::thread::JoinHandle;
 
 pub use crate::pipeline::{ExportRequest, FrameStats, Framing, Renderer};
 pub use document::{Document, PresetLoad, PresetRef};
-pub use editor::{Command, Editor, EditorConfig, InputSource, Playback, PlaybackCommand};
+pub use editor::{Command, Editor, EditorConfig, InputSource, KeyEdit, Playback, PlaybackCommand};
 pub use export_job::ExportJob;
 pub use render_worker::{Detail, GpuPreview, Overlay, OverlayData, RenderRequest, RenderResult};
 pub use workers::Workers;

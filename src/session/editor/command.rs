@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use glam::Vec2;
 
-use super::{Editor, InputSource, Orbit, PlaneView, PlaybackCommand};
+use super::{Editor, InputSource, KeyEdit, Orbit, PlaneView, PlaybackCommand};
 use crate::params::{AirEmitter, Params};
 use crate::session::{ExportRequest, Overlay, PresetRef, Renderer};
 
@@ -75,6 +75,8 @@ pub enum Command {
         x: u32,
         y: u32,
     },
+    /// A change to the keyframes (undoable).
+    Key(KeyEdit),
 }
 
 impl Editor {
@@ -123,7 +125,8 @@ impl Editor {
                     self.scene.resize(size);
                 }
             }
-            Command::Orbit(orbit) => orbit.apply_to(&mut self.doc.params),
+            // A keyed camera gets a key at the current frame.
+            Command::Orbit(orbit) => self.change_shown(|p| orbit.apply_to(p)),
             Command::BeginDrag => self.preview.dragging = true,
             Command::EndDrag => self.preview.dragging = false,
             Command::SetOverlay(overlay) => self.overlay = overlay,
@@ -143,6 +146,7 @@ impl Editor {
             }
             Command::ApplyPalette => self.apply_palette(),
             Command::PickColour { key, x, y } => self.pick_colour(key, x, y),
+            Command::Key(edit) => self.edit_key(edit),
         }
     }
 }

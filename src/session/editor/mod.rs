@@ -12,6 +12,7 @@
 mod command;
 mod config;
 mod export;
+mod keys;
 mod opening;
 mod playback;
 mod presets;
@@ -28,6 +29,7 @@ use glam::{Vec2, Vec3};
 
 pub use command::Command;
 pub use config::{EditorConfig, Resume};
+pub use keys::{KeyEdit, toggle_key};
 pub use opening::{opening_preset, preset_argument};
 pub use playback::{Playback, PlaybackCommand};
 pub use preview::SETTLE_S;

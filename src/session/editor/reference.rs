@@ -108,12 +108,13 @@ impl Editor {
         let Some(reference) = &self.reference else {
             return;
         };
-        for (key, colour) in reference.palette.assignments() {
-            self.doc
-                .params
-                .set(key, ParamValue::Color(colour))
-                .expect("a palette sets colour parameters of the table");
-        }
+        let assignments = reference.palette.assignments();
+        self.change_shown(|p| {
+            for (key, colour) in assignments {
+                p.set(key, ParamValue::Color(colour))
+                    .expect("a palette sets colour parameters of the table");
+            }
+        });
         self.push_params();
     }
 
@@ -131,8 +132,9 @@ impl Editor {
             return;
         }
         let colour = pick(&reference.image, x, y);
-        if self.doc.params.set(key, ParamValue::Color(colour)).is_ok() {
-            self.push_params();
-        }
+        self.change_shown(|p| {
+            let _ = p.set(key, ParamValue::Color(colour));
+        });
+        self.push_params();
     }
 }
