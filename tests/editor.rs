@@ -649,3 +649,83 @@ fn keyframes_are_set_retimed_dragged_and_undone_from_the_controls() {
     );
     assert_eq!(params.at_frame(moved[1] - 1).droplet_size, 1.1);
 }
+
+#[test]
+fn a_b_compare_splits_the_viewport_between_the_values_and_a_snapshot_or_a_preset() {
+    let (_dir, mut harness) = loaded_editor();
+    harness.key_press(egui::Key::End);
+    let a = settled_image(&mut harness);
+    harness.get_by_label("View").click();
+    settle_ui(&mut harness);
+    harness
+        .get_by_label("Compare with a snapshot of these values")
+        .click();
+    settle_ui(&mut harness);
+    let settled_b = |h: &mut Harness<'_, EditorApp>| {
+        h.step();
+        run_until(h, "B's image", |app| app.compare_settled());
+        h.step();
+        h.state().compare_image().unwrap()
+    };
+    // B is the values as they were: the same image of the same frame.
+    let (b, frame) = settled_b(&mut harness);
+    assert_eq!(frame, 11);
+    assert_eq!((b.width, b.height), (a.width, a.height));
+    assert_eq!(b.pixels, a.pixels, "a snapshot draws what A drew");
+    // A goes on changing; B stays.
+    harness
+        .get_by_role_and_label(egui::accesskit::Role::Slider, "droplet size")
+        .set_value_accesskit(1.6);
+    harness.step();
+    let a2 = settled_image(&mut harness);
+    assert_ne!(a2.pixels, a.pixels);
+    let (b2, _) = settled_b(&mut harness);
+    assert_eq!(b2.pixels, b.pixels, "B is the snapshot's");
+    // Both follow the scrubber.
+    harness.key_press(egui::Key::ArrowLeft);
+    harness.step();
+    let _ = settled_image(&mut harness);
+    let (_, frame) = settled_b(&mut harness);
+    assert_eq!(frame, 10);
+    assert_eq!(harness.state().displayed_frame(), Some(10));
+    // The divider drags.
+    assert_eq!(harness.state().compare_split(), Some(0.5));
+    let at = harness.get_by_label("compare divider").rect().center();
+    harness.drag_at(at);
+    harness.step();
+    for dx in [20.0, 40.0, 60.0] {
+        harness.hover_at(at + egui::vec2(dx, 0.0));
+        harness.step();
+    }
+    harness.drop_at(at + egui::vec2(60.0, 0.0));
+    harness.step();
+    let split = harness.state().compare_split().unwrap();
+    assert!(split > 0.55, "{split}");
+    // Swap: the values become the snapshot's, B the changed ones.
+    harness.get_by_label("View").click();
+    settle_ui(&mut harness);
+    harness.get_by_label("Swap A and B").click();
+    harness.step();
+    assert_eq!(harness.state().params().droplet_size, 1.1);
+    // A preset with other state parameters: B has its own visual state.
+    harness.get_by_label("View").click();
+    settle_ui(&mut harness);
+    harness.get_by_label("Compare with a preset").click();
+    settle_ui(&mut harness);
+    harness.get_by_label("splash-2d").click();
+    harness.step();
+    let (b3, _) = settled_b(&mut harness);
+    assert_ne!(b3.pixels, b.pixels);
+    let splash = kanagawa::params::builtin_preset("splash-2d")
+        .unwrap()
+        .params(kanagawa::sequence::Dimension::Two);
+    let compare = harness.state().editor().compare().unwrap();
+    assert_eq!(compare.label(), "splash-2d");
+    assert_eq!(compare.params().kappa_star, splash.kappa_star);
+    assert_eq!(compare.split(), split, "the divider stays where it was");
+    harness.get_by_label("View").click();
+    settle_ui(&mut harness);
+    harness.get_by_label("Stop comparing").click();
+    harness.step();
+    assert!(harness.state().editor().compare().is_none());
+}

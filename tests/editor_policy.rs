@@ -612,3 +612,68 @@ fn keys_recompute_the_state_from_their_frame_only_and_edits_at_a_frame_key_it() 
     editor.apply(Command::Key(KeyEdit::Clear("water_fill")));
     assert!(!editor.params().keys.is_keyed("water_fill"));
 }
+
+#[test]
+fn a_b_compare_renders_b_on_the_same_frame_and_view_with_its_own_state() {
+    let dir = sequence();
+    let mut editor = loaded(dir.path());
+    editor.apply(Command::Playback(PlaybackCommand::Seek(9)));
+    editor.apply(Command::CompareWithSnapshot);
+    // (The scheduler asks again as B's state gets ready: step, not poll;
+    // each call's clock starts later than the last one's end.)
+    let settled = |editor: &mut Editor, now: f64| {
+        let start = Instant::now();
+        loop {
+            // The clock moves on, so a change settles into the full image.
+            editor.step(now + start.elapsed().as_secs_f64());
+            if editor.render_settled() && editor.compare().is_some_and(|c| c.settled()) {
+                return;
+            }
+            assert!(
+                start.elapsed() < Duration::from_secs(120),
+                "A's and B's images"
+            );
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    };
+    settled(&mut editor, 1.0);
+    let a = editor.shown().unwrap().image.clone();
+    let b = editor.compare().unwrap().shown().unwrap();
+    assert_eq!(b.shown_frame, 9);
+    assert_eq!(b.image.pixels, a.pixels, "a snapshot draws what A drew");
+    // A changes, B stays; both follow the frame.
+    let mut params = editor.params().clone();
+    params.contour_width = 6.0;
+    editor.apply(Command::SetValues {
+        params: Box::new(params),
+        emitters: editor.document().emitters.clone(),
+    });
+    editor.apply(Command::Playback(PlaybackCommand::Seek(4)));
+    settled(&mut editor, 200.0);
+    let b2 = editor.compare().unwrap().shown().unwrap();
+    assert_eq!(b2.shown_frame, 4);
+    assert_eq!(b2.target, editor.shown().unwrap().target, "the same view");
+    assert_ne!(editor.shown().unwrap().image.pixels, b2.image.pixels);
+    // A preset of other state parameters has a visual state of its own.
+    editor.apply(Command::CompareWithPreset(PresetRef::Builtin(
+        "bubbles-2d".into(),
+    )));
+    settled(&mut editor, 400.0);
+    let c = editor.compare().unwrap();
+    assert_eq!(c.label(), "bubbles-2d");
+    assert_eq!(c.session().unwrap().ready_frames(), FRAMES);
+    assert_eq!(
+        c.params().kappa_star,
+        shipped("bubbles-2d").params(Dimension::Two).kappa_star
+    );
+    editor.apply(Command::SetCompareSplit(2.0));
+    assert_eq!(editor.compare().unwrap().split(), 1.0);
+    // Swap takes B's values (one undo step back).
+    let a_values = editor.params().clone();
+    editor.apply(Command::SwapCompare);
+    assert_eq!(editor.compare().unwrap().params(), &a_values);
+    editor.apply(Command::Undo);
+    assert_eq!(editor.params(), &a_values);
+    editor.apply(Command::StopCompare);
+    assert!(editor.compare().is_none());
+}

@@ -108,6 +108,8 @@ pub struct EditorApp {
     /// Persisted settings; the export dialog and the plot toggle live here.
     pub(super) saved: SavedState,
     pub(super) texture: Option<egui::TextureHandle>,
+    /// A/B compare: B's newest image, uploaded.
+    pub(super) compare_texture: Option<egui::TextureHandle>,
     /// The GPU's last image, registered with egui's wgpu renderer as it is
     /// on the device (no read-back), and the texture it names.
     pub(super) native: Option<(egui::TextureId, crate::render::DeviceImage)>,
@@ -180,6 +182,7 @@ impl EditorApp {
             commands: Vec::new(),
             saved,
             texture: None,
+            compare_texture: None,
             native: None,
             wgpu_state: cc.wgpu_render_state.clone(),
             activity_log: super::activity_log::ActivityLog::from_env(),
@@ -271,6 +274,19 @@ impl EditorApp {
         self.editor.shown().map(|s| s.renderer)
     }
     /// The frame the displayed image shows.
+    /// A/B compare: B's newest image and the frame it shows (tests).
+    pub fn compare_image(&self) -> Option<(RgbaImage, usize)> {
+        let shown = self.editor.compare()?.shown()?;
+        Some((shown.image.clone(), shown.shown_frame))
+    }
+    /// A/B compare: the divider's place, a share of the viewport's width.
+    pub fn compare_split(&self) -> Option<f32> {
+        self.editor.compare().map(|c| c.split())
+    }
+    /// A/B compare: true when B's image answers its latest request in full.
+    pub fn compare_settled(&self) -> bool {
+        self.editor.compare().is_some_and(|c| c.settled())
+    }
     pub fn displayed_frame(&self) -> Option<usize> {
         self.editor.shown().map(|s| s.shown_frame)
     }

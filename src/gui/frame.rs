@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use super::dialogs::DialogPurpose;
 use super::inspect;
-use super::viewport::{orbit_ui, viewport_ui};
+use super::viewport::{orbit_ui, screen_of, viewport_ui};
 use crate::sequence::Dimension;
 use crate::session::editor::Orbit;
 use crate::session::{Command, InputSource, OverlayData, PlaybackCommand, PresetRef};
@@ -52,6 +52,9 @@ impl EditorApp {
         }
         if polled.rendered {
             self.show_render(ctx);
+        }
+        if polled.compare_rendered {
+            self.show_compare_render(ctx);
         }
         self.poll_dialogs();
         let dropped: Vec<PathBuf> = ctx.input(|i| {
@@ -161,6 +164,7 @@ impl EditorApp {
                 if !orbit.is_still() {
                     self.command(Command::Orbit(orbit));
                 }
+                self.compare_overlay_ui(ui, rect, rect);
                 viewport_rect = Some(rect);
             } else if let Some(before) = self.editor.view() {
                 let mut view = before;
@@ -184,6 +188,20 @@ impl EditorApp {
                 } else if view != before {
                     self.command(Command::SetView(view));
                 }
+                // B where its image's world rectangle is now.
+                let b_rect = self
+                    .editor
+                    .compare()
+                    .and_then(|c| c.shown())
+                    .and_then(|s| match s.target {
+                        crate::session::Framing::Plane(world) => Some(egui::Rect::from_two_pos(
+                            screen_of(&view, out.rect, glam::Vec2::new(world.min.x, world.max.y)),
+                            screen_of(&view, out.rect, glam::Vec2::new(world.max.x, world.min.y)),
+                        )),
+                        _ => None,
+                    })
+                    .unwrap_or(out.rect);
+                self.compare_overlay_ui(ui, out.rect, b_rect);
                 viewport_rect = Some(out.rect);
             } else {
                 ui.centered_and_justified(|ui| ui.label(self.empty_viewport_text()));

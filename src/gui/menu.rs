@@ -2,8 +2,9 @@
 //! each queues the editor's commands.
 
 use super::dialogs::DialogPurpose;
+use crate::params::BUILTIN_PRESETS;
 use crate::scenes;
-use crate::session::{Command, InputSource, PlaybackCommand, Renderer};
+use crate::session::{Command, InputSource, PlaybackCommand, PresetRef, Renderer};
 
 use super::app::EditorApp;
 
@@ -169,6 +170,62 @@ impl EditorApp {
         ui.label("visual state memory");
         if ui.button("Fit to the scene").clicked() {
             self.command(Command::FitView);
+            ui.close();
+        }
+        ui.separator();
+        self.compare_menu_ui(ui);
+    }
+
+    /// A/B compare: with a snapshot of the values or a preset; swap, stop.
+    fn compare_menu_ui(&mut self, ui: &mut egui::Ui) {
+        if ui
+            .button("Compare with a snapshot of these values")
+            .on_hover_text(
+                "Split the viewport: the values you go on changing on the left (A), \
+                 these as they are now on the right (B)",
+            )
+            .clicked()
+        {
+            self.command(Command::CompareWithSnapshot);
+            ui.close();
+        }
+        ui.menu_button("Compare with a preset", |ui| {
+            let mut choice = None;
+            for (name, _) in BUILTIN_PRESETS {
+                if ui.button(*name).clicked() {
+                    choice = Some(PresetRef::Builtin((*name).into()));
+                }
+            }
+            if ui.button("defaults").clicked() {
+                choice = Some(PresetRef::Defaults);
+            }
+            for path in self.editor.user_presets().to_vec() {
+                let name = path
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                if ui.button(name).clicked() {
+                    choice = Some(PresetRef::File(path));
+                }
+            }
+            if let Some(reference) = choice {
+                self.command(Command::CompareWithPreset(reference));
+                ui.close();
+            }
+        });
+        let comparing = self.editor.compare().is_some();
+        if ui
+            .add_enabled(comparing, egui::Button::new("Swap A and B"))
+            .clicked()
+        {
+            self.command(Command::SwapCompare);
+            ui.close();
+        }
+        if ui
+            .add_enabled(comparing, egui::Button::new("Stop comparing"))
+            .clicked()
+        {
+            self.command(Command::StopCompare);
             ui.close();
         }
     }

@@ -5,6 +5,7 @@
 
 mod activity_log;
 mod app;
+mod compare_ui;
 mod dialogs;
 mod export_ui;
 mod frame;

@@ -10,7 +10,7 @@ use crate::session::editor::PlaneView;
 use crate::session::{Framing, OverlayData};
 
 /// Where a world point is on the screen, in a viewport at `rect`.
-fn screen_of(view: &PlaneView, rect: Rect, p: WVec2) -> Pos2 {
+pub(super) fn screen_of(view: &PlaneView, rect: Rect, p: WVec2) -> Pos2 {
     let c = WVec2::from_array(view.center);
     let d = (p - c) / view.units_per_point;
     Pos2::new(rect.center().x + d.x, rect.center().y - d.y)

@@ -251,6 +251,22 @@ impl Document {
         self.saved_emitters = self.emitters.clone();
     }
 
+    /// The values and air emitters `preset` gives on this document's
+    /// simulation (the defaults for `None`; the scene's emitters where the
+    /// preset has none), without taking them.
+    pub fn values_of(&self, preset: Option<&Preset>) -> (Params, Vec<AirEmitter>) {
+        match preset {
+            Some(p) => (
+                p.params(self.dimension),
+                crate::sequence::emitters_in_use(&p.emitters, &self.scene_emitters),
+            ),
+            None => (
+                Params::defaults(self.dimension),
+                self.scene_emitters.clone(),
+            ),
+        }
+    }
+
     /// Takes the values of `preset` without making it the document's preset
     /// (unsaved tweaks remembered from the last run).
     pub fn restore_values(&mut self, preset: &Preset) {

@@ -77,6 +77,16 @@ pub enum Command {
     },
     /// A change to the keyframes (undoable).
     Key(KeyEdit),
+    /// A/B compare: the viewport split between the current values and a
+    /// snapshot of them as they are now…
+    CompareWithSnapshot,
+    /// …or a preset.
+    CompareWithPreset(PresetRef),
+    /// The divider, as a share of the viewport's width.
+    SetCompareSplit(f32),
+    /// The current values become B and B's the current ones (undoable).
+    SwapCompare,
+    StopCompare,
 }
 
 impl Editor {
@@ -147,6 +157,11 @@ impl Editor {
             Command::ApplyPalette => self.apply_palette(),
             Command::PickColour { key, x, y } => self.pick_colour(key, x, y),
             Command::Key(edit) => self.edit_key(edit),
+            Command::CompareWithSnapshot => self.compare_with_snapshot(),
+            Command::CompareWithPreset(reference) => self.compare_with_preset(reference),
+            Command::SetCompareSplit(split) => self.set_compare_split(split),
+            Command::SwapCompare => self.swap_compare(),
+            Command::StopCompare => self.stop_compare(),
         }
     }
 }

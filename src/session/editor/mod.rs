@@ -10,6 +10,7 @@
 //! by frame; the GUI (the `gui` layer) is widgets over it.
 
 mod command;
+mod compare;
 mod config;
 mod export;
 mod keys;
@@ -28,6 +29,7 @@ use std::sync::mpsc::Receiver;
 use glam::{Vec2, Vec3};
 
 pub use command::Command;
+pub use compare::Compare;
 pub use config::{EditorConfig, Resume};
 pub use keys::{KeyEdit, toggle_key};
 pub use opening::{opening_preset, preset_argument};
@@ -54,6 +56,8 @@ pub struct Polled {
     pub opened: bool,
     /// A new image arrived ([`Editor::shown`]).
     pub rendered: bool,
+    /// A new image of the comparison's B arrived ([`Compare::shown`]).
+    pub compare_rendered: bool,
 }
 
 /// Seconds between updates while something moves on without input (a
@@ -103,6 +107,10 @@ pub struct Editor {
     /// The reference picture beside the viewport, and one being read.
     reference: Option<reference::Reference>,
     reference_load: Option<Receiver<Result<reference::Reference, String>>>,
+    /// A/B compare: the values the viewport compares with, and a preset
+    /// being read for it.
+    compare: Option<compare::Compare>,
+    compare_load: Option<PresetLoad>,
 }
 
 impl Editor {
@@ -164,6 +172,8 @@ impl Editor {
             export_message: None,
             reference: None,
             reference_load: None,
+            compare: None,
+            compare_load: None,
         };
         editor.rescan_user_presets();
         editor
@@ -179,15 +189,21 @@ impl Editor {
         self.poll_user_presets();
         self.poll_reference();
         self.poll_export();
+        self.poll_compare_preset();
         let rendered = match &self.session {
             Some(session) => self.preview.poll(session),
             None => false,
         };
+        let compare_rendered = self.poll_compare();
         let dt = self.last_time.map_or(0.0, |t| now - t);
         self.last_time = Some(now);
         let (frames, ready) = (self.frames(), self.ready_frames());
         self.playback.advance(dt, frames, ready);
-        Polled { opened, rendered }
+        Polled {
+            opened,
+            rendered,
+            compare_rendered,
+        }
     }
 
     /// After the commands of this moment: feeds the undo history and asks
@@ -197,12 +213,18 @@ impl Editor {
     /// while loading, exporting or playing).
     pub fn update(&mut self, now: f64) -> Option<f64> {
         self.doc.feed(now);
-        let settle = match (self.render_key(), &mut self.session) {
+        let key = self.render_key();
+        let compared = key.as_ref().and_then(|k| self.schedule_compare(now, k));
+        let settle = match (key, &mut self.session) {
             (Some(key), Some(session)) => {
                 self.preview
                     .schedule(now, key, session, self.playback.playing)
             }
             _ => None,
+        };
+        let settle = match (settle, compared) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
         };
         let busy = (self.loader.is_some() || self.export.is_some() || self.playback.playing)
             .then_some(TICK_S);
@@ -244,6 +266,7 @@ impl Editor {
             l.cancel();
         }
         self.cancel_export();
+        self.compare = None;
         self.session = None;
         let start = std::time::Instant::now();
         while !self.workers.live().is_empty() {

@@ -128,6 +128,8 @@ impl Editor {
             self.errors
                 .push(format!("could not close the last simulation: {e}"));
         }
+        // B of a comparison follows the new simulation.
+        self.reopen_compare();
         // Pushes the preset's values to the session (a file's once read).
         self.fresh_doc = true;
         self.apply_preset(reference);
