@@ -423,7 +423,7 @@ fn render_draws_3d_simulations_from_a_camera() {
 fn the_cli_and_the_editor_export_the_same_frames() {
     use glam::Vec2;
     use kanagawa::export::ExportSettings;
-    use kanagawa::params::builtin_preset;
+    use kanagawa::params::{ParamValue, Rgba, builtin_preset};
     use kanagawa::pipeline::{ExportRequest, Framing};
     use kanagawa::render::View2D;
     use kanagawa::sequence::{FrameRange, Simulation, SimulationOptions};
@@ -440,6 +440,21 @@ fn the_cli_and_the_editor_export_the_same_frames() {
         .args([
             "--preset", "wave-2d", "--frames", "30..32", "--size", "160x90",
         ])
+        // Keys of a state, a shape and a look parameter (issue 25): the
+        // editor's export takes the same.
+        .args(["--key", "kappa_star@1=1", "--key", "kappa_star@40=6"])
+        .args([
+            "--key",
+            "droplet_size@30=0.8",
+            "--key",
+            "droplet_size@32=1.5",
+        ])
+        .args([
+            "--key",
+            "water_fill@1=#204060",
+            "--key",
+            "water_fill@32=#80a0c0",
+        ])
         .args(["--view", "-3.6,-0.03,3.6,4.02", "--out"])
         .arg(&cli_dir)
         .output()
@@ -452,6 +467,25 @@ fn the_cli_and_the_editor_export_the_same_frames() {
 
     let sim = Arc::new(Simulation::open(&input, SimulationOptions::default()).unwrap());
     let preset = builtin_preset("wave-2d").unwrap();
+    let mut params = preset.params(sim.dimension());
+    for (key, frame, value) in [
+        ("kappa_star", 1, ParamValue::Float(1.0)),
+        ("kappa_star", 40, ParamValue::Float(6.0)),
+        ("droplet_size", 30, ParamValue::Float(0.8)),
+        ("droplet_size", 32, ParamValue::Float(1.5)),
+        (
+            "water_fill",
+            1,
+            ParamValue::Color(Rgba::rgb(0x20, 0x40, 0x60)),
+        ),
+        (
+            "water_fill",
+            32,
+            ParamValue::Color(Rgba::rgb(0x80, 0xa0, 0xc0)),
+        ),
+    ] {
+        params.keys.set(key, frame, value).unwrap();
+    }
     let mut settings = ExportSettings::new(&editor_dir).unwrap();
     settings.fps = sim.fps();
     let request = ExportRequest {
@@ -459,7 +493,7 @@ fn the_cli_and_the_editor_export_the_same_frames() {
         frames: FrameRange::parse("30..32", &sim.info().frame_numbers).unwrap(),
         width: 160,
         height: 90,
-        params: preset.params(sim.dimension()),
+        params,
         emitters: sim.info().air_emitters.clone(),
         framing: Framing::Plane(View2D {
             min: Vec2::new(-3.6, -0.03),
