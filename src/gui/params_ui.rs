@@ -190,21 +190,40 @@ pub fn group_ui(
         .into_iter()
         .partition(|s| matches!(s.kind, ParamKind::Bool { .. }));
     if !toggles.is_empty() {
-        ui.horizontal_wrapped(|ui| {
-            for spec in &toggles {
-                ui.push_id(spec.key, |ui| {
-                    row_ui(ui, spec, params, frames, None, &mut edits);
-                });
+        // As many to a line as fit (a wrapping layout would let the rows,
+        // each a horizontal of its own, widen the panel).
+        let width = ui.available_width();
+        let font = egui::TextStyle::Body.resolve(ui.style());
+        let extra = 14.0 + ui.spacing().icon_width + 3.0 * ui.spacing().item_spacing.x;
+        let mut lines: Vec<Vec<&ParamSpec>> = Vec::new();
+        let mut used = f32::INFINITY;
+        for spec in toggles {
+            let w = ui
+                .painter()
+                .layout_no_wrap(spec.label.to_string(), font.clone(), egui::Color32::WHITE)
+                .size()
+                .x
+                + extra;
+            if used + w > width {
+                lines.push(Vec::new());
+                used = 0.0;
             }
-        });
+            used += w;
+            lines.last_mut().expect("a line").push(spec);
+        }
+        for line in lines {
+            ui.horizontal(|ui| {
+                for spec in line {
+                    row_ui(ui, spec, params, frames, None, &mut edits);
+                }
+            });
+        }
         ui.separator();
     }
     for spec in others {
         let is_colour = matches!(spec.kind, ParamKind::Color { .. });
         let armed = eyedropper.as_deref_mut().filter(|_| is_colour);
-        ui.push_id(spec.key, |ui| {
-            row_ui(ui, spec, params, frames, armed, &mut edits);
-        });
+        row_ui(ui, spec, params, frames, armed, &mut edits);
     }
     edits
 }
