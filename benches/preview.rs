@@ -130,6 +130,26 @@ fn plane_rows(runs: usize) -> Vec<(String, Vec<Duration>)> {
     };
 
     let (mut built, mut panned, mut recoloured) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut key_colour, mut key_shape) = (Vec::new(), Vec::new());
+    // Keyed as an artist would drag a key of the frame's values: the water
+    // colour (fields kept) and the droplet size (fields built again).
+    let keyed = |k: usize| {
+        use kanagawa::params::{ParamValue, Rgba};
+        let mut p = params.clone();
+        let n = sim.frame_number(index);
+        let keys = &mut p.keys;
+        keys.set("water_fill", 1, ParamValue::Color(Rgba::rgb(10, 40, 90)))
+            .expect("a key");
+        keys.set(
+            "water_fill",
+            n,
+            ParamValue::Color(Rgba::rgb(20 * k as u8, 90, 160)),
+        )
+        .expect("a key");
+        keys.set("droplet_size", 1, ParamValue::Float(1.0))
+            .expect("a key");
+        p
+    };
     for k in 1..=runs {
         let mut cache = FieldCache::new();
         built.push(render(&mut cache, &params, 0.0));
@@ -137,12 +157,28 @@ fn plane_rows(runs: usize) -> Vec<(String, Vec<Duration>)> {
         let mut p = params.clone();
         p.water_fill = kanagawa::params::Rgba::rgb(20 * k as u8, 90, 160);
         recoloured.push(render(&mut cache, &p, 0.01 * k as f32));
+        let mut p = keyed(k);
+        key_colour.push(render(&mut cache, &p, 0.01 * k as f32));
+        let n = sim.frame_number(index);
+        p.keys
+            .set(
+                "droplet_size",
+                n,
+                kanagawa::params::ParamValue::Float(1.0 + 0.05 * k as f32),
+            )
+            .expect("a key");
+        key_shape.push(render(&mut cache, &p, 0.01 * k as f32));
     }
     let (w, h) = VIEWPORT;
     vec![
         (format!("2D 16K {w}×{h}, fields built"), built),
         (format!("2D 16K {w}×{h}, panned (fields kept)"), panned),
         (format!("2D 16K {w}×{h}, colour changed"), recoloured),
+        (format!("2D 16K {w}×{h}, colour key dragged"), key_colour),
+        (
+            format!("2D 16K {w}×{h}, droplet size key dragged"),
+            key_shape,
+        ),
     ]
 }
 
