@@ -215,13 +215,43 @@ fn a_keyed_state_parameter_steps_each_frame_with_its_value() {
     assert!(!timeline.set_params(&looked, &preset.emitters));
     assert_eq!(timeline.ready(), sim.len());
 
+    // An effect radius keyed across 1 and back: the visual particles change
+    // at each crossing (coarse, then the simulation's, then coarse again)
+    // and the state starts afresh there.
+    let mut coarse = low.clone();
+    for (frame, e) in [(0, 2.0), (9, 2.0), (10, 1.0), (19, 1.0), (20, 2.0)] {
+        coarse
+            .keys
+            .set(
+                "effect_radius",
+                sim.frame_number(frame),
+                ParamValue::Float(e),
+            )
+            .unwrap();
+    }
+    let frames = run(&coarse);
+    for (k, f) in frames.iter().enumerate() {
+        let e = coarse.at_frame(sim.frame_number(k)).effect_radius;
+        assert_eq!(f.coarse.is_some(), e > 1.0, "frame {k}: E {e}");
+        let particles = f
+            .coarse
+            .as_ref()
+            .map_or(sim.frame(k).unwrap().len(), |c| c.particles.len());
+        assert_eq!(f.len(), particles, "frame {k}");
+    }
+
     // Farm chunks of a state file of the keyed preset are the keyed run's
     // frames; a state file of other keys is refused.
     let out = tempfile::tempdir().unwrap();
+    // (With the effect radius keyed up from 1 within the chunk: its first
+    // coarse frame's history starts there, as in the whole run.)
     let keys = format!(
-        "\n[keys.kappa_star]\ninterpolation = \"linear\"\n{} = 0.3\n{} = 8.0\n",
+        "\n[keys.kappa_star]\ninterpolation = \"linear\"\n{} = 0.3\n{} = 8.0\n\
+         \n[keys.effect_radius]\ninterpolation = \"constant\"\n{} = 1.0\n{} = 2.0\n",
         sim.frame_number(0),
-        sim.frame_number(sim.len() - 1)
+        sim.frame_number(sim.len() - 1),
+        sim.frame_number(0),
+        sim.frame_number(sim.len() - 6),
     );
     let file = keyed_preset(out.path(), "splash-2d", "keyed", &keys);
     let preset_arg = ["--preset", file.to_str().unwrap()];

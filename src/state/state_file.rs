@@ -728,13 +728,10 @@ impl StateFile {
             for back in 1..=HISTORY.min(index) {
                 match self.decoded(index - back, None)?.coarse {
                     Some(before) => history.push(before.particles.clone()),
-                    None => {
-                        return Err(StateFileError::Corrupt {
-                            path: self.path.clone(),
-                            index: index - back,
-                            what: "no coarse particles before a frame that has them".into(),
-                        });
-                    }
+                    // The simulation's own particles before (an effect
+                    // radius keyed up from 1): the history starts here, as
+                    // it does in one whole run.
+                    None => break,
                 }
             }
             frame.coarse = Some(Arc::new(CoarseFrame::from_stored(

@@ -222,6 +222,11 @@ impl VisualTimeline {
                 c.radius,
                 previous.and_then(|v| v.coarse.as_ref().map(|c| c.particles.clone())),
             ),
+            // (A previous state of coarse particles — an effect radius keyed
+            // down to 1 here — is of other particles: the state starts afresh.)
+            None if previous.is_some_and(|v| v.coarse.is_some()) => {
+                (frame.clone(), self.sim.radius(), None)
+            }
             None => (frame.clone(), self.sim.radius(), previous_frame.clone()),
         };
         let kinematics = Kinematics::compute_with(
