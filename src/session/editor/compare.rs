@@ -207,8 +207,11 @@ impl Editor {
         let a = key.params.at_frame(number);
         let c = self.compare.as_mut()?;
         let session = c.session.as_mut()?;
-        let mut params = c.params.at_frame(number);
+        // B's values with their keys (resolved at the frame the worker
+        // shows), the camera A's at this frame.
+        let mut params = c.params.clone();
         for k in SHARED_WITH_A {
+            params.keys.clear_track(k);
             if let Some(v) = a.get(k) {
                 let _ = params.set(k, v);
             }
