@@ -558,7 +558,13 @@ fn keys_recompute_the_state_from_their_frame_only_and_edits_at_a_frame_key_it() 
     editor.poll(0.0);
     assert_eq!(session(&editor), generation);
     assert_eq!(editor.ready_frames(), FRAMES);
-    // A second key at frame 9: frames 1–8 keep their state.
+    // Held (constant) until a second key at frame 9: frames 1–8 keep
+    // their values, so their state stays. (Linear, the frames between
+    // would blend towards the new key: they change from frame 2 on.)
+    editor.apply(Command::Key(KeyEdit::Interpolation {
+        key: "kappa_star",
+        interpolation: kanagawa::params::Interpolation::Constant,
+    }));
     editor.apply(Command::Key(KeyEdit::Set {
         key: "kappa_star",
         frame: 9,
