@@ -4,6 +4,7 @@
 use egui::{Align2, Color32, FontId, Pos2, Rect, Sense, Stroke, Vec2};
 
 use super::app::EditorApp;
+use super::preview::upload;
 use crate::session::Command;
 
 /// B drawn over the viewport `rect` right of the divider at `split` (a
@@ -91,18 +92,8 @@ impl EditorApp {
         let Some(result) = self.editor.compare().and_then(|c| c.shown()) else {
             return;
         };
-        let pixels = &result.image;
-        let image = egui::ColorImage::from_rgba_unmultiplied(
-            [pixels.width as usize, pixels.height as usize],
-            &pixels.pixels,
-        );
-        match &mut self.compare_texture {
-            Some(t) => t.set(image, egui::TextureOptions::LINEAR),
-            None => {
-                self.compare_texture =
-                    Some(ctx.load_texture("compare", image, egui::TextureOptions::LINEAR))
-            }
-        }
+        let pixels = result.image.clone();
+        upload(ctx, &mut self.compare_texture, "compare", &pixels);
     }
 
     /// B over the viewport at `rect`, B's image at `image_rect`.

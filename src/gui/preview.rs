@@ -4,6 +4,25 @@
 //! and when, is the editor's ([`crate::session::editor`]'s scheduler).
 
 use super::app::EditorApp;
+use crate::render::RgbaImage;
+
+/// `pixels` into the texture in `slot` (made, named `name`, the first
+/// time), filtered linearly (a coarse image is scaled up smoothly).
+pub(super) fn upload(
+    ctx: &egui::Context,
+    slot: &mut Option<egui::TextureHandle>,
+    name: &str,
+    pixels: &RgbaImage,
+) {
+    let image = egui::ColorImage::from_rgba_unmultiplied(
+        [pixels.width as usize, pixels.height as usize],
+        &pixels.pixels,
+    );
+    match slot {
+        Some(t) => t.set(image, egui::TextureOptions::LINEAR),
+        None => *slot = Some(ctx.load_texture(name, image, egui::TextureOptions::LINEAR)),
+    }
+}
 
 impl EditorApp {
     /// Shows the editor's newest render: its device image, or its pixels
@@ -19,17 +38,7 @@ impl EditorApp {
             }
             None => {
                 let pixels = result.image.clone();
-                let image = egui::ColorImage::from_rgba_unmultiplied(
-                    [pixels.width as usize, pixels.height as usize],
-                    &pixels.pixels,
-                );
-                match &mut self.texture {
-                    Some(t) => t.set(image, egui::TextureOptions::LINEAR),
-                    None => {
-                        self.texture =
-                            Some(ctx.load_texture("viewport", image, egui::TextureOptions::LINEAR))
-                    }
-                }
+                upload(ctx, &mut self.texture, "viewport", &pixels);
                 self.release_native_texture();
                 self.displayed = Some(pixels);
             }
