@@ -24,6 +24,7 @@
 //! on demand: a chunk reads only its own. The file is written to a
 //! temporary name and renamed.
 
+use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
@@ -619,6 +620,11 @@ pub struct StateFile {
     pub checksum: u64,
     table: Vec<(u64, u64)>,
     file_len: u64,
+    /// The coarse particles of the frames decoded lately (`None`: a frame
+    /// of the simulation's own), by index: a chunk's frames share most of
+    /// their trail history, so each is decoded once, not once per frame
+    /// after it.
+    recent_coarse: std::sync::Mutex<BTreeMap<usize, Option<Arc<ParticleFrame>>>>,
 }
 
 impl StateFile {
@@ -667,7 +673,42 @@ impl StateFile {
             checksum,
             table,
             file_len,
+            recent_coarse: Default::default(),
         })
+    }
+
+    /// The coarse particles of frame `index` (`None` for a frame of the
+    /// simulation's own particles), from the recent ones or decoded.
+    fn coarse_particles(&self, index: usize) -> Result<Option<Arc<ParticleFrame>>, StateFileError> {
+        let hit = self
+            .recent_coarse
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .get(&index)
+            .cloned();
+        if let Some(hit) = hit {
+            return Ok(hit);
+        }
+        let particles = self
+            .decoded(index, None)?
+            .coarse
+            .map(|c| c.particles.clone());
+        self.remember_coarse(index, particles.clone());
+        Ok(particles)
+    }
+
+    /// Keeps frame `index`'s coarse particles among the recent ones (the
+    /// frames farthest from it go first).
+    fn remember_coarse(&self, index: usize, particles: Option<Arc<ParticleFrame>>) {
+        let mut cache = self.recent_coarse.lock().unwrap_or_else(|e| e.into_inner());
+        cache.insert(index, particles);
+        while cache.len() > 2 * HISTORY + 2 {
+            let far = *cache
+                .keys()
+                .max_by_key(|&&k| k.abs_diff(index))
+                .expect("entries");
+            cache.remove(&far);
+        }
     }
 
     /// Opens a state file made from these inputs (checksum, frame count).
@@ -723,11 +764,12 @@ impl StateFile {
                 expected: particles,
             });
         }
+        self.remember_coarse(index, frame.coarse.as_ref().map(|c| c.particles.clone()));
         if let Some(c) = frame.coarse.take() {
             let mut history = Vec::with_capacity(HISTORY.min(index));
             for back in 1..=HISTORY.min(index) {
-                match self.decoded(index - back, None)?.coarse {
-                    Some(before) => history.push(before.particles.clone()),
+                match self.coarse_particles(index - back)? {
+                    Some(before) => history.push(before),
                     // The simulation's own particles before (an effect
                     // radius keyed up from 1): the history starts here, as
                     // it does in one whole run.
