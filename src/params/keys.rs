@@ -67,7 +67,8 @@ impl Track {
                 if a == b {
                     return Some(va);
                 }
-                let t = (number - a) as f64 / (b - a) as f64;
+                // (In f64: frame numbers from a file may be any i64.)
+                let t = (number as f64 - a as f64) / (b as f64 - a as f64);
                 let t = match self.interpolation {
                     Interpolation::Constant => return Some(va),
                     Interpolation::Linear => t,
@@ -344,6 +345,19 @@ mod tests {
             let k = s.at_frame(f).kappa_star;
             assert!((2.0..=8.0).contains(&k), "{f}: {k}");
         }
+    }
+
+    #[test]
+    fn keys_at_the_ends_of_the_frame_numbers_do_not_overflow() {
+        let mut p = Params::defaults(Dimension::Two);
+        p.keys
+            .set("kappa_star", i64::MIN, ParamValue::Float(2.0))
+            .unwrap();
+        p.keys
+            .set("kappa_star", i64::MAX, ParamValue::Float(8.0))
+            .unwrap();
+        let k = p.at_frame(0).kappa_star;
+        assert!((4.9..=5.1).contains(&k), "{k}");
     }
 
     #[test]
