@@ -157,23 +157,12 @@ fn chunks_rendered_from_a_state_file_of_coarse_particles_are_the_frames_of_one_r
     let (dir, _sim) = common::simulated(&spec);
     let out = tempfile::tempdir().unwrap();
     let state = out.path().join("s.state");
-    let kanagawa = |args: &[&str]| {
-        let run = std::process::Command::new(env!("CARGO_BIN_EXE_kanagawa"))
-            .args(args)
-            .output()
-            .unwrap();
-        assert!(
-            run.status.success(),
-            "{}",
-            String::from_utf8_lossy(&run.stderr)
-        );
-    };
     let input = dir.path().to_str().unwrap();
     let coarse = ["--preset", "splash-2d", "--set", "effect_radius=2"];
     // (A fixed view: without one, a render from a state file frames the
     // scene by every frame's particles, one without by the frames it draws.)
     let view = ["--view=-1,-0.05,1,1.075"];
-    kanagawa(
+    common::kanagawa_ok(
         &[
             &["state", input][..],
             &coarse,
@@ -198,7 +187,7 @@ fn chunks_rendered_from_a_state_file_of_coarse_particles_are_the_frames_of_one_r
             extra,
         ]
         .concat();
-        kanagawa(&args);
+        common::kanagawa_ok(&args);
         folder
     };
     let whole = render("1..41", "whole", &[]);

@@ -20,18 +20,6 @@ use std::sync::atomic::AtomicBool;
 use kanagawa::params::{ParamValue, Preset, builtin_preset};
 use kanagawa::state::VisualTimeline;
 
-fn kanagawa(args: &[&str]) {
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_kanagawa"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-}
-
 /// The shipped preset `base` with `keys` (TOML of `[keys.…]` tables)
 /// written as a preset file.
 fn keyed_preset(dir: &Path, base: &str, name: &str, keys: &str) -> PathBuf {
@@ -52,7 +40,7 @@ fn render(input: &str, out: &Path, folder: &str, frames: &str, extra: &[&str]) -
         extra,
     ]
     .concat();
-    kanagawa(&args);
+    common::kanagawa_ok(&args);
     folder
 }
 
@@ -257,7 +245,7 @@ fn a_keyed_state_parameter_steps_each_frame_with_its_value() {
     let preset_arg = ["--preset", file.to_str().unwrap()];
     let input = dir.path().to_str().unwrap();
     let state = out.path().join("s.state");
-    kanagawa(
+    common::kanagawa_ok(
         &[
             &["state", input][..],
             &preset_arg,

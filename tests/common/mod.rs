@@ -50,6 +50,20 @@ pub fn simulated(spec: &SceneSpec) -> (tempfile::TempDir, Simulation) {
     (dir, sim)
 }
 
+/// Runs the kanagawa binary with `args`; fails the test with its stderr
+/// when it does not succeed.
+pub fn kanagawa_ok(args: &[&str]) {
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_kanagawa"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+}
+
 /// Whether the tests run on the CI machine (`CI=true` or `CI=1`): there the
 /// real data, the GPU adapter (lavapipe), ffmpeg and the other tools the
 /// tests use must be present, and a missing one fails instead of skipping.
