@@ -15,9 +15,11 @@
 //! narrower than 2D, holes too small for such a disc, bites of the outline
 //! — and leaves open every region that such a disc fits in: an air pocket
 //! of the simulation (farther than R + D from every particle) keeps its
-//! shape. Where C(A) holds a point that is far from every particle (a gap),
-//! a *filler* member is added to the body at a point of a fixed world
-//! lattice, weighted smoothly by how far it lies inside C(A) and from the
+//! shape, and so does a narrower enclosed region farther than 3 R from
+//! every particle that is as large as the smallest pocket kept (the
+//! reference meter's air pockets: [`pocket_guard`]). Where C(A) holds a
+//! point that is far from every particle (a gap), a *filler* member is
+//! added to the body at a point of a fixed world lattice, weighted smoothly by how far it lies inside C(A) and from the
 //! particles, so that the body surface draws the gap filled. Fillers only
 //! add members: the surface of a tidy body, whose particles leave no gap,
 //! is the same as before, and the CPU and GPU renderers, the SVG and mesh
@@ -244,6 +246,10 @@ pub fn body_fillers(points: &[Vec3], shape: ClosingShape) -> Vec<BodyPoint> {
             small.close(far, &mut outside, &grid, bound);
         }
     }
+    // The simulation's own air pockets stay open (fillers keep clear of them).
+    let guard = (min_pocket > 0.0)
+        .then(|| pocket_guard(points, &grid, r, min_pocket, dimension))
+        .flatten();
     // Fillers stand in for particles of volume (2R)^d: a gap filled by
     // nodes of spacing h weighs what the same gap of particles would.
     let share = (spacing / (2.0 * r)).powi(axes).min(1.0);
@@ -262,7 +268,11 @@ pub fn body_fillers(points: &[Vec3], shape: ClosingShape) -> Vec<BodyPoint> {
                 &outside[at..at + nx],
                 &xs,
             );
+            let guard = guard.as_ref().map(|g| &g[at..at + nx]);
             (0..nx).filter_map(move |x| {
+                if guard.is_some_and(|g| g[x]) {
+                    return None;
+                }
                 // (An outside node is no filler when its depth, -D, is none.)
                 if outside[x] == 0 && zero_is_out {
                     return None;
@@ -289,6 +299,67 @@ pub fn body_fillers(points: &[Vec3], shape: ClosingShape) -> Vec<BodyPoint> {
         Dimension::Two => pooled(fillers, spacing),
         Dimension::Three => fillers,
     }
+}
+
+/// How far from every particle (in R) a point of an air pocket of the
+/// simulation lies: the reference meter's definition (look2d_v2's
+/// "pockets": regions farther than 3 R from every particle, of at least the
+/// area of a disc of 5 R).
+const POCKET_CLEARANCE: f32 = 3.0;
+
+/// How far (in R) fillers keep from a pocket of the simulation.
+const POCKET_GUARD: f32 = 1.0;
+
+/// The nodes within [`POCKET_GUARD`] of an air pocket of the simulation:
+/// an enclosed region farther than [`POCKET_CLEARANCE`] from every point,
+/// of at least the area (volume) of a disc (sphere) of radius `min_pocket`.
+/// The closing alone keeps open only what lies farther than R + D from
+/// every particle; a long pocket narrower than 2 (R + D) — the gap between
+/// a plunging jet and the water it falls on, 8–9 R wide — would be filled.
+/// `None` when there is none.
+fn pocket_guard(
+    points: &[Vec3],
+    grid: &Grid,
+    r: f32,
+    min_pocket: f32,
+    dimension: Dimension,
+) -> Option<Vec<bool>> {
+    let (_, near) = splat(points, grid, 0.0, POCKET_CLEARANCE * r);
+    let open: Vec<bool> = near.par_iter().map(|&m| m == 0).collect();
+    let components = RunComponents::of(&open, grid.dims);
+    let border = components.touching_border(grid.dims);
+    let axes = dimension.count() as i32;
+    let ball = match dimension {
+        Dimension::Two => std::f32::consts::PI * min_pocket * min_pocket,
+        Dimension::Three => 4.0 / 3.0 * std::f32::consts::PI * min_pocket.powi(3),
+    };
+    let least = (ball / grid.spacing.powi(axes)).ceil() as usize;
+    let pocket: Vec<bool> = std::iter::once(false)
+        .chain(
+            components
+                .sizes
+                .iter()
+                .zip(&border[1..])
+                .map(|(&n, &b)| !b && n >= least),
+        )
+        .collect();
+    if !pocket.iter().any(|&p| p) {
+        return None;
+    }
+    // 0 at the pockets' nodes, then the distance to them.
+    let mut distance = vec![1u8; grid.len()];
+    let nx = grid.dims[0];
+    for (run, &l) in components.runs.iter().zip(&components.labels) {
+        if pocket[l as usize] {
+            let row = run.line as usize * nx;
+            distance[row + run.start as usize..row + run.end as usize].fill(0);
+        }
+    }
+    let reach = POCKET_GUARD * r / grid.spacing;
+    let bound = (reach.ceil() as usize + 1).min(15);
+    bounded_squared_distance_transform(&mut distance, grid.dims, bound);
+    let reach2 = reach * reach;
+    Some(distance.par_iter().map(|&d| (d as f32) <= reach2).collect())
 }
 
 /// The fillers of each 2×2 block of a world lattice of `spacing` merged
@@ -655,6 +726,59 @@ mod tests {
                 .iter()
                 .all(|f| f.center.x < 10.0 || f.center.x > 14.0)
         );
+    }
+
+    #[test]
+    fn a_long_slit_the_closing_would_bridge_stays_open() {
+        // A block of 70R × 40R with a slit 44R long cut out of its middle,
+        // the particles beside it W apart; D = 3.5R fills any gap narrower
+        // than 2 (R + D) = 9R.
+        // The rows y = 2k from `first` to `last` are cut: the particles
+        // beside the slit lie 2 (last − first + 2) apart.
+        let slit = |first: f32, last: f32| -> Vec<Vec3> {
+            lattice(36, 21, 2.0)
+                .into_iter()
+                .filter(|p| !(p.x > 13.0 && p.x < 57.0 && p.y > first - 0.5 && p.y < last + 0.5))
+                .collect()
+        };
+        let shape = ClosingShape {
+            closing: 3.5,
+            ..shape(Dimension::Two)
+        };
+        let on_axis = |fillers: &[BodyPoint], y: f32| {
+            fillers
+                .iter()
+                .filter(|f| f.center.x > 20.0 && f.center.x < 50.0 && (f.center.y - y).abs() < 1.0)
+                .count()
+        };
+        // 8R apart: its middle lies 4R from the particles (farther than
+        // 3R, a pocket of the simulation over 2R × 40R, more than a disc of
+        // 5R): no filler within 1R of it, though the closing holds it.
+        let points = slit(18.0, 22.0);
+        let fillers = body_fillers(&points, shape);
+        assert_eq!(on_axis(&fillers, 20.0), 0);
+        let nearest = |q: Vec3| {
+            points
+                .iter()
+                .map(|p| (q - *p).length())
+                .fold(f32::INFINITY, f32::min)
+        };
+        assert!(
+            fillers
+                .iter()
+                .filter(|f| (13.0..57.0).contains(&f.center.x) && (f.center.y - 20.0).abs() < 4.0)
+                .all(|f| nearest(f.center) < 2.5),
+            "a filler lies in the pocket"
+        );
+        // Without the smallest pocket (no pockets kept but the closing's
+        // own), the closing bridges it.
+        let off = ClosingShape {
+            min_pocket: 0.0,
+            ..shape
+        };
+        assert!(on_axis(&body_fillers(&points, off), 20.0) > 10);
+        // 6R apart its middle lies 3R from the particles: no pocket, filled.
+        assert!(on_axis(&body_fillers(&slit(18.0, 20.0), shape), 19.0) > 10);
     }
 
     #[test]
