@@ -627,3 +627,60 @@ fn a_resting_block_keeps_its_area_and_volume_with_the_smooth_body() {
         }
     }
 }
+
+/// A droplet of a particle partly inside a body (membership g) is drawn
+/// with its radius × (1 − g)^p (`joining_droplet_shrink`), so it is no
+/// bead glued on the body's own share of it; one under 40% of its radius
+/// is not drawn, and a free droplet keeps its size (and so its area).
+#[test]
+fn a_joining_droplet_shrinks_into_the_body_and_a_free_one_keeps_its_size() {
+    let block = common::lattice(Vec3::ZERO, 10, 6, 1, R);
+    // Beside the top row (at y = 10R) and far from everything.
+    let (beside, free) = (
+        Vec3::new(9.0 * R, 13.0 * R, 0.0),
+        Vec3::new(80.0 * R, 80.0 * R, 0.0),
+    );
+    let mut positions = block.clone();
+    positions.extend([beside, free]);
+    let n = positions.len();
+    let now = frame(&positions, &vec![Vec3::ZERO; n], 0.0, Dimension::Two);
+    let reach_at = |g: f32, p: f32| -> (Option<f32>, Option<f32>) {
+        let mut params = Params::defaults(Dimension::Two);
+        params.joining_droplet_shrink = p;
+        let mut vis = visual(&vec![ParticleState::Droplet; n], &vec![0.0; n]);
+        vis.body = vec![1.0; n];
+        vis.body[n - 2] = g;
+        vis.body[n - 1] = 0.0;
+        let f = field(&now, &[], &vis, &params, Dimension::Two);
+        let at = |q: Vec3| {
+            f.shapes
+                .discs
+                .iter()
+                .find(|d| (d.center - q).length() < 1e-6)
+                .map(|d| d.reach)
+        };
+        (at(beside), at(free))
+    };
+    let (_, whole) = reach_at(0.0, 2.0);
+    let whole = whole.expect("a free droplet is drawn");
+    for (g, p, share) in [
+        (0.0, 2.0, 1.0),
+        (0.2, 2.0, 0.64),
+        (0.3, 2.0, 0.49),
+        (0.5, 1.0, 0.5),
+        (0.5, 0.0, 1.0),
+    ] {
+        let (joining, free_reach) = reach_at(g, p);
+        assert_eq!(free_reach, Some(whole), "the free droplet keeps its size");
+        let joining = joining.expect("a joining droplet is drawn");
+        assert!(
+            (joining / whole - share).abs() < 1e-4,
+            "membership {g}, p {p}: radius share {} instead of {share}",
+            joining / whole
+        );
+    }
+    // (1 − 0.5)² = 25% of its radius, under 40%: a speck, not drawn; a
+    // member draws none.
+    assert_eq!(reach_at(0.5, 2.0).0, None);
+    assert_eq!(reach_at(1.0, 0.0).0, None);
+}

@@ -422,8 +422,22 @@ impl<'a> ShapeBuilder<'a> {
     /// Whether particle `i` draws a droplet: members of a body draw no
     /// droplet of their own, the body surface is theirs.
     fn draws_droplet(&self, i: usize) -> bool {
-        self.visual.state[i] == ParticleState::Droplet
-            && !(self.body_kernel.is_some() && self.membership(i) >= 1.0)
+        self.visual.state[i] == ParticleState::Droplet && self.joining_share(i) > MIN_DROPLET_SHARE
+    }
+
+    /// The share of its radius particle `i`'s droplet keeps while it is
+    /// partly a body member ([`Params::joining_droplet_shrink`]): 1 for a
+    /// free droplet, 0 for a member (whose body surface draws it).
+    fn joining_share(&self, i: usize) -> f32 {
+        if self.body_kernel.is_none() {
+            return 1.0;
+        }
+        let g = self.membership(i);
+        if g >= 1.0 {
+            0.0
+        } else {
+            (1.0 - g).powf(self.p.joining_droplet_shrink)
+        }
     }
 
     /// Phase 2: the skeleton nodes of every droplet, in `order`, in
@@ -451,6 +465,7 @@ impl<'a> ShapeBuilder<'a> {
             Some(share) => self.r_d * share[i].powf(1.0 / self.dimension.count() as f32),
             None => self.r_d,
         };
+        let r_d = r_d * self.joining_share(i);
         let (id, x, v) = (frame.ids[i], frame.positions[i], frame.velocities[i]);
         let mut trail = Vec::with_capacity(self.history_len + 1);
         trail.push(x);
@@ -787,6 +802,14 @@ fn push_droplet(shapes: &mut FrameShapes, id: i64, nodes: &[SkeletonNode]) {
         max: hi,
     });
 }
+
+/// The smallest share of its radius a joining droplet is drawn with
+/// ([`Params::joining_droplet_shrink`]): below it the droplet would be a
+/// speck a pixel or two wide (R is 2.5–3.5 pixels in the look matrix's
+/// views), dust on the outline rather than a droplet. A droplet leaving a
+/// body appears at this size and grows. On ../shared's fountain2d
+/// (splash-2d) 0.05 left a notch of 0.042, 0.4 leaves 0.039.
+const MIN_DROPLET_SHARE: f32 = 0.4;
 
 /// The membership from which a droplet's disc belongs to the body that
 /// [`body_fillers`] closes: a droplet flying beside a body counts as half a
