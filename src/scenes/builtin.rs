@@ -46,9 +46,11 @@ pub const DEFAULT_SECONDS: f32 = 4.0;
 /// The look the embedded default opens with: every effect of the method
 /// at once (fountain-2d's own preset is the paper's, droplets only).
 pub const DEFAULT_PRESET: &str = "cartoon-2d";
-/// When the embedded default opens: its jet a solid arch, droplets with
-/// tails where it lands, bubbles under the water and foam on it.
-pub const DEFAULT_OPENING_SECONDS: f32 = 2.28;
+/// When the embedded default opens (frame 74): its jet a solid arch whose
+/// end tears into droplets with tails, bubbles with streaks under the
+/// water and foam on it. (At 2.28 s, frame 58, the jet was whole and its
+/// droplets few: the first picture showed little but bubbles.)
+pub const DEFAULT_OPENING_SECONDS: f32 = 2.92;
 
 pub static SCENES: &[SceneInfo] = &[
     SceneInfo {
