@@ -19,8 +19,9 @@
 //! every particle that is as large as the smallest pocket kept (the
 //! reference meter's air pockets: [`pocket_guard`]). Where C(A) holds a
 //! point that is far from every particle (a gap), a *filler* member is
-//! added to the body at a point of a fixed world lattice, weighted smoothly by how far it lies inside C(A) and from the
-//! particles, so that the body surface draws the gap filled. Fillers only
+//! added to the body at a point of a fixed world lattice, weighted
+//! smoothly by how far it lies inside C(A) and from the particles, so that
+//! the body surface draws the gap filled. Fillers only
 //! add members: the surface of a tidy body, whose particles leave no gap,
 //! is the same as before, and the CPU and GPU renderers, the SVG and mesh
 //! exports all draw the closed body from the same member list.
@@ -222,7 +223,12 @@ pub fn body_fillers(points: &[Vec3], shape: ClosingShape) -> Vec<BodyPoint> {
     let (depth_lo, depth_hi) = shape.depth_range();
     // The distance to the nearest particle where a filler's gap weight
     // rises, and the dilated set: 1 within R + D of a particle.
-    let (nearest, within) = splat(points, &grid, gap_hi * r, dilated);
+    let clear = if min_pocket > 0.0 {
+        POCKET_CLEARANCE * r
+    } else {
+        0.0
+    };
+    let (nearest, within, beyond) = splat(points, &grid, gap_hi * r, dilated, clear);
     let far = |k: usize| within[k] == 0;
     // The outside of the dilated set (0), then the squared distance to it
     // in node units, up to where a filler's depth weight is full (beyond
@@ -248,7 +254,7 @@ pub fn body_fillers(points: &[Vec3], shape: ClosingShape) -> Vec<BodyPoint> {
     }
     // The simulation's own air pockets stay open (fillers keep clear of them).
     let guard = (min_pocket > 0.0)
-        .then(|| pocket_guard(points, &grid, r, min_pocket, dimension))
+        .then(|| pocket_guard(&beyond, &grid, r, min_pocket, dimension))
         .flatten();
     // Fillers stand in for particles of volume (2R)^d: a gap filled by
     // nodes of spacing h weighs what the same gap of particles would.
@@ -311,21 +317,21 @@ const POCKET_CLEARANCE: f32 = 3.0;
 const POCKET_GUARD: f32 = 1.0;
 
 /// The nodes within [`POCKET_GUARD`] of an air pocket of the simulation:
-/// an enclosed region farther than [`POCKET_CLEARANCE`] from every point,
-/// of at least the area (volume) of a disc (sphere) of radius `min_pocket`.
+/// an enclosed region farther than [`POCKET_CLEARANCE`] from every point
+/// (where `beyond`, splatted with that radius, is 0), of at least the area
+/// (volume) of a disc (sphere) of radius `min_pocket`.
 /// The closing alone keeps open only what lies farther than R + D from
 /// every particle; a long pocket narrower than 2 (R + D) — the gap between
 /// a plunging jet and the water it falls on, 8–9 R wide — would be filled.
 /// `None` when there is none.
 fn pocket_guard(
-    points: &[Vec3],
+    beyond: &[u8],
     grid: &Grid,
     r: f32,
     min_pocket: f32,
     dimension: Dimension,
 ) -> Option<Vec<bool>> {
-    let (_, near) = splat(points, grid, 0.0, POCKET_CLEARANCE * r);
-    let open: Vec<bool> = near.par_iter().map(|&m| m == 0).collect();
+    let open: Vec<bool> = beyond.par_iter().map(|&m| m == 0).collect();
     let components = RunComponents::of(&open, grid.dims);
     let border = components.touching_border(grid.dims);
     let axes = dimension.count() as i32;
@@ -480,8 +486,10 @@ impl SmallOpenings {
 
 /// What the closing needs to know of the particles at each node, splatted
 /// slab by slab in parallel: the squared distance to the nearest of
-/// `points` out to `near` (infinite beyond), and whether any lies within
-/// `dilated` (1) or none (0: the outside of the dilated set A ⊕ D).
+/// `points` out to `near` (infinite beyond), whether any lies within
+/// `dilated` (1) or none (0: the outside of the dilated set A ⊕ D), and
+/// the same for `clear` (where the simulation's air pockets lie; empty
+/// when `clear` is 0).
 /// The distance is wanted only where a filler's gap weight still rises
 /// (out to 1.8 R); the dilated set reaches 4.5 R and more, so it is
 /// marked by the span of nodes each point covers on a row, as a +1 at its
@@ -489,7 +497,13 @@ impl SmallOpenings {
 /// two writes a row instead of a distance at every node (a real 16K SPH
 /// frame on one thread: 11–15 ms → 10–12 ms; what is left is mostly the
 /// visits of a point's rows, a square root and the span's bounds each).
-fn splat(points: &[Vec3], grid: &Grid, near: f32, dilated: f32) -> (Vec<f32>, Vec<u8>) {
+fn splat(
+    points: &[Vec3],
+    grid: &Grid,
+    near: f32,
+    dilated: f32,
+    clear: f32,
+) -> (Vec<f32>, Vec<u8>, Vec<u8>) {
     let axis = grid.slab_axis();
     let slab = grid.slab_len();
     let mut order: Vec<u32> = (0..points.len() as u32).collect();
@@ -501,19 +515,27 @@ fn splat(points: &[Vec3], grid: &Grid, near: f32, dilated: f32) -> (Vec<f32>, Ve
     let nx = grid.dims[0];
     let mut nearest = vec![f32::INFINITY; grid.len()];
     let mut within = vec![0u8; grid.len()];
+    let with_clear = clear > 0.0;
+    let mut beyond = vec![0u8; if with_clear { grid.len() } else { 0 }];
     const SLABS: usize = 4;
-    let (near2, dilated2) = (near * near, dilated * dilated);
-    let reach = near.max(dilated);
+    let (near2, dilated2, clear2) = (near * near, dilated * dilated, clear * clear);
+    let reach = near.max(dilated).max(clear);
+    // A chunk of `beyond` beside each of the others (none when it is empty).
+    let mut beyond_chunks: Vec<Option<&mut [u8]>> =
+        beyond.chunks_mut(slab * SLABS).map(Some).collect();
+    beyond_chunks.resize_with(grid.len().div_ceil(slab * SLABS), || None);
     nearest
         .par_chunks_mut(slab * SLABS)
         .zip(within.par_chunks_mut(slab * SLABS))
+        .zip(beyond_chunks.into_par_iter())
         .enumerate()
-        .for_each(|(chunk, (out, mask))| {
+        .for_each(|(chunk, ((out, mask), clear_mask))| {
             let first = chunk * SLABS;
             let count = out.len() / slab;
             let rows = out.len() / nx;
             // Per row: +1 where a point's span starts, −1 after it ends.
             let mut starts = vec![0i32; rows * (nx + 1)];
+            let mut clear_starts = vec![0i32; if with_clear { rows * (nx + 1) } else { 0 }];
             let (from, to) = (
                 grid.coordinate(axis, first) - reach,
                 grid.coordinate(axis, first + count - 1) + reach,
@@ -550,6 +572,13 @@ fn splat(points: &[Vec3], grid: &Grid, near: f32, dilated: f32) -> (Vec<f32>, Ve
                                 starts[line * (nx + 1) + x1] -= 1;
                             }
                         }
+                        if with_clear && dyz2 <= clear2 {
+                            let (x0, x1) = grid.span(0, p.x, (clear2 - dyz2).sqrt());
+                            if x0 < x1 {
+                                clear_starts[line * (nx + 1) + x0] += 1;
+                                clear_starts[line * (nx + 1) + x1] -= 1;
+                            }
+                        }
                         if dyz2 > near2 {
                             continue;
                         }
@@ -563,15 +592,25 @@ fn splat(points: &[Vec3], grid: &Grid, near: f32, dilated: f32) -> (Vec<f32>, Ve
                     }
                 }
             }
-            for (line, marks) in mask.chunks_mut(nx).enumerate() {
-                let mut covered = 0i32;
-                for (m, &s) in marks.iter_mut().zip(&starts[line * (nx + 1)..]) {
-                    covered += s;
-                    *m = u8::from(covered > 0);
-                }
+            sum_spans(mask, &starts, nx);
+            if let Some(clear_mask) = clear_mask {
+                sum_spans(clear_mask, &clear_starts, nx);
             }
         });
-    (nearest, within)
+    (nearest, within, beyond)
+}
+
+/// Each row of `mask` (rows of `nx` nodes) 1 where the spans marked in
+/// `starts` (+1 at a span's first node, −1 after its last; `nx + 1` a row)
+/// cover it, else 0.
+fn sum_spans(mask: &mut [u8], starts: &[i32], nx: usize) {
+    for (line, marks) in mask.chunks_mut(nx).enumerate() {
+        let mut covered = 0i32;
+        for (m, &s) in marks.iter_mut().zip(&starts[line * (nx + 1)..]) {
+            covered += s;
+            *m = u8::from(covered > 0);
+        }
+    }
 }
 
 #[cfg(test)]
@@ -599,7 +638,7 @@ mod tests {
     fn the_splat_is_the_nearest_distance_and_the_dilated_set() {
         // Random points in 2D and 3D against the brute force: the squared
         // distance to the nearest point out to `near`, and whether one
-        // lies within `dilated`.
+        // lies within `dilated` and within `clear` (none asked: empty).
         let mut rng = crate::util::XorShift::new(5);
         for dimension in [Dimension::Two, Dimension::Three] {
             let three = dimension == Dimension::Three;
@@ -609,14 +648,18 @@ mod tests {
                     Vec3::new(rng.range(0.0, 30.0), rng.range(0.0, 20.0), z)
                 })
                 .collect();
-            let (near, dilated) = (1.8, 4.5);
+            let (near, dilated, clear) = (1.8, 4.5, 3.0);
             let grid = Grid::new(
                 Vec3::splat(-6.0),
                 Vec3::new(36.0, 26.0, if three { 18.0 } else { 0.0 }),
                 0.5,
                 dimension,
             );
-            let (nearest, within) = splat(&points, &grid, near, dilated);
+            let (nearest, within, beyond) = splat(&points, &grid, near, dilated, clear);
+            assert_eq!(beyond.len(), grid.len());
+            let (again, within_again, none) = splat(&points, &grid, near, dilated, 0.0);
+            assert!(none.is_empty());
+            assert!(again == nearest && within_again == within);
             let mut k = 0;
             for z in 0..grid.dims[2] {
                 for y in 0..grid.dims[1] {
@@ -636,6 +679,9 @@ mod tests {
                         }
                         if (d2.sqrt() - dilated).abs() > 1e-4 {
                             assert_eq!(within[k] == 1, d2 <= dilated * dilated, "{q}");
+                        }
+                        if (d2.sqrt() - clear).abs() > 1e-4 {
+                            assert_eq!(beyond[k] == 1, d2 <= clear * clear, "{q}");
                         }
                         k += 1;
                     }

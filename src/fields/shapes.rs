@@ -420,7 +420,8 @@ impl<'a> ShapeBuilder<'a> {
     }
 
     /// Whether particle `i` draws a droplet: members of a body draw no
-    /// droplet of their own, the body surface is theirs.
+    /// droplet of their own, the body surface is theirs, and a joining
+    /// droplet shrunk under [`MIN_DROPLET_SHARE`] none either.
     fn draws_droplet(&self, i: usize) -> bool {
         self.visual.state[i] == ParticleState::Droplet && self.joining_share(i) > MIN_DROPLET_SHARE
     }

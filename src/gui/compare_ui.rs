@@ -92,8 +92,7 @@ impl EditorApp {
         let Some(result) = self.editor.compare().and_then(|c| c.shown()) else {
             return;
         };
-        let pixels = result.image.clone();
-        upload(ctx, &mut self.compare_texture, "compare", &pixels);
+        upload(ctx, &mut self.compare_texture, "compare", &result.image);
     }
 
     /// B over the viewport at `rect`, B's image at `image_rect`.
