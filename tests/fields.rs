@@ -684,3 +684,106 @@ fn a_joining_droplet_shrinks_into_the_body_and_a_free_one_keeps_its_size() {
     assert_eq!(reach_at(0.5, 2.0).0, None);
     assert_eq!(reach_at(1.0, 0.0).0, None);
 }
+
+/// A splash sheet thrown up a wall (3D) as MLS-MPM draws one: a single
+/// layer of particles in the plane z = 0, in rows `row_gap` apart with
+/// `along` between the particles of a row (in R, jittered), rising at
+/// 0.5 m/s, over 4 frames. Returns the share of points of its middle
+/// (5 R in from its edges) that are not water at the last frame, with
+/// wave-3d's look and `sheet_flatness`, and the body membership of its
+/// middle particles.
+fn rising_sheet(row_gap: f32, along: f32, sheet_flatness: f32) -> (f64, f32) {
+    use kanagawa::sequence::{Simulation, SimulationOptions};
+    use kanagawa::state::VisualTimeline;
+    let (rows, per_row) = (9, 24);
+    let mut rng = common::Rng::new(9);
+    let sheet: Vec<Vec3> = (0..rows * per_row)
+        .map(|k| {
+            let (i, j) = ((k % per_row) as f32, (k / per_row) as f32);
+            Vec3::new(i * along, j * row_gap, 0.0) * R
+                + Vec3::new(
+                    rng.range(-0.3, 0.3),
+                    rng.range(-0.3, 0.3),
+                    rng.range(-0.3, 0.3),
+                ) * R
+        })
+        .collect();
+    let speed = 0.5;
+    let fps = 25.0;
+    let ids: Vec<i64> = (0..sheet.len() as i64).collect();
+    let frames = (0..4)
+        .map(|k| {
+            let lift = Vec3::Y * (speed * k as f32 / fps);
+            let positions: Vec<Vec3> = sheet.iter().map(|&p| p + lift).collect();
+            let velocities = vec![Vec3::Y * speed; sheet.len()];
+            (k as i64, common::raw_frame(&positions, &velocities, &ids))
+        })
+        .collect();
+    let options = SimulationOptions {
+        fps: Some(fps),
+        radius: Some(R),
+        dimension: Some(Dimension::Three),
+        ..Default::default()
+    };
+    let sim = Arc::new(Simulation::from_frames("rising sheet", frames, options).unwrap());
+    let mut params = kanagawa::params::shipped_preset("wave-3d")
+        .unwrap()
+        .params(Dimension::Three);
+    params.sheet_flatness = sheet_flatness;
+    let mut timeline = VisualTimeline::new(sim.clone(), &params, &[]);
+    timeline
+        .compute_until(3, &std::sync::atomic::AtomicBool::new(false), |_, _| {})
+        .unwrap();
+    let visual = timeline.get(3).unwrap();
+    let field = kanagawa::pipeline::frame_field(&sim, 3, &visual, &params, None).unwrap();
+    let lift = Vec3::Y * (speed * 3.0 / fps);
+    let extent = Vec3::new(
+        (per_row - 1) as f32 * along,
+        (rows - 1) as f32 * row_gap,
+        0.0,
+    ) * R;
+    let inner = 5.0 * R;
+    let (mut dry, mut samples) = (0usize, 0usize);
+    let step = R / 2.0;
+    let mut y = inner;
+    while y <= extent.y - inner {
+        let mut x = inner;
+        while x <= extent.x - inner {
+            samples += 1;
+            dry += (field.evaluate(Vec3::new(x, y, 0.0) + lift).water.value < 0.5) as usize;
+            x += step;
+        }
+        y += step;
+    }
+    let middle: Vec<usize> = (0..sheet.len())
+        .filter(|&k| {
+            let p = sheet[k];
+            p.x > inner && p.x < extent.x - inner && p.y > inner && p.y < extent.y - inner
+        })
+        .collect();
+    let g = middle.iter().map(|&k| visual.body[k]).sum::<f32>() / middle.len() as f32;
+    (dry as f64 / samples as f64, g)
+}
+
+/// A 3D splash sheet too thin for its particles to be members by volume
+/// (rows 6 R apart, 2.5 R between the particles of a row: 2 neighbours
+/// within the support each) is drawn as one solid sheet when membership
+/// counts it per area (`sheet_flatness`), and as rows of beads when it
+/// does not.
+#[test]
+fn a_sparse_splash_sheet_is_drawn_as_one_sheet() {
+    let (dry_sheet, g_sheet) = rising_sheet(6.0, 2.5, 0.3);
+    let (dry_volume, g_volume) = rising_sheet(6.0, 2.5, 0.0);
+    println!(
+        "sheet in rows: not water in its middle {:.1}% by area (membership {g_sheet:.2}), \
+         {:.1}% by volume (membership {g_volume:.2})",
+        100.0 * dry_sheet,
+        100.0 * dry_volume
+    );
+    assert!(g_sheet > 0.9, "{g_sheet}");
+    assert_eq!(dry_sheet, 0.0, "the sheet should be solid");
+    assert!(
+        g_volume < 0.6 && dry_volume > 0.05,
+        "{g_volume} {dry_volume}"
+    );
+}

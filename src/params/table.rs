@@ -242,6 +242,8 @@ define_params! {
     gravity: vec3 { group: State, label: "gravity", unit: "m/s²", min: -100.0, max: 100.0, default: [0.0, -9.81, 0.0] }
     /// Support radius of the kinematics in particle radii (SPlisHSPlasH: 4).
     support_factor: float { group: State, label: "support radius", unit: "R", min: 2.0, max: 8.0, default: 4.0 }
+    /// 3D: a particle of a thin sheet (its neighbours within twice the support radius lie in a plane: the smallest spread at most this share of the largest, the middle one at least 0.4 of it) counts its membership of a water body by the sheet's number density per area, as a 2D body would, instead of per volume. A splash sheet thrown up a wall is one or two particles thick (MLS-MPM lines its particles up in rows about 6 R apart), so by volume its particles have too few neighbours to be members and were drawn as beads in rows; as members they are drawn as one sheet, torn where the sheet is sparse. Particles with no neighbour within the support stay droplets, and so do small clusters and lines of particles. 0: off (membership by volume everywhere, before). No effect in 2D.
+    sheet_flatness: float { group: State, label: "sheet flatness", unit: "", min: 0.0, max: 0.6, default: 0.0, default_3d: 0.3 }
     /// |n| of the colour-field normal above which a particle is on the surface.
     surface_threshold: float { group: State, label: "surface threshold", unit: "", min: 0.01, max: 2.0, default: 0.35 }
     /// A crest must move outward: v̂·n̂ at least this.

@@ -641,9 +641,20 @@ impl<'a> Step<'a> {
             n,
             ..
         } = *self;
-        let counted: Vec<f32> = map_indices(n, execution, |i| {
+        let mut counted: Vec<f32> = map_indices(n, execution, |i| {
             body::membership(kin.neighbours.count(i), dimension, p.support_factor)
         });
+        if dimension == Dimension::Three {
+            counted = body::with_sheets(
+                &frame.positions,
+                &kin.neighbours,
+                counted,
+                kin.support,
+                p.sheet_flatness,
+                p.support_factor,
+                execution,
+            );
+        }
         map_indices(n, execution, |i| {
             let near = kin.neighbours.of(i).map(|j| counted[j]).fold(0.0, f32::max);
             let now = body::with_neighbours(counted[i], near);

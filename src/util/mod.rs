@@ -5,6 +5,7 @@
 pub mod atomic_file;
 pub mod rgba_image;
 pub mod rounding;
+pub mod symmetric3;
 pub mod xorshift;
 
 pub use atomic_file::write_atomically;
