@@ -21,13 +21,40 @@ const R: f32 = 0.01;
 /// A 12-frame 2D sequence: a resting pool and a block falling into it.
 fn write_sequence(dir: &Path) {
     for k in 0..12 {
-        let frame = common::falling_block(k, R, (60, 12), 8, Vec3::new(0.5, 0.5, 0.0));
+        let frame = block_and_spray(k);
         bgeo::write(
             std::fs::File::create(dir.join(format!("ParticleData_Fluid_{}.bgeo", k + 1))).unwrap(),
             &frame,
         )
         .unwrap();
     }
+}
+
+/// Frame `k` of the test sequence: common::falling_block's block falling
+/// into its pool, and three free droplets of spray flying over them (the
+/// droplet size slider sizes droplets, not bodies).
+fn block_and_spray(k: usize) -> kanagawa::formats::RawFrame {
+    let block = common::falling_block(k, R, (60, 12), 8, Vec3::new(0.5, 0.5, 0.0));
+    let t = k as f32 / 25.0;
+    let mut positions = block.positions.clone();
+    let v = block
+        .attribute(&["velocity"])
+        .expect("the block's velocities");
+    let mut velocities: Vec<Vec3> = (0..block.len())
+        .map(|i| {
+            Vec3::new(
+                v.data.get_f32(3 * i),
+                v.data.get_f32(3 * i + 1),
+                v.data.get_f32(3 * i + 2),
+            )
+        })
+        .collect();
+    for d in 0..3 {
+        positions.push(Vec3::new(0.2 + 0.1 * d as f32 + 0.6 * t, 0.75, 0.0));
+        velocities.push(Vec3::new(0.6, 0.0, 0.0));
+    }
+    let ids: Vec<i64> = (0..positions.len() as i64).collect();
+    common::raw_frame(&positions, &velocities, &ids)
 }
 
 /// A 3-frame 3D sequence: a block of water settling in place.

@@ -787,3 +787,88 @@ fn a_sparse_splash_sheet_is_drawn_as_one_sheet() {
         "{g_volume} {dry_volume}"
     );
 }
+
+/// The water area of a resting 2D block of members (membership 1), and of
+/// a free droplet alone, drawn with `droplet_size`; and the share of the
+/// block's middle that is not water.
+fn block_and_droplet(droplet_size: f32, body_size: f32) -> (f64, f64, f64) {
+    let mut params = Params::defaults(Dimension::Two);
+    params.droplet_size = droplet_size;
+    params.body_size = body_size;
+    let block = common::lattice(Vec3::ZERO, 30, 12, 1, R);
+    let still = vec![Vec3::ZERO; block.len()];
+    let now = frame(&block, &still, 0.0, Dimension::Two);
+    let mut vis = visual(
+        &vec![ParticleState::Droplet; block.len()],
+        &vec![0.0; block.len()],
+    );
+    vis.body = vec![1.0; block.len()];
+    let f = field(&now, &[], &vis, &params, Dimension::Two);
+    let mut dry = (0usize, 0usize);
+    for j in 0..40 {
+        for i in 0..100 {
+            let q = Vec3::new(8.0 + 0.44 * i as f32, 6.0 + 0.3 * j as f32, 0.0) * R;
+            dry.0 += (f.evaluate(q).water.value < 0.5) as usize;
+            dry.1 += 1;
+        }
+    }
+    let block_area = f.water_measure(R / 10.0);
+    let lone = [Vec3::new(0.5, 0.5, 0.0)];
+    let droplet = frame(&lone, &[Vec3::ZERO], 0.0, Dimension::Two);
+    let d = field(
+        &droplet,
+        &[],
+        &visual(&[ParticleState::Droplet], &[0.0]),
+        &params,
+        Dimension::Two,
+    );
+    (
+        block_area,
+        d.water_measure(R / 20.0),
+        dry.0 as f64 / dry.1 as f64,
+    )
+}
+
+/// `droplet_size` sizes the droplets, not the water bodies: a body stays
+/// solid and keeps its area from 0.4× to 2×, while a free droplet's area
+/// goes with the square of its size (once the body's kernel was sized in
+/// droplet radii, 0.4× tore bodies into lace and 2× swelled them);
+/// `body_size` sizes the bodies.
+#[test]
+fn droplet_size_sizes_the_droplets_and_not_the_body() {
+    let (block_1, droplet_1, dry_1) = block_and_droplet(1.0, 1.0);
+    assert_eq!(dry_1, 0.0);
+    for size in [0.4, 2.0] {
+        let (block, droplet, dry) = block_and_droplet(size, 1.0);
+        println!(
+            "droplet size {size}: block area {:+.2}%, droplet area ×{:.2}, block middle dry {:.1}%",
+            100.0 * (block / block_1 - 1.0),
+            droplet / droplet_1,
+            100.0 * dry
+        );
+        assert_eq!(
+            dry, 0.0,
+            "the body should stay solid at droplet size {size}"
+        );
+        assert!(
+            (block / block_1 - 1.0).abs() < 0.005,
+            "block {block} vs {block_1}"
+        );
+        let want = (size * size) as f64;
+        assert!(
+            (droplet / droplet_1 / want - 1.0).abs() < 0.05,
+            "droplet ×{}",
+            droplet / droplet_1
+        );
+    }
+    // A fuller body: its outline moves out by about 0.2 × its surface
+    // radius; the droplet is unchanged.
+    let (block, droplet, dry) = block_and_droplet(1.0, 1.2);
+    println!(
+        "body size 1.2: block area {:+.2}%",
+        100.0 * (block / block_1 - 1.0)
+    );
+    assert_eq!(dry, 0.0);
+    assert!(block / block_1 > 1.02, "block {block} vs {block_1}");
+    assert!((droplet / droplet_1 - 1.0).abs() < 1e-3);
+}

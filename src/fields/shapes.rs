@@ -301,7 +301,10 @@ impl BodyClearance {
 /// spheres' at 4 R and at 6 R).
 pub fn body_kernel(p: &Params, radius: f32) -> Option<BodyKernel> {
     (p.body_smoothing > 0.0).then(|| {
-        let r = radius * p.droplet_size;
+        // Sized by the body size, not the droplets': the kernel fills the
+        // space between the particles of a body, whatever size its
+        // droplets are drawn at.
+        let r = radius * p.body_size;
         let support = p.body_smoothing.max(1.5);
         let surface = if support <= 4.0 {
             1.2 + 0.08 * (support - 3.0)
@@ -743,13 +746,14 @@ impl<'a> ShapeBuilder<'a> {
     fn close_bodies(&self, shapes: &mut FrameShapes) {
         let p = self.p;
         if shapes.body_kernel.is_some() && p.body_closing > 0.0 {
+            let r_body = self.r * p.body_size;
             let closed = closed_particles(self.frame, self.visual);
             shapes.body.extend(body_fillers(
                 &closed,
                 ClosingShape {
-                    radius: self.r_d,
-                    closing: p.body_closing * self.r_d,
-                    min_pocket: p.body_min_pocket * self.r_d,
+                    radius: r_body,
+                    closing: p.body_closing * r_body,
+                    min_pocket: p.body_min_pocket * r_body,
                     dimension: self.dimension,
                 },
             ));

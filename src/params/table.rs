@@ -274,8 +274,10 @@ define_params! {
     tail_mid_tangent: float { group: Shape, label: "tail mid tangent m", unit: "", min: 0.0, max: 2.0, default: 0.6 }
     /// Field maximum φ_max of droplets.
     droplet_phi_max: float { group: Shape, label: "droplet φ_max", unit: "", min: 0.55, max: 4.0, default: 0.75 }
-    /// Size multiplier of droplets.
+    /// Size multiplier of droplets: the radius of free droplets (with their tails) and of the droplets of particles leaving or joining a body, in R. The water bodies keep their size (see `body_size`): a smaller size makes the spray finer without tearing the bodies into lace, a larger one fattens the spray without swelling the pool. With the body surface off (`body_smoothing` 0) every particle is a droplet and the whole water scales, as in the paper.
     droplet_size: float { group: Shape, label: "droplet size", unit: "×", min: 0.1, max: 4.0, default: 1.0 }
+    /// Size multiplier of the water bodies: the body surface's kernel and surface radius, its closing and the smallest pocket it keeps, in R (the particles' own spacing at 1). Above 1 a body is fuller and closes wider gaps between the lanes of a jet (fountain-2d draws its bodies at 1.1×); below 1 it thins, and under about 0.8 the kernel no longer spans the gaps between the particles of a disordered body.
+    body_size: float { group: Shape, label: "body size", unit: "×", min: 0.5, max: 2.0, default: 1.0 }
     /// Field minimum φ_min of concave particles (the carving air).
     concave_phi_min: float { group: Shape, label: "concave φ_min", unit: "", min: -4.0, max: 0.0, default: -1.0 }
     /// Field maximum φ_max of concave particles (below 0.5: invisible alone).
