@@ -628,8 +628,9 @@ impl<'a> Step<'a> {
         emitter_carry
     }
 
-    /// Body membership by neighbour count, raised near a body, smoothed by
-    /// id over the frames (DESIGN.md §5, "Bodies and droplets").
+    /// Body membership by neighbour count (in 3D a thin sheet's per area:
+    /// [`body::with_sheets`]), raised near a body, smoothed by id over the
+    /// frames (DESIGN.md §5, "Bodies and droplets").
     fn membership(&self) -> Vec<f32> {
         let Self {
             frame,
