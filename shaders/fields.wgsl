@@ -418,25 +418,55 @@ fn body_finish(sums: BodySums, q: vec3<f32>) -> Sample {
     let outer = mat3x3<f32>(mean * wg.x, mean * wg.y, mean * wg.z);
     let mean_jacobian = (sums.moment_gradient - outer) * inv;
     let identity = mat3x3<f32>(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(0.0, 0.0, 1.0));
-    return body_value_gradient_at(sums.weight, wg, mean - q, mean_jacobian - identity);
+    // The gathered surface measures alike every way: a 3D frame's sheets
+    // are measured by its lattice (render3d.wgsl).
+    return body_value_gradient_at(sums.weight, wg, mean - q, mean_jacobian - identity, vec4<f32>(0.0), 0.0);
+}
+
+// BodyKernel::distance: the distance from the members' mean given the
+// offset o = x̄ − q, their sheet frame (unit normal, sheetness) and the
+// sheet bridge; xyz: its derivative with respect to o, w: the distance.
+fn body_distance(offset: vec3<f32>, sheet: vec4<f32>, bridge: f32) -> vec4<f32> {
+    let a = sheet.w;
+    if a <= 0.0 || bridge <= 0.0 {
+        let d = length(offset);
+        var unit = vec3<f32>(0.0);
+        if d > 1e-12 {
+            unit = offset / d;
+        }
+        return vec4<f32>(unit, d);
+    }
+    let n = sheet.xyz;
+    let across = dot(offset, n);
+    let along = offset - n * across;
+    let len = length(along);
+    let beyond = max(len - bridge, 0.0);
+    let d = sqrt(across * across + (1.0 - a) * len * len + a * beyond * beyond);
+    if d <= 1e-12 {
+        return vec4<f32>(0.0, 0.0, 0.0, d);
+    }
+    var along_factor = 1.0 - a;
+    if len > 1e-12 {
+        along_factor = (1.0 - a) + a * beyond / len;
+    }
+    return vec4<f32>((n * across + along * along_factor) / d, d);
 }
 
 // BodyKernel::value_gradient_at: the value and gradient from the weight
-// and its gradient, the offset x̄ − q and its Jacobian.
-fn body_value_gradient_at(weight: f32, weight_gradient: vec3<f32>, offset: vec3<f32>, offset_jacobian: mat3x3<f32>) -> Sample {
+// and its gradient, the offset x̄ − q and its Jacobian, the members' sheet
+// frame and the sheet bridge.
+fn body_value_gradient_at(weight: f32, weight_gradient: vec3<f32>, offset: vec3<f32>, offset_jacobian: mat3x3<f32>, sheet: vec4<f32>, bridge: f32) -> Sample {
     if weight <= 0.0 {
         return zero_sample();
     }
-    let d = length(offset);
+    let distance = body_distance(offset, sheet, bridge);
+    let d = distance.w;
     let slope = 1.0 / (2.0 * max(frame.body_support - frame.body_radius, 1e-6 * frame.body_support));
     let base = 0.5 + (frame.body_radius - d) * slope;
     if base <= 0.0 {
         return zero_sample();
     }
-    var grad_d = vec3<f32>(0.0);
-    if d > 1e-12 {
-        grad_d = transpose(offset_jacobian) * (offset / d);
-    }
+    let grad_d = transpose(offset_jacobian) * distance.xyz;
     let grad_base = -slope * grad_d;
     let full = body_kernel(frame.body_radius * frame.body_radius).x;
     if weight >= full {

@@ -3,7 +3,8 @@
 // function names its Rust twin; `render::gpu_data::View3D` mirrors `View3D`.
 //
 // Four passes (entry points):
-// - `body_lattice`: the body surface's sums (offset x̄ − q, Σw) at the
+// - `body_lattice`: the body surface's sums (offset x̄ − q, Σw) and the
+//   members' sheet frame (two vec4s a point) at the
 //   (n+1)³ lattice points of every index cell that lists body members, as
 //   `render::body_lattice::BodyLattice` computes them (the CPU builds them
 //   on demand; here every block is built, one invocation per point);
@@ -85,7 +86,8 @@ struct View3D {
     air_starts_base: u32,
     air_state_base: u32,
     air_count: u32,
-    _pad0: u32,
+    // BodyKernel::sheet_bridge (0: the lattice has no sheet frames).
+    lattice_sheet_bridge: f32,
     _pad1: u32,
     _pad2: u32,
     air_origin: vec3<f32>,
@@ -175,7 +177,110 @@ fn bit(mask: u32, l: u32) -> bool {
 
 // ---------------------------------------------------------------- body lattice
 
-// fields::body::BodyKernel::value_at.
+// util::symmetric3::eigenvalues: ascending (Smith 1961); `d` the diagonal,
+// `o` the off-diagonal (xy, xz, yz).
+fn eigenvalues(d: vec3<f32>, o: vec3<f32>) -> vec3<f32> {
+    let p1 = dot(o, o);
+    let q = (d.x + d.y + d.z) / 3.0;
+    if p1 <= 1e-12 * max(q * q, 1.17549435e-38) {
+        let lo = min(min(d.x, d.y), d.z);
+        let hi = max(max(d.x, d.y), d.z);
+        return vec3<f32>(lo, d.x + d.y + d.z - lo - hi, hi);
+    }
+    let e = d - vec3<f32>(q);
+    let p2 = dot(e, e) + 2.0 * p1;
+    let p = sqrt(p2 / 6.0);
+    let b = mat3x3<f32>(vec3<f32>(e.x, o.x, o.y), vec3<f32>(o.x, e.y, o.z), vec3<f32>(o.y, o.z, e.z)) * (1.0 / p);
+    let r = clamp(determinant(b) / 2.0, -1.0, 1.0);
+    let phi = acos(r) / 3.0;
+    let hi = q + 2.0 * p * cos(phi);
+    let lo = q + 2.0 * p * cos(phi + 2.0 * 1.0471975512);
+    return vec3<f32>(lo, 3.0 * q - hi - lo, hi);
+}
+
+// util::symmetric3::eigenvector.
+fn eigenvector(d: vec3<f32>, o: vec3<f32>, lambda: f32) -> vec3<f32> {
+    let r0 = vec3<f32>(d.x - lambda, o.x, o.y);
+    let r1 = vec3<f32>(o.x, d.y - lambda, o.z);
+    let r2 = vec3<f32>(o.y, o.z, d.z - lambda);
+    var best = cross(r0, r1);
+    let c02 = cross(r0, r2);
+    if dot(c02, c02) > dot(best, best) {
+        best = c02;
+    }
+    let c12 = cross(r1, r2);
+    if dot(c12, c12) > dot(best, best) {
+        best = c12;
+    }
+    let scale = dot(r0, r0) + dot(r1, r1) + dot(r2, r2);
+    let len2 = dot(best, best);
+    if len2 > 1e-12 * scale * scale && len2 > 0.0 {
+        return best * inverseSqrt(len2);
+    }
+    let a = abs(d - vec3<f32>(lambda));
+    if a.x <= a.y && a.x <= a.z {
+        return vec3<f32>(1.0, 0.0, 0.0);
+    }
+    if a.y <= a.z {
+        return vec3<f32>(0.0, 1.0, 0.0);
+    }
+    return vec3<f32>(0.0, 0.0, 1.0);
+}
+
+fn smooth_between(lo: f32, hi: f32, x: f32) -> f32 {
+    let t = clamp((x - lo) / (hi - lo), 0.0, 1.0);
+    return t * t * (3.0 - 2.0 * t);
+}
+
+// fields::body::sheet_frame_of: the least axis of a covariance and how
+// much of a sheet it is (FLAT_FULL, FLAT_NONE, SPREAD_NONE, SPREAD_FULL).
+fn sheet_frame_of(d: vec3<f32>, o: vec3<f32>) -> vec4<f32> {
+    let e = eigenvalues(d, o);
+    if e.z <= 0.0 {
+        return vec4<f32>(0.0);
+    }
+    let flat = sqrt(max(e.x, 0.0) / e.z);
+    let spread = sqrt(max(e.y, 0.0) / e.z);
+    let a = (1.0 - smooth_between(0.15, 0.28, flat)) * smooth_between(0.3, 0.45, spread);
+    if a <= 0.0 {
+        return vec4<f32>(0.0);
+    }
+    return vec4<f32>(eigenvector(d, o, e.x), a);
+}
+
+// body_lattice::interpolate_sheet: the eight corners' normals (x fastest)
+// weighted by trilinear weight and sheetness, turned to the side of the
+// most sheet-like corner's, summed.
+fn interpolate_sheet(corners: array<vec4<f32>, 8>, t: vec3<f32>) -> vec4<f32> {
+    var reference = vec4<f32>(0.0);
+    for (var k = 0u; k < 8u; k++) {
+        if corners[k].w > reference.w {
+            reference = corners[k];
+        }
+    }
+    if reference.w <= 0.0 {
+        return vec4<f32>(0.0);
+    }
+    var sum = vec3<f32>(0.0);
+    for (var k = 0u; k < 8u; k++) {
+        let c = corners[k];
+        if c.w <= 0.0 {
+            continue;
+        }
+        let wx = select(1.0 - t.x, t.x, (k & 1u) != 0u);
+        let wy = select(1.0 - t.y, t.y, (k & 2u) != 0u);
+        let wz = select(1.0 - t.z, t.z, (k & 4u) != 0u);
+        let side = select(1.0, -1.0, dot(c.xyz, reference.xyz) < 0.0);
+        sum += c.xyz * (side * wx * wy * wz * c.w);
+    }
+    let a = length(sum);
+    if a <= 1e-6 {
+        return vec4<f32>(0.0);
+    }
+    return vec4<f32>(sum / a, min(a, 1.0));
+}
+
+// fields::body::BodyKernel::value_at_distance.
 fn body_value_at(weight: f32, distance: f32) -> f32 {
     if weight <= 0.0 {
         return 0.0;
@@ -227,7 +332,11 @@ fn body_lattice(
     let corner = frame.origin + vec3<f32>(c * n) * h;
     let q = vec3<f32>(f32(i), f32(j), f32(k)) * h;
     let s2 = frame.body_support * frame.body_support;
+    let sheets = view.lattice_sheet_bridge > 0.0;
     var sum = vec4<f32>(0.0);
+    // Σ w (x − q)(x − q)ᵀ: the diagonal and (xy, xz, yz).
+    var diagonal = vec3<f32>(0.0);
+    var off = vec3<f32>(0.0);
     for (var e = starts[flat]; e < starts[flat + 1u]; e++) {
         let entry = entries[e];
         if (entry >> KIND_SHIFT) != KIND_BODY {
@@ -244,12 +353,47 @@ fn body_lattice(
         }
         let w = b.reach * body_kernel(d2).x;
         sum += vec4<f32>(x, 1.0) * w;
+        if sheets {
+            let dv = vec3<f32>(dx, dy, dz);
+            let wd = dv * w;
+            diagonal += wd * dv;
+            off += vec3<f32>(wd.x * dv.y, wd.x * dv.z, wd.y * dv.z);
+        }
     }
     var out = vec4<f32>(0.0);
+    var sheet = vec4<f32>(0.0);
     if sum.w > 0.0 {
-        out = vec4<f32>(sum.xyz / sum.w - q, sum.w);
+        let offset = sum.xyz / sum.w - q;
+        out = vec4<f32>(offset, sum.w);
+        // BodyKernel::sheet_frame: the covariance, moments less o oᵀ.
+        if sheets && (any(diagonal != vec3<f32>(0.0)) || any(off != vec3<f32>(0.0))) {
+            let inv = 1.0 / sum.w;
+            let cd = diagonal * inv - offset * offset;
+            let co = off * inv - vec3<f32>(offset.x * offset.y, offset.x * offset.z, offset.y * offset.z);
+            sheet = sheet_frame_of(cd, co);
+            // Near the sheet's plane only, and not beyond a rim
+            // (BodyKernel::sheet_frame; RIM_FULL 1.8, RIM_NONE 2.8).
+            let across = dot(offset, sheet.xyz);
+            let near = 1.0 - smooth_between(frame.body_radius, 2.0 * frame.body_radius, abs(across));
+            let along = offset - sheet.xyz * across;
+            let along_length = length(along);
+            var inside = 1.0;
+            if along_length > 1e-6 * frame.body_radius {
+                let u = along / along_length;
+                let variance = dot(cd, u * u)
+                    + 2.0 * (co.x * u.x * u.y + co.y * u.x * u.z + co.z * u.y * u.z);
+                let spread_along = max(sqrt(max(variance, 0.0)), 1e-6 * frame.body_radius);
+                inside = 1.0 - smooth_between(1.8, 2.8, along_length / spread_along);
+            }
+            // A faint sheet counts as none (MIN_SHEETNESS 0.2).
+            sheet.w = (sheet.w * near * inside - 0.2) / 0.8;
+            if sheet.w <= 0.0 {
+                sheet = vec4<f32>(0.0);
+            }
+        }
     }
-    lattice_out[slot * per + at] = out;
+    lattice_out[2u * (slot * per + at)] = out;
+    lattice_out[2u * (slot * per + at) + 1u] = sheet;
 }
 
 // BodyLattice::cell_bound (x) and the matching lower bound (y): the
@@ -268,14 +412,17 @@ fn lattice_bounds(
     let per = m * m * m;
     var lo = vec4<f32>(BIG);
     var hi = vec4<f32>(-BIG);
+    var sheetness = 0.0;
     for (var p = 0u; p < per; p++) {
-        let v = lattice_out[slot * per + p];
+        let v = lattice_out[2u * (slot * per + p)];
         lo = min(lo, v);
         hi = max(hi, v);
+        sheetness = max(sheetness, lattice_out[2u * (slot * per + p) + 1u].w);
     }
     let nearest = clamp(vec3<f32>(0.0), lo.xyz, hi.xyz);
     let farthest = max(abs(lo.xyz), abs(hi.xyz));
-    let upper = body_value_at(hi.w, length(nearest));
+    let near_distance = max(length(nearest) - sheetness * view.lattice_sheet_bridge, 0.0);
+    let upper = body_value_at(hi.w, near_distance);
     let lower = body_value_at(lo.w, length(farthest));
     lattice_out[view.lattice_bound_base + slot] = vec4<f32>(upper, lower, 0.0, 0.0);
 }
@@ -286,14 +433,24 @@ fn lattice_slot(c: vec3<u32>) -> u32 {
 }
 
 // BodyLattice::sums: the sums (offset x̄ − q, Σw) interpolated trilinearly
-// in the cell's block; `found` false outside every member's reach.
+// in the cell's block, and the sheet frame between its points; `found`
+// false outside every member's reach.
 struct LatticeSums {
     found: bool,
     sums: vec4<f32>,
+    sheet: vec4<f32>,
+}
+
+fn lattice_point(base: u32, i: u32) -> vec4<f32> {
+    return lattice[2u * (base + i)];
+}
+
+fn lattice_sheet(base: u32, i: u32) -> vec4<f32> {
+    return lattice[2u * (base + i) + 1u];
 }
 
 fn lattice_sums(p: vec3<f32>) -> LatticeSums {
-    let none = LatticeSums(false, vec4<f32>(0.0));
+    let none = LatticeSums(false, vec4<f32>(0.0), vec4<f32>(0.0));
     let f = (p - frame.origin) * view.grid_inv_cell;
     if any(f < vec3<f32>(0.0)) {
         return none;
@@ -313,11 +470,25 @@ fn lattice_sums(p: vec3<f32>) -> LatticeSums {
     let i = min(vec3<u32>(local), vec3<u32>(n - 1u));
     let t = local - vec3<f32>(i);
     let base = slot * m * m * m;
-    let x00 = mix(lattice[base + ((i.z * m + i.y) * m + i.x)], lattice[base + ((i.z * m + i.y) * m + i.x + 1u)], t.x);
-    let x10 = mix(lattice[base + ((i.z * m + i.y + 1u) * m + i.x)], lattice[base + ((i.z * m + i.y + 1u) * m + i.x + 1u)], t.x);
-    let x01 = mix(lattice[base + (((i.z + 1u) * m + i.y) * m + i.x)], lattice[base + (((i.z + 1u) * m + i.y) * m + i.x + 1u)], t.x);
-    let x11 = mix(lattice[base + (((i.z + 1u) * m + i.y + 1u) * m + i.x)], lattice[base + (((i.z + 1u) * m + i.y + 1u) * m + i.x + 1u)], t.x);
-    return LatticeSums(true, mix(mix(x00, x10, t.y), mix(x01, x11, t.y), t.z));
+    let c000 = (i.z * m + i.y) * m + i.x;
+    let c010 = (i.z * m + i.y + 1u) * m + i.x;
+    let c001 = ((i.z + 1u) * m + i.y) * m + i.x;
+    let c011 = ((i.z + 1u) * m + i.y + 1u) * m + i.x;
+    let x00 = mix(lattice_point(base, c000), lattice_point(base, c000 + 1u), t.x);
+    let x10 = mix(lattice_point(base, c010), lattice_point(base, c010 + 1u), t.x);
+    let x01 = mix(lattice_point(base, c001), lattice_point(base, c001 + 1u), t.x);
+    let x11 = mix(lattice_point(base, c011), lattice_point(base, c011 + 1u), t.x);
+    var sheet = vec4<f32>(0.0);
+    if view.lattice_sheet_bridge > 0.0 {
+        let corners = array<vec4<f32>, 8>(
+            lattice_sheet(base, c000), lattice_sheet(base, c000 + 1u),
+            lattice_sheet(base, c010), lattice_sheet(base, c010 + 1u),
+            lattice_sheet(base, c001), lattice_sheet(base, c001 + 1u),
+            lattice_sheet(base, c011), lattice_sheet(base, c011 + 1u),
+        );
+        sheet = interpolate_sheet(corners, t);
+    }
+    return LatticeSums(true, mix(mix(x00, x10, t.y), mix(x01, x11, t.y), t.z), sheet);
 }
 
 // BodyLattice::value.
@@ -326,7 +497,8 @@ fn lattice_value(p: vec3<f32>) -> f32 {
     if !s.found {
         return 0.0;
     }
-    return body_value_at(s.sums.w, length(s.sums.xyz));
+    let d = body_distance(s.sums.xyz, s.sheet, view.lattice_sheet_bridge).w;
+    return body_value_at(s.sums.w, d);
 }
 
 // BodyLattice::value_gradient: the sums' derivatives by central differences
@@ -355,7 +527,7 @@ fn lattice_value_gradient(p: vec3<f32>) -> Sample {
     }
     let weight_gradient = vec3<f32>(d[0].w, d[1].w, d[2].w);
     let offset_jacobian = mat3x3<f32>(d[0].xyz, d[1].xyz, d[2].xyz);
-    return body_value_gradient_at(at.sums.w, weight_gradient, at.sums.xyz, offset_jacobian);
+    return body_value_gradient_at(at.sums.w, weight_gradient, at.sums.xyz, offset_jacobian, at.sheet, view.lattice_sheet_bridge);
 }
 
 // ---------------------------------------------------------------- rays

@@ -295,7 +295,7 @@ fn gpu_3d_structs_have_the_shader_layout() {
             air_starts_base,
             air_state_base,
             air_count,
-            _pad0,
+            lattice_sheet_bridge,
             _pad1,
             _pad2,
             air_origin,

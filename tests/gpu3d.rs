@@ -241,6 +241,102 @@ fn bubbles_seen_from_under_water_match_the_cpu_renderer() {
     }
 }
 
+/// A vertical sheet (z = 0) torn into strands, as MLS-MPM tears a splash
+/// sheet thrown up a wall: dense strands (three columns, members 2 R
+/// apart) and sparse ones (two columns, members 5 R apart), 7 R between
+/// them, jittered.
+fn torn_sheet() -> Vec<Vec3> {
+    let mut rng = common::Rng::new(21);
+    let mut positions = Vec::new();
+    let mut x = -24.0;
+    for k in 0..5 {
+        let (columns, step) = if k % 2 == 0 { (3, 2.0) } else { (2, 5.0) };
+        for c in 0..columns {
+            let mut y = -12.0;
+            while y <= 12.0 {
+                let jitter = Vec3::new(
+                    rng.range(-0.3, 0.3),
+                    rng.range(-0.3, 0.3),
+                    rng.range(-0.3, 0.3),
+                );
+                positions.push((Vec3::new(x + step * c as f32, y, 0.0) + jitter) * R);
+                y += step;
+            }
+        }
+        x += step * (columns - 1) as f32 + 7.0;
+    }
+    positions
+}
+
+/// The share of the sheet's inner rectangle (3 R in from its strands' ends)
+/// that shows the background (within 40 a channel: antialiased slits).
+fn torn_sheet_gaps(image: &RgbaImage, camera: &Camera) -> f64 {
+    let background = image.pixel(0, 0);
+    let (w, h) = (image.width as f32, image.height as f32);
+    let project = |p: Vec3| {
+        let (right, up, backward) = camera.axes();
+        let v = p - camera.eye();
+        let depth = -v.dot(backward);
+        let tan = (0.5 * camera.fov_y_deg.to_radians()).tan();
+        let x = v.dot(right) / (depth * tan * w / h);
+        let y = v.dot(up) / (depth * tan);
+        (((x + 1.0) * 0.5 * w) as u32, ((1.0 - y) * 0.5 * h) as u32)
+    };
+    let (x0, y0) = project(Vec3::new(-21.0, 9.0, 0.0) * R);
+    let (x1, y1) = project(Vec3::new(21.0, -9.0, 0.0) * R);
+    let (mut open, mut all) = (0usize, 0usize);
+    for y in y0..y1 {
+        for x in x0..x1 {
+            all += 1;
+            let p = image.pixel(x, y);
+            let near = (0..3).all(|c| p[c].abs_diff(background[c]) <= 40);
+            open += usize::from(near);
+        }
+    }
+    open as f64 / all as f64
+}
+
+#[test]
+fn a_torn_sheet_bridged_on_the_cpu_is_bridged_on_the_gpu() {
+    let positions = torn_sheet();
+    let n = positions.len();
+    let mut scene = Scene::still(&positions, &vec![ParticleState::Droplet; n], &vec![0.0; n]);
+    scene.visual.body = vec![1.0; n];
+    let mut params = builtin_preset("wave-3d").unwrap().params(Dimension::Three);
+    let camera = Camera {
+        target: Vec3::ZERO,
+        yaw_deg: 0.0,
+        pitch_deg: 0.0,
+        distance: 0.9,
+        fov_y_deg: 40.0,
+    };
+    let size = (200, 150);
+    assert!(params.sheet_bridge > 0.0);
+    let (field, air) = scene.field(&params, &camera);
+    let Some(image) = assert_gpu_matches_cpu("torn_sheet", &field, &air, &params, &camera, size)
+    else {
+        return;
+    };
+    // The case is the sheet's: measured alike every way the slits show.
+    params.sheet_bridge = 0.0;
+    let torn = scene.render(
+        &params,
+        &camera,
+        size,
+        kanagawa::parallel::Execution::Parallel,
+    );
+    let (bridged, open) = (
+        torn_sheet_gaps(&image, &camera),
+        torn_sheet_gaps(&torn, &camera),
+    );
+    println!(
+        "torn sheet: background {:.1}% of its middle bridged, {:.1}% not",
+        100.0 * bridged,
+        100.0 * open
+    );
+    assert!(bridged < 0.01 && open > 0.05, "{bridged} {open}");
+}
+
 #[test]
 fn foam_on_a_pool_matches_the_cpu_renderer() {
     let mut positions = slab(24, 4, 24);

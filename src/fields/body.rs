@@ -14,8 +14,24 @@
 //! edge, and where there are no members the field fades out.
 //! The gradient is exact (the mean's Jacobian included), so contours are
 //! drawn at their true width.
+//!
+//! A thin sheet of water (3D: a splash thrown up a wall, one particle
+//! thick) tears into strands a few R apart, and between a dense strand and
+//! a sparse part of the sheet the mean x̄ lies 2–3 R along the sheet from
+//! the query, beyond r: the sheet shows slits. Where the members reaching
+//! the query are a sheet (their weighted covariance flat: smallest spread
+//! at most 0.15–0.28 of the largest, middle at least 0.3–0.45, blended
+//! smoothly; the covariance's least axis its normal n), the distance is
+//! measured across the sheet: |q − x̄|² = (o·n)² + (1 − a)|o_t|² +
+//! a max(0, |o_t| − b)², o = x̄ − q, o_t its part along the sheet, a the
+//! sheetness and b the sheet bridge. The part along the sheet counts only
+//! beyond b, so a sheet's slits up to about 2b wide close and its rim
+//! moves out by at most b; a body's own face (a half ball under it, not
+//! flat), a line of members and a lone member are measured as before.
 
-use glam::{Mat3, Vec3};
+use glam::{Mat3, Vec3, Vec4};
+
+use crate::util::symmetric3::{self, Symmetric3};
 
 /// A body member: its position and membership weight in (0, 1].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,6 +47,57 @@ pub struct BodyKernel {
     pub support: f32,
     /// Radius r of the surface around a lone member.
     pub radius: f32,
+    /// The sheet bridge b: along a sheet of members, the distance from
+    /// their mean counts only beyond b (0: measured alike every way; 3D
+    /// only).
+    pub sheet_bridge: f32,
+}
+
+/// The sheet a query's members form, for measuring its distance from
+/// their mean ([`BodyKernel::sheet_frame`]): the sheet's unit normal in
+/// xyz and its sheetness a in w (0: not a sheet; then xyz is unused).
+pub type SheetFrame = Vec4;
+
+/// Spread ratios (square roots of the covariance's eigenvalue ratios) of
+/// a sheet: the smallest spread at most `FLAT_FULL` of the largest is a
+/// sheet, at least `FLAT_NONE` is not, smoothly between; the middle
+/// spread below `SPREAD_NONE` is a line (not a sheet), above `SPREAD_FULL`
+/// spread enough. The state's sheet rule (`state::body::is_sheet`) uses
+/// 0.3 and 0.4 as sharp thresholds on the same ratios.
+const FLAT_FULL: f32 = 0.15;
+const FLAT_NONE: f32 = 0.28;
+const SPREAD_NONE: f32 = 0.3;
+const SPREAD_FULL: f32 = 0.45;
+
+/// Sheetness below this counts as none (the rest is stretched to 0..1).
+const MIN_SHEETNESS: f32 = 0.2;
+
+/// The members' mean farther along the sheet than `RIM_FULL` of their
+/// spread in that direction begins a rim (all members to one side), from
+/// `RIM_NONE` on it is one: no bridge there.
+const RIM_FULL: f32 = 1.8;
+const RIM_NONE: f32 = 2.8;
+
+fn smoothstep(lo: f32, hi: f32, x: f32) -> f32 {
+    let t = ((x - lo) / (hi - lo)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// The sheet frame of a covariance (normalised second moments about the
+/// members' mean): its least axis and how much of a sheet it is.
+pub fn sheet_frame_of(covariance: Mat3) -> SheetFrame {
+    let e = symmetric3::eigenvalues(covariance);
+    if e[2] <= 0.0 {
+        return Vec4::ZERO;
+    }
+    let flat = (e[0].max(0.0) / e[2]).sqrt();
+    let spread = (e[1].max(0.0) / e[2]).sqrt();
+    let a = (1.0 - smoothstep(FLAT_FULL, FLAT_NONE, flat))
+        * smoothstep(SPREAD_NONE, SPREAD_FULL, spread);
+    if a <= 0.0 {
+        return Vec4::ZERO;
+    }
+    symmetric3::eigenvector(covariance, e[0]).extend(a)
 }
 
 /// The sums a query gathers over the members that reach it.
@@ -44,6 +111,9 @@ pub struct BodySums {
     weight_gradient: Vec3,
     /// Σ x ⊗ ∇w (columns: derivatives along x, y, z).
     moment_gradient: Mat3,
+    /// Σ w (x − q)(x − q)ᵀ, the second moments about the query (3D, with
+    /// a sheet bridge only).
+    spread: Symmetric3,
 }
 
 impl Default for BodySums {
@@ -53,6 +123,7 @@ impl Default for BodySums {
             moment: Vec3::ZERO,
             weight_gradient: Vec3::ZERO,
             moment_gradient: Mat3::ZERO,
+            spread: Symmetric3::default(),
         }
     }
 }
@@ -99,6 +170,9 @@ impl BodyKernel {
             m.y_axis.y += p.center.y * grad.y;
         } else {
             *m += Mat3::from_cols(p.center * grad.x, p.center * grad.y, p.center * grad.z);
+            if self.sheet_bridge > 0.0 {
+                sums.spread.add_outer(offset, w);
+            }
         }
     }
 
@@ -106,13 +180,97 @@ impl BodyKernel {
     /// zero, and [`finish`](Self::finish)'s value is the same.
     #[inline]
     pub fn gather_value(&self, sums: &mut BodySums, p: &BodyPoint, q: Vec3) {
-        let (k, _) = self.kernel((q - p.center).length_squared());
+        let offset = q - p.center;
+        let (k, _) = self.kernel(offset.length_squared());
         if k <= 0.0 {
             return;
         }
         let w = p.weight * k;
         sums.weight += w;
         sums.moment += p.center * w;
+        if self.sheet_bridge > 0.0 {
+            sums.spread.add_outer(offset, w);
+        }
+    }
+
+    /// The sheet frame of members with weight Σw, offset o = x̄ − q of
+    /// their mean from the query and second moments Σ w (x − q)(x − q)ᵀ
+    /// about it (zero: not measured): the covariance is their mean minus
+    /// o oᵀ; the sheetness fades out from r to 2 r across the sheet, and
+    /// a faint one counts as none. No sheet without a sheet bridge.
+    #[inline]
+    pub fn sheet_frame(&self, weight: f32, offset: Vec3, spread: Symmetric3) -> SheetFrame {
+        if self.sheet_bridge <= 0.0 || weight <= 0.0 || spread == Symmetric3::default() {
+            return Vec4::ZERO;
+        }
+        let moments = spread.to_mat3() * (1.0 / weight);
+        let covariance =
+            moments - Mat3::from_cols(offset * offset.x, offset * offset.y, offset * offset.z);
+        let sheet = sheet_frame_of(covariance);
+        if sheet.w <= 0.0 {
+            return Vec4::ZERO;
+        }
+        // Only near the sheet's plane does it bridge: a point farther than
+        // r across it is outside whatever its distance along, and beyond
+        // 2 r the members under a point above a body's face (a cap, the
+        // flatter the farther out) are not taken for a sheet.
+        let n = sheet.truncate();
+        let across = offset.dot(n);
+        let near = 1.0 - smoothstep(self.radius, 2.0 * self.radius, across.abs());
+        // Nor beyond a rim: there the members all lie to one side, their
+        // mean farther along than RIM_FULL of their spread that way (in a
+        // slit, with members on both sides, at most about 1.6), and the
+        // sheet's edge stays where it was instead of moving out by b.
+        let along = offset - n * across;
+        let length = along.length();
+        let inside = if length > 1e-6 * self.radius {
+            let u = along / length;
+            let spread_along = u.dot(covariance * u).max(0.0).sqrt();
+            1.0 - smoothstep(
+                RIM_FULL,
+                RIM_NONE,
+                length / spread_along.max(1e-6 * self.radius),
+            )
+        } else {
+            1.0
+        };
+        // A faint sheet (a point's members nearly flat, or it nearly that
+        // far off) counts as none, continuously: most points that come
+        // out so are over a body's face, where the offset lies across
+        // anyway, and the render's lattice interpolates no frames there.
+        let a = (sheet.w * near * inside - MIN_SHEETNESS) / (1.0 - MIN_SHEETNESS);
+        if a <= 0.0 {
+            return Vec4::ZERO;
+        }
+        sheet.truncate().extend(a)
+    }
+
+    /// The distance of a query from the members' mean, from the offset
+    /// o = x̄ − q and the sheet they form (the module's doc), and its
+    /// derivative with respect to o with the sheet's frame held (its unit
+    /// direction where measured alike every way).
+    #[inline]
+    pub fn distance(&self, offset: Vec3, sheet: SheetFrame) -> (f32, Vec3) {
+        let a = sheet.w;
+        if a <= 0.0 || self.sheet_bridge <= 0.0 {
+            let d = offset.length();
+            return (d, if d > 1e-12 { offset / d } else { Vec3::ZERO });
+        }
+        let n = sheet.truncate();
+        let across = offset.dot(n);
+        let along = offset - n * across;
+        let length = along.length();
+        let beyond = (length - self.sheet_bridge).max(0.0);
+        let d = (across * across + (1.0 - a) * length * length + a * beyond * beyond).sqrt();
+        if d <= 1e-12 {
+            return (d, Vec3::ZERO);
+        }
+        let along_factor = if length > 1e-12 {
+            (1.0 - a) + a * beyond / length
+        } else {
+            1.0 - a
+        };
+        (d, (n * across + along * along_factor) / d)
     }
 
     /// A member's kernel weight (1 − d²/s²)³ at squared distance `d2`,
@@ -129,11 +287,19 @@ impl BodyKernel {
         1.0 / (2.0 * (self.support - self.radius).max(1e-6 * self.support))
     }
 
-    /// The field value from the weight Σw and the distance |q − x̄| of the
-    /// query from the members' mean: what [`finish`](Self::finish) gives,
-    /// for callers that interpolate the sums (the 3D render's lattice).
+    /// The field value from the weight Σw, the offset o = x̄ − q of the
+    /// members' mean from the query and their sheet frame: what
+    /// [`finish`](Self::finish) gives, for callers that interpolate the
+    /// sums (the 3D render's lattice).
     #[inline]
-    pub fn value_at(&self, weight: f32, distance: f32) -> f32 {
+    pub fn value_at(&self, weight: f32, offset: Vec3, sheet: SheetFrame) -> f32 {
+        self.value_at_distance(weight, self.distance(offset, sheet).0)
+    }
+
+    /// The field value from the weight Σw and the distance of the query
+    /// from the members' mean ([`distance`](Self::distance)).
+    #[inline]
+    pub fn value_at_distance(&self, weight: f32, distance: f32) -> f32 {
         if weight <= 0.0 {
             return 0.0;
         }
@@ -160,17 +326,21 @@ impl BodyKernel {
             mean * sums.weight_gradient.z,
         );
         let mean_jacobian = (sums.moment_gradient - outer) * inv;
+        let offset = mean - q;
         self.value_gradient_at(
             sums.weight,
             sums.weight_gradient,
-            mean - q,
+            offset,
             mean_jacobian - Mat3::IDENTITY,
+            self.sheet_frame(sums.weight, offset, sums.spread),
         )
     }
 
     /// The field value and gradient from the weight Σw and its gradient,
     /// and the offset o = x̄ − q of the members' mean from the query with
-    /// its Jacobian ∂o/∂q (columns: derivatives along x, y, z): what
+    /// its Jacobian ∂o/∂q (columns: derivatives along x, y, z), and the
+    /// members' sheet frame (held: its own derivative is left out, the
+    /// frame turning slowly at the kernel's scale): what
     /// [`finish`](Self::finish) gives from the gathered sums, for callers
     /// that interpolate them (the 3D render's lattice).
     #[inline]
@@ -180,22 +350,19 @@ impl BodyKernel {
         weight_gradient: Vec3,
         offset: Vec3,
         offset_jacobian: Mat3,
+        sheet: SheetFrame,
     ) -> (f32, Vec3) {
         if weight <= 0.0 {
             return (0.0, Vec3::ZERO);
         }
-        let d = offset.length();
+        let (d, d_offset) = self.distance(offset, sheet);
         let slope = self.slope();
         let base = 0.5 + (self.radius - d) * slope;
         if base <= 0.0 {
             return (0.0, Vec3::ZERO);
         }
-        // ∇|o| = (∂o/∂q)ᵀ o / |o|.
-        let grad_d = if d > 1e-12 {
-            offset_jacobian.transpose() * (offset / d)
-        } else {
-            Vec3::ZERO
-        };
+        // ∇d = (∂o/∂q)ᵀ ∂d/∂o.
+        let grad_d = offset_jacobian.transpose() * d_offset;
         let grad_base = -slope * grad_d;
         let full = self.kernel(self.radius * self.radius).0;
         if weight >= full {
@@ -227,6 +394,7 @@ mod tests {
     const KERNEL: BodyKernel = BodyKernel {
         support: 3.0,
         radius: 1.0,
+        sheet_bridge: 0.0,
     };
 
     #[test]
@@ -310,9 +478,184 @@ mod tests {
                 let wb = b.weight * KERNEL.weight_at((q - b.center).length_squared());
                 (w + wb, m + b.center * wb)
             });
-            let v = KERNEL.value_at(w, (moment / w - q).length());
+            let v = KERNEL.value_at(w, moment / w - q, Vec4::ZERO);
             assert!((v - exact).abs() < 1e-6, "{q}: {v} vs {exact}");
         }
+    }
+
+    /// A vertical sheet (z = 0) torn into strands, as MLS-MPM tears a
+    /// splash sheet: dense strands (three columns, members 2 apart) and
+    /// sparse ones (two columns, members 5 apart), alternating with 6
+    /// between them. Returns the members and the gaps' x ranges.
+    fn torn_sheet() -> (Vec<BodyPoint>, Vec<(f32, f32)>) {
+        let (mut points, mut gaps) = (Vec::new(), Vec::new());
+        let mut x = 0.0;
+        for k in 0..8 {
+            let (columns, step) = if k % 2 == 0 { (3, 2.0) } else { (2, 5.0) };
+            for c in 0..columns {
+                let mut y = 0.0;
+                while y <= 24.0 {
+                    points.push(BodyPoint {
+                        center: Vec3::new(x + step * c as f32, y, 0.0),
+                        weight: 1.0,
+                    });
+                    y += step;
+                }
+            }
+            x += step * (columns - 1) as f32;
+            gaps.push((x, x + 6.0));
+            x += 6.0;
+        }
+        gaps.pop();
+        (points, gaps)
+    }
+
+    /// The 3D kernel (6 R, R = 1) with a sheet bridge.
+    fn sheet_kernel(bridge: f32) -> BodyKernel {
+        BodyKernel {
+            support: 6.0,
+            radius: 1.74,
+            sheet_bridge: bridge,
+        }
+    }
+
+    fn gathered(kernel: &BodyKernel, points: &[BodyPoint], q: Vec3) -> (f32, Vec3) {
+        let mut sums = BodySums::default();
+        for p in points {
+            kernel.gather(&mut sums, p, q, false);
+        }
+        kernel.finish(&sums, q)
+    }
+
+    #[test]
+    fn a_flat_spread_covariance_is_a_sheet_and_a_half_ball_or_a_line_is_not() {
+        let diagonal = |x: f32, y: f32, z: f32| Mat3::from_diagonal(Vec3::new(x, y, z));
+        // A sheet in the xz plane, spreads 0.1 : 1 : 0.8 (an MLS-MPM splash
+        // sheet one particle thick: about 0.12).
+        let sheet = sheet_frame_of(diagonal(1.0, 0.01, 0.64));
+        assert!(
+            (sheet.w - 1.0).abs() < 1e-6 && sheet.truncate().abs() == Vec3::Y,
+            "{sheet}"
+        );
+        // The half ball under a body's face (0.55 : 1 : 1; 0.41 seen from
+        // the surface r above it, 0.34 from 2.5 R, 0.26 from 3.5 R), a line of
+        // members (0.05 : 0.1 : 1) and a ball are not sheets.
+        for not_a_sheet in [
+            diagonal(1.0, 1.0, 0.3),
+            diagonal(0.0025, 0.01, 1.0),
+            diagonal(1.0, 1.0, 1.0),
+        ] {
+            assert_eq!(sheet_frame_of(not_a_sheet), Vec4::ZERO);
+        }
+        // Between, the sheetness falls smoothly.
+        let a = |flat: f32| sheet_frame_of(diagonal(1.0, flat * flat, 1.0)).w;
+        assert!(
+            a(0.2) < 1.0 && a(0.2) > a(0.25) && a(0.25) > 0.0,
+            "{} {}",
+            a(0.2),
+            a(0.25)
+        );
+    }
+
+    #[test]
+    fn a_torn_sheet_is_bridged_and_not_thickened() {
+        // In the gaps the plain surface's least value is 0.47, the bridged
+        // one's 0.64.
+        let (points, gaps) = torn_sheet();
+        let bridged = sheet_kernel(1.5);
+        let plain = sheet_kernel(0.0);
+        // The least value across each inner gap, in the sheet's middle rows.
+        let least = |kernel: &BodyKernel, (x0, x1): (f32, f32), y: f32| {
+            (0..=20)
+                .map(|i| {
+                    let q = Vec3::new(x0 + (x1 - x0) * i as f32 / 20.0, y, 0.0);
+                    gathered(kernel, &points, q).0
+                })
+                .fold(f32::INFINITY, f32::min)
+        };
+        let mut slits = 0;
+        for &gap in &gaps[1..gaps.len() - 1] {
+            for y in [8.0, 12.0, 14.0] {
+                let v = least(&bridged, gap, y);
+                assert!(v > 0.5, "{gap:?} at {y}: {v}");
+                slits += usize::from(least(&plain, gap, y) < 0.5);
+            }
+        }
+        // Measured alike every way, the gaps stay open: the members' mean
+        // lies toward the dense strands, more than r from the gap.
+        assert!(slits >= 6, "{slits}");
+        // Across the sheet it is as thin as before: a point 2.5 off the
+        // sheet is outside either way, 1 off it inside.
+        for x in [2.0, 10.0, 23.0] {
+            let off = Vec3::new(x, 12.0, 2.5);
+            assert!(gathered(&bridged, &points, off).0 < 0.5, "{off}");
+            let on = Vec3::new(x, 12.0, 1.0);
+            assert!(gathered(&bridged, &points, on).0 > 0.5, "{on}");
+        }
+        // The rim moves out by at most the bridge: beyond the top row
+        // (y = 24) by r + b, outside.
+        let above = Vec3::new(2.0, 24.0 + 1.74 + 1.5 + 0.1, 0.0);
+        assert!(gathered(&bridged, &points, above).0 < 0.5);
+    }
+
+    #[test]
+    fn a_whole_sheets_rim_stays_where_it_was() {
+        // A square sheet, members 2 apart: beyond its edge the members lie
+        // to one side, and the edge moves out by 0.34 (top) and its corner
+        // by 0.78 (diagonal), not by the bridge.
+        let points: Vec<BodyPoint> = (0..13 * 13)
+            .map(|i| BodyPoint {
+                center: Vec3::new((i % 13) as f32 * 2.0, (i / 13) as f32 * 2.0, 0.0),
+                weight: 1.0,
+            })
+            .collect();
+        let edge = |kernel: &BodyKernel, from: Vec3, direction: Vec3| {
+            let mut t = 0.0;
+            while gathered(kernel, &points, from + direction * t).0 > 0.5 {
+                t += 0.02;
+            }
+            t
+        };
+        let top = (Vec3::new(12.0, 24.0, 0.0), Vec3::Y);
+        let corner = (
+            Vec3::new(24.0, 24.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0).normalize(),
+        );
+        for (from, direction) in [top, corner] {
+            let before = edge(&sheet_kernel(0.0), from, direction);
+            let now = edge(&sheet_kernel(1.5), from, direction);
+            assert!(now - before < 0.9, "{from}: {before} -> {now}");
+        }
+        let before = edge(&sheet_kernel(0.0), top.0, top.1);
+        let now = edge(&sheet_kernel(1.5), top.0, top.1);
+        assert!(now - before < 0.5, "top edge: {before} -> {now}");
+    }
+
+    #[test]
+    fn with_the_sheet_frame_held_the_gradient_is_the_distances() {
+        let kernel = sheet_kernel(2.5);
+        let sheet = Vec3::new(0.3, 0.9, -0.2).normalize().extend(0.7);
+        for offset in [
+            Vec3::new(0.4, 0.2, 3.0),
+            Vec3::new(-2.0, 0.5, 1.0),
+            Vec3::new(0.1, -0.3, 0.2),
+        ] {
+            let (_, g) = kernel.distance(offset, sheet);
+            let e = 1e-3;
+            for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
+                let fd = (kernel.distance(offset + axis * e, sheet).0
+                    - kernel.distance(offset - axis * e, sheet).0)
+                    / (2.0 * e);
+                assert!(
+                    (fd - g.dot(axis)).abs() < 2e-3,
+                    "{offset} {axis}: {fd} vs {g}"
+                );
+            }
+        }
+        // Without a sheet, or without a bridge, it is the offset's length.
+        let o = Vec3::new(1.0, 2.0, 2.0);
+        assert_eq!(kernel.distance(o, Vec4::ZERO).0, 3.0);
+        assert_eq!(sheet_kernel(0.0).distance(o, sheet).0, 3.0);
     }
 
     #[test]

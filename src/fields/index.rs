@@ -465,6 +465,7 @@ mod tests {
             body_kernel: Some(BodyKernel {
                 support: 6.0,
                 radius: 1.0,
+                sheet_bridge: 0.0,
             }),
             ..FrameShapes::default()
         }

@@ -299,7 +299,10 @@ impl BodyClearance {
 /// within 1%, a 14 × 10 × 8 one within 4% (its edges and corners round off
 /// more with a wider kernel; a large face lies 0.2 R outside its summed
 /// spheres' at 4 R and at 6 R).
-pub fn body_kernel(p: &Params, radius: f32) -> Option<BodyKernel> {
+///
+/// In 3D the kernel bridges a sheet's slits by `sheet_bridge` (in R ×
+/// body size); a 2D frame has no sheets.
+pub fn body_kernel(p: &Params, radius: f32, dimension: Dimension) -> Option<BodyKernel> {
     (p.body_smoothing > 0.0).then(|| {
         // Sized by the body size, not the droplets': the kernel fills the
         // space between the particles of a body, whatever size its
@@ -314,6 +317,10 @@ pub fn body_kernel(p: &Params, radius: f32) -> Option<BodyKernel> {
         BodyKernel {
             support: r * support,
             radius: r * surface.clamp(1.0, 2.2),
+            sheet_bridge: match dimension {
+                Dimension::Two => 0.0,
+                Dimension::Three => r * p.sheet_bridge,
+            },
         }
     })
 }
@@ -395,7 +402,7 @@ impl<'a> ShapeBuilder<'a> {
                 Vec3::Y
             }
         };
-        let body_kernel = body_kernel(p, r);
+        let body_kernel = body_kernel(p, r, dimension);
         let r_d = r * p.droplet_size;
         let clearance = BodyClearance::new(frame, visual, p, r_d, body_kernel.is_some(), dimension);
         Self {

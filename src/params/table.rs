@@ -278,6 +278,8 @@ define_params! {
     droplet_size: float { group: Shape, label: "droplet size", unit: "×", min: 0.1, max: 4.0, default: 1.0 }
     /// Size multiplier of the water bodies: the body surface's kernel and surface radius, its closing and the smallest pocket it keeps, in R (the particles' own spacing at 1). Above 1 a body is fuller and closes wider gaps between the lanes of a jet (fountain-2d draws its bodies at 1.1×); below 1 it thins, and under about 0.8 the kernel no longer spans the gaps between the particles of a disordered body.
     body_size: float { group: Shape, label: "body size", unit: "×", min: 0.5, max: 2.0, default: 1.0 }
+    /// 3D: along a thin sheet of water (the body members reaching a point lie in a plane: their covariance's smallest spread at most 0.15–0.28 of the largest, the middle one at least 0.3–0.45), the body surface measures a point's distance from the members' mean across the sheet, and the part along the sheet only beyond this, in R × body size. A splash sheet torn into strands a few R apart is drawn as one sheet instead of strands with slits between them; the sheet's torn rim reaches out by at most this. Bodies' own faces, lines of particles and lone members are drawn as before. 0: off (the distance measured alike every way). No effect in 2D.
+    sheet_bridge: float { group: Shape, label: "sheet bridge", unit: "R", min: 0.0, max: 5.0, default: 0.0, default_3d: 1.5 }
     /// Field minimum φ_min of concave particles (the carving air).
     concave_phi_min: float { group: Shape, label: "concave φ_min", unit: "", min: -4.0, max: 0.0, default: -1.0 }
     /// Field maximum φ_max of concave particles (below 0.5: invisible alone).

@@ -10,7 +10,11 @@
 //! global lattice (spacing R, twice the field grid's), cell by cell
 //! of the frame's index, built the first time a point of the cell is asked
 //! for, and interpolates them trilinearly; the field follows from them as
-//! from the gathered sums ([`BodyKernel::value_at`]). Each lattice point
+//! from the gathered sums ([`BodyKernel::value_at`]). With a sheet bridge
+//! (3D) a point also keeps the sheet frame of its members (normal and
+//! sheetness, from their second moments there; [`BodyKernel::sheet_frame`]),
+//! kept per block only where one of its points is a sheet, and blended
+//! between points by [`interpolate_sheet`]. Each lattice point
 //! has one owner, the cell whose lower corner range holds it, and is
 //! computed once (a cell's block reads the points on its far faces from
 //! its neighbours: 8 points computed per cell instead of 27), so faces
@@ -39,11 +43,64 @@ use std::sync::OnceLock;
 use glam::{IVec3, Vec3, Vec4};
 
 use super::grid3d::{FieldRef, intervals_per_cell};
-use crate::fields::body::BodyKernel;
+use crate::fields::body::{BodyKernel, SheetFrame};
 use crate::fields::{ShapeIndex, index};
 use crate::util::rounding::{ceil_i64, floor_i64};
+use crate::util::symmetric3::Symmetric3;
 
 const NONE: u32 = u32::MAX;
+
+/// A lattice point: the sums (offset x̄ − q, Σw) and the sheet frame of
+/// the members reaching it ([`BodyKernel::sheet_frame`]; zero without a
+/// sheet bridge).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LatticePoint {
+    pub sums: Vec4,
+    pub sheet: SheetFrame,
+}
+
+/// The (n+1)³ points of a cell's block: their sums, and their sheet
+/// frames where any is a sheet (most blocks have none, and their
+/// interpolation reads the sums alone).
+struct Block {
+    sums: Box<[Vec4]>,
+    sheets: Option<Box<[SheetFrame]>>,
+}
+
+/// The sheet frame between eight lattice points (x fastest) at fractions
+/// `t`: their normals, each weighted by its trilinear weight and its
+/// sheetness and turned to the side of the most sheet-like corner's (a
+/// normal's sign is arbitrary), summed; the sum's direction is the normal
+/// and its length the sheetness, so corners whose normals disagree make
+/// less of a sheet.
+#[inline]
+pub fn interpolate_sheet(corners: [SheetFrame; 8], t: Vec3) -> SheetFrame {
+    let reference = corners
+        .iter()
+        .copied()
+        .fold(Vec4::ZERO, |best, c| if c.w > best.w { c } else { best });
+    if reference.w <= 0.0 {
+        return Vec4::ZERO;
+    }
+    let reference = reference.truncate();
+    let mut sum = Vec3::ZERO;
+    for (k, c) in corners.iter().enumerate() {
+        if c.w <= 0.0 {
+            continue;
+        }
+        let wx = if k & 1 == 0 { 1.0 - t.x } else { t.x };
+        let wy = if k & 2 == 0 { 1.0 - t.y } else { t.y };
+        let wz = if k & 4 == 0 { 1.0 - t.z } else { t.z };
+        let n = c.truncate();
+        let side = if n.dot(reference) < 0.0 { -1.0 } else { 1.0 };
+        sum += n * (side * wx * wy * wz * c.w);
+    }
+    let a = sum.length();
+    if a <= 1e-6 {
+        return Vec4::ZERO;
+    }
+    (sum / a).extend(a.min(1.0))
+}
 
 /// The lattice's spacing is at least this share of the kernel radius: the
 /// sums are smooth at the kernel's scale, so a wider kernel (a smoother
@@ -73,12 +130,11 @@ pub struct BodyLattice<'a> {
     spacing: f32,
     /// Per index cell: NONE (no member reaches it) or its block's slot.
     cells: Vec<u32>,
-    /// Per cell with members, the n³ lattice points it owns, as
-    /// (offset x̄ − q, Σw).
-    owned: Vec<OnceLock<Box<[Vec4]>>>,
+    /// Per cell with members, the n³ lattice points it owns.
+    owned: Vec<OnceLock<Box<[LatticePoint]>>>,
     /// Per cell with members, the (n+1)³ points its interpolation reads
     /// (its own and its upper neighbours' on its far faces).
-    blocks: Vec<OnceLock<Box<[Vec4]>>>,
+    blocks: Vec<OnceLock<Block>>,
 }
 
 impl<'a> BodyLattice<'a> {
@@ -124,8 +180,9 @@ impl<'a> BodyLattice<'a> {
     /// The body surface's value at `p` (0 outside every member's reach).
     #[inline]
     pub fn value(&self, p: Vec3) -> f32 {
-        self.sums(p)
-            .map_or(0.0, |s| self.kernel.value_at(s.w, s.truncate().length()))
+        self.sums(p).map_or(0.0, |(s, sheet)| {
+            self.kernel.value_at(s.w, s.truncate(), sheet)
+        })
     }
 
     /// The body surface's value and gradient at `p`, for shading a hit:
@@ -137,7 +194,7 @@ impl<'a> BodyLattice<'a> {
     /// across the lattice's cells, where the trilinear sums' own
     /// derivatives jump; one-sided where a neighbour point has no members.
     pub fn value_gradient(&self, p: Vec3) -> (f32, Vec3) {
-        let Some(at) = self.sums(p) else {
+        let Some((at, sheet)) = self.sums(p) else {
             return (0.0, Vec3::ZERO);
         };
         let h = self.spacing;
@@ -145,7 +202,10 @@ impl<'a> BodyLattice<'a> {
         let mut offset_jacobian = glam::Mat3::ZERO;
         for axis in 0..3 {
             let step = Vec3::AXES[axis] * h;
-            let (ahead, behind) = (self.sums(p + step), self.sums(p - step));
+            let (ahead, behind) = (
+                self.sums(p + step).map(|s| s.0),
+                self.sums(p - step).map(|s| s.0),
+            );
             let derivative = match (ahead, behind) {
                 (Some(a), Some(b)) => (a - b) / (2.0 * h),
                 (Some(a), None) => (a - at) / h,
@@ -156,13 +216,13 @@ impl<'a> BodyLattice<'a> {
             *offset_jacobian.col_mut(axis) = derivative.truncate();
         }
         self.kernel
-            .value_gradient_at(at.w, weight_gradient, at.truncate(), offset_jacobian)
+            .value_gradient_at(at.w, weight_gradient, at.truncate(), offset_jacobian, sheet)
     }
 
-    /// The interpolated sums (offset x̄ − q, Σw) at `p` (`None` outside
-    /// every member's reach).
+    /// The interpolated sums (offset x̄ − q, Σw) and sheet frame at `p`
+    /// (`None` outside every member's reach).
     #[inline]
-    fn sums(&self, p: Vec3) -> Option<Vec4> {
+    fn sums(&self, p: Vec3) -> Option<(Vec4, SheetFrame)> {
         let f = (p - self.origin) * self.inv_cell;
         if f.cmplt(Vec3::ZERO).any() {
             return None;
@@ -175,14 +235,30 @@ impl<'a> BodyLattice<'a> {
         let local = ((f - c.as_vec3()) * n as f32).clamp(Vec3::ZERO, Vec3::splat(n as f32));
         let i = local.as_uvec3().min(glam::UVec3::splat(n as u32 - 1));
         let t = local - i.as_vec3();
-        let at = |di: usize, dj: usize, dk: usize| {
-            block[((i.z as usize + dk) * m + i.y as usize + dj) * m + i.x as usize + di]
-        };
+        let base = (i.z as usize * m + i.y as usize) * m + i.x as usize;
+        Some(self.interpolate(block, base, m, t))
+    }
+
+    /// The sums and sheet frame interpolated between the eight points of
+    /// `block` (edge `m`) from `base` at fractions `t`.
+    #[inline]
+    fn interpolate(&self, block: &Block, base: usize, m: usize, t: Vec3) -> (Vec4, SheetFrame) {
+        let index = |di: usize, dj: usize, dk: usize| base + (dk * m + dj) * m + di;
+        let at = |di: usize, dj: usize, dk: usize| block.sums[index(di, dj, dk)];
         let x00 = at(0, 0, 0).lerp(at(1, 0, 0), t.x);
         let x10 = at(0, 1, 0).lerp(at(1, 1, 0), t.x);
         let x01 = at(0, 0, 1).lerp(at(1, 0, 1), t.x);
         let x11 = at(0, 1, 1).lerp(at(1, 1, 1), t.x);
-        Some(x00.lerp(x10, t.y).lerp(x01.lerp(x11, t.y), t.z))
+        let sums = x00.lerp(x10, t.y).lerp(x01.lerp(x11, t.y), t.z);
+        let sheet = match &block.sheets {
+            Some(sheets) => {
+                let corners =
+                    [0, 1, 2, 3, 4, 5, 6, 7].map(|k| sheets[index(k & 1, (k >> 1) & 1, k >> 2)]);
+                interpolate_sheet(corners, t)
+            }
+            None => Vec4::ZERO,
+        };
+        (sums, sheet)
     }
 
     /// An upper bound of [`value`](Self::value) over index cell `c`: the
@@ -190,18 +266,28 @@ impl<'a> BodyLattice<'a> {
     /// their weight is at most the largest point's and their offset at
     /// least as long as the distance from zero to the box around the
     /// points' offsets; the value grows with the weight and falls with the
-    /// offset's length.
+    /// distance, which is the offset's length, or where the points' members
+    /// are a sheet at least that length less the sheet bridge times their
+    /// largest sheetness.
     pub fn cell_bound(&self, c: IVec3) -> f32 {
         let Some(block) = self.cell_block(c) else {
             return 0.0;
         };
         let (mut lo, mut hi) = (Vec4::splat(f32::INFINITY), Vec4::splat(f32::NEG_INFINITY));
-        for p in block {
+        for p in &block.sums {
             lo = lo.min(*p);
             hi = hi.max(*p);
         }
-        let nearest = Vec3::ZERO.clamp(lo.truncate(), hi.truncate());
-        self.kernel.value_at(hi.w, nearest.length())
+        let sheetness = block
+            .sheets
+            .as_ref()
+            .map_or(0.0, |sheets| sheets.iter().fold(0.0f32, |a, s| a.max(s.w)));
+        // The distance across a sheet of sheetness a is at least |o| − a b
+        // (BodyKernel::distance), and the interpolated sheetness at most
+        // the points' largest.
+        let nearest = Vec3::ZERO.clamp(lo.truncate(), hi.truncate()).length();
+        let distance = (nearest - sheetness * self.kernel.sheet_bridge).max(0.0);
+        self.kernel.value_at_distance(hi.w, distance)
     }
 
     /// The values at the (k+1)³ points of index cell `c` divided into
@@ -223,17 +309,13 @@ impl<'a> BodyLattice<'a> {
                 (cell, local - cell as f32)
             })
             .collect();
-        let at = |i: usize, j: usize, k: usize| block[(k * nm + j) * nm + i];
         let mut out = Vec::with_capacity(m * m * m);
         for &(k, tz) in &split {
             for &(j, ty) in &split {
                 for &(i, tx) in &split {
-                    let x00 = at(i, j, k).lerp(at(i + 1, j, k), tx);
-                    let x10 = at(i, j + 1, k).lerp(at(i + 1, j + 1, k), tx);
-                    let x01 = at(i, j, k + 1).lerp(at(i + 1, j, k + 1), tx);
-                    let x11 = at(i, j + 1, k + 1).lerp(at(i + 1, j + 1, k + 1), tx);
-                    let s = x00.lerp(x10, ty).lerp(x01.lerp(x11, ty), tz);
-                    out.push(self.kernel.value_at(s.w, s.truncate().length()));
+                    let (s, sheet) =
+                        self.interpolate(block, (k * nm + j) * nm + i, nm, Vec3::new(tx, ty, tz));
+                    out.push(self.kernel.value_at(s.w, s.truncate(), sheet));
                 }
             }
         }
@@ -253,17 +335,18 @@ impl<'a> BodyLattice<'a> {
     }
 
     /// The block of index cell `c` (`None`: no member reaches it).
-    fn cell_block(&self, c: IVec3) -> Option<&[Vec4]> {
+    fn cell_block(&self, c: IVec3) -> Option<&Block> {
         self.slot(c).map(|slot| self.block(slot, c))
     }
 
     /// The (n+1)³ points of cell `c`'s block, assembled from the points
     /// it owns and those its neighbours own on its far faces.
-    fn block(&self, slot: usize, c: IVec3) -> &[Vec4] {
+    fn block(&self, slot: usize, c: IVec3) -> &Block {
         self.blocks[slot].get_or_init(|| {
             let n = self.n;
             let m = n + 1;
-            let mut block = Vec::with_capacity(m * m * m);
+            let mut sums = Vec::with_capacity(m * m * m);
+            let mut sheets = Vec::with_capacity(m * m * m);
             // Per index along an axis: the owning cell's step and its local index.
             let split = |i: usize| ((i / n) as i32, i % n);
             for k in 0..m {
@@ -276,19 +359,24 @@ impl<'a> BodyLattice<'a> {
                         let point = match self.owned_points_of(owner) {
                             Some(points) => points[(lk * n + lj) * n + li],
                             // No member reaches the owner: none reaches its points.
-                            None => Vec4::ZERO,
+                            None => LatticePoint::default(),
                         };
-                        block.push(point);
+                        sums.push(point.sums);
+                        sheets.push(point.sheet);
                     }
                 }
             }
-            block.into_boxed_slice()
+            let any_sheet = sheets.iter().any(|s| s.w > 0.0);
+            Block {
+                sums: sums.into_boxed_slice(),
+                sheets: any_sheet.then(|| sheets.into_boxed_slice()),
+            }
         })
     }
 
     /// The points cell `c` owns (`None`: outside the lattice, or no member
     /// reaches the cell).
-    fn owned_points_of(&self, c: IVec3) -> Option<&[Vec4]> {
+    fn owned_points_of(&self, c: IVec3) -> Option<&[LatticePoint]> {
         self.slot(c).map(|slot| self.owned_points(slot, c))
     }
 
@@ -299,14 +387,17 @@ impl<'a> BodyLattice<'a> {
     /// gather would. The sums are (Σ w (x − corner), Σ w): the moment
     /// relative to the cell's corner keeps f32 precision far from the
     /// origin; each point then stores (offset x̄ − q, Σw), which does not
-    /// depend on where it is measured from.
-    fn owned_points(&self, slot: usize, c: IVec3) -> &[Vec4] {
+    /// depend on where it is measured from. With a sheet bridge each point
+    /// also sums Σ w (x − q)(x − q)ᵀ and stores the members' sheet frame.
+    fn owned_points(&self, slot: usize, c: IVec3) -> &[LatticePoint] {
         self.owned[slot].get_or_init(|| {
             let members = &self.field.shapes.body;
             let n = self.n;
             let h = self.spacing;
             let corner = self.origin + (c * n as i32).as_vec3() * h;
             let mut sums = vec![Vec4::ZERO; n * n * n];
+            let sheets = self.kernel.sheet_bridge > 0.0;
+            let mut spreads = vec![Symmetric3::default(); if sheets { n * n * n } else { 0 }];
             let reach = self.kernel.reach();
             let reach2 = reach * reach;
             let last = (n - 1) as i64;
@@ -342,28 +433,49 @@ impl<'a> BodyLattice<'a> {
                         };
                         let d2_yz = dz * dz + dy * dy;
                         let row = &mut sums[(k * n + j) * n..][..n];
-                        for (i, sum) in row.iter_mut().enumerate().take(i1 + 1).skip(i0) {
-                            let dx = x.x - i as f32 * h;
-                            let w = b.weight * self.kernel.weight_at(d2_yz + dx * dx);
-                            *sum += x.extend(1.0) * w;
+                        if sheets {
+                            let spread_row = &mut spreads[(k * n + j) * n..][..n];
+                            for i in i0..=i1 {
+                                let dx = x.x - i as f32 * h;
+                                let w = b.weight * self.kernel.weight_at(d2_yz + dx * dx);
+                                row[i] += x.extend(1.0) * w;
+                                spread_row[i].add_outer(Vec3::new(dx, dy, dz), w);
+                            }
+                        } else {
+                            for (i, sum) in row.iter_mut().enumerate().take(i1 + 1).skip(i0) {
+                                let dx = x.x - i as f32 * h;
+                                let w = b.weight * self.kernel.weight_at(d2_yz + dx * dx);
+                                *sum += x.extend(1.0) * w;
+                            }
                         }
                     }
                 }
             }
+            let mut points = Vec::with_capacity(n * n * n);
             for k in 0..n {
                 for j in 0..n {
                     for i in 0..n {
-                        let sum = &mut sums[(k * n + j) * n + i];
+                        let at = (k * n + j) * n + i;
+                        let sum = sums[at];
                         let q = Vec3::new(i as f32, j as f32, k as f32) * h;
-                        *sum = if sum.w > 0.0 {
-                            (sum.truncate() / sum.w - q).extend(sum.w)
+                        points.push(if sum.w > 0.0 {
+                            let offset = sum.truncate() / sum.w - q;
+                            let sheet = if sheets {
+                                self.kernel.sheet_frame(sum.w, offset, spreads[at])
+                            } else {
+                                Vec4::ZERO
+                            };
+                            LatticePoint {
+                                sums: offset.extend(sum.w),
+                                sheet,
+                            }
                         } else {
-                            Vec4::ZERO
-                        };
+                            LatticePoint::default()
+                        });
                     }
                 }
             }
-            sums.into_boxed_slice()
+            points.into_boxed_slice()
         })
     }
 }
@@ -380,10 +492,12 @@ mod tests {
         BodyKernel {
             support: 4.0,
             radius: 1.28,
+            sheet_bridge: 0.0,
         },
         BodyKernel {
             support: 6.0,
             radius: 1.74,
+            sheet_bridge: 1.5,
         },
     ];
 
@@ -551,6 +665,99 @@ mod tests {
         assert!(checked > 1000);
         // The bound is useful: some cells the members reach are ruled out.
         assert!(bounded_out > 10, "{bounded_out}");
+    }
+
+    /// A vertical sheet torn into strands (R = 1): dense strands (three
+    /// columns, members 2 apart) and sparse ones (two columns, members 5
+    /// apart), 6 between them, jittered; the 3D kernel with a sheet bridge.
+    fn torn_sheet_field() -> FrameField {
+        let mut shapes = FrameShapes::default();
+        let mut rng = crate::util::XorShift::new(17);
+        let mut x = 0.0;
+        for k in 0..6 {
+            let (columns, step) = if k % 2 == 0 { (3, 2.0) } else { (2, 5.0) };
+            for c in 0..columns {
+                let mut y = 0.0;
+                while y <= 24.0 {
+                    let jitter = Vec3::new(
+                        rng.range(-0.3, 0.3),
+                        rng.range(-0.3, 0.3),
+                        rng.range(-0.3, 0.3),
+                    );
+                    shapes.body.push(BodyPoint {
+                        center: Vec3::new(x + step * c as f32, y, 0.0) + jitter,
+                        weight: 1.0,
+                    });
+                    y += step;
+                }
+            }
+            x += step * (columns - 1) as f32 + 6.0;
+        }
+        shapes.body_kernel = Some(KERNELS[1]);
+        FrameField::new(shapes, 1.0, Dimension::Three)
+    }
+
+    #[test]
+    fn the_lattice_bridges_a_torn_sheet_as_the_gathered_surface_does() {
+        let field = torn_sheet_field();
+        let lattice = BodyLattice::new(&field, 1.0).expect("a body");
+        let mut rng = crate::util::XorShift::new(4);
+        let (mut moved, mut bridged, mut agree, mut inside) = (Vec::new(), 0, 0, 0);
+        for _ in 0..20_000 {
+            let q = Vec3::new(
+                rng.range(-4.0, 54.0),
+                rng.range(-4.0, 28.0),
+                rng.range(-4.0, 4.0),
+            );
+            let exact = field.surface_values(q)[0];
+            let interpolated = lattice.value(q);
+            if (exact - ISO).abs() < 0.1 {
+                let g = field.evaluate_surfaces(q).water.gradient;
+                moved.push((interpolated - exact).abs() / g.length().max(1e-6));
+            }
+            // In the sheet's plane, inside its strands' span: the lattice
+            // and the gathered surface agree on which side a point is.
+            if q.z.abs() < 0.5 && (2.0..22.0).contains(&q.y) && (0.0..50.0).contains(&q.x) {
+                inside += 1;
+                agree += usize::from((exact >= ISO) == (interpolated >= ISO));
+                bridged += usize::from(interpolated >= ISO);
+            }
+        }
+        moved.sort_by(f32::total_cmp);
+        let at = |share: f32| percentile(&moved, share);
+        println!(
+            "torn sheet: surface moved {:.3} / {:.3} / {:.3} R (90th / 99th / max); in its plane \
+             {bridged} of {inside} points water, the lattice agreeing on {agree}",
+            at(0.9),
+            at(0.99),
+            at(1.0)
+        );
+        assert!(moved.len() > 500, "{}", moved.len());
+        // 0.17 R / 0.69 R measured: the frames interpolated between points
+        // 2 R apart blend the sheetness, which the gathered surface takes
+        // at the query, where it changes fastest: at the sheet's torn rims
+        // (up to 2.2 R apart there). In the sheet's plane they agree.
+        assert!(at(0.9) < 0.25 && at(0.99) < 1.0, "{} {}", at(0.9), at(0.99));
+        assert!(
+            bridged as f64 > 0.97 * inside as f64,
+            "{bridged} of {inside}"
+        );
+        assert!(agree as f64 > 0.98 * inside as f64, "{agree} of {inside}");
+        // The cells' bounds hold over the sheet's cells too.
+        let cell = field.index.cell_size();
+        let dims = field.index.dims();
+        for z in 0..dims.z {
+            for y in 0..dims.y {
+                for x in 0..dims.x {
+                    let c = IVec3::new(x, y, z);
+                    let bound = lattice.cell_bound(c);
+                    let highest = lattice.cell_values(c, 3).into_iter().fold(0.0f32, f32::max);
+                    assert!(highest <= bound + 1e-6, "{c}: {highest} > {bound}");
+                    let centre = field.index.origin() + (c.as_vec3() + 0.5) * cell;
+                    assert!(lattice.value(centre) <= bound + 1e-6);
+                }
+            }
+        }
     }
 
     #[test]

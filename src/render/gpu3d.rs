@@ -92,6 +92,9 @@ const WORKGROUP: u32 = 8;
 /// Invocations per workgroup of the lattice passes.
 const LINEAR_GROUP: u32 = 64;
 const NONE: u32 = u32::MAX;
+/// vec4s a body-lattice point takes: its sums and its sheet frame
+/// (`body_lattice::LatticePoint`).
+const LATTICE_POINT_VEC4S: usize = 2;
 
 /// The storage buffers, in the order of [`GpuRenderer3D::buffer_sizes`]:
 /// the frame's tables and shapes (uploaded), then the body lattice, the
@@ -275,6 +278,8 @@ struct CellTables {
     block: usize,
     /// vec4s of the body lattice: blocks, then one bound per slot.
     lattice_len: usize,
+    /// The body kernel's sheet bridge (0: no sheet frames).
+    sheet_bridge: f32,
     cell_class_base: u32,
     lattice_slot_base: u32,
     lattice_cells_base: u32,
@@ -336,7 +341,8 @@ impl CellTables {
             lattice_n,
             lattice_slots,
             block,
-            lattice_len: lattice_slots * block + lattice_slots,
+            lattice_len: lattice_slots * block * LATTICE_POINT_VEC4S + lattice_slots,
+            sheet_bridge: field.shapes.body_kernel.map_or(0.0, |k| k.sheet_bridge),
             cell_class_base,
             lattice_slot_base,
             lattice_cells_base,
@@ -428,14 +434,14 @@ fn view_3d(
         lattice_cells_base: cells.lattice_cells_base,
         lattice_n: cells.lattice_n as u32,
         lattice_slots: cells.lattice_slots as u32,
-        lattice_bound_base: (cells.lattice_slots * cells.block) as u32,
+        lattice_bound_base: (cells.lattice_slots * cells.block * LATTICE_POINT_VEC4S) as u32,
         lattice_spacing: cells.cell / cells.lattice_n as f32,
         body_lattice: cells.has_lattice as u32,
         air_base: air_tables.points_base,
         air_starts_base: air_tables.starts_base,
         air_state_base: air_tables.state_base,
         air_count: air_tables.count,
-        _pad0: 0,
+        lattice_sheet_bridge: cells.sheet_bridge,
         _pad1: 0,
         _pad2: 0,
         air_origin: air_tables.origin.to_array(),

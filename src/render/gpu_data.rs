@@ -180,7 +180,7 @@ pub struct View3D {
     pub air_starts_base: u32,
     pub air_state_base: u32,
     pub air_count: u32,
-    pub _pad0: u32,
+    pub lattice_sheet_bridge: f32,
     pub _pad1: u32,
     pub _pad2: u32,
     pub air_origin: [f32; 3],
