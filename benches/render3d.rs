@@ -32,7 +32,8 @@
 //! | wave-3d built-in  | 190512    | 315         | 633          | —           | 6345 / 13545                |
 //!
 //! (These rows: the former 4 R body kernel. The 6 R default of 2026-12-20
-//! costs 1.3–1.6× on the real rows: README, "3D bodies".)
+//! costs 1.3–1.6× on the real rows, the 7 R one of 2026-12-25 1.05–1.19×
+//! of 6 R: README, "3D bodies".)
 //!
 //! Fields + air index: 4 ms (dam break), 57 ms (block). Timings vary by
 //! ±30% between runs on that machine: compare rows of one run.

@@ -595,14 +595,31 @@ fn foam_never_grows_past_its_maximum_radius() {
 
 /// A resting block of members keeps the area (2D) or volume (3D) of its
 /// summed discs (spheres) with the smooth body surface at the kernel radii
-/// the presets use (3 R in 2D, 6 R in 3D) and between: the surface radius
+/// the presets use (3.25 R in 2D, 7 R in 3D) and between: the surface radius
 /// around the members' mean grows with the kernel, which puts the mean of
 /// a point near the surface deeper inside the outer layer.
 #[test]
 fn a_resting_block_keeps_its_area_and_volume_with_the_smooth_body() {
-    for (dimension, positions) in [
-        (Dimension::Two, common::lattice(Vec3::ZERO, 30, 12, 1, R)),
-        (Dimension::Three, common::lattice(Vec3::ZERO, 14, 10, 8, R)),
+    // A kernel rounds a block's edges and corners off over its radius: the
+    // 3D default's 7 R kernel and 8 R are measured on a larger block (on
+    // the small one they keep 0.95 and 0.93 of the volume, on this one
+    // 0.99 and 0.98).
+    for (dimension, positions, smoothings) in [
+        (
+            Dimension::Two,
+            common::lattice(Vec3::ZERO, 30, 12, 1, R),
+            &[3.0, 4.0, 5.0, 6.0, 8.0][..],
+        ),
+        (
+            Dimension::Three,
+            common::lattice(Vec3::ZERO, 14, 10, 8, R),
+            &[3.0, 4.0, 5.0, 6.0][..],
+        ),
+        (
+            Dimension::Three,
+            common::lattice(Vec3::ZERO, 24, 20, 16, R),
+            &[7.0, 8.0][..],
+        ),
     ] {
         let n = positions.len();
         let now = frame(&positions, &vec![Vec3::ZERO; n], 0.0, dimension);
@@ -615,7 +632,7 @@ fn a_resting_block_keeps_its_area_and_volume_with_the_smooth_body() {
             field(&now, &[], &vis, &params, dimension).water_measure(R / 4.0)
         };
         let discs = measure(0.0);
-        for smoothing in [3.0, 4.0, 5.0, 6.0] {
+        for &smoothing in smoothings {
             let share = measure(smoothing) / discs;
             println!(
                 "{dimension:?} block, body smoothing {smoothing} R: {share:.3} of the summed discs'"

@@ -312,6 +312,9 @@ fn a_torn_sheet_bridged_on_the_cpu_is_bridged_on_the_gpu() {
     };
     let size = (200, 150);
     assert!(params.sheet_bridge > 0.0);
+    // At the former 6 R kernel, where these slits show without the bridge
+    // (a wider kernel closes most of them by itself: at 8 R 1.2% open).
+    params.body_smoothing = 6.0;
     let (field, air) = scene.field(&params, &camera);
     let Some(image) = assert_gpu_matches_cpu("torn_sheet", &field, &air, &params, &camera, size)
     else {

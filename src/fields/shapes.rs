@@ -294,11 +294,12 @@ impl BodyClearance {
 /// around the members' mean is over R, because the mean of a point near
 /// the surface lies inside the outer row, the deeper the wider the kernel:
 /// 1.2 R for a 3 R kernel, 1.28 R for 4 R, then 0.23 R more per R of
-/// kernel (1.74 R for the 3D default of 6 R), so that a resting block keeps
-/// the area (volume) of its summed discs (spheres): a 30 × 12 lattice
-/// within 1%, a 14 × 10 × 8 one within 4% (its edges and corners round off
-/// more with a wider kernel; a large face lies 0.2 R outside its summed
-/// spheres' at 4 R and at 6 R).
+/// kernel up to 2.2 R (1.97 R at the 3D default of 7 R), so that a resting
+/// block keeps the area (volume) of its summed discs (spheres): a 30 × 12
+/// lattice within 1%, a 14 × 10 × 8 one within 4% up to 6 R and a
+/// 24 × 20 × 16 one within 2% at 7 R and 8 R (its edges and corners round off more with a wider
+/// kernel; a large face lies 0.2 R outside its summed spheres' at 4 R and
+/// at 6 R).
 ///
 /// In 3D the kernel bridges a sheet's slits by `sheet_bridge` (in R ×
 /// body size); a 2D frame has no sheets.

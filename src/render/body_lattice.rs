@@ -2,7 +2,7 @@
 //! "Bodies and droplets", §7's fast path).
 //!
 //! The body surface gathers every member within its kernel radius s
-//! (6 R in 3D: about 110 members, out of some 340 listed per index cell), so
+//! (7 R in 3D: about 175 members, many more listed per index cell), so
 //! asking it at every point a ray tests costs most of a 3D render. What it
 //! gathers is smooth at the kernel's scale: the weight Σw and the offset
 //! x̄ − q of the members' mean from the query (for a lone member the offset
@@ -106,9 +106,10 @@ pub fn interpolate_sheet(corners: [SheetFrame; 8], t: Vec3) -> SheetFrame {
 /// sums are smooth at the kernel's scale, so a wider kernel (a smoother
 /// surface) keeps about as many points per kernel ball, and its cost per
 /// member, instead of the cube of its radius. The spacing divides the
-/// index cell (2 R) into whole intervals: 2 R at the 3D default of 6 R
-/// (the surface within 0.11 R of the gathered one at the 90th percentile,
-/// 0.17 R at the 99th, the test below), R at 4 R (0.06 R, 0.12 R).
+/// index cell (2 R) into whole intervals: 2 R at 6 R (the surface within
+/// 0.11 R of the gathered one at the 90th percentile, 0.17 R at the 99th,
+/// the test below) and at the 3D default of 7 R, R at 4 R (0.06 R,
+/// 0.12 R).
 pub const SPACING_PER_SUPPORT: f32 = 1.0 / 3.0;
 
 /// The lattice's intervals per index cell of size `cell` for about
