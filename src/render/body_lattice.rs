@@ -203,10 +203,7 @@ impl<'a> BodyLattice<'a> {
         let mut offset_jacobian = glam::Mat3::ZERO;
         for axis in 0..3 {
             let step = Vec3::AXES[axis] * h;
-            let (ahead, behind) = (
-                self.sums(p + step).map(|s| s.0),
-                self.sums(p - step).map(|s| s.0),
-            );
+            let (ahead, behind) = (self.sums_only(p + step), self.sums_only(p - step));
             let derivative = match (ahead, behind) {
                 (Some(a), Some(b)) => (a - b) / (2.0 * h),
                 (Some(a), None) => (a - at) / h,
@@ -224,6 +221,25 @@ impl<'a> BodyLattice<'a> {
     /// (`None` outside every member's reach).
     #[inline]
     fn sums(&self, p: Vec3) -> Option<(Vec4, SheetFrame)> {
+        let (block, base, m, t) = self.locate(p)?;
+        Some((
+            Self::interpolate_sums(block, base, m, t),
+            Self::interpolate_sheet_frame(block, base, m, t),
+        ))
+    }
+
+    /// The interpolated sums alone at `p` (the gradient's neighbours: the
+    /// sheet frame is held there).
+    #[inline]
+    fn sums_only(&self, p: Vec3) -> Option<Vec4> {
+        let (block, base, m, t) = self.locate(p)?;
+        Some(Self::interpolate_sums(block, base, m, t))
+    }
+
+    /// The block holding `p`, the index of the lattice point below it, the
+    /// block's edge and the fractions between the points.
+    #[inline]
+    fn locate(&self, p: Vec3) -> Option<(&Block, usize, usize, Vec3)> {
         let f = (p - self.origin) * self.inv_cell;
         if f.cmplt(Vec3::ZERO).any() {
             return None;
@@ -237,29 +253,33 @@ impl<'a> BodyLattice<'a> {
         let i = local.as_uvec3().min(glam::UVec3::splat(n as u32 - 1));
         let t = local - i.as_vec3();
         let base = (i.z as usize * m + i.y as usize) * m + i.x as usize;
-        Some(self.interpolate(block, base, m, t))
+        Some((block, base, m, t))
     }
 
-    /// The sums and sheet frame interpolated between the eight points of
-    /// `block` (edge `m`) from `base` at fractions `t`.
+    /// The sums interpolated between the eight points of `block` (edge
+    /// `m`) from `base` at fractions `t`.
     #[inline]
-    fn interpolate(&self, block: &Block, base: usize, m: usize, t: Vec3) -> (Vec4, SheetFrame) {
-        let index = |di: usize, dj: usize, dk: usize| base + (dk * m + dj) * m + di;
-        let at = |di: usize, dj: usize, dk: usize| block.sums[index(di, dj, dk)];
+    fn interpolate_sums(block: &Block, base: usize, m: usize, t: Vec3) -> Vec4 {
+        let at = |di: usize, dj: usize, dk: usize| block.sums[base + (dk * m + dj) * m + di];
         let x00 = at(0, 0, 0).lerp(at(1, 0, 0), t.x);
         let x10 = at(0, 1, 0).lerp(at(1, 1, 0), t.x);
         let x01 = at(0, 0, 1).lerp(at(1, 0, 1), t.x);
         let x11 = at(0, 1, 1).lerp(at(1, 1, 1), t.x);
-        let sums = x00.lerp(x10, t.y).lerp(x01.lerp(x11, t.y), t.z);
-        let sheet = match &block.sheets {
-            Some(sheets) => {
-                let corners =
-                    [0, 1, 2, 3, 4, 5, 6, 7].map(|k| sheets[index(k & 1, (k >> 1) & 1, k >> 2)]);
-                interpolate_sheet(corners, t)
-            }
+        x00.lerp(x10, t.y).lerp(x01.lerp(x11, t.y), t.z)
+    }
+
+    /// The sheet frame interpolated between the same eight points
+    /// ([`interpolate_sheet`]; none where the block holds no sheet).
+    #[inline]
+    fn interpolate_sheet_frame(block: &Block, base: usize, m: usize, t: Vec3) -> SheetFrame {
+        match &block.sheets {
+            Some(sheets) => interpolate_sheet(
+                [0, 1, 2, 3, 4, 5, 6, 7]
+                    .map(|k| sheets[base + ((k >> 2) * m + ((k >> 1) & 1)) * m + (k & 1)]),
+                t,
+            ),
             None => Vec4::ZERO,
-        };
-        (sums, sheet)
+        }
     }
 
     /// An upper bound of [`value`](Self::value) over index cell `c`: the
@@ -314,8 +334,9 @@ impl<'a> BodyLattice<'a> {
         for &(k, tz) in &split {
             for &(j, ty) in &split {
                 for &(i, tx) in &split {
-                    let (s, sheet) =
-                        self.interpolate(block, (k * nm + j) * nm + i, nm, Vec3::new(tx, ty, tz));
+                    let (base, t) = ((k * nm + j) * nm + i, Vec3::new(tx, ty, tz));
+                    let s = Self::interpolate_sums(block, base, nm, t);
+                    let sheet = Self::interpolate_sheet_frame(block, base, nm, t);
                     out.push(self.kernel.value_at(s.w, s.truncate(), sheet));
                 }
             }
